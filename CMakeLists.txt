@@ -1,0 +1,43 @@
+cmake_minimum_required(VERSION 3.25)
+project(flockbox VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+# --- Dependencies: Debian 12 packages only (see README). Nothing is downloaded. ---
+find_package(box2d 2.4 REQUIRED)
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+set(CGAL_DO_NOT_WARN_ABOUT_CMAKE_BUILD_TYPE TRUE)
+find_package(CGAL REQUIRED)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(PNG REQUIRED)
+find_package(Freetype REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
+find_package(GTest REQUIRED)
+find_package(benchmark REQUIRED)
+find_package(MPI COMPONENTS CXX)
+
+# Warnings for our own code only.
+add_library(flockbox_warnings INTERFACE)
+target_compile_options(flockbox_warnings INTERFACE -Wall -Wextra -Wpedantic)
+
+add_compile_definitions(FLOCKBOX_VERSION="${PROJECT_VERSION}"
+                        FLOCKBOX_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+include(cmake/flockbox_helpers.cmake)
+
+add_subdirectory(src)
+
+include(CTest)
+if(BUILD_TESTING)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+add_subdirectory(bench)

@@ -1,0 +1,13 @@
+# Layers, lowest first. A layer may use only the layers above it in this list.
+add_subdirectory(core)
+add_subdirectory(io)
+add_subdirectory(field)
+add_subdirectory(graph)
+add_subdirectory(control)
+add_subdirectory(safety)
+add_subdirectory(world)
+add_subdirectory(render)
+add_subdirectory(scenario)
+add_subdirectory(sim)
+add_subdirectory(viz)
+add_subdirectory(app)

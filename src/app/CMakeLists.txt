@@ -1,0 +1,17 @@
+# The flockbox command line: every .cpp here except main.cpp is the app library (testable).
+file(GLOB FLOCKBOX_app_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+list(REMOVE_ITEM FLOCKBOX_app_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp)
+set(FLOCKBOX_APP_DEPS flockbox_viz flockbox_sim CLI11::CLI11)
+if(MPI_CXX_FOUND)
+  list(APPEND FLOCKBOX_APP_DEPS MPI::MPI_CXX)
+endif()
+flockbox_layer(flockbox_app SOURCES ${FLOCKBOX_app_SOURCES} DEPS ${FLOCKBOX_APP_DEPS})
+if(MPI_CXX_FOUND)
+  target_compile_definitions(flockbox_app PUBLIC FLOCKBOX_HAVE_MPI=1)
+endif()
+add_executable(flockbox main.cpp)
+target_link_libraries(flockbox PRIVATE flockbox_app flockbox_warnings)
+set_target_properties(flockbox PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+
+add_library(flockbox_all INTERFACE)
+target_link_libraries(flockbox_all INTERFACE flockbox_app)

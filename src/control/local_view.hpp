@@ -1,0 +1,46 @@
+#pragma once
+// What one agent may use (Assumptions ass:sensing, ass:communication): its own measurements and
+// its neighbours' messages. Every law and filter is a pure function of a LocalView.
+#include <span>
+
+#include "core/math_types.hpp"
+
+namespace flockbox {
+
+/// One neighbour's broadcast, plus the relative position agent i measures to it.
+struct NeighborMessage {
+  int id = -1;
+  Vec2 grad = Vec2::Zero();   ///< ∇J_j measured at j's centre
+  Mat2 hess = Mat2::Zero();   ///< ∇²J_j at j's centre
+  double v = 0.0;             ///< j's longitudinal speed (m/s)
+  double theta = 0.0;         ///< j's heading (rad)
+  Vec2 rel_pos = Vec2::Zero();///< p_j − p_i (m); bearing b_ij = rel_pos / ‖rel_pos‖
+  bool is_leader = false;
+};
+
+/// Agent i's own sensing.
+struct OwnMeasurement {
+  int id = -1;
+  Vec2 grad = Vec2::Zero();         ///< ∇J_i at the centre
+  Mat2 hess = Mat2::Zero();         ///< ∇²J_i at the centre
+  Vec2 grad_offset = Vec2::Zero();  ///< ∇J_io at the offset point P_io = p_i + d_o o_i (orientation-free law)
+  Mat2 hess_offset = Mat2::Zero();  ///< ∇²J_io
+  double theta = 0.0;               ///< heading (rad)
+  double v = 0.0;                   ///< longitudinal speed (m/s)
+  bool is_leader = false;
+};
+
+struct LocalView {
+  OwnMeasurement self;
+  std::span<const NeighborMessage> neighbors;  ///< (N_i) current neighbours
+};
+
+/// A nominal command u_nom = [v_nom, ω_nom] from one of the paper's laws.
+struct NominalCommand {
+  double v = 0.0;       ///< m/s
+  double omega = 0.0;   ///< rad/s
+  double flock_err = 0.0;  ///< |e_io| or ‖ẽ_i‖ (followers), distance proxy 0 for the leader
+  bool no_neighbors = false;  ///< follower without neighbours: v = ω = 0 (math.md edge case)
+};
+
+}  // namespace flockbox

@@ -1,0 +1,3 @@
+# Layer 'safety': every .cpp in this folder. Dependencies point downward only.
+file(GLOB FLOCKBOX_safety_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+flockbox_layer(flockbox_safety SOURCES ${FLOCKBOX_safety_SOURCES} DEPS flockbox_control flockbox_core CGAL::CGAL gmp)

@@ -1,0 +1,6 @@
+include(GoogleTest)
+foreach(layer core io field graph control safety world render scenario sim viz app)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${layer}/CMakeLists.txt)
+    add_subdirectory(${layer})
+  endif()
+endforeach()

@@ -1,0 +1,5 @@
+file(GLOB FLOCKBOX_app_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
+foreach(src ${FLOCKBOX_app_TESTS})
+  get_filename_component(tname ${src} NAME_WE)
+  flockbox_test(${tname} SOURCES ${src} DEPS flockbox_app LABELS app)
+endforeach()
