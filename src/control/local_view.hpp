@@ -41,6 +41,14 @@ struct NominalCommand {
   double omega = 0.0;   ///< rad/s
   double flock_err = 0.0;  ///< |e_io| or ‖ẽ_i‖ (followers), distance proxy 0 for the leader
   bool no_neighbors = false;  ///< follower without neighbours: v = ω = 0 (math.md edge case)
+  bool invalid_input = false; ///< non-finite input, singular Hessian or bad gain: v = ω = 0, diagnostics 0
+
+  // Diagnostics (zero unless the law that produced the command sets them).
+  double e_io = 0.0;     ///< orientation-free: signed e_io = μ_io − d* (eq:ori_uncon_error)
+  double mu_io = 0.0;    ///< orientation-free: μ_io = ‖m_i − ∇J_io‖ (offset point)
+  double mu_i = 0.0;     ///< orientation-free: μ_i = ‖m_i − ∇J_i‖ (centre); Fig. 3c plots μ_i − μ_io
+  Vec2 mu_tilde = Vec2::Zero();  ///< orientation-based: μ̃_i = m_i − ∇J_i (eq:ori_con_error)
+  Vec2 e_tilde = Vec2::Zero();   ///< orientation-based: ẽ_i = μ̃_i − d* o_i
 };
 
 }  // namespace flockbox

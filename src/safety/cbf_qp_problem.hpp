@@ -8,6 +8,8 @@
 //
 // Rows with α_j > 0 can always be relaxed by γ_j (Theorem thm:feasibility); rows with α_j ≤ 0 arise
 // only after a discrete-time crossing of h = 0 and are solved by the general dual active-set method.
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <span>
 #include <string_view>
@@ -61,5 +63,61 @@ struct CbfQpSolution {
   std::uint8_t active_box = 0;         ///< bit 0: a at lo, 1: a at hi, 2: ω at lo, 3: ω at hi
   double objective = 0.0;
 };
+
+/// Solver selection (scenario key `qp`: "fast" | "cgal").
+enum class QpBackend : std::uint8_t { kFast = 0, kCgal = 1 };
+
+/// True when all data are finite, lo ≤ hi, N ≤ kMaxQpRows and γ_max ≥ 0.
+inline bool cbf_qp_input_valid(const CbfQpProblem& p) {
+  if (!p.u_nom.allFinite() || !p.lo.allFinite() || !p.hi.allFinite()) return false;
+  if (p.lo.x() > p.hi.x() || p.lo.y() > p.hi.y()) return false;
+  if (p.rows.size() > static_cast<std::size_t>(kMaxQpRows)) return false;
+  for (const CbfRow& r : p.rows) {
+    if (!std::isfinite(r.c) || !r.g.allFinite() || !std::isfinite(r.alpha) || !std::isfinite(r.gamma_ref) ||
+        !std::isfinite(r.gamma_max) || r.gamma_max < 0.0)
+      return false;
+  }
+  return true;
+}
+
+/// The kInvalidInput answer: u = [clamp(0), clamp(0)] where the box is usable (else 0), γ = 0.
+inline CbfQpSolution cbf_qp_invalid_solution(const CbfQpProblem& p) {
+  CbfQpSolution s;
+  s.status = QpStatus::kInvalidInput;
+  for (int k = 0; k < 2; ++k) {
+    const double lo = p.lo[k], hi = p.hi[k];
+    s.u[k] = (std::isfinite(lo) && std::isfinite(hi) && lo <= hi) ? std::clamp(0.0, lo, hi) : 0.0;
+  }
+  s.num_rows = static_cast<int>(std::min<std::size_t>(p.rows.size(), kMaxQpRows));
+  return s;
+}
+
+/// Fills objective, active_box (exact equality with a bound) and active_rows from u and γ.
+/// A row counts as active when it is tight (relative 1e-9) and γ_j > γ_ref,j (or it cannot be
+/// relaxed further: α_j ≤ 0 or γ_j at its cap).
+inline void cbf_qp_finalize(const CbfQpProblem& p, CbfQpSolution& s) {
+  const Vec2 du = s.u - p.u_nom;
+  double obj = 0.5 * du.squaredNorm();
+  s.active_box = 0;
+  if (s.u.x() == p.lo.x()) s.active_box |= 1u;
+  if (s.u.x() == p.hi.x()) s.active_box |= 2u;
+  if (s.u.y() == p.lo.y()) s.active_box |= 4u;
+  if (s.u.y() == p.hi.y()) s.active_box |= 8u;
+  s.active_rows = 0;
+  s.num_rows = static_cast<int>(p.rows.size());
+  for (int j = 0; j < s.num_rows; ++j) {
+    const CbfRow& r = p.rows[static_cast<std::size_t>(j)];
+    const double gj = s.gamma[j];
+    obj += 0.5 * (gj - r.gamma_ref) * (gj - r.gamma_ref);
+    const double lhs = r.c + r.g.dot(s.u) + r.alpha * gj;
+    const double scale = std::abs(r.c) + std::abs(r.g.x() * s.u.x()) + std::abs(r.g.y() * s.u.y()) +
+                         std::abs(r.alpha * gj);
+    const bool tight = std::abs(lhs) <= 1e-9 * (1.0 + scale);
+    const bool pushed = gj > r.gamma_ref * (1.0 + 1e-12) + 1e-15 || r.alpha <= 0.0 ||
+                        (r.gamma_max > 0.0 && gj >= r.gamma_max);
+    if (tight && pushed) ++s.active_rows;
+  }
+  s.objective = obj;
+}
 
 }  // namespace flockbox

@@ -1,0 +1,55 @@
+#pragma once
+// The subcommands of `flockbox`. Each returns the process exit code (0 ok, 1 runtime error,
+// 2 bad input).
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace flockbox {
+
+struct RunCommand {
+  std::string scenario;
+  std::string out;
+  std::optional<unsigned long long> seed;
+  std::optional<long> steps;
+  std::vector<std::string> overrides;
+  bool frames = false;
+  int frame_every = 0;
+  std::string size = "800x800";
+  bool video = false;
+  bool no_trace = false;
+  bool no_plots = false;
+  bool quiet = false;
+};
+struct RenderCommand {
+  std::string run_dir;
+  int frame_every = 0;
+  std::string size = "800x800";
+  bool no_frames = false;
+};
+struct ReproduceCommand {
+  std::string out = "renders/paper";
+  std::string only;
+};
+struct SweepCommand {
+  std::string spec;
+  std::string out;
+  int jobs = 1;
+  std::string shard;
+  bool merge = false;
+};
+struct WorkerCommand {
+  std::string scenario_json;
+  std::string out;
+};
+
+int run_command(const RunCommand& cmd);
+int render_command(const RenderCommand& cmd);
+int reproduce_command(const ReproduceCommand& cmd);
+int sweep_command(const SweepCommand& cmd, int argc, char** argv);
+int worker_command(const WorkerCommand& cmd);
+
+/// Parses "WxH" (each 16..8192) or throws std::invalid_argument naming the value.
+std::pair<int, int> parse_size(const std::string& s);
+
+}  // namespace flockbox

@@ -1,0 +1,21 @@
+#include <iostream>
+
+#include "app/commands.hpp"
+
+namespace flockbox {
+
+int render_command(const RenderCommand&) {
+  std::cerr << "flockbox render: not available in this build yet\n";
+  return 1;
+}
+int reproduce_command(const ReproduceCommand&) {
+  std::cerr << "flockbox reproduce: not available in this build yet\n";
+  return 1;
+}
+int sweep_command(const SweepCommand&, int, char**) {
+  std::cerr << "flockbox sweep: not available in this build yet\n";
+  return 1;
+}
+int worker_command(const WorkerCommand&) { return 1; }
+
+}  // namespace flockbox

@@ -1,0 +1,60 @@
+#include <unistd.h>
+
+#include <iostream>
+
+#include "app/commands.hpp"
+#include "app/visual_outputs.hpp"
+#include "scenario/scenario_loader.hpp"
+#include "sim/run.hpp"
+#include "sim/summary.hpp"
+
+namespace flockbox {
+
+std::pair<int, int> parse_size(const std::string& s) {
+  const auto x = s.find('x');
+  int w = 0, h = 0;
+  try {
+    if (x == std::string::npos) throw std::invalid_argument("");
+    size_t a = 0, b = 0;
+    w = std::stoi(s.substr(0, x), &a);
+    h = std::stoi(s.substr(x + 1), &b);
+    if (a != x || b != s.size() - x - 1) throw std::invalid_argument("");
+  } catch (const std::exception&) {
+    throw std::invalid_argument("--size '" + s + "': expected WxH, e.g. 800x600");
+  }
+  if (w < 16 || h < 16 || w > 8192 || h > 8192)
+    throw std::invalid_argument("--size '" + s + "': width and height must be in [16, 8192]");
+  return {w, h};
+}
+
+int run_command(const RunCommand& cmd) {
+  nlohmann::json doc = read_scenario_json(cmd.scenario);
+  RunOptions opt;
+  opt.seed = cmd.seed;
+  opt.steps = cmd.steps;
+  opt.overrides = cmd.overrides;
+  opt.write_trace = !cmd.no_trace;
+  opt.progress = !cmd.quiet;
+  opt.source_label = cmd.scenario;
+  // Validate before touching the output folder: a bad scenario creates nothing.
+  {
+    nlohmann::json probe = doc;
+    apply_overrides(probe, cmd.overrides);
+    if (cmd.seed) probe["seed"] = *cmd.seed;
+    if (cmd.steps) probe["steps"] = *cmd.steps;
+    const Scenario s = load_scenario(probe, cmd.scenario);
+    opt.out_dir = cmd.out.empty() ? std::filesystem::path("renders") / s.name : std::filesystem::path(cmd.out);
+  }
+  VisualOptions vis;
+  vis.frames = cmd.frames;
+  vis.frame_every = cmd.frame_every;
+  vis.size = parse_size(cmd.size);
+  vis.video = cmd.video;
+  vis.plots = !cmd.no_plots;
+  attach_visual_outputs(opt, vis);
+  const nlohmann::json summary = run_scenario(doc, opt);
+  if (!cmd.quiet) std::cout << format_summary(summary) << "  run folder       " << opt.out_dir.string() << "\n";
+  return 0;
+}
+
+}  // namespace flockbox

@@ -1,0 +1,486 @@
+#include "app/sweep_runner.hpp"
+
+#include <signal.h>
+#include <sys/prctl.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <deque>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <stdexcept>
+#include <thread>
+#include <tuple>
+
+#include "io/atomic_file.hpp"
+#include "scenario/scenario_error.hpp"
+#include "sim/run.hpp"
+
+#ifdef FLOCKBOX_HAVE_MPI
+#include <mpi.h>
+#endif
+
+namespace flockbox {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+std::string duration(double s) {
+  char buf[32];
+  if (!(s >= 0) || s > 1e7) return "?";
+  if (s < 60) std::snprintf(buf, sizeof buf, "%.0fs", s);
+  else if (s < 3600) std::snprintf(buf, sizeof buf, "%dm%02ds", static_cast<int>(s) / 60, static_cast<int>(s) % 60);
+  else std::snprintf(buf, sizeof buf, "%dh%02dm", static_cast<int>(s) / 3600, static_cast<int>(s) % 3600 / 60);
+  return buf;
+}
+
+bool read_text(const fs::path& p, std::string& out) {
+  std::ifstream in(p, std::ios::binary);
+  if (!in) return false;
+  out.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  return true;
+}
+
+// The forked child: run the scenario, report errors through error.txt and the exit code.
+[[noreturn]] void child_main(const SweepSpec& spec, const SweepRun& run, const fs::path& dir, const SweepOptions& opts,
+                             pid_t parent) {
+  ::prctl(PR_SET_PDEATHSIG, SIGKILL);  // never outlive an interrupted sweep
+  if (::getppid() != parent) ::_exit(90);
+  int code = 0;
+  std::string error;
+  try {
+    if (opts.before_run) opts.before_run(run);
+    RunOptions ro;
+    ro.out_dir = dir;
+    ro.seed = run.seed;
+    ro.write_trace = spec.keep_traces;
+    ro.progress = false;
+    ro.source_label = spec.base_label + " [" + spec.cells[static_cast<std::size_t>(run.cell)].id + "]";
+    run_scenario(cell_scenario(spec, spec.cells[static_cast<std::size_t>(run.cell)]), ro);
+  } catch (const ScenarioError& e) {
+    code = 3, error = std::string("scenario error: ") + e.what();
+  } catch (const std::exception& e) {
+    code = 4, error = std::string("error: ") + e.what();
+  } catch (...) {
+    code = 5, error = "unknown exception";
+  }
+  if (code != 0) {
+    try {
+      write_file_atomic(dir / "error.txt", error);
+    } catch (...) {
+    }
+  }
+  ::_exit(code);
+}
+
+struct Child {
+  SweepRun run;
+  pid_t pid = -1;
+  Clock::time_point start;
+};
+
+Child spawn(const SweepSpec& spec, const SweepRun& run, const fs::path& out, const SweepOptions& opts) {
+  const fs::path dir = out / run.folder;
+  fs::create_directories(dir);
+  fs::remove(dir / "error.txt");
+  fs::remove(dir / "summary.json");
+  std::cout.flush();
+  std::cerr.flush();
+  std::fflush(nullptr);
+  const pid_t parent = ::getpid();
+  const pid_t pid = ::fork();
+  if (pid < 0) throw std::runtime_error(std::string("sweep: fork failed: ") + std::strerror(errno));
+  if (pid == 0) child_main(spec, run, dir, opts, parent);
+  return {run, pid, Clock::now()};
+}
+
+RunRecord make_record(const SweepSpec& spec, const SweepRun& run) {
+  RunRecord r;
+  r.run = run.index;
+  r.cell = run.cell;
+  r.seed_index = run.seed_index;
+  r.seed = run.seed;
+  r.cell_id = spec.cells[static_cast<std::size_t>(run.cell)].id;
+  r.axis_values = spec.cells[static_cast<std::size_t>(run.cell)].values;
+  return r;
+}
+
+// Turns a finished child into a record (reads summary.json / error.txt).
+RunRecord finish(const SweepSpec& spec, const Child& c, int status, bool timed_out, double timeout, const fs::path& out) {
+  RunRecord r = make_record(spec, c.run);
+  const fs::path dir = out / c.run.folder;
+  r.wall_seconds = std::chrono::duration<double>(Clock::now() - c.start).count();
+  std::string text;
+  if (timed_out) {
+    r.error = "timeout: killed after " + duration(timeout);
+  } else if (WIFEXITED(status) && WEXITSTATUS(status) == 0) {
+    if (read_text(dir / "summary.json", text)) {
+      try {
+        fill_metrics(r, json::parse(text));
+        r.ok = true;
+      } catch (const std::exception& e) {
+        r.error = std::string("unreadable summary.json: ") + e.what();
+      }
+    } else {
+      r.error = "run finished without summary.json";
+    }
+  } else if (read_text(dir / "error.txt", text)) {
+    r.error = text;
+  } else if (WIFSIGNALED(status)) {
+    r.error = "crashed: killed by signal " + std::to_string(WTERMSIG(status)) + " (" + strsignal(WTERMSIG(status)) + ")";
+  } else {
+    r.error = "exit code " + std::to_string(WEXITSTATUS(status));
+  }
+  if (r.error.size() > 2000) r.error.resize(2000);
+  return r;
+}
+
+RunRecord execute_blocking(const SweepSpec& spec, const SweepRun& run, const fs::path& out, const SweepOptions& opts,
+                           double timeout) {
+  Child c = spawn(spec, run, out, opts);
+  int status = 0;
+  while (true) {
+    const pid_t w = ::waitpid(c.pid, &status, timeout > 0 ? WNOHANG : 0);
+    if (w == c.pid) return finish(spec, c, status, false, timeout, out);
+    if (w < 0 && errno != EINTR) throw std::runtime_error(std::string("sweep: waitpid: ") + std::strerror(errno));
+    if (timeout > 0 && std::chrono::duration<double>(Clock::now() - c.start).count() > timeout) {
+      ::kill(c.pid, SIGKILL);
+      ::waitpid(c.pid, &status, 0);
+      return finish(spec, c, status, true, timeout, out);
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+}
+
+void write_result(const SweepSpec& spec, const RunRecord& r, const fs::path& out, const SweepRun& run) {
+  write_file_atomic(out / run.folder / "result.json", record_to_json(r, spec).dump(2) + "\n");
+}
+
+class Progress {
+ public:
+  Progress(bool on, std::string name, long total, long skipped)
+      : on_(on), name_(std::move(name)), total_(total), skipped_(skipped), start_(Clock::now()) {
+    if (on_ && skipped_ > 0) std::cerr << "sweep " << name_ << ": " << skipped_ << " of " << total_ << " runs already done\n";
+  }
+  void done(const RunRecord& r) {
+    ++executed_;
+    failed_ += !r.ok;
+    if (!on_) return;
+    const double el = std::chrono::duration<double>(Clock::now() - start_).count();
+    const long remaining = total_ - skipped_ - executed_;
+    const double eta = executed_ > 0 ? el / static_cast<double>(executed_) * static_cast<double>(remaining) : -1.0;
+    std::cerr << "sweep " << name_ << ": " << skipped_ + executed_ << "/" << total_ << " done, " << failed_
+              << " failed, ETA " << duration(eta) << "  [" << r.cell_id << " seed " << r.seed << ": "
+              << (r.ok ? "ok" : "FAILED: " + r.error.substr(0, 160)) << "]\n";
+  }
+
+ private:
+  bool on_;
+  std::string name_;
+  long total_, skipped_, executed_ = 0, failed_ = 0;
+  Clock::time_point start_;
+};
+
+// Selected runs of this shard and those still to do.
+struct Selection {
+  std::vector<SweepRun> selected;
+  std::vector<SweepRun> todo;
+};
+Selection select(const SweepSpec& spec, const SweepOptions& opts, const fs::path& out) {
+  Selection s;
+  int i = 0, n = 1;
+  if (!opts.shard.empty()) std::tie(i, n) = parse_shard(opts.shard);
+  for (const SweepRun& r : spec.runs) {
+    if (r.index % n != i) continue;
+    s.selected.push_back(r);
+    if (!fs::exists(out / r.folder / "result.json")) s.todo.push_back(r);
+  }
+  return s;
+}
+
+std::vector<RunRecord> collect(const SweepSpec& plan, const fs::path& out) {
+  std::vector<RunRecord> records;
+  for (const SweepRun& run : plan.runs) {
+    std::string text;
+    if (!read_text(out / run.folder / "result.json", text)) continue;
+    try {
+      records.push_back(record_from_json(json::parse(text)));
+    } catch (const std::exception& e) {
+      throw std::runtime_error((out / run.folder / "result.json").string() + ": " + e.what());
+    }
+  }
+  return records;  // plan order = cell, then seed
+}
+
+SweepReport write_outputs(const SweepSpec& plan, const fs::path& out) {
+  SweepReport rep;
+  rep.out = out;
+  rep.total = static_cast<long>(plan.runs.size());
+  const auto records = collect(plan, out);
+  rep.aggregates = aggregate_records(plan, records);
+  for (const auto& r : records) rep.failed += !r.ok;
+  write_file_atomic(out / "results.csv", results_csv(plan, records));
+  write_file_atomic(out / "aggregate.csv", aggregate_csv(plan, rep.aggregates));
+  return rep;
+}
+
+SweepSpec read_plan(const fs::path& out) {
+  std::string text;
+  if (!read_text(out / "sweep.json", text))
+    throw std::invalid_argument("sweep --merge: key 'out' = \"" + out.string() + "\": no sweep.json in this folder");
+  try {
+    return plan_from_json(json::parse(text));
+  } catch (const json::exception& e) {
+    throw std::invalid_argument((out / "sweep.json").string() + ": " + e.what());
+  }
+}
+
+void write_plan(const SweepSpec& spec, const fs::path& out) {
+  fs::create_directories(out);
+  const std::string plan = plan_to_json(spec).dump(2) + "\n";
+  std::string old;
+  if (read_text(out / "sweep.json", old) && old != plan) {
+    // A different plan in the same folder would mix results: refuse unless only metadata differs.
+    const json a = json::parse(old), b = json::parse(plan);
+    if (a.value("axes", json()) != b.value("axes", json()) || a.value("seeds", json()) != b.value("seeds", json()) ||
+        a.value("steps", json()) != b.value("steps", json()))
+      throw std::invalid_argument("sweep: key 'out' = \"" + out.string() +
+                                  "\": holds a different sweep (axes/seeds/steps differ); use another --out");
+  }
+  write_file_atomic(out / "sweep.json", plan);
+}
+
+double effective_timeout(const SweepSpec& spec, const SweepOptions& opts) {
+  return opts.timeout >= 0 ? opts.timeout : spec.timeout;
+}
+
+void check_options(const SweepOptions& opts) {
+  if (opts.out.empty()) throw std::invalid_argument("sweep: key 'out' is empty: an output folder is required");
+  if (opts.jobs < 1 || opts.jobs > 1024)
+    throw std::invalid_argument("sweep: key 'jobs' = " + std::to_string(opts.jobs) + ": must be in [1, 1024]");
+  if (!opts.shard.empty()) parse_shard(opts.shard);
+}
+
+SweepReport run_local(const SweepSpec& spec, const SweepOptions& opts) {
+  const fs::path& out = opts.out;
+  write_plan(spec, out);
+  const Selection sel = select(spec, opts, out);
+  const double timeout = effective_timeout(spec, opts);
+  Progress progress(opts.progress, spec.name, static_cast<long>(sel.selected.size()),
+                    static_cast<long>(sel.selected.size() - sel.todo.size()));
+  std::deque<SweepRun> pending(sel.todo.begin(), sel.todo.end());
+  std::map<pid_t, Child> active;
+  long executed = 0;
+  while (!pending.empty() || !active.empty()) {
+    while (!pending.empty() && static_cast<int>(active.size()) < opts.jobs) {
+      Child c = spawn(spec, pending.front(), out, opts);
+      pending.pop_front();
+      active.emplace(c.pid, c);
+    }
+    bool reaped = false;
+    for (auto it = active.begin(); it != active.end();) {
+      int status = 0;
+      const pid_t w = ::waitpid(it->first, &status, WNOHANG);
+      bool timed_out = false;
+      if (w == 0 && timeout > 0 && std::chrono::duration<double>(Clock::now() - it->second.start).count() > timeout) {
+        ::kill(it->first, SIGKILL);
+        ::waitpid(it->first, &status, 0);
+        timed_out = true;
+      } else if (w == 0 || (w < 0 && errno == EINTR)) {
+        ++it;
+        continue;
+      } else if (w < 0) {
+        throw std::runtime_error(std::string("sweep: waitpid: ") + std::strerror(errno));
+      }
+      const RunRecord r = finish(spec, it->second, status, timed_out, timeout, out);
+      write_result(spec, r, out, it->second.run);
+      progress.done(r);
+      ++executed;
+      reaped = true;
+      it = active.erase(it);
+    }
+    if (!reaped) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  SweepReport rep = write_outputs(spec, out);
+  rep.selected = static_cast<long>(sel.selected.size());
+  rep.skipped = static_cast<long>(sel.selected.size() - sel.todo.size());
+  rep.executed = executed;
+  return rep;
+}
+
+#ifdef FLOCKBOX_HAVE_MPI
+constexpr int kTagReady = 1, kTagResult = 2, kTagTask = 3, kTagStop = 4;
+
+SweepReport run_mpi_master(const SweepSpec& spec, const SweepOptions& opts, int size) {
+  const fs::path& out = opts.out;
+  const Selection sel = select(spec, opts, out);
+  Progress progress(opts.progress, spec.name, static_cast<long>(sel.selected.size()),
+                    static_cast<long>(sel.selected.size() - sel.todo.size()));
+  std::size_t next = 0;
+  int workers = size - 1;
+  long executed = 0;
+  while (workers > 0) {
+    MPI_Status st;
+    MPI_Probe(MPI_ANY_SOURCE, MPI_ANY_TAG, MPI_COMM_WORLD, &st);
+    int len = 0;
+    MPI_Get_count(&st, MPI_CHAR, &len);
+    std::string buf(static_cast<std::size_t>(len), '\0');
+    MPI_Recv(buf.data(), len, MPI_CHAR, st.MPI_SOURCE, st.MPI_TAG, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+    if (st.MPI_TAG == kTagResult) {
+      const RunRecord r = record_from_json(json::parse(buf));
+      write_result(spec, r, out, spec.runs[static_cast<std::size_t>(r.run)]);
+      progress.done(r);
+      ++executed;
+    }
+    if (next < sel.todo.size()) {
+      long idx = sel.todo[next++].index;
+      MPI_Send(&idx, 1, MPI_LONG, st.MPI_SOURCE, kTagTask, MPI_COMM_WORLD);
+    } else {
+      long none = -1;
+      MPI_Send(&none, 1, MPI_LONG, st.MPI_SOURCE, kTagStop, MPI_COMM_WORLD);
+      --workers;
+    }
+  }
+  SweepReport rep = write_outputs(spec, out);
+  rep.selected = static_cast<long>(sel.selected.size());
+  rep.skipped = static_cast<long>(sel.selected.size() - sel.todo.size());
+  rep.executed = executed;
+  return rep;
+}
+
+void run_mpi_worker(const SweepSpec& spec, const SweepOptions& opts) {
+  const double timeout = effective_timeout(spec, opts);
+  MPI_Send(nullptr, 0, MPI_CHAR, 0, kTagReady, MPI_COMM_WORLD);
+  while (true) {
+    long idx = -1;
+    MPI_Status st;
+    MPI_Recv(&idx, 1, MPI_LONG, 0, MPI_ANY_TAG, MPI_COMM_WORLD, &st);
+    if (st.MPI_TAG == kTagStop) return;
+    const SweepRun& run = spec.runs.at(static_cast<std::size_t>(idx));
+    const std::string msg = record_to_json(execute_blocking(spec, run, opts.out, opts, timeout), spec).dump();
+    MPI_Send(msg.data(), static_cast<int>(msg.size()), MPI_CHAR, 0, kTagResult, MPI_COMM_WORLD);
+  }
+}
+
+bool launched_by_mpirun() {
+  return std::getenv("OMPI_COMM_WORLD_SIZE") || std::getenv("PMI_SIZE") || std::getenv("PMIX_RANK");
+}
+#endif
+
+}  // namespace
+
+std::pair<int, int> parse_shard(const std::string& shard) {
+  const auto slash = shard.find('/');
+  int i = -1, n = -1;
+  try {
+    if (slash == std::string::npos) throw std::invalid_argument("no slash");
+    std::size_t a = 0, b = 0;
+    i = std::stoi(shard.substr(0, slash), &a);
+    n = std::stoi(shard.substr(slash + 1), &b);
+    if (a != slash || b != shard.size() - slash - 1) throw std::invalid_argument("trailing characters");
+  } catch (const std::exception&) {
+    throw std::invalid_argument("sweep: key 'shard' = \"" + shard + "\": must be i/N with integers 0 <= i < N");
+  }
+  if (n < 1 || i < 0 || i >= n)
+    throw std::invalid_argument("sweep: key 'shard' = \"" + shard + "\": must be i/N with 0 <= i < N");
+  return {i, n};
+}
+
+SweepReport run_sweep(const SweepSpec& spec, const SweepOptions& opts) {
+  check_options(opts);
+#ifdef FLOCKBOX_HAVE_MPI
+  int initialized = 0;
+  MPI_Initialized(&initialized);
+  if (opts.use_mpi && initialized) {
+    int size = 1, rank = 0;
+    MPI_Comm_size(MPI_COMM_WORLD, &size);
+    MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+    if (size > 1) {
+      if (rank == 0) write_plan(spec, opts.out);
+      MPI_Barrier(MPI_COMM_WORLD);
+      if (rank == 0) return run_mpi_master(spec, opts, size);
+      run_mpi_worker(spec, opts);
+      SweepReport rep;
+      rep.out = opts.out;
+      return rep;
+    }
+  }
+#endif
+  return run_local(spec, opts);
+}
+
+SweepReport merge_sweep(const fs::path& out) {
+  const SweepSpec plan = read_plan(out);
+  SweepReport rep = write_outputs(plan, out);
+  rep.selected = rep.total;
+  return rep;
+}
+
+std::vector<CellAggregate> load_sweep_aggregates(const fs::path& out) {
+  const SweepSpec plan = read_plan(out);
+  return aggregate_records(plan, collect(plan, out));
+}
+
+int sweep_main(const SweepOptions& in) {
+  SweepOptions opts = in;
+  bool we_initialized_mpi = false;
+  int rank = 0;
+#ifdef FLOCKBOX_HAVE_MPI
+  if (opts.use_mpi && !opts.merge && launched_by_mpirun()) {
+    int initialized = 0;
+    MPI_Initialized(&initialized);
+    if (!initialized) {
+      MPI_Init(nullptr, nullptr);
+      we_initialized_mpi = true;
+    }
+    MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+  }
+#endif
+  int code = 0;
+  try {
+    if (opts.merge) {
+      const fs::path out = !opts.out.empty() ? opts.out : fs::path(opts.spec);
+      if (out.empty()) throw std::invalid_argument("sweep --merge: key 'out' is empty: give the sweep output folder");
+      const SweepReport rep = merge_sweep(out);
+      if (opts.progress)
+        std::cerr << "sweep: merged " << rep.total << " planned runs in " << out.string() << " (" << rep.failed
+                  << " failed)\n";
+    } else {
+      if (opts.spec.empty()) throw std::invalid_argument("sweep: key 'spec' is empty: give a sweep JSON file");
+      const SweepSpec spec = load_sweep_spec(opts.spec);
+      if (opts.out.empty()) opts.out = fs::path("renders") / "sweeps" / spec.name;
+      const SweepReport rep = run_sweep(spec, opts);
+      if (rank == 0 && opts.progress)
+        std::cerr << "sweep " << spec.name << ": " << rep.selected << " runs (" << rep.skipped << " resumed, "
+                  << rep.executed << " run now, " << rep.failed << " failed) -> " << (opts.out / "results.csv").string()
+                  << ", " << (opts.out / "aggregate.csv").string() << "\n";
+    }
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "flockbox sweep: error: " << e.what() << "\n";
+    code = 2;
+  } catch (const ScenarioError& e) {
+    std::cerr << "flockbox sweep: error: " << e.what() << "\n";
+    code = 2;
+  } catch (const std::exception& e) {
+    std::cerr << "flockbox sweep: error: " << e.what() << "\n";
+    code = 1;
+  }
+#ifdef FLOCKBOX_HAVE_MPI
+  if (we_initialized_mpi) {
+    if (code != 0) MPI_Abort(MPI_COMM_WORLD, code);  // a bad spec on one rank stops every rank
+    MPI_Finalize();
+  }
+#endif
+  (void)we_initialized_mpi;
+  return code;
+}
+
+}  // namespace flockbox

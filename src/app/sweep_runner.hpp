@@ -1,0 +1,61 @@
+#pragma once
+// Runs a sweep: every (cell, seed) in its own forked process (a crash or a hang fails that run
+// only), resumable (runs with a result.json are skipped), --jobs K local parallelism, --shard i/N,
+// MPI master/worker when launched under mpirun, and results.csv / aggregate.csv rebuilt from the
+// runs folder (so --merge, resumed and uninterrupted sweeps give the same results.csv).
+//
+// Output folder:
+//   sweep.json                      the plan (axes, seeds, cells), read by --merge
+//   runs/<cell folder>/<seed>/      run_scenario's folder (summary.json, ...) + result.json
+//   results.csv, aggregate.csv      written atomically after every session
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "app/sweep_spec.hpp"
+#include "app/sweep_stats.hpp"
+
+namespace flockbox {
+
+struct SweepOptions {
+  std::string spec;               ///< sweep JSON file; with merge, the output folder may be given here instead
+  std::filesystem::path out;      ///< output folder; empty = renders/sweeps/<name>
+  int jobs = 1;                   ///< local parallel runs (processes), >= 1; ignored under MPI (one per worker rank)
+  std::string shard;              ///< "i/N" (0 <= i < N): only runs with index % N == i; empty = all
+  bool merge = false;             ///< only rebuild results.csv / aggregate.csv from <out>/runs
+  bool progress = true;           ///< progress lines on stderr (done/total, failures, ETA)
+  double timeout = -1.0;          ///< s per run; < 0 = the spec's "timeout" (0 = none)
+  bool use_mpi = true;            ///< MPI master/worker when built with MPI and launched with size > 1
+  /// Test hook, called in the forked child before the run (e.g. to crash on purpose).
+  std::function<void(const SweepRun&)> before_run;
+};
+
+struct SweepReport {
+  std::filesystem::path out;
+  long total = 0;     ///< runs in the plan
+  long selected = 0;  ///< runs in this shard
+  long skipped = 0;   ///< already had a result.json
+  long executed = 0;  ///< run in this session
+  long failed = 0;    ///< failed among all recorded runs of the shard
+  std::vector<CellAggregate> aggregates;  ///< over every recorded run (all shards present on disk)
+};
+
+/// Parses "i/N"; throws std::invalid_argument naming the value.
+std::pair<int, int> parse_shard(const std::string& shard);
+
+/// Runs the selected runs of `spec` into `opts.out` (must be set), then writes the CSVs. Throws
+/// std::invalid_argument on bad options. Under MPI, call on every rank (rank 0 reports).
+SweepReport run_sweep(const SweepSpec& spec, const SweepOptions& opts);
+
+/// Rebuilds results.csv and aggregate.csv from <out>/sweep.json and <out>/runs/**/result.json.
+SweepReport merge_sweep(const std::filesystem::path& out);
+
+/// Per-cell aggregates of a sweep folder (for plots), from its result.json files.
+std::vector<CellAggregate> load_sweep_aggregates(const std::filesystem::path& out);
+
+/// `flockbox sweep`: returns 0 when every selected run has a result (failed runs included),
+/// 1 on a runtime error, 2 on bad input (spec or options), with one line on stderr.
+int sweep_main(const SweepOptions& opts);
+
+}  // namespace flockbox

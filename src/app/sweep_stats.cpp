@@ -1,0 +1,234 @@
+#include "app/sweep_stats.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include "io/csv.hpp"
+
+namespace flockbox {
+namespace {
+
+using nlohmann::json;
+
+const json* at(const json& j, const char* pointer) {
+  const json::json_pointer p(pointer);
+  return j.contains(p) && !j[p].is_null() ? &j[p] : nullptr;
+}
+double num_or(const json& j, const char* pointer, double def) {
+  const json* v = at(j, pointer);
+  return v && v->is_number() ? v->get<double>() : def;
+}
+long int_or(const json& j, const char* pointer, long def) {
+  const json* v = at(j, pointer);
+  return v && v->is_number() ? v->get<long>() : def;
+}
+bool bool_or(const json& j, const char* pointer, bool def) {
+  const json* v = at(j, pointer);
+  return v && v->is_boolean() ? v->get<bool>() : def;
+}
+json num_json(double x) { return std::isfinite(x) ? json(x) : json(); }
+
+std::string fmt(double x) {
+  if (std::isnan(x)) return "";
+  std::string s;
+  append_number(s, x);
+  return s;
+}
+std::string fmt(long x) {
+  std::string s;
+  append_number(s, static_cast<long long>(x));
+  return s;
+}
+
+}  // namespace
+
+WilsonInterval wilson_interval(long k, long n, double z) {
+  if (n < 0 || k < 0 || k > n)
+    throw std::invalid_argument("wilson_interval: need 0 <= k <= n, got k = " + std::to_string(k) + ", n = " + std::to_string(n));
+  if (n == 0) return {0.0, 1.0};
+  const double nn = static_cast<double>(n), p = static_cast<double>(k) / nn, z2 = z * z;
+  const double denom = 1.0 + z2 / nn;
+  const double centre = (p + z2 / (2.0 * nn)) / denom;
+  const double half = z / denom * std::sqrt(p * (1.0 - p) / nn + z2 / (4.0 * nn * nn));
+  WilsonInterval w{std::max(0.0, centre - half), std::min(1.0, centre + half)};
+  if (k == 0) w.lo = 0.0;  // exact at the ends
+  if (k == n) w.hi = 1.0;
+  return w;
+}
+
+double median(std::vector<double> v) {
+  if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
+  std::sort(v.begin(), v.end());
+  const std::size_t m = v.size() / 2;
+  return v.size() % 2 ? v[m] : 0.5 * (v[m - 1] + v[m]);
+}
+
+void fill_metrics(RunRecord& r, const json& s) {
+  r.reached = bool_or(s, "/leader/reached_source", false);
+  r.time_to_source = r.reached ? num_or(s, "/leader/time_to_source", std::nan("")) : std::nan("");
+  r.agent_agent_contacts = int_or(s, "/contacts/agent_agent", 0);
+  r.agent_obstacle_contacts = int_or(s, "/contacts/agent_obstacle", 0);
+  r.collided = r.agent_agent_contacts > 0;
+  r.connected = bool_or(s, "/graph/stayed_connected", false);
+  r.deadlock = bool_or(s, "/deadlock/detected", false);
+  r.final_distance = num_or(s, "/leader/final_distance_to_source", std::nan(""));
+  r.min_surface_gap = num_or(s, "/contacts/min_surface_gap", std::nan(""));
+  r.min_h = num_or(s, "/safety/min_h", std::nan(""));
+  r.steps = int_or(s, "/steps", 0);
+  r.wall_seconds = num_or(s, "/wall_seconds", 0.0);
+  r.success = r.reached && !r.collided && r.connected;
+}
+
+json record_to_json(const RunRecord& r, const SweepSpec& spec) {
+  json axes = json::object();
+  for (std::size_t k = 0; k < spec.axes.size() && k < r.axis_values.size(); ++k) axes[spec.axes[k].key] = r.axis_values[k];
+  json j = {{"run", r.run},
+            {"cell", r.cell_id},
+            {"cell_index", r.cell},
+            {"seed", r.seed},
+            {"seed_index", r.seed_index},
+            {"axes", axes},
+            {"axis_values", r.axis_values},
+            {"status", r.ok ? "ok" : "failed"},
+            {"error", r.error},
+            {"wall_seconds", r.wall_seconds}};
+  if (r.ok)
+    j["metrics"] = {{"reached", r.reached},
+                    {"time_to_source", num_json(r.time_to_source)},
+                    {"agent_agent_contacts", r.agent_agent_contacts},
+                    {"agent_obstacle_contacts", r.agent_obstacle_contacts},
+                    {"collided", r.collided},
+                    {"stayed_connected", r.connected},
+                    {"deadlock", r.deadlock},
+                    {"final_distance", num_json(r.final_distance)},
+                    {"min_surface_gap", num_json(r.min_surface_gap)},
+                    {"min_h", num_json(r.min_h)},
+                    {"steps", r.steps},
+                    {"success", r.success}};
+  return j;
+}
+
+RunRecord record_from_json(const json& j) {
+  RunRecord r;
+  try {
+    r.run = j.at("run").get<long>();
+    r.cell_id = j.at("cell").get<std::string>();
+    r.cell = j.at("cell_index").get<int>();
+    r.seed = j.at("seed").get<std::uint64_t>();
+    r.seed_index = j.at("seed_index").get<int>();
+    for (const auto& v : j.at("axis_values")) r.axis_values.push_back(v);
+    r.ok = j.at("status").get<std::string>() == "ok";
+    r.error = j.value("error", "");
+    r.wall_seconds = j.value("wall_seconds", 0.0);
+  } catch (const json::exception& e) {
+    throw std::runtime_error(std::string("result.json: malformed record: ") + e.what());
+  }
+  if (r.ok && j.contains("metrics")) {
+    const json& m = j["metrics"];
+    r.reached = bool_or(m, "/reached", false);
+    r.time_to_source = num_or(m, "/time_to_source", std::nan(""));
+    r.agent_agent_contacts = int_or(m, "/agent_agent_contacts", 0);
+    r.agent_obstacle_contacts = int_or(m, "/agent_obstacle_contacts", 0);
+    r.collided = bool_or(m, "/collided", false);
+    r.connected = bool_or(m, "/stayed_connected", false);
+    r.deadlock = bool_or(m, "/deadlock", false);
+    r.final_distance = num_or(m, "/final_distance", std::nan(""));
+    r.min_surface_gap = num_or(m, "/min_surface_gap", std::nan(""));
+    r.min_h = num_or(m, "/min_h", std::nan(""));
+    r.steps = int_or(m, "/steps", 0);
+    r.success = bool_or(m, "/success", false);
+  }
+  return r;
+}
+
+std::vector<CellAggregate> aggregate_records(const SweepSpec& spec, const std::vector<RunRecord>& records) {
+  std::vector<CellAggregate> cells(spec.cells.size());
+  std::vector<std::vector<double>> tts(spec.cells.size()), wall(spec.cells.size());
+  for (const RunRecord& r : records) {
+    if (r.cell < 0 || static_cast<std::size_t>(r.cell) >= cells.size()) continue;
+    CellAggregate& c = cells[static_cast<std::size_t>(r.cell)];
+    ++c.n;
+    if (!r.ok) {
+      ++c.failed;
+      continue;
+    }
+    ++c.ok;
+    c.successes += r.success;
+    c.collisions += r.collided;
+    c.reached += r.reached;
+    if (r.reached && std::isfinite(r.time_to_source)) tts[static_cast<std::size_t>(r.cell)].push_back(r.time_to_source);
+    wall[static_cast<std::size_t>(r.cell)].push_back(r.wall_seconds);
+  }
+  std::vector<CellAggregate> out;
+  for (std::size_t i = 0; i < cells.size(); ++i) {
+    CellAggregate& c = cells[i];
+    if (c.n == 0) continue;
+    c.cell = spec.cells[i].index;
+    c.cell_id = spec.cells[i].id;
+    c.axis_values = spec.cells[i].values;
+    if (c.ok > 0) {
+      c.success_rate = static_cast<double>(c.successes) / static_cast<double>(c.ok);
+      c.collision_rate = static_cast<double>(c.collisions) / static_cast<double>(c.ok);
+    }
+    c.success_ci = wilson_interval(c.successes, c.ok);
+    c.collision_ci = wilson_interval(c.collisions, c.ok);
+    c.median_time_to_source = median(tts[i]);
+    c.median_wall_seconds = median(wall[i]);
+    out.push_back(c);
+  }
+  return out;
+}
+
+std::string csv_field(const std::string& s) {
+  if (s.find_first_of(",\"\n\r") == std::string::npos) return s;
+  std::string q = "\"";
+  for (char c : s) {
+    if (c == '"') q += '"';
+    q += c;
+  }
+  return q + "\"";
+}
+
+std::string results_csv(const SweepSpec& spec, const std::vector<RunRecord>& records) {
+  std::string out = "run,cell";
+  for (const auto& a : spec.axes) out += "," + csv_field(a.name);
+  out += ",seed,status,error,success,reached,time_to_source,collided,agent_agent_contacts,agent_obstacle_contacts,"
+         "stayed_connected,deadlock,final_distance,min_surface_gap,min_h,steps\n";
+  for (const RunRecord& r : records) {
+    out += fmt(r.run) + "," + csv_field(r.cell_id);
+    for (std::size_t k = 0; k < spec.axes.size(); ++k)
+      out += "," + csv_field(k < r.axis_values.size() ? format_axis_value(r.axis_values[k]) : "");
+    out += "," + std::to_string(r.seed) + "," + (r.ok ? "ok" : "failed") + "," + csv_field(r.error);
+    if (r.ok) {
+      out += "," + fmt(static_cast<long>(r.success)) + "," + fmt(static_cast<long>(r.reached)) + "," + fmt(r.time_to_source) +
+             "," + fmt(static_cast<long>(r.collided)) + "," + fmt(r.agent_agent_contacts) + "," +
+             fmt(r.agent_obstacle_contacts) + "," + fmt(static_cast<long>(r.connected)) + "," +
+             fmt(static_cast<long>(r.deadlock)) + "," + fmt(r.final_distance) + "," + fmt(r.min_surface_gap) + "," +
+             fmt(r.min_h) + "," + fmt(r.steps);
+    } else {
+      out += ",,,,,,,,,,,,";
+    }
+    out += "\n";
+  }
+  return out;
+}
+
+std::string aggregate_csv(const SweepSpec& spec, const std::vector<CellAggregate>& cells) {
+  std::string out = "cell";
+  for (const auto& a : spec.axes) out += "," + csv_field(a.name);
+  out += ",n,ok,failed,successes,success_rate,success_lo,success_hi,collisions,collision_rate,collision_lo,"
+         "collision_hi,reached,median_time_to_source,median_wall_seconds\n";
+  for (const CellAggregate& c : cells) {
+    out += csv_field(c.cell_id);
+    for (std::size_t k = 0; k < spec.axes.size(); ++k)
+      out += "," + csv_field(k < c.axis_values.size() ? format_axis_value(c.axis_values[k]) : "");
+    out += "," + fmt(c.n) + "," + fmt(c.ok) + "," + fmt(c.failed) + "," + fmt(c.successes) + "," + fmt(c.success_rate) +
+           "," + fmt(c.success_ci.lo) + "," + fmt(c.success_ci.hi) + "," + fmt(c.collisions) + "," +
+           fmt(c.collision_rate) + "," + fmt(c.collision_ci.lo) + "," + fmt(c.collision_ci.hi) + "," + fmt(c.reached) +
+           "," + fmt(c.median_time_to_source) + "," + fmt(c.median_wall_seconds) + "\n";
+  }
+  return out;
+}
+
+}  // namespace flockbox

@@ -1,0 +1,80 @@
+#pragma once
+// Parameters and results shared by the "paper" and "flockbox" safety filters (docs/safety.md).
+#include <cstdint>
+#include <vector>
+
+#include "safety/cbf_qp_problem.hpp"
+
+namespace flockbox {
+
+enum class AlphaKind : std::uint8_t { kLinear = 0, kCubic = 1 };  ///< α(h) = k h  |  α(h) = k h³
+
+struct SafetyParams {
+  // Band (gradient space) and ZCBF shape.
+  double r = 1.0;            ///< communication range: edge while μ_ij < r (gradient units; paper figs ~1–2)
+  double d_r = 0.2;          ///< safe margin: μ_ij > d_r (gradient units)
+  double epsilon = 0.1;      ///< ε in P_ij (s/m), > 0
+  // Paper QP.
+  double gamma_ref = 1.0;    ///< γ_ref,ij ≥ 0 (dimensionless)
+  AlphaKind alpha_kind = AlphaKind::kLinear;
+  double alpha_gain = 1.0;   ///< k in α(h) (1/s for linear)
+  // Input box U_adm.
+  double a_min = -2.0;       ///< m/s²
+  double a_max = 2.0;        ///< m/s²
+  double omega_min = -2.0;   ///< rad/s
+  double omega_max = 2.0;    ///< rad/s
+  // Paper-filter options beyond the paper (off by default).
+  double gamma_max = 0.0;    ///< cap on γ_ij (0 = none, the paper)
+  bool dt_guard = false;     ///< discrete-time guard (docs/safety.md §paper)
+  double dt = 0.01;          ///< control/physics step (s)
+  double k_a = 2.0;          ///< a_nom = k_a (v_nom − v) (1/s)
+  // Flockbox filter.
+  double lipschitz = 2.0;    ///< L: ‖∇J(p) − ∇J(q)‖ ≤ L‖p − q‖ (SignalField::curvature_upper, A)
+  double brake = 1.0;        ///< b: braking deceleration (m/s²), must be ≤ min(−a_min, a_max)
+  double band_margin = 0.02; ///< δ > 0 (gradient units): μ kept in [d_r + δ, r − δ]
+  double kappa = 0.9;        ///< κ ∈ (0, 1]: formation cap c_i ≤ κ (r − d_r − 2δ)/(2L)
+  double hold_speed = 1e-3;  ///< m/s: "held near v ≈ 0" threshold for band_conflict
+};
+
+inline SafetyParams DefaultSafetyParamsDef() { return SafetyParams{}; }
+
+struct NeighborSafetyTerms {
+  int id = -1;
+  double h = 0.0;        ///< h_ij (eq:hij)
+  double gamma = 0.0;    ///< γ*_ij (paper); 0 for flockbox
+  double lf = 0.0;       ///< Lf_i h_ij
+  double lg_a = 0.0;     ///< ∂h/∂v_i
+  double lg_w = 0.0;     ///< ∂h/∂θ_i
+  double mu = 0.0;       ///< μ_ij
+  bool active = false;   ///< paper: CBF row tight; flockbox: this edge's speed cap binds
+  // Flockbox only.
+  double sigma_lo = 0.0; ///< s_lo − L(c_i + c_j)
+  double sigma_up = 0.0; ///< s_up − L(c_i + c_j) (computed for every edge, enforced if adopted)
+  double v_cap = 0.0;    ///< |v'| bound this edge imposes (m/s)
+  bool adopted = false;  ///< upper band enforced (false = tentative edge)
+  std::uint8_t zcbf_flag = 0;  ///< ZcbfDegeneracy bits
+};
+
+/// One agent's filtered command and diagnostics. `neighbors` has one entry per current neighbour,
+/// in the order of LocalView::neighbors (heap vector: the filters are not on an allocation-free path).
+struct FilterResult {
+  double a = 0.0;            ///< m/s²
+  double omega = 0.0;        ///< rad/s
+  QpStatus status = QpStatus::kOptimal;
+  int iterations = 0;
+  int active_rows = 0;
+  double min_h = 0.0;        ///< min_j h_ij (0 with no neighbours)
+  std::vector<NeighborSafetyTerms> neighbors;
+  // Counters (per call; the simulation sums them).
+  int degenerate_speed = 0;  ///< |v| < hold_speed (paper's extended state is singular there)
+  int band_edge = 0;         ///< edges with h_ij ≤ 0 (μ outside (d_r, r)) or flockbox σ < 0
+  int coincident = 0;        ///< edges with d_ij ≈ 0 or μ ≈ 0
+  bool nan_input = false;    ///< non-finite input: brake with ω = 0
+  bool dt_guard_scaled = false;  ///< paper: the discrete-time guard shrank the command
+  bool infeasible = false;   ///< no admissible command satisfies the constraints: brake with ω = 0
+  bool band_conflict = false;///< flockbox: a band cap holds the agent near v ≈ 0 against its nominal (Lemma lemma:equil)
+  int tentative = 0;         ///< flockbox: current edges whose upper band is not (yet) enforced
+  int adopted_lost = 0;      ///< flockbox: adopted edges no longer in the view (assumption violated)
+};
+
+}  // namespace flockbox

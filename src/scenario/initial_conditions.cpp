@@ -1,0 +1,201 @@
+#include "scenario/initial_conditions.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <sstream>
+
+#include "core/random.hpp"
+#include "scenario/field_factory.hpp"
+#include "scenario/scenario_error.hpp"
+
+namespace flockbox {
+namespace {
+
+std::string fmt(double x) {
+  std::ostringstream s;
+  s.precision(6);
+  s << x;
+  return s.str();
+}
+
+// Connected components over mu_ij < r (brute force: load time only).
+int count_components(const std::vector<Vec2>& g, double r, std::vector<int>& comp) {
+  const int n = static_cast<int>(g.size());
+  comp.assign(n, -1);
+  int c = 0;
+  std::vector<int> stack;
+  for (int s = 0; s < n; ++s) {
+    if (comp[s] >= 0) continue;
+    comp[s] = c;
+    stack.push_back(s);
+    while (!stack.empty()) {
+      const int i = stack.back();
+      stack.pop_back();
+      for (int j = 0; j < n; ++j)
+        if (comp[j] < 0 && (g[i] - g[j]).norm() < r) {
+          comp[j] = c;
+          stack.push_back(j);
+        }
+    }
+    ++c;
+  }
+  return c;
+}
+
+}  // namespace
+
+double distance_to_obstacle(const ObstacleDef& o, const Vec2& p) {
+  switch (o.kind) {
+    case ObstacleDef::Kind::kCircle:
+      return (p - o.center).norm() - o.radius;
+    case ObstacleDef::Kind::kBox: {
+      const double c = std::cos(o.angle), s = std::sin(o.angle);
+      const Vec2 d = p - o.center;
+      const Vec2 local(c * d.x() + s * d.y(), -s * d.x() + c * d.y());
+      const Vec2 q = local.cwiseAbs() - o.half_extents;
+      const Vec2 qpos = q.cwiseMax(0.0);
+      return qpos.norm() + std::min(std::max(q.x(), q.y()), 0.0);
+    }
+    case ObstacleDef::Kind::kPolygon: {
+      const size_t m = o.vertices.size();
+      double best = INFINITY;
+      bool inside = true;
+      for (size_t i = 0; i < m; ++i) {
+        const Vec2& a = o.vertices[i];
+        const Vec2& b = o.vertices[(i + 1) % m];
+        const Vec2 e = b - a;
+        const double t = std::clamp((p - a).dot(e) / e.squaredNorm(), 0.0, 1.0);
+        best = std::min(best, (p - (a + t * e)).norm());
+        if (e.x() * (p - a).y() - e.y() * (p - a).x() < 0) inside = false;  // CCW: left of every edge
+      }
+      return inside ? -best : best;
+    }
+  }
+  return INFINITY;
+}
+
+void resolve_initial_conditions(Scenario& s) {
+  const auto field = make_field(s.field);
+  const std::string& file = s.source_file;
+  const bool filtered = s.safety.filter != FilterKind::kOff;
+  const double band_lo = s.safety.d_r;
+  auto obstacle_clear = [&](const Vec2& p, double gap) {
+    for (const auto& o : s.obstacles)
+      if (distance_to_obstacle(o, p) < s.radius + gap) return false;
+    if (s.arena.enabled) {
+      if (p.x() - s.radius - gap < s.arena.xmin || p.x() + s.radius + gap > s.arena.xmax ||
+          p.y() - s.radius - gap < s.arena.ymin || p.y() + s.radius + gap > s.arena.ymax)
+        return false;
+    }
+    return true;
+  };
+
+  if (s.random_init.enabled) {
+    // Grow a connected cluster from the leader: each new agent is placed at a gradient distance
+    // in the band from a random placed agent, clear of all bodies, and (with a filter) keeping
+    // every new edge inside the band.
+    Rng rng(s.seed * 0x9E3779B97F4A7C15ull + 0x5EEDull);
+    const auto& R = s.random_init;
+    const double A = field->curvature_upper(), B = field->curvature_lower();
+    const double mu_lo = std::max(band_lo * 1.15, 1e-9);
+    const double mu_hi = (s.graph == GraphMode::kComplete ? s.d_star * 2.0 : s.r) * 0.85;
+    std::vector<Vec2> pos, grad;
+    pos.reserve(s.n);
+    grad.reserve(s.n);
+    int attempts = 0;
+    while (static_cast<int>(pos.size()) < s.n) {
+      if (++attempts > R.max_attempts)
+        throw ScenarioError(file + ": key 'agents.random' = region [" + fmt(R.xmin) + ", " + fmt(R.ymin) + ", " +
+                            fmt(R.xmax) + ", " + fmt(R.ymax) + "]: could place only " + std::to_string(pos.size()) +
+                            " of " + std::to_string(s.n) + " agents after " + std::to_string(R.max_attempts) +
+                            " attempts (connected start, no overlaps" + (filtered ? ", edges inside the band" : "") +
+                            "); enlarge the region or lower the count");
+      Vec2 p;
+      if (pos.empty()) {
+        p = Vec2(rng.uniform(R.xmin, R.xmax), rng.uniform(R.ymin, R.ymax));
+      } else {
+        const Vec2& anchor = pos[rng.index(pos.size())];
+        const double ang = rng.uniform(-std::numbers::pi, std::numbers::pi);
+        const double d = rng.uniform(mu_lo / B, mu_hi / A);
+        p = anchor + d * Vec2(std::cos(ang), std::sin(ang));
+      }
+      if (p.x() < R.xmin || p.x() > R.xmax || p.y() < R.ymin || p.y() > R.ymax) continue;
+      if (!obstacle_clear(p, R.min_gap)) continue;
+      const Vec2 g = field->gradient(p);
+      bool ok = true, linked = pos.empty();
+      for (size_t k = 0; k < pos.size() && ok; ++k) {
+        if ((p - pos[k]).norm() < 2 * s.radius + R.min_gap) ok = false;
+        const double mu = (g - grad[k]).norm();
+        if (mu < s.r || s.graph == GraphMode::kComplete) {
+          if (mu < s.r) linked = true;
+          if (filtered && mu <= mu_lo) ok = false;
+        }
+      }
+      if (!ok || !linked) continue;
+      pos.push_back(p);
+      grad.push_back(g);
+    }
+    s.initial.clear();
+    for (int i = 0; i < s.n; ++i) {
+      InitialAgentState st;
+      st.p = pos[i];
+      st.theta = rng.uniform(-std::numbers::pi, std::numbers::pi);
+      st.v = R.max_speed > 0 ? rng.uniform(0.0, R.max_speed) : 0.0;
+      s.initial.push_back(st);
+    }
+    // Agent 0 was the seed of the cluster; make it the leader's state so the leader has a neighbour.
+    std::swap(s.initial[0], s.initial[s.leader]);
+  }
+
+  // --- checks that apply to listed and generated states alike ---
+  const int n = s.n;
+  std::vector<Vec2> g(n);
+  for (int i = 0; i < n; ++i) {
+    g[i] = field->gradient(s.initial[i].p);
+    if (!obstacle_clear(s.initial[i].p, 0.0))
+      throw ScenarioError(file + ": key 'agents.initial[" + std::to_string(i) + "]' = [" + fmt(s.initial[i].p.x()) +
+                          ", " + fmt(s.initial[i].p.y()) + "]: agent body overlaps an obstacle or the arena wall");
+  }
+  for (int i = 0; i < n; ++i)
+    for (int j = i + 1; j < n; ++j) {
+      const double d = (s.initial[i].p - s.initial[j].p).norm();
+      if (d < 2 * s.radius)
+        throw ScenarioError(file + ": key 'agents.initial' = agents " + std::to_string(i) + " and " + std::to_string(j) +
+                            ": initial bodies overlap (centres " + fmt(d) + " m apart, radii sum " +
+                            fmt(2 * s.radius) + " m)");
+    }
+  if (s.graph == GraphMode::kDynamic) {
+    std::vector<int> comp;
+    const int c = count_components(g, s.r, comp);
+    if (c != 1)
+      throw ScenarioError(file + ": key 'agents.initial': the initial graph (mu_ij < r = " + fmt(s.r) + ") has " +
+                          std::to_string(c) +
+                          " components; Theorems thm:ori_uncon_flock/thm:connectivity assume a connected start");
+    bool has_nb = false;
+    for (int j = 0; j < n; ++j)
+      if (j != s.leader && (g[j] - g[s.leader]).norm() < s.r) has_nb = true;
+    if (!has_nb)
+      throw ScenarioError(file + ": key 'agents.leader' = " + std::to_string(s.leader) +
+                          ": the leader has no neighbour at t = 0; the theorems assume it neighbours a follower");
+    if (filtered) {
+      for (int i = 0; i < n; ++i)
+        for (int j = i + 1; j < n; ++j) {
+          const double mu = (g[i] - g[j]).norm();
+          if (mu < s.r && mu <= s.safety.d_r)
+            throw ScenarioError(file + ": key 'agents.initial' = agents " + std::to_string(i) + " and " +
+                                std::to_string(j) + ": initial mu_ij = " + fmt(mu) + " <= d_r = " +
+                                fmt(s.safety.d_r) + "; the CBF needs every initial edge inside d_r < mu < r (h > 0)");
+        }
+    }
+  }
+  if (s.safety.require_collision_free) {
+    const double need = 2.0 * s.radius * field->curvature_upper();
+    if (s.safety.d_r < need)
+      throw ScenarioError(file + ": key 'safety.d_r' = " + fmt(s.safety.d_r) +
+                          ": require_collision_free needs the radius rule d_r >= 2*radius*A = " + fmt(need) +
+                          " (radius " + fmt(s.radius) + " m, A = " + fmt(field->curvature_upper()) + ")");
+  }
+}
+
+}  // namespace flockbox

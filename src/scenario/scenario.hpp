@@ -1,0 +1,121 @@
+#pragma once
+// The constant model of one experiment (MuJoCo's mjModel): everything a run needs, validated at
+// load (scenario_loader.hpp). The mutable state lives in sim/simulation.hpp.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "core/math_types.hpp"
+#include "world/world_defs.hpp"
+
+namespace flockbox {
+
+enum class FlockingLaw { kOrientationFree, kOrientationBased };
+enum class GraphMode { kDynamic, kComplete };
+enum class FilterKind { kOff, kPaper, kFlockbox };
+enum class AlphaChoice { kLinear, kCubic };
+enum class QpBackendChoice { kFast, kCgal };
+enum class CommModel { kGradient, kLineOfSight };
+
+/// J = −(p−c)ᵀH(p−c) (type "quadratic") or the log-cosh bowl (type "log_cosh").
+struct FieldSpec {
+  std::string type = "quadratic";
+  Mat2 H = Mat2::Identity();  ///< SPD (1/m² · signal)
+  Vec2 center = Vec2::Zero(); ///< source position (m)
+  double beta = 0.0;          ///< log_cosh only: weight of the log-cosh terms
+  struct Term {
+    Vec2 w;
+    double s;
+  };
+  std::vector<Term> terms;    ///< log_cosh only
+};
+
+struct InitialAgentState {
+  Vec2 p = Vec2::Zero();  ///< m
+  double theta = 0.0;     ///< rad
+  double v = 0.0;         ///< m/s
+};
+
+/// Random initial states: a connected cluster grown from the leader inside `region`.
+struct RandomInitSpec {
+  bool enabled = false;
+  double xmin = -5, ymin = -5, xmax = 5, ymax = 5;  ///< m
+  double min_gap = 0.1;                            ///< minimum surface gap between bodies (m)
+  double max_speed = 0.0;                          ///< initial |v| drawn in [0, max_speed] (m/s)
+  int max_attempts = 200000;
+};
+
+struct SafetySpec {
+  FilterKind filter = FilterKind::kOff;
+  double d_r = 0.5;          ///< minimum safe gradient difference (signal/m)
+  double epsilon = 0.1;      ///< ZCBF offset ε (s/m)
+  double gamma_ref = 1.0;    ///< γ_ref for every edge
+  AlphaChoice alpha = AlphaChoice::kLinear;
+  double alpha_gain = 1.0;   ///< α(h) = gain·h or gain·h³
+  double a_min = -2.0, a_max = 2.0;          ///< m/s²
+  double omega_min = -3.0, omega_max = 3.0;  ///< rad/s
+  double gamma_max = 0.0;    ///< 0 = no cap (the paper)
+  bool dt_guard = false;     ///< discrete-time guard (beyond the paper)
+  QpBackendChoice qp = QpBackendChoice::kFast;
+  double braking = 0.0;      ///< flockbox filter: braking deceleration b (m/s²); 0 = min(−a_min, a_max)
+  double margin = 0.0;       ///< flockbox filter: band margin δ (signal/m); 0 = 1e-3·(r − d_r)
+  bool require_collision_free = false;  ///< fail at load when the radius rule does not hold
+  bool obstacles = false;    ///< add agent–obstacle ZCBF rows (beyond the paper)
+  double obstacle_margin = 0.05;  ///< m
+  double sensing_range = 2.0;     ///< m, obstacle sensing range
+};
+
+struct Scenario {
+  std::string name;
+  std::string description;
+  std::string source_file;   ///< where it was loaded from (messages)
+  nlohmann::json json;       ///< the validated document with defaults filled in (recorded in the run folder)
+
+  std::uint64_t seed = 1;
+  double dt = 0.01;          ///< s
+  long steps = 2000;
+  int record_every = 1;      ///< trace rows every k steps (the last step is always recorded)
+
+  FieldSpec field;
+
+  int n = 5;
+  int leader = 0;
+  double radius = 0.05;      ///< m
+  double density = 1.0;      ///< kg/m²
+  std::vector<InitialAgentState> initial;  ///< (n) listed, or generated from random_init and the seed
+  RandomInitSpec random_init;
+
+  FlockingLaw law = FlockingLaw::kOrientationBased;
+  double k_v = 0.3, k_omega = 1.0;          ///< leader, eq:SS
+  double d_star = 1.0;                      ///< desired gradient difference d* (signal/m)
+  double K_f = 5.0, d_o = 0.1;              ///< orientation-free law
+  double k_fv = 1.0, k_fomega = 1.0;        ///< orientation-based law
+  int implicit_max_iters = 100;
+  double implicit_tol = 1e-12;
+
+  GraphMode graph = GraphMode::kDynamic;
+  double r = 10.0;           ///< communication range in gradient space (signal/m)
+  CommModel comm = CommModel::kGradient;
+
+  SafetySpec safety;
+
+  ActuationMode actuation = ActuationMode::kVelocity;
+  double k_a = 5.0;          ///< a_nom = k_a (v_nom − v) (1/s)
+  double friction = 0.3;
+  double restitution = 0.0;
+  double torque_gain = 50.0; ///< force mode ω tracking (1/s)
+
+  ArenaDef arena;
+  std::vector<ObstacleDef> obstacles;
+
+  double noise_std = 0.0;    ///< gradient measurement noise (signal/m), beyond the paper
+  std::uint64_t noise_seed = 7;
+
+  double source_tolerance = 0.1;  ///< m
+  double deadlock_speed = 1e-3;   ///< m/s
+  double deadlock_time = 5.0;     ///< s
+};
+
+}  // namespace flockbox

@@ -1,0 +1,482 @@
+#include "scenario/scenario_loader.hpp"
+
+#include <cmath>
+#include <fstream>
+#include <numbers>
+#include <sstream>
+
+#include "core/random.hpp"
+#include "io/atomic_file.hpp"
+#include "scenario/field_factory.hpp"
+#include "scenario/initial_conditions.hpp"
+#include "scenario/json_reader.hpp"
+
+namespace flockbox {
+namespace {
+
+std::string fmt(double x) {
+  std::ostringstream s;
+  s << x;
+  return s.str();
+}
+
+Vec2 read_vec2(JsonReader& r, const std::string& key, const Vec2& def) {
+  const auto* v = r.raw(key);
+  if (!v) {
+    r.resolved()[key] = {def.x(), def.y()};
+    return def;
+  }
+  if (!v->is_array() || v->size() != 2 || !(*v)[0].is_number() || !(*v)[1].is_number())
+    r.fail(key, *v, "must be [x, y] numbers");
+  Vec2 out((*v)[0].get<double>(), (*v)[1].get<double>());
+  if (!out.allFinite()) r.fail(key, *v, "must be finite");
+  return out;
+}
+
+Vec2 vec2_of(const nlohmann::json& v, JsonReader& r, const std::string& key) {
+  if (!v.is_array() || v.size() != 2 || !v[0].is_number() || !v[1].is_number())
+    r.fail(key, v, "must be [x, y] numbers");
+  return {v[0].get<double>(), v[1].get<double>()};
+}
+
+void positive(JsonReader& r, const std::string& key, double x) {
+  if (!(x > 0)) r.fail(key, x, "must be > 0");
+}
+
+FieldSpec read_field(JsonReader& root) {
+  FieldSpec f;
+  auto o = root.object("field");
+  if (!o) {
+    root.resolved()["field"] = {{"type", "quadratic"}, {"H", {{1, 0}, {0, 1}}}, {"center", {0, 0}}};
+    return f;
+  }
+  f.type = o->choice("type", "quadratic", {"quadratic", "log_cosh"});
+  f.center = read_vec2(*o, "center", Vec2::Zero());
+  const bool has_h = o->has("H");
+  const bool has_axes = o->has("eigenvalues");
+  if (has_h && has_axes) o->fail_rule("field: give either 'H' or 'eigenvalues' (+ 'rotation_deg'), not both");
+  if (has_h) {
+    const auto* h = o->raw("H");
+    if (!h->is_array() || h->size() != 2 || !(*h)[0].is_array() || !(*h)[1].is_array() || (*h)[0].size() != 2 ||
+        (*h)[1].size() != 2)
+      o->fail("H", *h, "must be a 2x2 array [[h11, h12], [h21, h22]]");
+    for (int i = 0; i < 2; ++i)
+      for (int j = 0; j < 2; ++j) {
+        if (!(*h)[i][j].is_number()) o->fail("H", *h, "entries must be numbers");
+        f.H(i, j) = (*h)[i][j].get<double>();
+      }
+    if (std::abs(f.H(0, 1) - f.H(1, 0)) > 1e-12 * (1 + f.H.norm())) o->fail("H", *h, "must be symmetric");
+    Eigen::SelfAdjointEigenSolver<Mat2> es(f.H);
+    if (!(es.eigenvalues()(0) > 0))
+      o->fail("H", *h, "must be positive definite (eigenvalues " + fmt(es.eigenvalues()(0)) + ", " +
+                           fmt(es.eigenvalues()(1)) + "); J = -(p-c)^T H (p-c) must be strongly concave");
+  } else {
+    o->raw("H");
+    double l1 = 1, l2 = 1;
+    if (const auto* e = o->raw("eigenvalues")) {
+      const Vec2 ev = vec2_of(*e, *o, "eigenvalues");
+      l1 = ev.x();
+      l2 = ev.y();
+      if (!(l1 > 0 && l2 > 0)) o->fail("eigenvalues", *e, "must both be > 0 (strong concavity)");
+    }
+    const double rot = o->number("rotation_deg", 0.0) * std::numbers::pi / 180.0;
+    Eigen::Matrix2d R;
+    R << std::cos(rot), -std::sin(rot), std::sin(rot), std::cos(rot);
+    f.H = R * Eigen::Vector2d(l1, l2).asDiagonal() * R.transpose();
+    f.H(0, 1) = f.H(1, 0) = 0.5 * (f.H(0, 1) + f.H(1, 0));
+  }
+  if (f.type == "log_cosh") {
+    f.beta = o->number("beta", 0.5);
+    if (f.beta < 0) o->fail("beta", f.beta, "must be >= 0");
+    if (const auto* t = o->raw("terms")) {
+      if (!t->is_array()) o->fail("terms", *t, "must be an array of {\"w\": [x, y], \"s\": scale}");
+      for (const auto& term : *t) {
+        if (!term.is_object() || !term.contains("w") || !term.contains("s") || term.size() != 2)
+          o->fail("terms", term, "each term must be exactly {\"w\": [x, y], \"s\": scale}");
+        FieldSpec::Term tt{vec2_of(term["w"], *o, "terms.w"), term["s"].get<double>()};
+        if (!(tt.s > 0)) o->fail("terms.s", term["s"], "must be > 0");
+        f.terms.push_back(tt);
+      }
+    } else {
+      f.terms = {{Vec2(1, 0), 1.0}, {Vec2(0.6, 0.8), 2.0}};
+    }
+  } else {
+    o->raw("beta");
+    o->raw("terms");
+    if (o->has("beta") || o->has("terms")) o->fail_rule("field: 'beta' and 'terms' apply to type \"log_cosh\" only");
+  }
+  o->resolved()["H"] = {{f.H(0, 0), f.H(0, 1)}, {f.H(1, 0), f.H(1, 1)}};
+  o->finish();
+  root.resolved()["field"] = o->resolved();
+  return f;
+}
+
+ObstacleDef read_obstacle(const nlohmann::json& j, JsonReader& parent, size_t index) {
+  const std::string key = "obstacles[" + std::to_string(index) + "]";
+  if (!j.is_object()) parent.fail(key, j, "must be an object");
+  JsonReader o(j, parent.key_path(key), parent.file());
+  ObstacleDef d{};
+  const std::string type = o.choice("type", "circle", {"circle", "box", "polygon"});
+  if (type == "circle") {
+    d.kind = ObstacleDef::Kind::kCircle;
+    d.center = read_vec2(o, "center", Vec2::Zero());
+    d.radius = o.number_required("radius");
+    positive(o, "radius", d.radius);
+  } else if (type == "box") {
+    d.kind = ObstacleDef::Kind::kBox;
+    d.center = read_vec2(o, "center", Vec2::Zero());
+    d.half_extents = read_vec2(o, "half_extents", Vec2(0.5, 0.5));
+    if (!(d.half_extents.x() > 0 && d.half_extents.y() > 0))
+      o.fail("half_extents", {d.half_extents.x(), d.half_extents.y()}, "must both be > 0");
+    d.angle = o.number("angle_deg", 0.0) * std::numbers::pi / 180.0;
+  } else {
+    d.kind = ObstacleDef::Kind::kPolygon;
+    const auto* v = o.raw("vertices");
+    if (!v || !v->is_array() || v->size() < 3 || v->size() > 8)
+      o.fail("vertices", v ? *v : nlohmann::json(), "must be 3 to 8 [x, y] points of a convex polygon (Box2D limit 8)");
+    for (const auto& p : *v) d.vertices.push_back(vec2_of(p, o, "vertices"));
+    // Convex and counter-clockwise (clockwise input is reversed).
+    double area2 = 0;
+    const size_t m = d.vertices.size();
+    for (size_t i = 0; i < m; ++i) {
+      const Vec2& a = d.vertices[i];
+      const Vec2& b = d.vertices[(i + 1) % m];
+      area2 += a.x() * b.y() - b.x() * a.y();
+    }
+    if (area2 < 0) std::reverse(d.vertices.begin(), d.vertices.end());
+    for (size_t i = 0; i < m; ++i) {
+      const Vec2 e1 = d.vertices[(i + 1) % m] - d.vertices[i];
+      const Vec2 e2 = d.vertices[(i + 2) % m] - d.vertices[(i + 1) % m];
+      if (e1.x() * e2.y() - e1.y() * e2.x() <= 0) o.fail("vertices", *v, "polygon must be strictly convex");
+    }
+    Vec2 c = Vec2::Zero();
+    for (const auto& p : d.vertices) c += p;
+    d.center = c / static_cast<double>(m);
+  }
+  o.finish();
+  return d;
+}
+
+}  // namespace
+
+nlohmann::json read_scenario_json(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw ScenarioError(path + ": cannot open the scenario file");
+  try {
+    return nlohmann::json::parse(in, nullptr, true, /*ignore_comments=*/false);
+  } catch (const nlohmann::json::parse_error& e) {
+    throw ScenarioError(path + ": JSON syntax error: " + std::string(e.what()));
+  }
+}
+
+void set_dotted(nlohmann::json& doc, const std::string& dotted_key, const nlohmann::json& value) {
+  nlohmann::json* cur = &doc;
+  size_t start = 0;
+  while (true) {
+    const size_t dot = dotted_key.find('.', start);
+    const std::string part = dotted_key.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
+    if (part.empty()) throw ScenarioError("override '" + dotted_key + "': empty key part");
+    if (!cur->is_object()) throw ScenarioError("override '" + dotted_key + "': '" + part + "' is inside a non-object");
+    if (dot == std::string::npos) {
+      (*cur)[part] = value;
+      return;
+    }
+    if (!cur->contains(part) || (*cur)[part].is_null()) (*cur)[part] = nlohmann::json::object();
+    cur = &(*cur)[part];
+    start = dot + 1;
+  }
+}
+
+void apply_overrides(nlohmann::json& doc, const std::vector<std::string>& assignments) {
+  for (const auto& a : assignments) {
+    const size_t eq = a.find('=');
+    if (eq == std::string::npos || eq == 0) throw ScenarioError("--set '" + a + "': expected key=value");
+    const std::string key = a.substr(0, eq);
+    const std::string val = a.substr(eq + 1);
+    nlohmann::json v;
+    try {
+      v = nlohmann::json::parse(val);
+    } catch (const nlohmann::json::parse_error&) {
+      v = val;  // bare words are strings: --set safety.filter=paper
+    }
+    set_dotted(doc, key, v);
+  }
+}
+
+Scenario load_scenario(const nlohmann::json& doc, const std::string& source) {
+  Scenario s;
+  s.source_file = source;
+  JsonReader root(doc, "", source);
+  s.name = root.string("name", "scenario");
+  if (s.name.empty() || s.name.find('/') != std::string::npos) root.fail("name", s.name, "must be a non-empty name without '/'");
+  s.description = root.string("description", "");
+  const long seed = root.integer("seed", 1);
+  if (seed < 0) root.fail("seed", seed, "must be >= 0");
+  s.seed = static_cast<std::uint64_t>(seed);
+  s.dt = root.number("dt", 0.01);
+  if (!(s.dt > 0 && s.dt <= 0.1)) root.fail("dt", s.dt, "must be in (0, 0.1] s");
+  s.steps = root.integer("steps", 2000);
+  if (s.steps < 1 || s.steps > 100000000) root.fail("steps", s.steps, "must be in [1, 1e8]");
+  s.record_every = static_cast<int>(root.integer("record_every", 1));
+  if (s.record_every < 1) root.fail("record_every", s.record_every, "must be >= 1");
+
+  s.field = read_field(root);
+
+  // --- agents ---
+  {
+    auto o = root.object("agents");
+    if (!o) root.fail_rule("key 'agents' is required");
+    s.n = static_cast<int>(o->integer("count", 5));
+    if (s.n < 2 || s.n > 100000) o->fail("count", s.n, "must be in [2, 100000] (n >= 2: a leader and at least one follower)");
+    s.leader = static_cast<int>(o->integer("leader", 0));
+    if (s.leader < 0 || s.leader >= s.n)
+      o->fail("leader", s.leader, "must be an agent index in [0, " + std::to_string(s.n - 1) + "] (exactly one leader)");
+    s.radius = o->number("radius", 0.05);
+    positive(*o, "radius", s.radius);
+    s.density = o->number("density", 1.0);
+    positive(*o, "density", s.density);
+    const auto* init = o->raw("initial");
+    auto rnd = o->object("random");
+    if (init && rnd) o->fail_rule("agents: give either 'initial' or 'random', not both");
+    if (!init && !rnd) o->fail_rule("agents: give 'initial' (a list of [x, y, theta(, v)]) or 'random' {region, min_gap}");
+    if (init) {
+      if (!init->is_array() || static_cast<int>(init->size()) != s.n)
+        o->fail("initial", *init, "must list exactly agents.count = " + std::to_string(s.n) + " states");
+      for (size_t i = 0; i < init->size(); ++i) {
+        const auto& a = (*init)[i];
+        if (!a.is_array() || a.size() < 3 || a.size() > 4)
+          o->fail("initial[" + std::to_string(i) + "]", a, "must be [x, y, theta_rad] or [x, y, theta_rad, v]");
+        InitialAgentState st;
+        for (const auto& x : a)
+          if (!x.is_number() || !std::isfinite(x.get<double>()))
+            o->fail("initial[" + std::to_string(i) + "]", a, "entries must be finite numbers");
+        st.p = Vec2(a[0].get<double>(), a[1].get<double>());
+        st.theta = a[2].get<double>();
+        st.v = a.size() == 4 ? a[3].get<double>() : 0.0;
+        s.initial.push_back(st);
+      }
+    } else {
+      s.random_init.enabled = true;
+      const auto* reg = rnd->raw("region");
+      if (!reg || !reg->is_array() || reg->size() != 4)
+        rnd->fail("region", reg ? *reg : nlohmann::json(), "must be [xmin, ymin, xmax, ymax] (m)");
+      s.random_init.xmin = (*reg)[0].get<double>();
+      s.random_init.ymin = (*reg)[1].get<double>();
+      s.random_init.xmax = (*reg)[2].get<double>();
+      s.random_init.ymax = (*reg)[3].get<double>();
+      if (!(s.random_init.xmax > s.random_init.xmin && s.random_init.ymax > s.random_init.ymin))
+        rnd->fail("region", *reg, "needs xmax > xmin and ymax > ymin");
+      s.random_init.min_gap = rnd->number("min_gap", 0.1);
+      if (s.random_init.min_gap < 0) rnd->fail("min_gap", s.random_init.min_gap, "must be >= 0");
+      s.random_init.max_speed = rnd->number("max_speed", 0.0);
+      if (s.random_init.max_speed < 0) rnd->fail("max_speed", s.random_init.max_speed, "must be >= 0");
+      s.random_init.max_attempts = static_cast<int>(rnd->integer("max_attempts", 200000));
+      rnd->finish();
+      o->resolved()["random"] = rnd->resolved();
+    }
+    o->finish();
+    root.resolved()["agents"] = o->resolved();
+  }
+
+  // --- leader and followers ---
+  {
+    auto o = root.object("leader");
+    if (o) {
+      s.k_v = o->number("k_v", s.k_v);
+      s.k_omega = o->number("k_omega", s.k_omega);
+      positive(*o, "k_v", s.k_v);
+      positive(*o, "k_omega", s.k_omega);
+      o->finish();
+      root.resolved()["leader"] = o->resolved();
+    }
+  }
+  {
+    auto o = root.object("followers");
+    if (!o) root.fail_rule("key 'followers' is required (law, d_star and gains)");
+    const std::string law = o->choice("law", "orientation_based", {"orientation_free", "orientation_based"});
+    s.law = law == "orientation_free" ? FlockingLaw::kOrientationFree : FlockingLaw::kOrientationBased;
+    s.d_star = o->number_required("d_star");
+    positive(*o, "d_star", s.d_star);
+    if (s.law == FlockingLaw::kOrientationFree) {
+      s.K_f = o->number("K_f", 5.0);
+      s.d_o = o->number("d_o", 0.1);
+      positive(*o, "K_f", s.K_f);
+      positive(*o, "d_o", s.d_o);
+      if (o->has("k_fv") || o->has("k_fomega")) o->fail_rule("followers: k_fv/k_fomega belong to law \"orientation_based\"");
+    } else {
+      s.k_fv = o->number("k_fv", 1.0);
+      s.k_fomega = o->number("k_fomega", 1.0);
+      positive(*o, "k_fv", s.k_fv);
+      positive(*o, "k_fomega", s.k_fomega);
+      if (o->has("K_f") || o->has("d_o")) o->fail_rule("followers: K_f/d_o belong to law \"orientation_free\"");
+    }
+    s.implicit_max_iters = static_cast<int>(o->integer("implicit_max_iters", 100));
+    s.implicit_tol = o->number("implicit_tol", 1e-12);
+    if (s.implicit_max_iters < 1) o->fail("implicit_max_iters", s.implicit_max_iters, "must be >= 1");
+    o->finish();
+    root.resolved()["followers"] = o->resolved();
+  }
+
+  // --- graph ---
+  {
+    auto o = root.object("graph");
+    if (!o) root.fail_rule("key 'graph' is required ({\"type\": \"dynamic\", \"r\": ...} or {\"type\": \"complete\"})");
+    s.graph = o->choice("type", "dynamic", {"dynamic", "complete"}) == "complete" ? GraphMode::kComplete : GraphMode::kDynamic;
+    s.r = o->number("r", 10.0);
+    positive(*o, "r", s.r);
+    s.comm = o->choice("comm", "gradient", {"gradient", "line_of_sight"}) == "line_of_sight" ? CommModel::kLineOfSight
+                                                                                            : CommModel::kGradient;
+    o->finish();
+    root.resolved()["graph"] = o->resolved();
+  }
+
+  // --- safety ---
+  {
+    auto o = root.object("safety");
+    SafetySpec& q = s.safety;
+    if (o) {
+      const std::string f = o->choice("filter", "off", {"off", "paper", "flockbox"});
+      q.filter = f == "off" ? FilterKind::kOff : f == "paper" ? FilterKind::kPaper : FilterKind::kFlockbox;
+      q.d_r = o->number("d_r", q.d_r);
+      q.epsilon = o->number("epsilon", q.epsilon);
+      q.gamma_ref = o->number("gamma_ref", q.gamma_ref);
+      q.alpha = o->choice("alpha", "linear", {"linear", "cubic"}) == "cubic" ? AlphaChoice::kCubic : AlphaChoice::kLinear;
+      q.alpha_gain = o->number("alpha_gain", q.alpha_gain);
+      q.a_min = o->number("a_min", q.a_min);
+      q.a_max = o->number("a_max", q.a_max);
+      q.omega_min = o->number("omega_min", q.omega_min);
+      q.omega_max = o->number("omega_max", q.omega_max);
+      q.gamma_max = o->number("gamma_max", q.gamma_max);
+      q.dt_guard = o->boolean("dt_guard", q.dt_guard);
+      q.qp = o->choice("qp", "fast", {"fast", "cgal"}) == "cgal" ? QpBackendChoice::kCgal : QpBackendChoice::kFast;
+      q.braking = o->number("braking", q.braking);
+      q.margin = o->number("margin", q.margin);
+      q.require_collision_free = o->boolean("require_collision_free", q.require_collision_free);
+      q.obstacles = o->boolean("obstacles", q.obstacles);
+      q.obstacle_margin = o->number("obstacle_margin", q.obstacle_margin);
+      q.sensing_range = o->number("sensing_range", q.sensing_range);
+      positive(*o, "epsilon", q.epsilon);
+      positive(*o, "alpha_gain", q.alpha_gain);
+      if (q.gamma_ref < 0) o->fail("gamma_ref", q.gamma_ref, "must be >= 0");
+      if (!(q.a_min < 0 && q.a_max > 0)) o->fail("a_min", q.a_min, "need a_min < 0 < a_max (braking must be admissible)");
+      if (!(q.omega_min < 0 && q.omega_max > 0)) o->fail("omega_min", q.omega_min, "need omega_min < 0 < omega_max");
+      if (q.gamma_max < 0) o->fail("gamma_max", q.gamma_max, "must be >= 0 (0 = no cap)");
+      if (q.braking < 0 || q.braking > std::min(-q.a_min, q.a_max))
+        o->fail("braking", q.braking, "must be in [0, min(-a_min, a_max)] = [0, " + fmt(std::min(-q.a_min, q.a_max)) + "]");
+      if (q.margin < 0) o->fail("margin", q.margin, "must be >= 0");
+      positive(*o, "sensing_range", q.sensing_range);
+      o->finish();
+      root.resolved()["safety"] = o->resolved();
+    }
+    if (!(q.d_r > 0)) root.fail("safety.d_r", q.d_r, "rule r > d* > d_r > 0 broken: d_r must be > 0");
+    if (s.graph == GraphMode::kDynamic || q.filter != FilterKind::kOff) {
+      if (!(s.r > s.d_star))
+        root.fail("graph.r", s.r, "rule r > d* > d_r > 0 broken: r = " + fmt(s.r) + " <= d* = " + fmt(s.d_star));
+      if (!(s.d_star > q.d_r))
+        root.fail("safety.d_r", q.d_r,
+                  "rule r > d* > d_r > 0 broken: d_r = " + fmt(q.d_r) + " >= d* = " + fmt(s.d_star));
+    }
+    if (q.filter != FilterKind::kOff && s.graph == GraphMode::kComplete)
+      root.fail("safety.filter", q.filter == FilterKind::kPaper ? "paper" : "flockbox",
+                "the CBF filter needs graph.type = \"dynamic\" (edges exist while mu < r)");
+  }
+
+  // --- actuation ---
+  {
+    auto o = root.object("actuation");
+    if (o) {
+      s.actuation = o->choice("mode", "velocity", {"velocity", "force"}) == "force" ? ActuationMode::kForce
+                                                                                  : ActuationMode::kVelocity;
+      s.k_a = o->number("k_a", s.k_a);
+      positive(*o, "k_a", s.k_a);
+      s.friction = o->number("friction", s.friction);
+      s.restitution = o->number("restitution", s.restitution);
+      s.torque_gain = o->number("torque_gain", s.torque_gain);
+      if (s.friction < 0) o->fail("friction", s.friction, "must be >= 0");
+      if (s.restitution < 0 || s.restitution > 1) o->fail("restitution", s.restitution, "must be in [0, 1]");
+      positive(*o, "torque_gain", s.torque_gain);
+      o->finish();
+      root.resolved()["actuation"] = o->resolved();
+    }
+  }
+
+  // --- world ---
+  nlohmann::json clutter_spec;
+  {
+    auto o = root.object("world");
+    if (o) {
+      if (auto a = o->object("arena")) {
+        s.arena.enabled = true;
+        s.arena.xmin = a->number_required("xmin");
+        s.arena.ymin = a->number_required("ymin");
+        s.arena.xmax = a->number_required("xmax");
+        s.arena.ymax = a->number_required("ymax");
+        s.arena.wall_thickness = a->number("wall_thickness", 0.2);
+        if (!(s.arena.xmax > s.arena.xmin && s.arena.ymax > s.arena.ymin))
+          a->fail("xmax", s.arena.xmax, "arena needs xmax > xmin and ymax > ymin");
+        positive(*a, "wall_thickness", s.arena.wall_thickness);
+        a->finish();
+        o->resolved()["arena"] = a->resolved();
+      }
+      if (const auto* obs = o->raw("obstacles")) {
+        if (!obs->is_array()) o->fail("obstacles", *obs, "must be an array");
+        for (size_t i = 0; i < obs->size(); ++i) s.obstacles.push_back(read_obstacle((*obs)[i], *o, i));
+      }
+      if (const auto* c = o->raw("clutter")) clutter_spec = *c;
+      if (const auto* m = o->raw("map")) o->resolved()["map"] = *m;
+      o->finish();
+      root.resolved()["world"] = o->resolved();
+    }
+  }
+
+  // --- sensing and metrics ---
+  if (auto o = root.object("sensing")) {
+    s.noise_std = o->number("noise_std", 0.0);
+    if (s.noise_std < 0) o->fail("noise_std", s.noise_std, "must be >= 0");
+    const long ns = o->integer("noise_seed", 7);
+    if (ns < 0) o->fail("noise_seed", ns, "must be >= 0");
+    s.noise_seed = static_cast<std::uint64_t>(ns);
+    o->finish();
+    root.resolved()["sensing"] = o->resolved();
+  }
+  if (auto o = root.object("metrics")) {
+    s.source_tolerance = o->number("source_tolerance", s.source_tolerance);
+    s.deadlock_speed = o->number("deadlock_speed", s.deadlock_speed);
+    s.deadlock_time = o->number("deadlock_time", s.deadlock_time);
+    positive(*o, "source_tolerance", s.source_tolerance);
+    positive(*o, "deadlock_speed", s.deadlock_speed);
+    positive(*o, "deadlock_time", s.deadlock_time);
+    o->finish();
+    root.resolved()["metrics"] = o->resolved();
+  }
+  // Rendering options are read by the renderer front end (viz); validated there.
+  if (const auto* rnd = root.raw("render")) {
+    if (!rnd->is_object()) root.fail("render", *rnd, "must be an object");
+  }
+  root.finish();
+  s.json = root.resolved();
+
+  // --- derived: obstacles from clutter/map generators, then initial states ---
+  add_generated_obstacles(s, clutter_spec);
+  resolve_initial_conditions(s);
+  return s;
+}
+
+std::vector<std::string> scenario_warnings(const Scenario& s) {
+  std::vector<std::string> w;
+  const auto field = make_field(s.field);
+  const double A = field->curvature_upper();
+  const double need = 2.0 * s.radius * A;
+  if (s.safety.d_r < need) {
+    w.push_back("radius rule does not hold: agents of radius " + fmt(s.radius) + " m can touch while mu_ij > d_r = " +
+                fmt(s.safety.d_r) + "; collision freedom from the band needs d_r >= 2*radius*A = " + fmt(need) +
+                " (A = sup curvature = " + fmt(A) + ", = 4*radius*lambda_max(H) for the quadratic field)");
+  }
+  return w;
+}
+
+void validate_scenario(const nlohmann::json& doc, const std::string& source) {
+  (void)load_scenario(doc, source);
+}
+
+}  // namespace flockbox

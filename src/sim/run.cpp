@@ -1,0 +1,116 @@
+#include "sim/run.hpp"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <iostream>
+#include <sstream>
+
+#include "io/atomic_file.hpp"
+#include "scenario/scenario_loader.hpp"
+#include "sim/simulation.hpp"
+#include "sim/summary.hpp"
+#include "sim/trace_recorder.hpp"
+
+namespace flockbox {
+namespace {
+
+std::string format_duration(double s) {
+  char buf[32];
+  if (s < 60) std::snprintf(buf, sizeof buf, "%.0fs", s);
+  else std::snprintf(buf, sizeof buf, "%dm%02ds", static_cast<int>(s) / 60, static_cast<int>(s) % 60);
+  return buf;
+}
+
+// Progress on stderr: a bar on a terminal, a line every ~10 % (at most every 2 s) elsewhere.
+class Progress {
+ public:
+  Progress(bool enabled, long total, std::string label)
+      : enabled_(enabled), tty_(::isatty(STDERR_FILENO) == 1), total_(total), label_(std::move(label)),
+        start_(std::chrono::steady_clock::now()), last_(start_) {}
+  void update(long done) {
+    if (!enabled_) return;
+    const auto now = std::chrono::steady_clock::now();
+    const double since = std::chrono::duration<double>(now - last_).count();
+    const bool final = done == total_;
+    const int pct = static_cast<int>(100.0 * static_cast<double>(done) / static_cast<double>(total_));
+    if (tty_) {
+      if (since < 0.1 && !final) return;
+    } else if (!final && (pct / 10 == last_pct_ / 10 || since < 2.0)) {
+      return;
+    }
+    last_ = now;
+    last_pct_ = pct;
+    const double el = std::chrono::duration<double>(now - start_).count();
+    const double rate = el > 0 ? static_cast<double>(done) / el : 0.0;
+    const double eta = rate > 0 ? static_cast<double>(total_ - done) / rate : 0.0;
+    char line[256];
+    if (tty_) {
+      const int width = 30, fill = pct * width / 100;
+      std::string bar(static_cast<size_t>(fill), '#');
+      bar += std::string(static_cast<size_t>(width - fill), '-');
+      std::snprintf(line, sizeof line, "\r%s [%s] %3d%% %ld/%ld steps  %.0f steps/s  ETA %s   ", label_.c_str(),
+                    bar.c_str(), pct, done, total_, rate, format_duration(eta).c_str());
+      std::cerr << line << (final ? "\n" : "") << std::flush;
+    } else {
+      std::snprintf(line, sizeof line, "%s: %d%% (%ld/%ld steps, %.0f steps/s, ETA %s)\n", label_.c_str(), pct, done,
+                    total_, rate, format_duration(eta).c_str());
+      std::cerr << line << std::flush;
+    }
+  }
+
+ private:
+  bool enabled_, tty_;
+  long total_;
+  std::string label_;
+  std::chrono::steady_clock::time_point start_, last_;
+  int last_pct_ = -1;
+};
+
+}  // namespace
+
+nlohmann::json run_scenario(const nlohmann::json& scenario_doc, const RunOptions& options) {
+  nlohmann::json doc = scenario_doc;
+  apply_overrides(doc, options.overrides);
+  if (options.seed) doc["seed"] = *options.seed;
+  if (options.steps) doc["steps"] = *options.steps;
+  const std::string label = options.source_label.empty() ? std::string("<scenario>") : options.source_label;
+  const Scenario scenario = load_scenario(doc, label);
+  const auto warnings = scenario_warnings(scenario);
+  if (options.progress)
+    for (const auto& w : warnings) std::cerr << "warning: " << label << ": " << w << "\n";
+
+  const auto& out = options.out_dir;
+  std::filesystem::create_directories(out);
+  // A finished run is one with summary.json; remove a stale one before anything else.
+  std::filesystem::remove(out / "summary.json");
+  write_file_atomic(out / "scenario.resolved.json", scenario.json.dump(2) + "\n");
+
+  const auto t0 = std::chrono::steady_clock::now();
+  Simulation sim(scenario);
+  std::unique_ptr<TraceRecorder> rec;
+  if (options.write_trace) rec = std::make_unique<TraceRecorder>(out, scenario.leader);
+  Progress progress(options.progress, scenario.steps, scenario.name);
+  while (!sim.done()) {
+    sim.step();
+    const bool last = sim.done();
+    if (rec && (sim.data().step % scenario.record_every == 0 || last)) rec->record(sim.data());
+    if (options.observer) options.observer(sim, last);
+    progress.update(sim.steps_done());
+  }
+  const std::uint64_t trace_hash = rec ? rec->finish() : 0;
+  sim.mutable_stats().wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+
+  nlohmann::json summary = make_summary(sim, warnings);
+  char hex[24];
+  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(trace_hash));
+  summary["trace_hash"] = options.write_trace ? std::string(hex) : std::string();
+  // Frames/plots first: summary.json is the last file, the mark of a finished run.
+  if (options.on_finished) options.on_finished(sim, out);
+  write_file_atomic(out / "summary.json", summary.dump(2) + "\n");
+  return summary;
+}
+
+}  // namespace flockbox

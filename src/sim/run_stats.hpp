@@ -1,0 +1,38 @@
+#pragma once
+// Whole-run aggregates for summary.json, updated every step.
+#include <cstdint>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace flockbox {
+
+struct RunStats {
+  long steps = 0;
+  double leader_final_distance = 0.0;
+  double time_to_source = -1.0;       ///< first t with leader within source_tolerance (−1: never)
+  double final_flock_error = 0.0, max_flock_error = 0.0;  ///< max over followers
+  double min_mu = 1e300;              ///< over edges and steps
+  double min_gap = 1e300;             ///< min surface gap between agents (m)
+  double min_obstacle_clearance = 1e300;
+  long edges_broken = 0, edges_appeared = 0;
+  long initial_edges_broken = 0;      ///< edges present at t = 0 that later broke
+  long steps_disconnected = 0;
+  bool stayed_connected = true;
+  long steps_mu_below_dr = 0;         ///< steps with any edge μ ≤ d_r
+  // Safety.
+  double min_h = 1e300;
+  long steps_h_nonpositive = 0;
+  double max_gamma = 0.0;
+  long degenerate_speed = 0, band_edge = 0, coincident = 0, nan_input = 0, dt_guard_scaled = 0, infeasible = 0,
+       band_conflict = 0, tentative_edge_steps = 0, no_neighbor_followers = 0, fixed_point_unconverged = 0;
+  long box_violations = 0;            ///< commands outside U_adm (must stay 0)
+  std::vector<float> qp_time_us;      ///< sampled per-agent filter times
+  // Deadlock (issue: obstacle clutter).
+  double slow_since = -1.0;
+  bool deadlock = false;
+  double deadlock_time = -1.0;
+  double wall_seconds = 0.0;
+};
+
+}  // namespace flockbox

@@ -1,0 +1,39 @@
+#pragma once
+// Streams trace/agents.csv and trace/edges.csv (columns in docs/outputs.md). Files are written to
+// temporaries and land under their names only in finish(): a killed run leaves no trace that
+// looks complete.
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <string>
+
+#include "sim/sim_data.hpp"
+
+namespace flockbox {
+
+class AtomicOutputFile;
+
+inline constexpr const char* kAgentsCsvHeader =
+    "step,t,agent,role,x,y,theta,v,omega,v_nom,omega_nom,a_nom,a_cmd,omega_cmd,flock_err,n_neighbors,"
+    "qp_status,qp_active,qp_iters,min_h,e_io,mu_io,mu_i,mutilde_x,mutilde_y,etilde_x,etilde_y,graddiff_x,graddiff_y";
+inline constexpr const char* kEdgesCsvHeader = "step,t,i,j,mu_ij,d_ij,h_ij,gamma_ij,lf_ij,lg_a_ij,lg_w_ij,active";
+
+class TraceRecorder {
+ public:
+  TraceRecorder(const std::filesystem::path& run_dir, int leader);
+  ~TraceRecorder();
+  void record(const SimData& data);
+  /// Renames the temporaries into place. Returns a 64-bit FNV-1a hash of both files' bytes.
+  std::uint64_t finish();
+
+ private:
+  int leader_;
+  std::unique_ptr<AtomicOutputFile> agents_, edges_;
+  std::string buf_;
+  std::uint64_t hash_ = 1469598103934665603ull;
+  void flush(AtomicOutputFile& f);
+};
+
+std::uint64_t fnv1a(std::uint64_t h, const std::string& bytes);
+
+}  // namespace flockbox

@@ -1,0 +1,212 @@
+#include "app/sweep_runner.hpp"
+
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <thread>
+
+namespace flockbox {
+namespace {
+
+namespace fs = std::filesystem;
+using ojson = nlohmann::ordered_json;
+
+ojson tiny_sweep() {
+  return ojson::parse(R"({
+    "name": "tiny",
+    "base": {
+      "name": "tiny", "seed": 1, "dt": 0.01, "steps": 200,
+      "field": {"type": "quadratic", "H": [[1, 0], [0, 1]], "center": [0, 0]},
+      "agents": {"count": 3, "radius": 0.05, "random": {"region": [2, 2, 4, 4], "min_gap": 0.2}},
+      "followers": {"law": "orientation_based", "d_star": 1.0},
+      "graph": {"type": "dynamic", "r": 10},
+      "safety": {"filter": "off", "d_r": 0.5}
+    },
+    "axes": {"safety.filter": ["off", "paper"]},
+    "seeds": {"count": 3, "start": 1}
+  })");
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+fs::path temp_dir(const std::string& tag) {
+  const fs::path d = fs::temp_directory_path() / ("flockbox_sweep_" + std::to_string(::getpid()) + "_" + tag);
+  fs::remove_all(d);
+  return d;
+}
+
+int count_results(const SweepSpec& s, const fs::path& out) {
+  int n = 0;
+  for (const auto& r : s.runs) n += fs::exists(out / r.folder / "result.json");
+  return n;
+}
+
+SweepOptions quiet(const fs::path& out, int jobs = 1) {
+  SweepOptions o;
+  o.out = out;
+  o.jobs = jobs;
+  o.progress = false;
+  o.use_mpi = false;
+  return o;
+}
+
+TEST(SweepRunner, KilledSweepResumesToIdenticalResults) {
+  const SweepSpec spec = parse_sweep_spec(tiny_sweep(), "tiny.json");
+  ASSERT_EQ(spec.runs.size(), 6u);
+  const fs::path full = temp_dir("full"), cut = temp_dir("cut");
+
+  const SweepReport ref = run_sweep(spec, quiet(full, 2));
+  EXPECT_EQ(ref.executed, 6);
+  EXPECT_EQ(ref.failed, 0);
+  const std::string reference = slurp(full / "results.csv");
+  EXPECT_EQ(std::count(reference.begin(), reference.end(), '\n'), 7);  // header + 6 rows
+  for (const auto& r : spec.runs) EXPECT_TRUE(fs::exists(full / r.folder / "summary.json")) << r.folder;
+
+  // Interrupted: a child process runs the sweep (slowed down) and is SIGKILLed after the first result.
+  const pid_t pid = ::fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    SweepOptions o = quiet(cut);
+    o.before_run = [](const SweepRun&) { std::this_thread::sleep_for(std::chrono::milliseconds(300)); };
+    try {
+      run_sweep(spec, o);
+    } catch (...) {
+    }
+    ::_exit(0);
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  while (count_results(spec, cut) == 0 && std::chrono::steady_clock::now() - t0 < std::chrono::seconds(30))
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  ::kill(pid, SIGKILL);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));  // the orphaned run dies with its parent
+  const int done = count_results(spec, cut);
+  ASSERT_GE(done, 1);
+  ASSERT_LT(done, 6) << "the sweep finished before it was killed";
+  EXPECT_FALSE(fs::exists(cut / "results.csv"));
+  std::map<std::string, std::string> before;
+  for (const auto& r : spec.runs)
+    if (fs::exists(cut / r.folder / "result.json")) before[r.folder] = slurp(cut / r.folder / "result.json");
+
+  const SweepReport resumed = run_sweep(spec, quiet(cut, 2));
+  EXPECT_EQ(resumed.skipped, done);
+  EXPECT_EQ(resumed.executed, 6 - done);
+  for (const auto& [folder, text] : before) EXPECT_EQ(slurp(cut / folder / "result.json"), text) << folder;
+  EXPECT_EQ(slurp(cut / "results.csv"), reference);
+
+  // A third call has nothing to do and rewrites the same file; --merge rebuilds it too.
+  EXPECT_EQ(run_sweep(spec, quiet(cut)).executed, 0);
+  fs::remove(cut / "results.csv");
+  const SweepReport merged = merge_sweep(cut);
+  EXPECT_EQ(merged.total, 6);
+  EXPECT_EQ(slurp(cut / "results.csv"), reference);
+  const auto agg = load_sweep_aggregates(cut);
+  ASSERT_EQ(agg.size(), 2u);
+  EXPECT_EQ(agg[0].n, 3);
+
+  // Shards 0/2 and 1/2 into one folder give the same table.
+  const fs::path sharded = temp_dir("shard");
+  SweepOptions s0 = quiet(sharded), s1 = quiet(sharded);
+  s0.shard = "0/2";
+  s1.shard = "1/2";
+  EXPECT_EQ(run_sweep(spec, s0).executed, 3);
+  EXPECT_EQ(run_sweep(spec, s1).executed, 3);
+  EXPECT_EQ(slurp(sharded / "results.csv"), reference);
+  fs::remove_all(full);
+  fs::remove_all(cut);
+  fs::remove_all(sharded);
+}
+
+TEST(SweepRunner, InvalidCellCrashAndTimeoutAreRecordedAsFailed) {
+  ojson j = tiny_sweep();
+  j["axes"] = {{"safety.d_r", {0.5, 2.0}}};  // d_r = 2 >= d* = 1 is invalid at load
+  j["seeds"] = {1, 2};
+  const SweepSpec spec = parse_sweep_spec(j, "tiny.json");
+  const fs::path out = temp_dir("fail");
+  SweepOptions o = quiet(out, 2);
+  o.timeout = 3.0;
+  o.before_run = [](const SweepRun& r) {
+    if (r.index == 1) std::abort();                                                    // crash
+    if (r.index == 0) std::this_thread::sleep_for(std::chrono::seconds(30));           // hang
+  };
+  const SweepReport rep = run_sweep(spec, o);
+  EXPECT_EQ(rep.executed, 4);
+  EXPECT_EQ(rep.failed, 4);
+  auto result = [&](int i) { return nlohmann::json::parse(slurp(out / spec.runs[i].folder / "result.json")); };
+  EXPECT_EQ(result(0)["status"], "failed");
+  EXPECT_NE(result(0)["error"].get<std::string>().find("timeout"), std::string::npos) << result(0);
+  EXPECT_NE(result(1)["error"].get<std::string>().find("signal 6"), std::string::npos) << result(1);
+  for (int i : {2, 3}) {
+    EXPECT_EQ(result(i)["status"], "failed");
+    EXPECT_NE(result(i)["error"].get<std::string>().find("d_r"), std::string::npos) << result(i);
+    EXPECT_EQ(result(i)["axes"]["safety.d_r"], 2.0);
+  }
+  const std::string agg = slurp(out / "aggregate.csv");
+  EXPECT_NE(agg.find("dr=2,2,2,0,2,"), std::string::npos) << agg;  // n=2, ok=0, failed=2
+  fs::remove_all(out);
+}
+
+TEST(SweepRunner, SweepMainExitCodesAndOptions) {
+  EXPECT_EQ(parse_shard("1/3"), (std::pair<int, int>{1, 3}));
+  EXPECT_THROW(parse_shard("3/3"), std::invalid_argument);
+  EXPECT_THROW(parse_shard("a/3"), std::invalid_argument);
+  EXPECT_THROW(parse_shard("1/3x"), std::invalid_argument);
+  SweepOptions o;
+  o.spec = "/no/such/sweep.json";
+  o.progress = false;
+  EXPECT_EQ(sweep_main(o), 2);
+  o = SweepOptions{};
+  o.merge = true;
+  o.spec = "/no/such/folder";
+  o.progress = false;
+  EXPECT_EQ(sweep_main(o), 2);
+  const fs::path dir = temp_dir("main");
+  fs::create_directories(dir);
+  std::ofstream(dir / "s.json") << tiny_sweep().dump();
+  o = SweepOptions{};
+  o.spec = (dir / "s.json").string();
+  o.out = dir / "out";
+  o.jobs = 0;
+  o.progress = false;
+  EXPECT_EQ(sweep_main(o), 2);
+  o.jobs = 2;
+  EXPECT_EQ(sweep_main(o), 0);
+  EXPECT_TRUE(fs::exists(dir / "out" / "aggregate.csv"));
+  // A different plan in the same folder is refused.
+  ojson other = tiny_sweep();
+  other["seeds"] = {7};
+  std::ofstream(dir / "s2.json") << other.dump();
+  o.spec = (dir / "s2.json").string();
+  EXPECT_EQ(sweep_main(o), 2);
+  fs::remove_all(dir);
+}
+
+TEST(SweepRunner, ShippedClutterSweepParses) {
+  const fs::path p = fs::path(FLOCKBOX_SOURCE_DIR) / "assets" / "sweeps" / "clutter_default.json";
+  const fs::path cwd = fs::current_path();
+  fs::current_path(FLOCKBOX_SOURCE_DIR);
+  try {
+    const SweepSpec s = load_sweep_spec(p.string());
+    EXPECT_GE(s.cells.size(), 4u);
+    EXPECT_LE(s.runs.size(), 80u);
+  } catch (const std::exception& e) {
+    ADD_FAILURE() << e.what();
+  }
+  fs::current_path(cwd);
+}
+
+}  // namespace
+}  // namespace flockbox

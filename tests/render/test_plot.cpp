@@ -1,0 +1,116 @@
+// Nice ticks, tick labels and plot scenes.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <variant>
+
+#include "render/plot.hpp"
+#include "render/renderer.hpp"
+
+using namespace flockbox;
+using namespace flockbox::render;
+
+namespace {
+
+bool is_nice(double step) {
+  const double mag = std::pow(10.0, std::floor(std::log10(step) + 1e-12));
+  const double f = step / mag;
+  return std::abs(f - 1) < 1e-9 || std::abs(f - 2) < 1e-9 || std::abs(f - 5) < 1e-9 || std::abs(f - 10) < 1e-9;
+}
+
+}  // namespace
+
+TEST(Plot, TicksAreNiceAndCoverRange) {
+  const std::pair<double, double> ranges[] = {{0, 1}, {0, 100}, {-3.7, 12.2}, {0.001, 0.0042}, {1e5, 3.3e5}, {-1, -0.2}, {0, 75}};
+  for (const auto& [lo, hi] : ranges) {
+    const auto t = nice_ticks(lo, hi, 6);
+    ASSERT_GE(t.size(), 3u) << lo << " " << hi;
+    ASSERT_LE(t.size(), 13u) << lo << " " << hi;
+    const double step = t[1] - t[0];
+    EXPECT_TRUE(is_nice(step)) << step;
+    EXPECT_NEAR(step, nice_step(lo, hi, 6), 1e-12 * std::abs(step));
+    EXPECT_GE(t.front(), lo - 1e-9 * step);
+    EXPECT_LT(t.front(), lo + step);
+    EXPECT_LE(t.back(), hi + 1e-9 * step);
+    EXPECT_GT(t.back(), hi - step);
+    for (std::size_t i = 0; i < t.size(); ++i) {
+      EXPECT_NEAR(t[i] / step, std::round(t[i] / step), 1e-6) << t[i];  // multiples of the step
+      if (i) {
+        EXPECT_NEAR(t[i] - t[i - 1], step, 1e-9 * step);
+      }
+    }
+  }
+  EXPECT_EQ(nice_ticks(0, 1, 5), (std::vector<double>{0, 0.2, 0.4, 0.6, 0.8, 1.0}));
+}
+
+TEST(Plot, TickLabels) {
+  EXPECT_EQ(format_tick(0.25, 0.05), "0.25");
+  EXPECT_EQ(format_tick(1500, 500), "1500");
+  EXPECT_EQ(format_tick(2, 0.5), "2.0");
+  EXPECT_EQ(format_tick(-0.0, 0.1), "0.0");
+  EXPECT_EQ(format_tick(1e-6, 1e-6), "1e-06");
+}
+
+TEST(Plot, SceneHasPanelLayersAndValidates) {
+  PlotSpec p;
+  p.title = "speed";
+  p.series.push_back({"v", std::nullopt, {0, 1, 2}, {1, 2, 3}});
+  const Scene s = build_plot_scene(p, 800, 600);
+  EXPECT_EQ(s.width, 800);
+  ASSERT_GE(s.layers.size(), 3u);
+  EXPECT_EQ(s.layers[1].name, "plot.data");
+  ASSERT_TRUE(s.layers[1].view.has_value());
+  EXPECT_DOUBLE_EQ(s.layers[1].view->world.min.x(), 0.0);
+  EXPECT_DOUBLE_EQ(s.layers[1].view->world.max.x(), 2.0);
+  EXPECT_LT(s.layers[1].view->world.min.y(), 1.0);  // padded
+  EXPECT_GT(s.layers[1].view->world.max.y(), 3.0);
+  p.series[0].ys.pop_back();
+  EXPECT_THROW(build_plot_scene(p, 800, 600), std::invalid_argument);
+}
+
+TEST(Plot, LegendCollapsesManySeries) {
+  PlotSpec p;
+  for (int k = 0; k < 25; ++k) p.series.push_back({"agent " + std::to_string(k + 1), std::nullopt, {0, 1}, {0.0 + k, 1.0 + k}});
+  const Scene s = build_plot_scene(p, 800, 600);
+  int texts = 0;
+  for (const Layer& l : s.layers)
+    if (l.name == "plot.legend")
+      for (const Item& it : l.items) texts += std::holds_alternative<Text>(it) ? 1 : 0;
+  EXPECT_EQ(texts, 1);
+}
+
+TEST(Plot, RendersSeriesPixelsInsidePlotArea) {
+  PlotSpec p;
+  p.title = "distance";
+  p.x_label = "t [s]";
+  p.y_label = "d [m]";
+  p.series.push_back({"d", Color{255, 0, 0, 255}, {0, 10}, {0, 10}, false, 3.0f});
+  p.hlines.push_back({5.0, "limit"});
+  Renderer r;
+  const Image img = r.render(build_plot_scene(p, 800, 600));
+  ASSERT_EQ(img.width, 800);
+  int red = 0;
+  for (int y = 0; y < img.height; ++y)
+    for (int x = 0; x < img.width; ++x) {
+      const Color c = img.at(x, y);
+      red += (c.r > 200 && c.g < 60 && c.b < 60) ? 1 : 0;
+    }
+  EXPECT_GT(red, 1000);  // a 3 px diagonal across most of the panel
+  const Image log_img = [&] {
+    p.log_y = true;
+    p.series[0].ys = {1e-3, 10};
+    return r.render(build_plot_scene(p, 800, 600));
+  }();
+  EXPECT_EQ(log_img.height, 600);
+}
+
+TEST(Plot, FigureGrid) {
+  std::vector<PlotSpec> panels(3);
+  for (auto& p : panels) p.series.push_back({"a", std::nullopt, {0, 1}, {0, 1}});
+  const Scene s = build_figure(panels, 2, 1000, 700);
+  EXPECT_EQ(s.width, 1000);
+  int data_layers = 0;
+  for (const Layer& l : s.layers) data_layers += l.name == "plot.data" ? 1 : 0;
+  EXPECT_EQ(data_layers, 3);
+  EXPECT_THROW(build_figure(panels, 0, 10, 10), std::invalid_argument);
+}
