@@ -137,7 +137,7 @@ TEST(SweepRunner, InvalidCellCrashAndTimeoutAreRecordedAsFailed) {
   const SweepSpec spec = parse_sweep_spec(j, "tiny.json");
   const fs::path out = temp_dir("fail");
   SweepOptions o = quiet(out, 2);
-  o.timeout = 3.0;
+  o.timeout = 1.5;
   o.before_run = [](const SweepRun& r) {
     if (r.index == 1) std::abort();                                                    // crash
     if (r.index == 0) std::this_thread::sleep_for(std::chrono::seconds(30));           // hang
@@ -155,7 +155,7 @@ TEST(SweepRunner, InvalidCellCrashAndTimeoutAreRecordedAsFailed) {
     EXPECT_EQ(result(i)["axes"]["safety.d_r"], 2.0);
   }
   const std::string agg = slurp(out / "aggregate.csv");
-  EXPECT_NE(agg.find("dr=2,2,2,0,2,"), std::string::npos) << agg;  // n=2, ok=0, failed=2
+  EXPECT_NE(agg.find("d_r=2,2,2,0,2,"), std::string::npos) << agg;  // n=2, ok=0, failed=2
   fs::remove_all(out);
 }
 

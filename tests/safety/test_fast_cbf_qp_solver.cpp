@@ -55,7 +55,9 @@ double kkt_residual(const CbfQpProblem& p, const CbfQpSolution& s) {
     worst = std::max(worst, std::max(0.0, -lam) / (1.0 + std::abs(lam)));  // dual feasibility
     if (lam > 0.0) worst = std::max(worst, std::abs(slack) / sc);    // complementarity
     res -= lam * r.g;
-    terms += std::abs(lam) * r.g.norm();
+    // λ_j g_j = r_j ĝ_j (ĝ = g/α) is computed from terms of size (|c|/α + γ_ref + ‖ĝ‖‖u‖)‖ĝ‖.
+    const double gh = r.g.norm() / r.alpha;
+    terms += std::abs(lam) * r.g.norm() + (std::abs(r.c) / r.alpha + r.gamma_ref + gh * s.u.norm()) * gh;
   }
   for (int k = 0; k < 2; ++k) {
     double v = std::abs(res[k]);

@@ -1,0 +1,90 @@
+// CBF-QP solve time: FastCbfQpSolver vs CgalExactQpSolver on the same realistic instances
+// (c, g ~ mixed sign, α log-uniform in [0.01, 10], γ_ref = 1, box [−2,2]×[−3,3]).
+// After the Google Benchmark runs, prints per-N medians and the speed-up.
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <vector>
+
+#include "safety/cgal_qp_solver.hpp"
+#include "safety/fast_cbf_qp_solver.hpp"
+#include "safety/qp_instances.hpp"
+
+namespace {
+using namespace flockbox;
+
+std::vector<testing::QpInstance> make_instances(int n, int count) {
+  Rng rng(1000 + static_cast<std::uint64_t>(n));
+  std::vector<testing::QpInstance> v;
+  for (int i = 0; i < count; ++i) v.push_back(testing::realistic_instance(rng, n));
+  return v;
+}
+
+void BM_Fast(benchmark::State& st) {
+  const auto inst = make_instances(static_cast<int>(st.range(0)), 1024);
+  FastCbfQpSolver s;
+  CbfQpSolution out;
+  std::size_t i = 0;
+  for (auto _ : st) {
+    s.solve(inst[i++ & 1023].problem(), out);
+    benchmark::DoNotOptimize(out);
+  }
+}
+void BM_Cgal(benchmark::State& st) {
+  const auto inst = make_instances(static_cast<int>(st.range(0)), 64);
+  const CgalExactQpSolver s;
+  CbfQpSolution out;
+  std::size_t i = 0;
+  for (auto _ : st) {
+    s.solve(inst[i++ & 63].problem(), out);
+    benchmark::DoNotOptimize(out);
+  }
+}
+BENCHMARK(BM_Fast)->Arg(1)->Arg(2)->Arg(4)->Arg(6)->Arg(10)->Arg(20);
+BENCHMARK(BM_Cgal)->Arg(1)->Arg(2)->Arg(4)->Arg(6)->Arg(10)->Arg(20)->Iterations(100);
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+
+// Per-instance medians: fast timed per instance over 200 repeats (ns resolution), CGAL once each.
+void print_medians() {
+  using clk = std::chrono::steady_clock;
+  std::printf("\n%4s %14s %14s %10s\n", "N", "fast_med_us", "cgal_med_us", "speedup");
+  for (int n : {1, 2, 4, 6, 10, 20}) {
+    const auto inst = make_instances(n, n >= 20 ? 40 : 200);
+    FastCbfQpSolver fast;
+    const CgalExactQpSolver cgal;
+    CbfQpSolution out;
+    std::vector<double> tf, tc;
+    for (const auto& q : inst) {
+      const CbfQpProblem p = q.problem();
+      constexpr int kRep = 200;
+      const auto t0 = clk::now();
+      for (int r = 0; r < kRep; ++r) {
+        fast.solve(p, out);
+        benchmark::DoNotOptimize(out);
+      }
+      const auto t1 = clk::now();
+      cgal.solve(p, out);
+      benchmark::DoNotOptimize(out);
+      const auto t2 = clk::now();
+      tf.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count() / kRep);
+      tc.push_back(std::chrono::duration<double, std::micro>(t2 - t1).count());
+    }
+    const double mf = median(tf), mc = median(tc);
+    std::printf("%4d %14.3f %14.1f %10.0f\n", n, mf, mc, mc / mf);
+  }
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  benchmark::Initialize(&argc, argv);
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  print_medians();
+  return 0;
+}
