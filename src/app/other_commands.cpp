@@ -8,10 +8,6 @@ int render_command(const RenderCommand&) {
   std::cerr << "flockbox render: not available in this build yet\n";
   return 1;
 }
-int reproduce_command(const ReproduceCommand&) {
-  std::cerr << "flockbox reproduce: not available in this build yet\n";
-  return 1;
-}
 int sweep_command(const SweepCommand&, int, char**) {
   std::cerr << "flockbox sweep: not available in this build yet\n";
   return 1;
