@@ -75,7 +75,8 @@ double to_double(const std::string& cell) {
   if (cell == "-inf") return -INFINITY;
   double x = 0;
   auto res = std::from_chars(cell.data(), cell.data() + cell.size(), x);
-  if (res.ec != std::errc()) throw std::runtime_error("not a number: '" + cell + "'");
+  if (res.ec != std::errc() || res.ptr != cell.data() + cell.size())
+    throw std::runtime_error("not a number: '" + cell + "'");
   return x;
 }
 

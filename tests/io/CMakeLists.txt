@@ -1,4 +1,3 @@
-# One gtest executable per test_<source>.cpp, mirroring src/io/<source>.cpp.
 file(GLOB FLOCKBOX_io_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 foreach(src ${FLOCKBOX_io_TESTS})
   get_filename_component(tname ${src} NAME_WE)

@@ -1,0 +1,50 @@
+#include "scenario/bench_scenes.hpp"
+
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+
+namespace flockbox {
+namespace {
+constexpr double kRange = 2.0;         // r (signal/m); H = I gives the metric range r/2 = 1 m
+constexpr double kMeanDegree = 6.0;
+constexpr double kRadius = 0.05;       // m; radius rule needs d_r ≥ 2·radius·A = 0.2
+}  // namespace
+
+double bench_scene_range() { return kRange; }
+
+double bench_scene_side(int n) {
+  const double metric_range = kRange / 2.0;
+  return std::sqrt(static_cast<double>(n) * std::numbers::pi * metric_range * metric_range / kMeanDegree);
+}
+
+nlohmann::json bench_scene(int n, const std::string& filter, long steps) {
+  if (n < 2) throw std::invalid_argument("bench_scene: n = " + std::to_string(n) + " < 2");
+  if (filter != "off" && filter != "paper" && filter != "flockbox")
+    throw std::invalid_argument("bench_scene: filter '" + filter + "' is not off|paper|flockbox");
+  const double side = bench_scene_side(n);
+  // The square starts 3 m from the source on both axes, so the leader has somewhere to go.
+  const double x0 = 3.0, y0 = 3.0;
+  nlohmann::json d;
+  d["name"] = "bench_" + std::to_string(n) + "_" + filter;
+  d["description"] = "benchmark scene: " + std::to_string(n) + " agents, velocity mode, mean degree ~6, filter " + filter;
+  d["seed"] = 1;
+  d["dt"] = 0.01;
+  d["steps"] = steps;
+  d["record_every"] = 10;
+  d["field"] = {{"type", "quadratic"}, {"eigenvalues", {1.0, 1.0}}, {"rotation_deg", 0.0}, {"center", {0.0, 0.0}}};
+  d["agents"] = {{"count", n},
+                 {"leader", 0},
+                 {"radius", kRadius},
+                 {"density", 1.0},
+                 {"random", {{"region", {x0, y0, x0 + side, y0 + side}}, {"min_gap", 0.05}, {"max_attempts", 100 * n + 200000}}}};
+  d["leader"] = {{"k_v", 0.3}, {"k_omega", 1.0}};
+  d["followers"] = {{"law", "orientation_based"}, {"d_star", 1.0}, {"k_fv", 0.5}, {"k_fomega", 2.0}};
+  d["graph"] = {{"type", "dynamic"}, {"r", kRange}};
+  d["safety"] = {{"filter", filter}, {"d_r", 0.25},       {"epsilon", 0.1},    {"gamma_ref", 1.0},
+                 {"a_min", -2.0},    {"a_max", 2.0},      {"omega_min", -3.0}, {"omega_max", 3.0}};
+  d["actuation"] = {{"mode", "velocity"}, {"k_a", 5.0}};
+  return d;
+}
+
+}  // namespace flockbox

@@ -1,0 +1,80 @@
+#include "sim/simulation.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "scenario/scenario_loader.hpp"
+#include "world/world.hpp"
+
+using namespace flockbox;
+using nlohmann::json;
+
+namespace {
+json two_agents(const std::string& filter) {
+  json d = json::parse(R"({
+    "name": "t", "steps": 200, "dt": 0.01,
+    "agents": {"count": 2, "radius": 0.05, "initial": [[3, 0, 3.14159], [4, 0, 3.14159]]},
+    "leader": {"k_v": 0.3, "k_omega": 1.0},
+    "followers": {"law": "orientation_based", "d_star": 1.0, "k_fv": 1.0, "k_fomega": 1.0},
+    "graph": {"type": "dynamic", "r": 10.0},
+    "safety": {"filter": "off", "d_r": 0.5}
+  })");
+  d["safety"]["filter"] = filter;
+  return d;
+}
+}  // namespace
+
+TEST(Simulation, StagesProduceConsistentData) {
+  Simulation sim(load_scenario(two_agents("off"), "t"));
+  sim.step();
+  const SimData& d = sim.data();
+  EXPECT_EQ(d.step, 0);
+  ASSERT_EQ(d.edges.size(), 1u);
+  ASSERT_EQ(d.directed.size(), 2u);
+  EXPECT_NEAR(d.directed[0].mu, 2.0, 1e-6);  // |∇J_1 − ∇J_0| = 2·1 m for H = I
+  EXPECT_EQ(d.agents[0].n_neighbors, 1);
+  // Filter off: the leader's command is eq:SS exactly.
+  const AgentData& L = d.agents[0];
+  EXPECT_NEAR(L.v_nom, 0.3 * std::cos(L.theta) * (-2 * L.p.x()) + 0.3 * std::sin(L.theta) * (-2 * L.p.y()), 1e-9);
+  EXPECT_EQ(L.a_cmd, L.a_nom);
+}
+
+TEST(Simulation, VelocityModeFollowsTheCommandedUnicycle) {
+  Simulation sim(load_scenario(two_agents("off"), "t"));
+  sim.step();
+  const double v0 = sim.data().agents[0].v_nom;
+  sim.step();
+  // The body's read-back speed is the speed commanded the step before (no contacts).
+  EXPECT_NEAR(sim.data().agents[0].v, v0, 1e-4 * (1 + std::abs(v0)));
+}
+
+TEST(Simulation, LeaderApproachesTheSource) {
+  json d = two_agents("off");
+  d["steps"] = 3000;
+  Simulation sim(load_scenario(d, "t"));
+  while (!sim.done()) sim.step();
+  EXPECT_LT(sim.stats().leader_final_distance, 0.5);
+  EXPECT_EQ(sim.stats().steps, 3000);
+}
+
+TEST(Simulation, FiltersRunAndStayInTheBox) {
+  for (const char* f : {"paper", "flockbox"}) {
+    SCOPED_TRACE(f);
+    Simulation sim(load_scenario(two_agents(f), "t"));
+    while (!sim.done()) sim.step();
+    EXPECT_EQ(sim.stats().box_violations, 0);
+    EXPECT_FALSE(sim.stats().qp_time_us.empty());
+  }
+}
+
+TEST(Simulation, HeadOnWithoutFilterCollidesInBox2D) {
+  json d = two_agents("off");
+  // Two followers... the leader drives toward the source; a follower placed beyond it is driven into it.
+  d["agents"]["initial"] = json::parse("[[2, 0, 3.14159], [-2, 0, 0]]");
+  d["agents"]["radius"] = 0.2;
+  d["steps"] = 1500;
+  Simulation sim(load_scenario(d, "t"));
+  while (!sim.done()) sim.step();
+  EXPECT_GE(sim.world().contacts().agent_agent_begins, 1);
+}
