@@ -190,43 +190,59 @@ std::string csv_field(const std::string& s) {
   return q + "\"";
 }
 
+namespace {
+// Appends ",field" (avoids operator+ chains: GCC 12 -Wrestrict false positive).
+void col(std::string& out, const std::string& field) {
+  out.push_back(',');
+  out.append(field);
+}
+}  // namespace
+
 std::string results_csv(const SweepSpec& spec, const std::vector<RunRecord>& records) {
   std::string out = "run,cell";
-  for (const auto& a : spec.axes) out += "," + csv_field(a.name);
-  out += ",seed,status,error,success,reached,time_to_source,collided,agent_agent_contacts,agent_obstacle_contacts,"
-         "stayed_connected,deadlock,final_distance,min_surface_gap,min_h,steps\n";
+  for (const auto& a : spec.axes) col(out, csv_field(a.name));
+  out.append(",seed,status,error,success,reached,time_to_source,collided,agent_agent_contacts,agent_obstacle_contacts,"
+             "stayed_connected,deadlock,final_distance,min_surface_gap,min_h,steps\n");
   for (const RunRecord& r : records) {
-    out += fmt(r.run) + "," + csv_field(r.cell_id);
+    out.append(fmt(r.run));
+    col(out, csv_field(r.cell_id));
     for (std::size_t k = 0; k < spec.axes.size(); ++k)
-      out += "," + csv_field(k < r.axis_values.size() ? format_axis_value(r.axis_values[k]) : "");
-    out += "," + std::to_string(r.seed) + "," + (r.ok ? "ok" : "failed") + "," + csv_field(r.error);
+      col(out, csv_field(k < r.axis_values.size() ? format_axis_value(r.axis_values[k]) : std::string()));
+    col(out, std::to_string(r.seed));
+    col(out, r.ok ? "ok" : "failed");
+    col(out, csv_field(r.error));
     if (r.ok) {
-      out += "," + fmt(static_cast<long>(r.success)) + "," + fmt(static_cast<long>(r.reached)) + "," + fmt(r.time_to_source) +
-             "," + fmt(static_cast<long>(r.collided)) + "," + fmt(r.agent_agent_contacts) + "," +
-             fmt(r.agent_obstacle_contacts) + "," + fmt(static_cast<long>(r.connected)) + "," +
-             fmt(static_cast<long>(r.deadlock)) + "," + fmt(r.final_distance) + "," + fmt(r.min_surface_gap) + "," +
-             fmt(r.min_h) + "," + fmt(r.steps);
+      for (long v : {static_cast<long>(r.success), static_cast<long>(r.reached)}) col(out, fmt(v));
+      col(out, fmt(r.time_to_source));
+      for (long v : {static_cast<long>(r.collided), r.agent_agent_contacts, r.agent_obstacle_contacts,
+                     static_cast<long>(r.connected), static_cast<long>(r.deadlock)})
+        col(out, fmt(v));
+      for (double v : {r.final_distance, r.min_surface_gap, r.min_h}) col(out, fmt(v));
+      col(out, fmt(r.steps));
     } else {
-      out += ",,,,,,,,,,,,";
+      out.append(",,,,,,,,,,,,");
     }
-    out += "\n";
+    out.push_back('\n');
   }
   return out;
 }
 
 std::string aggregate_csv(const SweepSpec& spec, const std::vector<CellAggregate>& cells) {
   std::string out = "cell";
-  for (const auto& a : spec.axes) out += "," + csv_field(a.name);
-  out += ",n,ok,failed,successes,success_rate,success_lo,success_hi,collisions,collision_rate,collision_lo,"
-         "collision_hi,reached,median_time_to_source,median_wall_seconds\n";
+  for (const auto& a : spec.axes) col(out, csv_field(a.name));
+  out.append(",n,ok,failed,successes,success_rate,success_lo,success_hi,collisions,collision_rate,collision_lo,"
+             "collision_hi,reached,median_time_to_source,median_wall_seconds\n");
   for (const CellAggregate& c : cells) {
-    out += csv_field(c.cell_id);
+    out.append(csv_field(c.cell_id));
     for (std::size_t k = 0; k < spec.axes.size(); ++k)
-      out += "," + csv_field(k < c.axis_values.size() ? format_axis_value(c.axis_values[k]) : "");
-    out += "," + fmt(c.n) + "," + fmt(c.ok) + "," + fmt(c.failed) + "," + fmt(c.successes) + "," + fmt(c.success_rate) +
-           "," + fmt(c.success_ci.lo) + "," + fmt(c.success_ci.hi) + "," + fmt(c.collisions) + "," +
-           fmt(c.collision_rate) + "," + fmt(c.collision_ci.lo) + "," + fmt(c.collision_ci.hi) + "," + fmt(c.reached) +
-           "," + fmt(c.median_time_to_source) + "," + fmt(c.median_wall_seconds) + "\n";
+      col(out, csv_field(k < c.axis_values.size() ? format_axis_value(c.axis_values[k]) : std::string()));
+    for (long v : {c.n, c.ok, c.failed, c.successes}) col(out, fmt(v));
+    for (double v : {c.success_rate, c.success_ci.lo, c.success_ci.hi}) col(out, fmt(v));
+    col(out, fmt(c.collisions));
+    for (double v : {c.collision_rate, c.collision_ci.lo, c.collision_ci.hi}) col(out, fmt(v));
+    col(out, fmt(c.reached));
+    for (double v : {c.median_time_to_source, c.median_wall_seconds}) col(out, fmt(v));
+    out.push_back('\n');
   }
   return out;
 }

@@ -1,7 +1,115 @@
 #include "app/visual_outputs.hpp"
 
-namespace flockbox {
+#include <cstdio>
+#include <cstdlib>
+#include <iostream>
+#include <memory>
 
-void attach_visual_outputs(RunOptions&, const VisualOptions&) {}
+#include "render/renderer.hpp"
+#include "sim/simulation.hpp"
+#include "viz/frame_maker.hpp"
+#include "viz/recorded_run.hpp"
+#include "viz/run_plots.hpp"
+
+namespace flockbox {
+namespace {
+
+std::string frame_name(long index) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "frame_%06ld.png", index);
+  return buf;
+}
+
+bool have_ffmpeg() { return std::system("command -v ffmpeg >/dev/null 2>&1") == 0; }
+
+}  // namespace
+
+void encode_video(const std::filesystem::path& run_dir) {
+  if (!have_ffmpeg()) {
+    std::cerr << "note: --video needs ffmpeg (apt-get install ffmpeg); frames are in " << (run_dir / "frames").string()
+              << "\n";
+    return;
+  }
+  const auto tmp = run_dir / "movie.mp4.tmp.mp4";
+  const std::string cmd = "ffmpeg -y -loglevel error -framerate 30 -i '" + (run_dir / "frames").string() +
+                          "/frame_%06d.png' -pix_fmt yuv420p -vf 'pad=ceil(iw/2)*2:ceil(ih/2)*2' '" + tmp.string() + "'";
+  if (std::system(cmd.c_str()) == 0) {
+    std::filesystem::rename(tmp, run_dir / "movie.mp4");
+  } else {
+    std::filesystem::remove(tmp);
+    std::cerr << "note: ffmpeg failed; no movie.mp4 written (the run itself is fine)\n";
+  }
+}
+
+void render_run_folder(const std::filesystem::path& run_dir, const RenderFolderOptions& o) {
+  const viz::RecordedRun run = viz::load_recorded_run(run_dir);
+  render::RendererDef rd = render::DefaultRendererDef();
+  rd.width = o.size.first;
+  rd.height = o.size.second;
+  render::Renderer renderer(rd);
+  viz::FrameOptions fo;
+  viz::read_render_options(run.scenario, fo);
+  fo.width = o.size.first;
+  fo.height = o.size.second;
+  viz::FrameMaker maker(run.scenario, fo);
+  maker.fit_camera(run.steps);
+  if (o.frames) {
+    std::filesystem::create_directories(run_dir / "frames");
+    const int every = o.frame_every > 0 ? o.frame_every : std::max<int>(1, static_cast<int>(run.steps.size() / 200));
+    long index = 0;
+    for (size_t k = 0; k < run.steps.size(); ++k) {
+      maker.push(run.steps[k]);
+      if (k % static_cast<size_t>(every) == 0 || k + 1 == run.steps.size())
+        maker.write(run.steps[k], run_dir / "frames" / frame_name(index++), renderer);
+    }
+  } else {
+    for (const auto& st : run.steps) maker.push(st);
+  }
+  if (!run.steps.empty()) maker.write(run.steps.back(), run_dir / "final.png", renderer);
+  if (o.plots) viz::write_run_plots(run, run_dir / "plots", renderer, 800, 600);
+}
+
+void attach_visual_outputs(RunOptions& opt, const VisualOptions& vis) {
+  if (!vis.frames && !vis.plots) return;
+  struct Live {
+    std::unique_ptr<render::Renderer> renderer;
+    std::unique_ptr<viz::FrameMaker> maker;
+    long index = 0;
+    int every = 1;
+  };
+  auto live = std::make_shared<Live>();
+  const auto out = opt.out_dir;
+  const bool trace = opt.write_trace;
+  if (vis.frames) {
+    opt.observer = [live, vis, out](const Simulation& sim, bool last) {
+      if (!live->maker) {
+        render::RendererDef rd = render::DefaultRendererDef();
+        rd.width = vis.size.first;
+        rd.height = vis.size.second;
+        live->renderer = std::make_unique<render::Renderer>(rd);
+        viz::FrameOptions fo;
+        viz::read_render_options(sim.scenario(), fo);
+        fo.width = vis.size.first;
+        fo.height = vis.size.second;
+        live->maker = std::make_unique<viz::FrameMaker>(sim.scenario(), fo);
+        live->every = vis.frame_every > 0 ? vis.frame_every : std::max<int>(1, static_cast<int>(sim.scenario().steps / 200));
+        std::filesystem::create_directories(out / "frames");
+      }
+      const viz::RecordedStep step = viz::step_of(sim.data());
+      live->maker->push(step);
+      if (sim.data().step % live->every == 0 || last)
+        live->maker->write(step, out / "frames" / frame_name(live->index++), *live->renderer);
+    };
+  }
+  opt.on_finished = [vis, trace](const Simulation&, const std::filesystem::path& run_dir) {
+    if (vis.plots && trace) {
+      RenderFolderOptions ro;
+      ro.frames = false;
+      ro.size = {800, 800};
+      render_run_folder(run_dir, ro);
+    }
+    if (vis.video && vis.frames) encode_video(run_dir);
+  };
+}
 
 }  // namespace flockbox

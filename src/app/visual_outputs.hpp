@@ -1,5 +1,6 @@
 #pragma once
 // Frames, final.png, plots and the optional movie of a run, hooked onto RunOptions.
+#include <filesystem>
 #include <utility>
 
 #include "sim/run.hpp"
@@ -11,9 +12,23 @@ struct VisualOptions {
   int frame_every = 0;           ///< steps between frames; 0 = about 200 frames per run
   std::pair<int, int> size{800, 800};
   bool video = false;
-  bool plots = true;             ///< final.png and plots/ at the end of the run
+  bool plots = true;             ///< final.png and plots/ at the end of the run (needs the trace)
 };
 
+/// Live frames while simulating (observer) and final.png + plots/ + movie at the end.
 void attach_visual_outputs(RunOptions& opt, const VisualOptions& vis);
+
+struct RenderFolderOptions {
+  bool frames = true;
+  int frame_every = 0;           ///< recorded rows between frames; 0 = about 200 frames
+  std::pair<int, int> size{800, 800};
+  bool plots = true;
+};
+
+/// `flockbox render`: frames, final.png and plots from a recorded run folder, no simulation.
+void render_run_folder(const std::filesystem::path& run_dir, const RenderFolderOptions& options);
+
+/// movie.mp4 from frames/ with ffmpeg if installed; a clear note (not an error) otherwise.
+void encode_video(const std::filesystem::path& run_dir);
 
 }  // namespace flockbox

@@ -34,6 +34,11 @@ struct SafetyParams {
   double band_margin = 0.02; ///< δ > 0 (gradient units): μ kept in [d_r + δ, r − δ]
   double kappa = 0.9;        ///< κ ∈ (0, 1]: formation cap c_i ≤ κ (r − d_r − 2δ)/(2L)
   double hold_speed = 1e-3;  ///< m/s: "held near v ≈ 0" threshold for band_conflict
+  // Flockbox directional certificates (docs/safety.md §flockbox, "Directional certificates").
+  bool directional = true;   ///< false: the direction-agnostic rows only (the original flockbox filter)
+  bool affine_gradient = true;  ///< ∇J affine (quadratic J): the messages' Hessians are exact and constant.
+                                ///< false: curvature-bound model −A·I ≤ ∇²J ≤ −B·I (A = lipschitz, B = curvature_lower)
+  double curvature_lower = 0.0; ///< B (SignalField::curvature_lower) for affine_gradient = false; need −A ≤ B ≤ A
 };
 
 inline SafetyParams DefaultSafetyParamsDef() { return SafetyParams{}; }
@@ -53,6 +58,20 @@ struct NeighborSafetyTerms {
   double v_cap = 0.0;    ///< |v'| bound this edge imposes (m/s)
   bool adopted = false;  ///< upper band enforced (false = tentative edge)
   std::uint8_t zcbf_flag = 0;  ///< ZcbfDegeneracy bits
+  // Flockbox directional only.
+  double h_dir = 0.0;     ///< lower half-plane surplus ⟨e, x⟩ − d_r − δ − (Q_i + Q_j) (shared by both agents)
+  double vp_slack = 0.0;  ///< adopted, virtual-point certificate: (r − δ) − ‖y_i‖ (this agent's own point)
+  double cap_pos = 0.0;   ///< this edge's bound on v' > 0 at the chosen ω (m/s; +inf: none)
+  double cap_neg = 0.0;   ///< this edge's bound on −v' for v' < 0 at the chosen ω (m/s; +inf: none)
+  std::uint8_t cert = 0;  ///< FlockboxCertBits
+};
+
+/// NeighborSafetyTerms::cert bits (flockbox directional).
+enum FlockboxCertBits : std::uint8_t {
+  kCertLowerKept = 1,     ///< lower half-plane normal e not the fresh x/‖x‖ (kept or partly rotated)
+  kCertUpperTracked = 2,  ///< upper virtual point tracked (not re-anchored this step)
+  kCertUpperAgnostic = 4, ///< upper band held by the direction-agnostic row
+  kCertCurvatureModel = 8 ///< curvature-bound displacement model (affine_gradient false, or Hessians differ)
 };
 
 /// One agent's filtered command and diagnostics. `neighbors` has one entry per current neighbour,
@@ -75,6 +94,8 @@ struct FilterResult {
   bool band_conflict = false;///< flockbox: a band cap holds the agent near v ≈ 0 against its nominal (Lemma lemma:equil)
   int tentative = 0;         ///< flockbox: current edges whose upper band is not (yet) enforced
   int adopted_lost = 0;      ///< flockbox: adopted edges no longer in the view (assumption violated)
+  bool omega_changed = false;///< flockbox directional: ω ≠ clamp(ω_nom) chosen (the turn tightened the rows)
+  int hessian_mismatch = 0;  ///< flockbox, affine_gradient: edges with ∇²J_i ≠ ∇²J_j (not quadratic): curvature model used
 };
 
 }  // namespace flockbox

@@ -105,7 +105,7 @@ FieldSpec read_field(JsonReader& root) {
     o->raw("terms");
     if (o->has("beta") || o->has("terms")) o->fail_rule("field: 'beta' and 'terms' apply to type \"log_cosh\" only");
   }
-  o->resolved()["H"] = {{f.H(0, 0), f.H(0, 1)}, {f.H(1, 0), f.H(1, 1)}};
+  if (!has_axes) o->resolved()["H"] = {{f.H(0, 0), f.H(0, 1)}, {f.H(1, 0), f.H(1, 1)}};
   o->finish();
   root.resolved()["field"] = o->resolved();
   return f;

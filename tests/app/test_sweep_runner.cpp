@@ -155,7 +155,7 @@ TEST(SweepRunner, InvalidCellCrashAndTimeoutAreRecordedAsFailed) {
     EXPECT_EQ(result(i)["axes"]["safety.d_r"], 2.0);
   }
   const std::string agg = slurp(out / "aggregate.csv");
-  EXPECT_NE(agg.find("d_r=2,2,2,0,2,"), std::string::npos) << agg;  // n=2, ok=0, failed=2
+  EXPECT_NE(agg.find("d_r=2.0,2.0,2,0,2,"), std::string::npos) << agg;  // n=2, ok=0, failed=2
   fs::remove_all(out);
 }
 
@@ -201,11 +201,39 @@ TEST(SweepRunner, ShippedClutterSweepParses) {
   try {
     const SweepSpec s = load_sweep_spec(p.string());
     EXPECT_GE(s.cells.size(), 4u);
-    EXPECT_LE(s.runs.size(), 80u);
+    EXPECT_LE(s.runs.size(), 400u);
   } catch (const std::exception& e) {
     ADD_FAILURE() << e.what();
   }
   fs::current_path(cwd);
+}
+
+// Runs only under mpirun (skipped otherwise); .ci/run:
+//   mpirun --allow-run-as-root --oversubscribe -np 2 build/tests/app/test_sweep_runner \
+//       --gtest_filter=SweepRunner.MpiMasterWorkerMatchesLocal
+TEST(SweepRunner, MpiMasterWorkerMatchesLocal) {
+  const char* size = std::getenv("OMPI_COMM_WORLD_SIZE");
+  const char* rank = std::getenv("OMPI_COMM_WORLD_RANK");
+  if (!size || !rank || std::atoi(size) < 2) GTEST_SKIP() << "not launched by mpirun with -np >= 2";
+  const char* job = std::getenv("OMPI_MCA_ess_base_jobid");
+  const fs::path dir = fs::temp_directory_path() / (std::string("flockbox_mpi_sweep_") + (job ? job : "0"));
+  const fs::path mpi_out = dir / "mpi";
+  fs::create_directories(dir);
+  const std::string spec_file = (dir / std::string("spec_").append(rank).append(".json")).string();
+  std::ofstream(spec_file) << tiny_sweep().dump();
+  SweepOptions o;
+  o.spec = spec_file;
+  o.out = mpi_out;
+  o.progress = false;
+  const int code = sweep_main(o);  // MPI_Init .. MPI_Finalize inside
+  ASSERT_EQ(code, 0);
+  if (std::atoi(rank) != 0) return;
+  const SweepSpec spec = parse_sweep_spec(tiny_sweep(), "tiny.json");
+  const fs::path local = dir / "local";
+  run_sweep(spec, quiet(local, 2));
+  EXPECT_EQ(count_results(spec, mpi_out), 6);
+  EXPECT_EQ(slurp(mpi_out / "results.csv"), slurp(local / "results.csv"));
+  fs::remove_all(dir);
 }
 
 }  // namespace

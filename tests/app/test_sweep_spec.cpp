@@ -84,7 +84,7 @@ TEST(SweepSpec, ArrayAxesNamesOverridesStepsAndNewKeysUnderExistingObjects) {
   axes["graph.r"] = {10};
   axes["safety.epsilon"] = {0.1};
   const SweepSpec t = parse_sweep_spec(spec_with(axes), "x.json");
-  EXPECT_EQ(t.cells[0].id, "radius=0.05,density=1,r=10,epsilon=0.1");
+  EXPECT_EQ(t.cells[0].id, "radius=0.05,density=1.0,r=10,epsilon=0.1");
 }
 
 TEST(SweepSpec, ValidationMessagesNameTheProblem) {

@@ -1,6 +1,7 @@
 // Theorem thm:connectivity (P1 forward invariance of d_r < μ_ij < r, P2 connectivity preservation,
 // P3 admissible inputs) as properties over seeded random scenarios (property_scenarios.hpp), plus the
-// paper's own measured failures and a determinism pin. Run: ctest -R safety_properties.
+// paper's own measured failures and a determinism pin. Every test is named SafetyProperties.*:
+// run them with `ctest -R SafetyProperties` (ctest labels come from tests/sim/CMakeLists.txt: "sim").
 //
 // Every case is built with load_scenario(json, name) and stepped directly; after each step, data()
 // describes step k (its state at the start of the step), so every step's graph and μ are checked.
@@ -322,7 +323,7 @@ std::filesystem::path source_dir() {
   return FLOCKBOX_SOURCE_DIR;
 }
 
-TEST(Determinism, DefaultScenarioTraceHashIsPinned) {
+TEST(SafetyProperties, DeterminismDefaultScenarioTraceHashIsPinned) {
   const nlohmann::json doc = read_scenario_json((source_dir() / "assets/scenarios/default.json").string());
   const auto base = std::filesystem::temp_directory_path() /
                     ("flockbox_determinism_" + std::to_string(std::chrono::steady_clock::now().time_since_epoch().count()));

@@ -1,0 +1,203 @@
+#include "viz/frame_maker.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "field/signal_field.hpp"
+#include "scenario/field_factory.hpp"
+#include "scenario/json_reader.hpp"
+
+namespace flockbox::viz {
+
+void read_render_options(const Scenario& s, FrameOptions& opt) {
+  if (!s.json.contains("render")) return;
+  JsonReader r(s.json["render"], "render", s.source_file);
+  opt.heatmap = r.boolean("heatmap", opt.heatmap);
+  opt.contours = r.boolean("contours", opt.contours);
+  opt.gradient_arrows = r.boolean("gradient_arrows", opt.gradient_arrows);
+  opt.gradient_scale = r.number("gradient_scale", opt.gradient_scale);
+  opt.trail_steps = static_cast<int>(r.integer("trail_steps", opt.trail_steps));
+  if (opt.trail_steps < 0) r.fail("trail_steps", opt.trail_steps, "must be >= 0");
+  if (const auto* cam = r.raw("camera")) {
+    if (!cam->is_array() || cam->size() != 4) r.fail("camera", *cam, "must be [xmin, ymin, xmax, ymax] (m)");
+    render::Rect rect{Vec2((*cam)[0].get<double>(), (*cam)[1].get<double>()),
+                      Vec2((*cam)[2].get<double>(), (*cam)[3].get<double>())};
+    if (!(rect.width() > 0 && rect.height() > 0)) r.fail("camera", *cam, "needs xmax > xmin and ymax > ymin");
+    opt.camera = rect;
+  }
+  r.finish();
+}
+
+RecordedStep step_of(const SimData& d) {
+  RecordedStep s;
+  s.step = d.step;
+  s.t = d.t;
+  for (const AgentData& a : d.agents) {
+    s.p.push_back(a.p);
+    s.theta.push_back(a.theta);
+    s.v.push_back(a.v);
+    s.a_cmd.push_back(a.a_cmd);
+    s.omega_cmd.push_back(a.omega_cmd);
+    s.flock_err.push_back(a.flock_err);
+    s.min_h.push_back(a.min_h);
+    s.e_io.push_back(a.e_io);
+    s.mu_io.push_back(a.mu_io);
+    s.mu_i.push_back(a.mu_i);
+    s.grad_diff.push_back(a.grad_diff);
+    s.mu_tilde.push_back(a.mu_tilde);
+  }
+  for (const EdgeData& e : d.directed) s.edges.push_back({e.i, e.j, e.mu, e.d, e.h, e.gamma, e.active});
+  return s;
+}
+
+FrameMaker::FrameMaker(const Scenario& scenario, FrameOptions options)
+    : s_(scenario), opt_(std::move(options)), field_(make_field(scenario.field)) {
+  trails_.resize(static_cast<size_t>(s_.n));
+  for (const auto& st : s_.initial) initial_.push_back(st.p);
+  // Live frames cannot see the future: fit the start and the source with room to move.
+  std::vector<Vec2> pts = initial_;
+  pts.push_back(field_->source());
+  Vec2 lo = pts[0], hi = pts[0];
+  for (const auto& p : pts) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  const double span = std::max({hi.x() - lo.x(), hi.y() - lo.y(), 1.0});
+  const Vec2 c = 0.5 * (lo + hi);
+  camera_ = render::Rect{c - Vec2(0.65 * span, 0.65 * span), c + Vec2(0.65 * span, 0.65 * span)};
+  if (opt_.camera) camera_ = *opt_.camera;
+  build_grid();
+}
+
+FrameMaker::~FrameMaker() = default;
+
+void FrameMaker::fit_camera(const std::vector<RecordedStep>& steps) {
+  if (opt_.camera) return;
+  Vec2 lo = field_->source(), hi = lo;
+  auto add = [&](const Vec2& p) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  };
+  for (const auto& st : steps)
+    for (const auto& p : st.p) add(p);
+  for (const auto& o : s_.obstacles) {
+    if (o.kind == ObstacleDef::Kind::kPolygon)
+      for (const auto& v : o.vertices) add(v);
+    else {
+      const double r = o.kind == ObstacleDef::Kind::kCircle ? o.radius : o.half_extents.norm();
+      add(o.center - Vec2(r, r));
+      add(o.center + Vec2(r, r));
+    }
+  }
+  const double span = std::max({hi.x() - lo.x(), hi.y() - lo.y(), 4 * s_.radius, 1e-3});
+  const Vec2 c = 0.5 * (lo + hi);
+  const double half = 0.55 * span + 2 * s_.radius;
+  camera_ = render::Rect{c - Vec2(half, half), c + Vec2(half, half)};
+  build_grid();
+}
+
+void FrameMaker::build_grid() {
+  grid_.reset();
+  if (!opt_.heatmap) return;
+  render::FieldGrid g;
+  g.rect = camera_;
+  g.nx = g.ny = 160;
+  g.values.resize(static_cast<size_t>(g.nx * g.ny));
+  for (int y = 0; y < g.ny; ++y)
+    for (int x = 0; x < g.nx; ++x) {
+      const Vec2 p(camera_.min.x() + (x + 0.5) * camera_.width() / g.nx, camera_.min.y() + (y + 0.5) * camera_.height() / g.ny);
+      g.values[static_cast<size_t>(y * g.nx + x)] = static_cast<float>(field_->value(p));
+    }
+  grid_ = std::move(g);
+}
+
+void FrameMaker::push(const RecordedStep& step) {
+  for (size_t i = 0; i < trails_.size() && i < step.p.size(); ++i) {
+    auto& t = trails_[i];
+    t.push_back(step.p[i]);
+    if (static_cast<int>(t.size()) > opt_.trail_steps) t.erase(t.begin());
+  }
+}
+
+render::FrameData FrameMaker::frame(const RecordedStep& step, const std::string& title) const {
+  render::FrameData f;
+  const int n = s_.n;
+  f.positions = step.p;
+  f.radii.assign(static_cast<size_t>(n), s_.radius);
+  f.headings = step.theta;
+  f.roles.assign(static_cast<size_t>(n), render::AgentRole::Follower);
+  f.roles[static_cast<size_t>(s_.leader)] = render::AgentRole::Leader;
+  f.initial_positions = initial_;
+  f.trails = trails_;
+  for (const auto& e : step.edges) {
+    if (e.i > e.j) continue;
+    bool active = e.active;
+    for (const auto& o : step.edges)  // either direction's QP may bind
+      if (o.i == e.j && o.j == e.i) active = active || o.active;
+    f.edges.push_back({e.i, e.j, active});
+  }
+  if (opt_.gradient_arrows) {
+    f.gradient_arrows = step.grad_diff;
+    f.gradient_arrows[static_cast<size_t>(s_.leader)] = Vec2::Zero();
+  }
+  for (const auto& o : s_.obstacles) {
+    if (o.kind == ObstacleDef::Kind::kCircle) {
+      f.obstacle_circles.push_back({o.center, o.radius});
+    } else if (o.kind == ObstacleDef::Kind::kBox) {
+      const double c = std::cos(o.angle), sn = std::sin(o.angle);
+      std::vector<Vec2> poly;
+      for (const Vec2& q : {Vec2(-1, -1), Vec2(1, -1), Vec2(1, 1), Vec2(-1, 1)}) {
+        const Vec2 l(q.x() * o.half_extents.x(), q.y() * o.half_extents.y());
+        poly.push_back(o.center + Vec2(c * l.x() - sn * l.y(), sn * l.x() + c * l.y()));
+      }
+      f.obstacle_polygons.push_back(poly);
+    } else {
+      f.obstacle_polygons.push_back(o.vertices);
+    }
+  }
+  if (s_.arena.enabled) {
+    const auto& a = s_.arena;
+    const double w = a.wall_thickness;
+    auto box = [&](double x0, double y0, double x1, double y1) {
+      f.obstacle_polygons.push_back({Vec2(x0, y0), Vec2(x1, y0), Vec2(x1, y1), Vec2(x0, y1)});
+    };
+    box(a.xmin - w, a.ymin - w, a.xmin, a.ymax + w);
+    box(a.xmax, a.ymin - w, a.xmax + w, a.ymax + w);
+    box(a.xmin, a.ymin - w, a.xmax, a.ymin);
+    box(a.xmin, a.ymax, a.xmax, a.ymax + w);
+  }
+  f.source = field_->source();
+  if (grid_) f.field = grid_;
+  f.time = step.t;
+  f.title = title.empty() ? s_.name : title;
+  f.camera = camera_;
+  return f;
+}
+
+render::PngMetadata FrameMaker::metadata(const RecordedStep& step) const {
+  char t[32];
+  std::snprintf(t, sizeof t, "%.4f", step.t);
+  return {{"Software", std::string("flockbox ") + FLOCKBOX_VERSION},
+          {"flockbox.scenario", s_.name},
+          {"flockbox.seed", std::to_string(s_.seed)},
+          {"flockbox.step", std::to_string(step.step)},
+          {"flockbox.t", t}};
+}
+
+void FrameMaker::write(const RecordedStep& step, const std::filesystem::path& path, render::Renderer& renderer,
+                       const std::string& title) const {
+  render::FrameStyle style = render::DefaultFrameStyle();
+  style.show_heatmap = opt_.heatmap;
+  style.show_contours = opt_.heatmap && opt_.contours;
+  style.default_radius = s_.radius;
+  double longest = 0;
+  for (const auto& g : step.grad_diff) longest = std::max(longest, g.norm());
+  style.gradient_scale = opt_.gradient_scale > 0 ? opt_.gradient_scale
+                                                  : (longest > 0 ? 0.08 * camera_.width() / longest : 1.0);
+  const render::Scene scene = render::build_frame_scene(frame(step, title), opt_.width, opt_.height, style);
+  const render::Image img = renderer.render(scene);
+  render::write_png(path.string(), img, metadata(step));
+}
+
+}  // namespace flockbox::viz

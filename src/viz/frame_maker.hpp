@@ -1,0 +1,67 @@
+#pragma once
+// Turns recorded (or live) steps into render::FrameData: agents at their true radius, trails,
+// edges (CBF-active ones highlighted), headings, gradient-difference arrows, obstacles, the source
+// and the field's heat map. The only place where simulation data meets the renderer.
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "render/frame.hpp"
+#include "render/png_writer.hpp"
+#include "render/renderer.hpp"
+#include "sim/sim_data.hpp"
+#include "viz/recorded_run.hpp"
+
+namespace flockbox {
+class SignalField;
+}
+
+namespace flockbox::viz {
+
+/// Scenario key "render" (all optional): {"heatmap": bool, "contours": bool, "camera": [xmin, ymin,
+/// xmax, ymax] (m), "trail_steps": int, "gradient_arrows": bool, "gradient_scale": m per unit}.
+struct FrameOptions {
+  int width = 800, height = 800;
+  bool heatmap = true;
+  bool contours = true;
+  bool gradient_arrows = true;
+  double gradient_scale = 0.0;          ///< 0 = auto (longest arrow ≈ 8 % of the view)
+  std::optional<render::Rect> camera;   ///< unset = fit
+  int trail_steps = 100000;             ///< recorded steps kept in trails
+};
+
+/// Reads the scenario's "render" block into `opt` (unknown keys → ScenarioError).
+void read_render_options(const Scenario& s, FrameOptions& opt);
+
+/// The recorded form of one live step (so live frames and re-rendered frames share one path).
+RecordedStep step_of(const SimData& data);
+
+class FrameMaker {
+ public:
+  FrameMaker(const Scenario& scenario, FrameOptions options);
+  ~FrameMaker();
+  /// Appends the step's positions to the trails.
+  void push(const RecordedStep& step);
+  /// Fixes the camera to fit these steps (trajectories) plus obstacles and source.
+  void fit_camera(const std::vector<RecordedStep>& steps);
+  render::FrameData frame(const RecordedStep& step, const std::string& title = "") const;
+  /// Renders and writes a PNG with metadata (scenario, seed, step, t, version) atomically.
+  void write(const RecordedStep& step, const std::filesystem::path& path, render::Renderer& renderer,
+             const std::string& title = "") const;
+  render::PngMetadata metadata(const RecordedStep& step) const;
+  const FrameOptions& options() const { return opt_; }
+
+ private:
+  const Scenario& s_;
+  FrameOptions opt_;
+  std::unique_ptr<SignalField> field_;
+  std::vector<std::vector<Vec2>> trails_;  // (n x k)
+  std::vector<Vec2> initial_;
+  render::Rect camera_;
+  std::optional<render::FieldGrid> grid_;
+  void build_grid();
+};
+
+}  // namespace flockbox::viz

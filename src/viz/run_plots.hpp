@@ -1,0 +1,31 @@
+#pragma once
+// Paper-style time-series panels of one run, written to <run>/plots/*.png.
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "render/plot.hpp"
+#include "render/renderer.hpp"
+#include "viz/recorded_run.hpp"
+
+namespace flockbox::viz {
+
+/// The panels as specs (also used by the paper reproduction to lay out figures).
+render::PlotSpec plot_flocking_error(const RecordedRun& run);
+render::PlotSpec plot_e_io(const RecordedRun& run);
+render::PlotSpec plot_offset_error(const RecordedRun& run);      ///< μ_i − μ_io (Fig. 3c)
+render::PlotSpec plot_offset_error_sum(const RecordedRun& run);  ///< Σ|μ_i − μ_io| (Fig. 3d)
+render::PlotSpec plot_mu_tilde(const RecordedRun& run);          ///< ‖μ̃_i‖ (Fig. 6e)
+render::PlotSpec plot_mu_ij(const RecordedRun& run);
+render::PlotSpec plot_h_ij(const RecordedRun& run);
+render::PlotSpec plot_gamma(const RecordedRun& run);
+render::PlotSpec plot_accel(const RecordedRun& run);
+render::PlotSpec plot_omega(const RecordedRun& run);
+render::PlotSpec plot_leader_distance(const RecordedRun& run);
+render::PlotSpec plot_connectivity(const RecordedRun& run);      ///< components and λ₂
+
+/// Writes every applicable panel to `dir` (created). Returns the file names written.
+std::vector<std::string> write_run_plots(const RecordedRun& run, const std::filesystem::path& dir,
+                                         render::Renderer& renderer, int width = 800, int height = 600);
+
+}  // namespace flockbox::viz
