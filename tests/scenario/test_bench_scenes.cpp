@@ -72,7 +72,9 @@ TEST_P(BenchScenes, LoadConnectedWithMeanDegreeNearSix) {
     EXPECT_EQ(f.components, 1) << filter;
     EXPECT_GT(f.mean_degree, 4.0) << filter;
     EXPECT_LT(f.mean_degree, 9.0) << filter;
-    if (std::string(filter) != "off") EXPECT_GT(f.min_mu, s.safety.d_r) << filter;
+    if (std::string(filter) != "off") {
+      EXPECT_GT(f.min_mu, s.safety.d_r) << filter;
+    }
     bool leader_has_neighbour = false;
     for (int j = 0; j < n; ++j)
       if (j != s.leader && 2.0 * (s.initial[j].p - s.initial[s.leader].p).norm() < s.r) leader_has_neighbour = true;
