@@ -51,11 +51,6 @@ int run_cli(int argc, char** argv) {
   sweep_cmd->add_option("--shard", sweep.shard, "run only shard i/N (Slurm job arrays)");
   sweep_cmd->add_flag("--merge", sweep.merge, "rebuild results.csv/aggregate.csv from <out>/runs");
 
-  // Hidden worker used by sweeps for crash isolation.
-  WorkerCommand worker;
-  auto* worker_cmd = app.add_subcommand("_run-one", "")->group("");
-  worker_cmd->add_option("scenario_json", worker.scenario_json)->required();
-  worker_cmd->add_option("out", worker.out)->required();
 
   try {
     app.parse(argc, argv);
@@ -67,7 +62,6 @@ int run_cli(int argc, char** argv) {
     if (*render_cmd) return render_command(render);
     if (*repro_cmd) return reproduce_command(repro);
     if (*sweep_cmd) return sweep_command(sweep, argc, argv);
-    if (*worker_cmd) return worker_command(worker);
   } catch (const ScenarioError& e) {
     std::cerr << "flockbox: error: " << e.what() << "\n";
     return 2;

@@ -38,16 +38,11 @@ struct SweepCommand {
   std::string shard;
   bool merge = false;
 };
-struct WorkerCommand {
-  std::string scenario_json;
-  std::string out;
-};
 
 int run_command(const RunCommand& cmd);
 int render_command(const RenderCommand& cmd);
 int reproduce_command(const ReproduceCommand& cmd);
 int sweep_command(const SweepCommand& cmd, int argc, char** argv);
-int worker_command(const WorkerCommand& cmd);
 
 /// Parses "WxH" (each 16..8192) or throws std::invalid_argument naming the value.
 std::pair<int, int> parse_size(const std::string& s);

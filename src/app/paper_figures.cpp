@@ -33,7 +33,11 @@ std::string num(double x, int prec = 3) {
   s << x;
   return s.str();
 }
-std::string edge_name(const Edge& e) { return "(" + std::to_string(e.i) + "," + std::to_string(e.j) + ")"; }
+std::string edge_name(const Edge& e) {
+  std::ostringstream s;
+  s << '(' << e.i << ',' << e.j << ')';
+  return s.str();
+}
 
 double wrap_angle(double a) {
   a = std::fmod(a + std::numbers::pi, 2 * std::numbers::pi);
@@ -285,23 +289,25 @@ std::vector<ClaimRow> evaluate_claims(const std::string& fig, const Trace& tr, c
                                                                num(m.final_max_etilde) + " at t = " + num(m.t_final) + " s",
                     m.final_max_etilde < 0.02 * m.initial_max_flock_err});
   } else if (fig == "fig6" || fig == "fig8") {
+    const int left_at_r = m.initial_edges_broken + m.new_edges_broken;
     rows.push_back({"d_r < μ_ij < r on every connected pair at all times (d_r = " + num(s.safety.d_r) + ", r = " + num(s.r) + ")",
-                    band, m.min_mu > s.safety.d_r && m.max_mu < s.r && m.steps_mu_le_dr == 0});
+                    band + "; edges that reached μ = r and broke: " + std::to_string(left_at_r),
+                    m.min_mu > s.safety.d_r && m.max_mu < s.r && m.steps_mu_le_dr == 0 && left_at_r == 0});
     if (fig == "fig6")
       rows.push_back({"collision-free (agent radius " + num(s.radius) + " m)",
                       "Box2D contacts: " + std::to_string(m.contacts) + ", min surface gap " + num(m.min_surface_gap, 4) + " m",
                       m.contacts == 0 && m.min_surface_gap > 0});
-    rows.push_back({"h_ij > 0 for every connected pair", "min h = " + num(m.min_h, 4) + "; steps with some h ≤ 0: " +
-                                                             std::to_string(m.steps_h_le_0),
-                    m.min_h > 0});
+    rows.push_back({"h_ij > 0 for every connected pair",
+                    "min h = " + num(m.min_h, 4) + " (recorded while the edge exists); steps with some h ≤ 0: " +
+                        std::to_string(m.steps_h_le_0) + "; edges whose h reached 0 at μ = r (broke): " + std::to_string(left_at_r),
+                    m.min_h > 0 && left_at_r == 0});
     const long infeasible = tr.summary["safety"]["degenerate"]["infeasible"].get<long>();
     if (s.safety.filter == FilterKind::kPaper)
-      rows.push_back({"γ*_ij ≥ 0 (QP feasible)", "γ* ∈ [" + num(m.min_gamma) + ", " + num(m.max_gamma) +
-                                                       "]; steps an agent's QP was infeasible (→ brake): " + std::to_string(infeasible),
-                      m.min_gamma >= 0 && infeasible == 0});
+      rows.push_back({"γ*_ij ≥ 0", "γ* ∈ [" + num(m.min_gamma) + ", " + num(m.max_gamma) + "] (unbounded: ~1/h)", m.min_gamma >= 0});
     else
-      rows.push_back({"γ*_ij ≥ 0 (QP feasible)", "no γ in this filter; infeasible steps (→ brake): " + std::to_string(infeasible),
-                      infeasible == 0, false});
+      rows.push_back({"γ*_ij ≥ 0", "no γ in this filter", true, false});
+    rows.push_back({"the QP is feasible at all times (Theorem thm:feasibility)",
+                    "agent-steps with an infeasible QP (→ brake): " + std::to_string(infeasible), infeasible == 0});
     rows.push_back({"a*, ω* inside the admissible box", box, box_ok});
     if (fig == "fig6") {
       rows.push_back({"followers settle (ω* = 0) with some ‖ẽ_i‖ ≠ 0 (Lemma lemma:equil)",
@@ -502,9 +508,11 @@ std::vector<std::string> render_figure(const std::string& fig, const Trace& tr, 
   fs.gradient_scale = 0.25;
   fs.show_heatmap = false;
   fs.show_contours = false;
+  fs.show_time = false;  // the time goes into the panel title (the overlay would overlap it)
   const size_t last = tr.samples.size() - 1;
   auto traj = [&](const std::string& title, bool edges, bool arrows) {
-    scenes.push_back(render::build_frame_scene(frame_at(tr, last, true, edges, arrows, title), kPanelW, kPanelH, fs));
+    scenes.push_back(render::build_frame_scene(
+        frame_at(tr, last, true, edges, arrows, title + ", t = " + num(tr.samples[last].t, 3) + " s"), kPanelW, kPanelH, fs));
   };
   auto add_plot = [&](render::PlotSpec p) { scenes.push_back(render::build_plot_scene(p, kPanelW, kPanelH)); };
   const std::string filt = s.safety.filter == FilterKind::kPaper ? " [paper filter]"
@@ -539,8 +547,9 @@ std::vector<std::string> render_figure(const std::string& fig, const Trace& tr, 
     traj("(a) trajectories, orientation-based", true, true);
     add_plot(plot("(b) ‖ẽ_i‖", "‖ẽ_i‖ [signal/m]", agent_series(tr, [](const AgentData& a) { return a.e_tilde.norm(); }, true)));
   } else if (fig == "fig5") {
-    scenes.push_back(render::build_frame_scene(frame_at(tr, 0, false, true, true, "(a) initial state and graph G(0)"), kPanelW,
-                                               kPanelH, fs));
+    render::FrameData f0 = frame_at(tr, 0, false, true, true, "(a) initial state and graph G(0)");
+    f0.gradient_arrows.clear();  // headings only: the gradient arrows are long at t = 0
+    scenes.push_back(render::build_frame_scene(f0, kPanelW, kPanelH, fs));
     traj("(b) trajectories, no safety filter", false, false);
     auto c = plot("(c) μ_ij", "μ_ij [signal/m]", edge_series(tr, [](const EdgeData& e) { return e.mu; }, false, "μ"));
     c.hlines = {hline(s.safety.d_r, "d_r", {200, 0, 0, 255})};
@@ -557,22 +566,30 @@ std::vector<std::string> render_figure(const std::string& fig, const Trace& tr, 
     add_plot(c);
     add_plot(plot("(d) ‖ẽ_i‖", "‖ẽ_i‖ [signal/m]", agent_series(tr, [](const AgentData& a) { return a.e_tilde.norm(); }, true)));
     add_plot(plot("(e) ‖μ̃_i‖", "‖μ̃_i‖ [signal/m]", agent_series(tr, [](const AgentData& a) { return a.mu_tilde.norm(); }, true)));
-    auto f = plot("(f) μ_ij", "μ_ij [signal/m]", edge_series(tr, [](const EdgeData& e) { return e.mu; }, false, "μ"));
+    auto f = plot("(f) μ_ij (log scale)", "μ_ij [signal/m]", edge_series(tr, [](const EdgeData& e) { return e.mu; }, false, "μ"));
     f.hlines = band_lines();
+    f.log_y = true;
     add_plot(f);
-    auto g = plot("(g) γ*_ij", "γ* (log)", edge_series(tr, [](const EdgeData& e) { return e.gamma; }, true, "γ"));
+    auto g = plot(s.safety.filter == FilterKind::kPaper ? "(g) γ*_ij (all directed edges, log scale)"
+                                                        : "(g) γ*_ij: none (the flockbox filter has no γ)",
+                  "γ*",
+                  edge_series(tr, [](const EdgeData& e) { return e.gamma; }, true, "γ"));
     g.log_y = true;
+    g.legend = false;
     add_plot(g);
-    auto h = plot("(h) h_ij", "h_ij", edge_series(tr, [](const EdgeData& e) { return e.h; }, false, "h"));
+    auto h = plot("(h) h_ij (clipped at 30)", "h_ij", edge_series(tr, [](const EdgeData& e) { return e.h; }, false, "h"));
     h.hlines = {hline(0.0, "h = 0", {200, 0, 0, 255})};
+    double hmin = 0.0;
+    for (const Sample& smp : tr.samples)
+      for (const EdgeData& e : smp.directed) hmin = std::min(hmin, e.h);
+    h.y_range = std::make_pair(hmin - 0.1 * (30.0 - hmin), 30.0);
     add_plot(h);
   } else if (fig == "fig7") {
-    cols = 4;
     render::FrameData f10 = frame_at(tr, sample_at(tr, 10.0), true, true, false, "");
     const render::Rect cam = render::frame_extent(f10, fs);
     for (auto [t, letter] : {std::pair{0.0, "(a)"}, std::pair{1.0, "(b)"}, std::pair{10.0, "(c)"}}) {
       const size_t k = sample_at(tr, t);
-      render::FrameData f = frame_at(tr, k, k > 0, true, false, std::string(letter) + " graph and trajectories");
+      render::FrameData f = frame_at(tr, k, k > 0, true, false, std::string(letter) + " graph and trajectories, t = " + num(tr.samples[k].t, 3) + " s");
       f.camera = cam;
       scenes.push_back(render::build_frame_scene(f, kPanelW, kPanelH, fs));
     }

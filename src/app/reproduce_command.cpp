@@ -10,6 +10,7 @@
 #include "app/paper_figures.hpp"
 #include "io/atomic_file.hpp"
 #include "sim/run.hpp"
+#include "sim/sim_data.hpp"
 
 namespace flockbox {
 namespace {
@@ -38,7 +39,7 @@ const char* kTitles[] = {"Fig. 3 — orientation-free flocking cohesion (complet
                          "Fig. 8 — connectivity preserved with the CBF-QPs"};
 
 std::string yes(const paper::ClaimRow& c) {
-  if (!c.applicable) return c.holds ? "n/a (feasible)" : "n/a (**infeasible steps**)";
+  if (!c.applicable) return "n/a";
   return c.holds ? "holds" : "**does not hold**";
 }
 
@@ -107,6 +108,19 @@ std::string report(const std::vector<Done>& done, double wall) {
            "crosses 0 (in discrete time as soon as `(γ_ij + γ_ji) α dt > 1`). The flockbox filter bounds the "
            "stopping distance of both agents in gradient space instead (docs/safety.md) and keeps every edge "
            "inside the band by construction.\n\n";
+      if (f == 8 && fb->metrics.time_to_source < 0 && !fb->trace.samples.empty()) {
+        const auto& last = fb->trace.samples.back();
+        const int L = fb->trace.scenario.leader;
+        const EdgeData* pin = nullptr;
+        for (const EdgeData& e : last.directed)
+          if (e.i == L && (!pin || e.mu < pin->mu)) pin = &e;
+        const AgentData& a = last.agents[static_cast<size_t>(L)];
+        r << "flockbox's filter keeps the graph but **the leader deadlocks**: at t = " << last.t << " s its closest edge ("
+          << L << "," << (pin ? pin->j : -1) << ") sits at μ = " << (pin ? pin->mu : 0.0) << " (d_r = "
+          << fb->trace.scenario.safety.d_r << "), its speed is " << a.v << " m/s against v_nom = " << a.v_nom
+          << " m/s: the lower-band row pins it next to a follower that sits at its own flocking equilibrium "
+             "(the flockbox bound uses |Δp|, not the direction; docs/safety.md, Conservatism).\n\n";
+      }
     }
   }
   return r.str();

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numbers>
 #include <sstream>
 #include <stdexcept>
 
@@ -10,7 +11,115 @@
 
 namespace flockbox {
 namespace {
-constexpr double kSigmaTol = 1e-12;  // gradient units; round-off allowance on σ
+constexpr double kSigmaTol = 1e-12;  // gradient units; round-off allowance on surpluses and ‖y‖ ≤ R
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr int kRotateIters = 6;      // bisection steps rotating a kept half-plane normal toward x/‖x‖
+
+// One agent's shared data (its OwnMeasurement, or the NeighborMessage the partner receives).
+struct Kin {
+  Vec2 g;
+  Mat2 M;
+  double v;
+  double theta;
+};
+
+// A total order on the shared data: both agents of a pair pick the same "first" agent, so every pair
+// quantity is computed by the same expression on the same operands, bit for bit, in both agents.
+bool canon_less(const Kin& a, const Kin& b) {
+  const double ka[8] = {a.g.x(), a.g.y(), a.v, a.theta, a.M(0, 0), a.M(0, 1), a.M(1, 0), a.M(1, 1)};
+  const double kb[8] = {b.g.x(), b.g.y(), b.v, b.theta, b.M(0, 0), b.M(0, 1), b.M(1, 0), b.M(1, 1)};
+  return std::lexicographical_compare(ka, ka + 8, kb, kb + 8);
+}
+
+bool hess_equal(const Mat2& A, const Mat2& B) {
+  const double scale = 1.0 + std::max(A.cwiseAbs().maxCoeff(), B.cwiseAbs().maxCoeff());
+  return (A - B).cwiseAbs().maxCoeff() <= 1e-9 * scale;
+}
+
+double spectral_norm(const Mat2& M) {
+  const double f2 = M.squaredNorm();
+  const double det = M.determinant();
+  const double s2 = 0.5 * (f2 + std::sqrt(std::max(0.0, f2 * f2 - 4.0 * det * det)));
+  return std::sqrt(s2) * (1.0 + 1e-12);
+}
+
+// Gradient displacement of an agent per metre moved along the unit vector u: the disk
+// {centre(u)} + ρ·B. Affine gradient: exactly ∇²J u (ρ = 0). Curvature model (−A·I ≤ ∇²J ≤ −B·I):
+// ∇²J u ∈ disk(−(A+B)/2 · u, (A−B)/2), and so is any average of it along a path with direction u.
+struct Model {
+  bool affine = true;
+  double c_mid = 0.0;  // (A + B)/2
+  double rho = 0.0;    // (A − B)/2 (0 for affine)
+};
+
+Vec2 centre(const Model& md, const Mat2& M, const Vec2& u) { return md.affine ? Vec2(M * u) : Vec2(-md.c_mid * u); }
+/// Support of the displacement disk along e: max ⟨e, Δ∇J⟩ per metre moved along u.
+double alpha(const Model& md, const Mat2& M, const Vec2& e, const Vec2& u) { return e.dot(centre(md, M, u)) + md.rho; }
+/// ⟨e, centre(o(φ))⟩ = ⟨c_e, o(φ)⟩ for this c_e.
+Vec2 alpha_vec(const Model& md, const Mat2& M, const Vec2& e) {
+  return md.affine ? Vec2(M.transpose() * e) : Vec2(-md.c_mid * e);
+}
+/// ‖centre(u) − centre(u')‖ ≤ spread · ‖u − u'‖.
+double spread(const Model& md, const Mat2& M) { return md.affine ? spectral_norm(M) : md.c_mid; }
+
+/// Backup direction: sign(v) o(θ) (v = 0: o(θ); its commitment is 0 then).
+Vec2 backup_dir(double v, double theta) {
+  const Vec2 o = heading(theta);
+  return v < 0.0 ? Vec2(-o) : o;
+}
+
+/// Q_k(e) = max(0, α_k(e)) c(v_k): the worst approach along e of k's backup (e oriented so that
+/// k approaches when ⟨e, Δ∇J_k⟩ > 0).
+double lower_commit(const Model& md, const Kin& k, const Vec2& e, double c) {
+  if (c == 0.0) return 0.0;
+  return std::max(0.0, alpha(md, k.M, e, backup_dir(k.v, k.theta))) * c;
+}
+
+// The pair in canonical order: x = ∇J_b − ∇J_a.
+struct Pair {
+  const Kin* a = nullptr;
+  const Kin* b = nullptr;
+  Vec2 x = Vec2::Zero();
+  double ca = 0.0, cb = 0.0;  // commitments c(v_a), c(v_b)
+  Model md;
+};
+
+/// Lower half-plane surplus h(e) = ⟨e, x⟩ − d_r − δ − (Q_a(e) + Q_b(−e)).
+double lower_h(const SafetyParams& p, const Pair& P, const Vec2& e, double* qa_out = nullptr, double* qb_out = nullptr) {
+  const double qa = lower_commit(P.md, *P.a, e, P.ca);
+  const double qb = lower_commit(P.md, *P.b, Vec2(-e), P.cb);
+  if (qa_out) *qa_out = qa;
+  if (qb_out) *qb_out = qb;
+  return (e.dot(P.x) - p.d_r - p.band_margin) - (qa + qb);
+}
+
+/// Virtual-point certificate of one agent: y − 2·conv(0, D·disk(n, ρ)) inside ‖·‖ ≤ R (convex: two ends).
+bool vp_valid(const Vec2& y, const Vec2& n, double rho, double D, double R) {
+  if (!(y.norm() <= R + kSigmaTol)) return false;
+  if (D == 0.0) return true;
+  return (y - 2.0 * D * n).norm() + 2.0 * D * rho <= R + kSigmaTol;
+}
+
+/// Largest s ≥ 0 with α1 s dt + α2 (s²/(2b) + s dt) ≤ K (α1, α2, K ≥ 0); +inf if α1 = α2 = 0.
+double lower_cap(double a1, double a2, double K, double b, double dt) {
+  if (a1 <= 0.0 && a2 <= 0.0) return kInf;
+  const double qa = a2 / (2.0 * b);
+  const double qb = (a1 + a2) * dt;
+  return 2.0 * K / (qb + std::sqrt(qb * qb + 4.0 * qa * K));
+}
+
+// Per-neighbour rows, independent of ω.
+struct EdgeRows {
+  Model md;
+  Vec2 e_own = Vec2::Zero();  // lower normal, own frame (approach = ⟨e_own, Δ∇J_i⟩)
+  double K_lo = 0.0;          // own lower budget: Q_i + max(h, 0)/2
+  std::uint8_t up = 0;        // 0 none, 1 virtual point, 2 direction-agnostic
+  Vec2 y_own = Vec2::Zero();  // own virtual point
+  double sym_cap = kInf;      // direction-agnostic rows (directional = false, or up = 2): |v'| ≤ sym_cap
+  Vec2 ce = Vec2::Zero();     // ⟨e_own, centre(o(φ))⟩ = ⟨ce, o(φ)⟩
+  double spread = 0.0;        // spread(md, ∇²J_i)
+};
+
 }  // namespace
 
 FlockboxFilter::FlockboxFilter(const SafetyParams& params) : p_(params) {
@@ -26,7 +135,13 @@ FlockboxFilter::FlockboxFilter(const SafetyParams& params) : p_(params) {
   if (!(p_.r - p_.d_r - 2.0 * p_.band_margin > 0.0)) {
     os << "r - d_r - 2*band_margin = " << p_.r - p_.d_r - 2.0 * p_.band_margin << " <= 0; ";
   }
-  if (!(p_.omega_min <= p_.omega_max)) os << "omega_min=" << p_.omega_min << " > omega_max=" << p_.omega_max << "; ";
+  if (!(p_.omega_min <= 0.0 && 0.0 <= p_.omega_max)) {
+    os << "need omega_min <= 0 <= omega_max (the backup turns with omega = 0), got omega_min=" << p_.omega_min
+       << " omega_max=" << p_.omega_max << "; ";
+  }
+  if (!(std::abs(p_.curvature_lower) <= p_.lipschitz)) {
+    os << "need -lipschitz <= curvature_lower <= lipschitz, got " << p_.curvature_lower << "; ";
+  }
   if (!os.str().empty()) throw std::invalid_argument("FlockboxFilter: " + os.str());
 }
 
@@ -42,6 +157,7 @@ double FlockboxFilter::next_cost(double v_next) const {
 
 double FlockboxFilter::speed_cap(double K) const {
   if (!(K >= 0.0)) return -1.0;
+  if (K == kInf) return kInf;
   // Root of s²/(2b) + 2 s dt = K, in the cancellation-free form 2bK / (2b dt + √(4b²dt² + 2bK)).
   const double bdt = 2.0 * p_.brake * p_.dt;
   const double den = bdt + std::sqrt(bdt * bdt + 2.0 * p_.brake * K);
@@ -57,16 +173,45 @@ double FlockboxFilter::brake_accel(double v) const {
   return -std::copysign(std::min(p_.brake, std::abs(v) / p_.dt), v);
 }
 
+double FlockboxFilter::disk_reach(const Vec2& y, const Vec2& n, double rho, double R) {
+  // τ = 2t. For R − τρ ≥ 0: ‖y − τn‖ + τρ ≤ R ⟺ φ(τ) = −qτ² + 2pτ − c0 ≥ 0 with q = ‖n‖² − ρ²,
+  // p = ⟨y, n⟩ − Rρ, c0 = ‖y‖² − R² ≤ 0. The left side is convex in τ, so the feasible τ form
+  // [0, τ*]: τ* = the smallest positive root of φ (or none), capped by R/ρ.
+  const double c0 = std::min(y.squaredNorm() - R * R, 0.0);
+  const double q = n.squaredNorm() - rho * rho;
+  const double pp = y.dot(n) - R * rho;
+  const double disc = pp * pp - q * c0;
+  double tau = kInf;
+  if (pp < 0.0) {
+    if (disc >= 0.0) tau = -c0 / (-pp + std::sqrt(disc));  // = (p + √disc)/q without cancellation
+  } else if (q > 0.0) {
+    tau = (pp + std::sqrt(disc)) / q;
+  }
+  if (rho > 0.0) tau = std::min(tau, R / rho);
+  return 0.5 * tau;
+}
+
+double FlockboxFilter::arc_support(const Vec2& c, double theta, double dtheta) {
+  if (!(std::abs(dtheta) < std::numbers::pi)) return c.norm();
+  const double e0 = c.dot(heading(theta));
+  if (dtheta == 0.0) return e0;
+  const double e1 = c.dot(heading(theta + dtheta));
+  const double d = wrap_angle(std::atan2(c.y(), c.x()) - theta);
+  const bool inside = dtheta > 0.0 ? (d >= 0.0 && d <= dtheta) : (d <= 0.0 && d >= dtheta);
+  return inside ? c.norm() : std::max(e0, e1);
+}
+
 FilterResult FlockboxFilter::filter(const LocalView& view, double v_nom, double omega_nom,
                                     FlockboxFilterState& state) const {
   FilterResult res;
   const auto& self = view.self;
   const double v = self.v;
-  const double omega_zero = std::clamp(0.0, p_.omega_min, p_.omega_max);
-  bool finite = self.grad.allFinite() && std::isfinite(v) && std::isfinite(v_nom) && std::isfinite(omega_nom) &&
-                std::isfinite(self.theta);
+  constexpr double omega_zero = 0.0;  // in the box (constructor)
+  bool finite = self.grad.allFinite() && self.hess.allFinite() && std::isfinite(v) && std::isfinite(v_nom) &&
+                std::isfinite(omega_nom) && std::isfinite(self.theta);
   for (const auto& nb : view.neighbors) {
-    finite = finite && nb.grad.allFinite() && std::isfinite(nb.v) && nb.rel_pos.allFinite() && std::isfinite(nb.theta);
+    finite = finite && nb.grad.allFinite() && nb.hess.allFinite() && std::isfinite(nb.v) && nb.rel_pos.allFinite() &&
+             std::isfinite(nb.theta);
   }
   if (!finite) {
     res.nan_input = true;
@@ -79,26 +224,33 @@ FilterResult FlockboxFilter::filter(const LocalView& view, double v_nom, double 
 
   const double L = p_.lipschitz;
   const double delta = p_.band_margin;
+  const double R = p_.r - delta;
   const double c_i = commitment(v);
+  const bool directional = p_.directional;
   const ZcbfParams zp{p_.r, p_.d_r, p_.epsilon};
+  const Model md_affine{true, 0.0, 0.0};
+  const Model md_curv{false, 0.5 * (L + p_.curvature_lower), 0.5 * (L - p_.curvature_lower)};
+  const Kin me{self.grad, self.hess, v, self.theta};
 
   // Adopted edges that left the view cannot be protected any more: forget them, and count.
-  std::vector<int> adopted_next;
-  adopted_next.reserve(view.neighbors.size());
   for (int id : state.adopted) {
     const bool present = std::any_of(view.neighbors.begin(), view.neighbors.end(),
                                      [id](const NeighborMessage& nb) { return nb.id == id; });
-    if (present) adopted_next.push_back(id);
-    else ++res.adopted_lost;
+    if (!present) ++res.adopted_lost;
   }
+  std::vector<int> adopted_next;
+  adopted_next.reserve(view.neighbors.size());
+  std::vector<FlockboxEdgeMemory> mem_next;
+  if (directional) mem_next.reserve(view.neighbors.size());
 
-  double v_cap = speed_cap(formation_cap());
-  int binding = -1;  // index of the edge giving the tightest cap (−1: formation cap)
-  res.neighbors.resize(view.neighbors.size());
+  const std::size_t N = view.neighbors.size();
+  std::vector<EdgeRows> rows(N);
+  res.neighbors.resize(N);
   res.min_h = view.neighbors.empty() ? 0.0 : std::numeric_limits<double>::infinity();
-  for (std::size_t j = 0; j < view.neighbors.size(); ++j) {
+  for (std::size_t j = 0; j < N; ++j) {
     const NeighborMessage& nb = view.neighbors[j];
     NeighborSafetyTerms& n = res.neighbors[j];
+    EdgeRows& w = rows[j];
     const ZcbfTerms t = inter_agent_zcbf(self, nb, zp);  // reporting only
     n.id = nb.id;
     n.h = t.h;
@@ -109,57 +261,248 @@ FilterResult FlockboxFilter::filter(const LocalView& view, double v_nom, double 
     if (t.flag & (kZcbfCoincident | kZcbfMuZero)) ++res.coincident;
     res.min_h = std::min(res.min_h, t.h);
 
-    // Shared data only: μ (symmetric bitwise: ‖a − b‖ = ‖b − a‖) and the two speeds.
+    // Direction-agnostic surpluses from shared data only: μ (‖a − b‖ = ‖b − a‖ bitwise) and the speeds.
     const double mu = (nb.grad - self.grad).norm();
     const double csum = c_i + commitment(nb.v);
     n.mu = mu;
     n.sigma_lo = (mu - p_.d_r - delta) - L * csum;
     n.sigma_up = (p_.r - delta - mu) - L * csum;
-    const bool was = std::binary_search(adopted_next.begin(), adopted_next.end(), nb.id);
-    n.adopted = was || !state.initialized || n.sigma_up >= 0.0;
-    if (n.adopted && !was) adopted_next.insert(std::lower_bound(adopted_next.begin(), adopted_next.end(), nb.id), nb.id);
-    if (!n.adopted) ++res.tentative;
+    const bool was = std::binary_search(state.adopted.begin(), state.adopted.end(), nb.id);
+    // Agnostic row g(v') ≤ c_i + σ/(2L). The filter drives σ to exactly 0, so round-off leaves σ ≈ −1e-17:
+    // |σ| ≤ kSigmaTol counts as 0 (braking stays feasible); δ absorbs the accumulated round-off.
+    auto agnostic_cap = [&](double sigma) {
+      double K = c_i + sigma / (2.0 * L);
+      if (sigma < -kSigmaTol) ++res.band_edge;
+      else if (K < 0.0) K = 0.0;
+      return speed_cap(K);
+    };
 
-    const double sigma = n.adopted ? std::min(n.sigma_lo, n.sigma_up) : n.sigma_lo;
-    // The filter drives σ to exactly 0 (v' = v_cap), so round-off leaves σ ≈ −1e-17: treat
-    // |σ| ≤ kSigmaTol as 0 (v_cap ≥ 0, braking stays feasible); δ absorbs the accumulated round-off.
-    double K = c_i + sigma / (2.0 * L);
-    if (sigma < -kSigmaTol) ++res.band_edge;
-    else if (K < 0.0) K = 0.0;
-    n.v_cap = speed_cap(K);
-    if (n.v_cap < v_cap) {
-      v_cap = n.v_cap;
-      binding = static_cast<int>(j);
+    if (!directional) {
+      n.adopted = was || !state.initialized || n.sigma_up >= 0.0;
+      const double sigma = n.adopted ? std::min(n.sigma_lo, n.sigma_up) : n.sigma_lo;
+      w.sym_cap = agnostic_cap(sigma);
+    } else {
+      const FlockboxEdgeMemory* old = nullptr;
+      {
+        auto it = std::lower_bound(state.edges.begin(), state.edges.end(), nb.id,
+                                   [](const FlockboxEdgeMemory& m, int id) { return m.id < id; });
+        if (it != state.edges.end() && it->id == nb.id) old = &*it;
+      }
+      const Kin other{nb.grad, nb.hess, nb.v, nb.theta};
+      const bool self_a = !canon_less(other, me);
+      Pair P;
+      P.a = self_a ? &me : &other;
+      P.b = self_a ? &other : &me;
+      P.x = P.b->g - P.a->g;
+      P.ca = commitment(P.a->v);
+      P.cb = commitment(P.b->v);
+      const bool mismatch = p_.affine_gradient && !hess_equal(P.a->M, P.b->M);
+      if (mismatch) ++res.hessian_mismatch;
+      P.md = (p_.affine_gradient && !mismatch) ? md_affine : md_curv;
+      w.md = P.md;
+      if (!P.md.affine) n.cert |= kCertCurvatureModel;
+
+      // Lower band: the shared half-plane normal e (canonical orientation). Prefer the fresh x/‖x‖;
+      // else rotate the kept normal toward it as far as the certificate stays valid (bisection).
+      // The memory holds e in the agent's own frame (the canonical order can change from step to step);
+      // the two agents' copies are exact negations, so both recover the same canonical e_s.
+      const Vec2 e_kept = old ? (self_a ? old->e_lo : Vec2(-old->e_lo)) : Vec2(1.0, 0.0);
+      const double mu_c = P.x.norm();
+      const Vec2 e_fresh = mu_c > 0.0 ? Vec2(P.x / mu_c) : e_kept;
+      Vec2 e = e_fresh;
+      double h = lower_h(p_, P, e);
+      if (old && !(h >= -kSigmaTol)) {
+        const double h_s = lower_h(p_, P, e_kept);
+        if (h_s >= -kSigmaTol) {
+          const double phi_s = std::atan2(e_kept.y(), e_kept.x());
+          const double dphi = wrap_angle(std::atan2(e_fresh.y(), e_fresh.x()) - phi_s);
+          double lo = 0.0, hi = 1.0;
+          for (int k = 0; k < kRotateIters; ++k) {
+            const double mid = 0.5 * (lo + hi);
+            if (lower_h(p_, P, heading(phi_s + mid * dphi)) >= -kSigmaTol) lo = mid;
+            else hi = mid;
+          }
+          e = lo == 0.0 ? e_kept : heading(phi_s + lo * dphi);
+        } else if (h_s > h) {
+          e = e_kept;
+        }
+        if (e != e_fresh) n.cert |= kCertLowerKept;
+      }
+      double qa = 0.0, qb = 0.0;
+      h = lower_h(p_, P, e, &qa, &qb);
+      const double q_self = self_a ? qa : qb;
+      n.h_dir = h;
+      w.e_own = self_a ? e : Vec2(-e);
+      w.ce = alpha_vec(P.md, self.hess, w.e_own);
+      w.spread = spread(P.md, self.hess);
+      if (h >= -kSigmaTol) {
+        w.K_lo = q_self + 0.5 * std::max(h, 0.0);
+      } else {  // invariant broken (assumptions violated): no approach at all, separation allowed
+        ++res.band_edge;
+        w.K_lo = std::max(0.0, q_self + 0.5 * h);
+      }
+
+      // Upper band: virtual points. Fresh anchoring (shared check, two splits u): y_a = x + u, ŷ_b = x − u.
+      const Vec2 na = centre(P.md, P.a->M, backup_dir(P.a->v, P.a->theta));
+      const Vec2 nbv = centre(P.md, P.b->M, backup_dir(P.b->v, P.b->theta));
+      const Vec2 splits[2] = {Vec2::Zero(), Vec2(P.ca * na + P.cb * nbv)};
+      int fresh = -1;
+      for (int k = 0; k < 2 && fresh < 0; ++k) {
+        const Vec2& u = splits[k];
+        if (vp_valid(P.x + u, na, P.md.rho, P.ca, R) && vp_valid(u - P.x, nbv, P.md.rho, P.cb, R)) fresh = k;
+      }
+      const std::uint8_t up_prev = old ? old->up : 0;
+      FlockboxEdgeMemory m;
+      m.id = nb.id;
+      m.e_lo = w.e_own;
+      bool anchor = false;
+      Vec2 u_anchor = Vec2::Zero();
+      if (fresh >= 0) {
+        m.up = 1;
+        anchor = true;
+        u_anchor = splits[fresh];
+      } else if (up_prev == 1) {
+        m.up = 1;
+        n.cert |= kCertUpperTracked;
+      } else if (up_prev == 2 || n.sigma_up >= 0.0) {
+        m.up = 2;
+      } else if (!state.initialized) {  // initial edge outside [., r − δ]: assumption 5 broken
+        m.up = 1;
+        anchor = true;
+      } else {
+        m.up = 0;
+      }
+      if (m.up == 1) {
+        if (anchor) {
+          m.y_anchor = self_a ? Vec2(P.x + u_anchor) : Vec2(u_anchor - P.x);
+          m.g_anchor = self.grad;
+        } else {
+          m.y_anchor = old->y_anchor;
+          m.g_anchor = old->g_anchor;
+        }
+        w.y_own = m.y_anchor - 2.0 * (self.grad - m.g_anchor);
+        n.vp_slack = R - w.y_own.norm();
+        if (n.vp_slack < -kSigmaTol) ++res.band_edge;
+      } else if (m.up == 2) {
+        n.cert |= kCertUpperAgnostic;
+        w.sym_cap = agnostic_cap(n.sigma_up);
+      }
+      w.up = m.up;
+      n.adopted = m.up != 0;
+      mem_next.push_back(m);
     }
+    if (n.adopted) adopted_next.insert(std::lower_bound(adopted_next.begin(), adopted_next.end(), nb.id), nb.id);
+    else ++res.tentative;
   }
   state.adopted = std::move(adopted_next);
+  if (directional) {
+    std::sort(mem_next.begin(), mem_next.end(),
+              [](const FlockboxEdgeMemory& x, const FlockboxEdgeMemory& y) { return x.id < y.id; });
+  }
+  state.edges = std::move(mem_next);
   state.initialized = true;
 
+  // Rows as intervals v' ∈ [−cap_neg, cap_pos] for a fixed ω; the admissible a closest to a_nom.
   const double a_nom = p_.k_a * (v_nom - v);
-  res.omega = std::clamp(omega_nom, p_.omega_min, p_.omega_max);
-  // |v + a dt| ≤ v_cap ∩ box.
-  const double lo = std::max(p_.a_min, (-v_cap - v) / p_.dt);
-  const double hi = std::min(p_.a_max, (v_cap - v) / p_.dt);
-  if (v_cap < 0.0 || lo > hi) {
+  const double cap_f = speed_cap(formation_cap());
+  struct Choice {
+    bool ok = false;
+    double a = 0.0, omega = 0.0, cost = kInf, lo = 0.0, hi = 0.0, cap_pos = kInf, cap_neg = kInf;
+    int bind_pos = -1, bind_neg = -1;
+  };
+  auto evaluate = [&](double omega, bool fill) {
+    Choice c;
+    c.omega = omega;
+    c.cap_pos = c.cap_neg = cap_f;
+    const double dth = omega * p_.dt;
+    const double th1 = self.theta + dth;
+    const Vec2 o1 = heading(th1);
+    const double chord = 2.0 * std::abs(std::sin(0.5 * dth));  // conv(arc of headings) ⊂ disk(o(θ'), chord)
+    for (std::size_t j = 0; j < N; ++j) {
+      const EdgeRows& w = rows[j];
+      double cap[2] = {w.sym_cap, w.sym_cap};  // [v' > 0, v' < 0]
+      if (directional) {
+        for (int s = 0; s < 2; ++s) {
+          const double sg = s == 0 ? 1.0 : -1.0;
+          const Vec2 u1 = s == 0 ? o1 : Vec2(-o1);
+          // Lower: this step's approach (any heading on the arc θ → θ', any length ≤ |v'| dt) + new Q.
+          const double ab = alpha(w.md, self.hess, w.e_own, u1);
+          const double as = dth == 0.0 ? ab : std::max(ab, arc_support(Vec2(sg * w.ce), self.theta, dth) + w.md.rho);
+          cap[s] = std::min(cap[s], lower_cap(std::max(0.0, as), std::max(0.0, ab), w.K_lo, p_.brake, p_.dt));
+          if (w.up == 1) {
+            // Upper: y − 2(step set + new backup set) inside the disk; the turn widens the step disk.
+            const double rho = w.md.rho + chord * w.spread;
+            const double T = disk_reach(w.y_own, centre(w.md, self.hess, u1), rho, R);
+            cap[s] = std::min(cap[s], speed_cap(T));
+          }
+        }
+      }
+      if (fill) {
+        res.neighbors[j].cap_pos = cap[0];
+        res.neighbors[j].cap_neg = cap[1];
+      }
+      if (cap[0] < c.cap_pos) {
+        c.cap_pos = cap[0];
+        c.bind_pos = static_cast<int>(j);
+      }
+      if (cap[1] < c.cap_neg) {
+        c.cap_neg = cap[1];
+        c.bind_neg = static_cast<int>(j);
+      }
+    }
+    c.lo = std::max(p_.a_min, (-c.cap_neg - v) / p_.dt);
+    c.hi = std::min(p_.a_max, (c.cap_pos - v) / p_.dt);
+    if (c.cap_pos < 0.0 || c.cap_neg < 0.0 || c.lo > c.hi) return c;
+    c.ok = true;
+    c.a = std::clamp(a_nom, c.lo, c.hi);
+    c.cost = (c.a - a_nom) * (c.a - a_nom) + (omega - omega_nom) * (omega - omega_nom);
+    return c;
+  };
+
+  const double omega_c = std::clamp(omega_nom, p_.omega_min, p_.omega_max);
+  Choice best = evaluate(omega_c, false);
+  // An edge row (the only ω-dependent rows) clipped a_nom: another ω may do better.
+  const bool edge_clipped = best.ok && ((a_nom > best.hi && best.hi < p_.a_max && best.bind_pos >= 0) ||
+                                        (a_nom < best.lo && best.lo > p_.a_min && best.bind_neg >= 0));
+  if (directional && omega_c != 0.0 && (!best.ok || edge_clipped)) {
+    // The turn enters the rows through θ' = θ + ω dt: try gentler turns down to ω = 0 (for which
+    // braking is always admissible) and keep the cheapest ½‖u − u_nom‖².
+    for (int k = 3; k >= 0; --k) {
+      const Choice c = evaluate(omega_c * (0.25 * k), false);
+      if (c.ok && (!best.ok || c.cost < best.cost)) best = c;
+    }
+  }
+  if (!best.ok) {
     // Only when an invariant was already violated (assumptions broken) or by round-off at σ ≈ 0:
     // brake, which is the best available choice for every row at once.
+    evaluate(omega_zero, true);
     res.infeasible = true;
     res.status = QpStatus::kInfeasible;
     res.a = brake_accel(v);
     res.omega = omega_zero;
     return res;
   }
-  res.a = std::clamp(a_nom, lo, hi);
-  const bool clipped_by_band = (a_nom > hi && hi < p_.a_max) || (a_nom < lo && lo > p_.a_min);
-  if (clipped_by_band) {
+  best = evaluate(best.omega, true);
+  res.a = best.a;
+  res.omega = best.omega;
+  res.omega_changed = best.omega != omega_c;
+  const double v1 = v + res.a * p_.dt;
+  const bool pos_side = v1 > 0.0 || (v1 == 0.0 && v_nom >= 0.0);
+  for (auto& n : res.neighbors) n.v_cap = pos_side ? n.cap_pos : n.cap_neg;
+
+  const bool clip_hi = a_nom > best.hi && best.hi < p_.a_max;
+  const bool clip_lo = a_nom < best.lo && best.lo > p_.a_min;
+  if (clip_hi || clip_lo) {
     res.active_rows = 1;
+    const int binding = clip_hi ? best.bind_pos : best.bind_neg;
     if (binding >= 0) {
-      const double tight = res.neighbors[binding].v_cap;
-      for (auto& n : res.neighbors) {
-        if (n.v_cap <= tight * (1.0 + 1e-12) + 1e-15) n.active = true;
-      }
+      const double tight = clip_hi ? best.cap_pos : best.cap_neg;
       res.active_rows = 0;
-      for (const auto& n : res.neighbors) res.active_rows += n.active ? 1 : 0;
+      for (auto& n : res.neighbors) {
+        const double cap = clip_hi ? n.cap_pos : n.cap_neg;
+        n.active = cap <= tight * (1.0 + 1e-12) + 1e-15;
+        res.active_rows += n.active ? 1 : 0;
+      }
       // Lemma lemma:equil: the band, not the input box, holds the agent at v ≈ 0 against its nominal.
       res.band_conflict = tight <= p_.hold_speed && std::abs(v_nom) > p_.hold_speed;
     }

@@ -23,7 +23,7 @@ namespace flockbox {
 /// Per-neighbour memory of the directional certificates (identical decisions in both agents of a pair).
 struct FlockboxEdgeMemory {
   int id = -1;
-  Vec2 e_lo = Vec2::Zero();      ///< lower half-plane normal, canonical pair orientation (the same in both agents)
+  Vec2 e_lo = Vec2::Zero();      ///< lower half-plane normal, own frame (approach = ⟨e, Δ∇J_i⟩); the partner holds −e
   std::uint8_t up = 0;           ///< upper certificate: 0 none (tentative), 1 virtual point, 2 direction-agnostic
   Vec2 y_anchor = Vec2::Zero();  ///< own virtual point y_i at the last anchoring (own frame x = ∇J_j − ∇J_i)
   Vec2 g_anchor = Vec2::Zero();  ///< own ∇J_i at the last anchoring: y_i = y_anchor − 2(∇J_i − g_anchor)

@@ -26,6 +26,15 @@ bool view_finite(const LocalView& view, double v_nom, double omega_nom) {
   return true;
 }
 
+bool rows_finite(std::span<const CbfRow> rows) {
+  for (const CbfRow& r : rows) {
+    if (!std::isfinite(r.c) || !r.g.allFinite() || !std::isfinite(r.alpha) || !std::isfinite(r.gamma_ref) ||
+        !std::isfinite(r.gamma_max))
+      return false;
+  }
+  return true;
+}
+
 }  // namespace
 
 double alpha_of(const SafetyParams& p, double h) {
@@ -74,6 +83,12 @@ std::vector<CbfRow> PaperFilter::build_rows(const LocalView& view, std::vector<Z
 }
 
 FilterResult PaperFilter::filter(const LocalView& view, double v_nom, double omega_nom) const {
+  return filter(view, v_nom, omega_nom, std::span<const CbfRow>{}, nullptr);
+}
+
+FilterResult PaperFilter::filter(const LocalView& view, double v_nom, double omega_nom,
+                                 std::span<const CbfRow> extra_rows, std::vector<double>* extra_gamma) const {
+  if (extra_gamma) extra_gamma->assign(extra_rows.size(), 0.0);
   FilterResult res;
   const double v = view.self.v;
   auto brake = [&](QpStatus st) {
@@ -81,7 +96,7 @@ FilterResult PaperFilter::filter(const LocalView& view, double v_nom, double ome
     res.omega = std::clamp(0.0, p_.omega_min, p_.omega_max);
     res.status = st;
   };
-  if (!view_finite(view, v_nom, omega_nom)) {
+  if (!view_finite(view, v_nom, omega_nom) || !rows_finite(extra_rows)) {
     res.nan_input = true;
     brake(QpStatus::kInvalidInput);
     return res;
@@ -89,10 +104,11 @@ FilterResult PaperFilter::filter(const LocalView& view, double v_nom, double ome
   if (std::abs(v) < p_.hold_speed) res.degenerate_speed = 1;
 
   std::vector<ZcbfTerms> terms;
-  const std::vector<CbfRow> rows = build_rows(view, &terms);
-  res.neighbors.resize(rows.size());
+  std::vector<CbfRow> rows = build_rows(view, &terms);
+  const std::size_t n_nb = rows.size();  // neighbour rows first, then the extra rows
+  res.neighbors.resize(n_nb);
   res.min_h = rows.empty() ? 0.0 : std::numeric_limits<double>::infinity();
-  for (std::size_t j = 0; j < rows.size(); ++j) {
+  for (std::size_t j = 0; j < n_nb; ++j) {
     const ZcbfTerms& t = terms[j];
     NeighborSafetyTerms& n = res.neighbors[j];
     n.id = view.neighbors[j].id;
@@ -106,6 +122,7 @@ FilterResult PaperFilter::filter(const LocalView& view, double v_nom, double ome
     if (t.h <= 0.0) ++res.band_edge;
     res.min_h = std::min(res.min_h, t.h);
   }
+  rows.insert(rows.end(), extra_rows.begin(), extra_rows.end());
   if (rows.size() > static_cast<std::size_t>(kMaxQpRows)) {
     res.infeasible = true;
     brake(QpStatus::kInvalidInput);
@@ -127,7 +144,9 @@ FilterResult PaperFilter::filter(const LocalView& view, double v_nom, double ome
   }
   res.status = sol.status;
   Vec2 u(std::clamp(sol.u.x(), p_.a_min, p_.a_max), std::clamp(sol.u.y(), p_.omega_min, p_.omega_max));
-  for (std::size_t j = 0; j < rows.size(); ++j) {
+  if (extra_gamma)
+    for (std::size_t k = 0; k < extra_rows.size(); ++k) (*extra_gamma)[k] = sol.gamma[n_nb + k];
+  for (std::size_t j = 0; j < n_nb; ++j) {
     const CbfRow& row = rows[j];
     NeighborSafetyTerms& n = res.neighbors[j];
     n.gamma = sol.gamma[j];
@@ -135,15 +154,15 @@ FilterResult PaperFilter::filter(const LocalView& view, double v_nom, double ome
     n.active = std::abs(slack) <= 1e-9 * (1.0 + std::abs(row.c) + row.g.norm() + std::abs(row.alpha * n.gamma));
   }
 
-  if (p_.dt_guard && !rows.empty()) {
+  if (p_.dt_guard && n_nb > 0) {
     // Predicted pair value after one step, first order, with the neighbour's drift share and its
     // input share taken as 0: φ_j(u) = h_j + dt (Lf_i + Lf_j + Lg_i u). Require φ_j ≥ h_j/2 by
     // moving u toward u_safe: u(λ) = u_safe + λ (u* − u_safe), largest λ ∈ [0, 1].
     // u_safe = [a_min, ω_s] (Lg_a = −Dεe^{−P} < 0 in the band: maximal braking raises every row),
     // ω_s ∈ {ω_min, 0, ω_max} maximising min_j (φ_j − h_j/2) (ties: the earlier, 0 first).
     const ZcbfParams zp{p_.r, p_.d_r, p_.epsilon};
-    std::vector<double> drift(rows.size()), target(rows.size());
-    for (std::size_t j = 0; j < rows.size(); ++j) {
+    std::vector<double> drift(n_nb), target(n_nb);
+    for (std::size_t j = 0; j < n_nb; ++j) {
       drift[j] = rows[j].c + inter_agent_zcbf_neighbor_drift(view.self, view.neighbors[j], zp);
       target[j] = 0.5 * terms[j].h;
     }
@@ -152,7 +171,7 @@ FilterResult PaperFilter::filter(const LocalView& view, double v_nom, double ome
     double best = -std::numeric_limits<double>::infinity();
     for (const double w : {std::clamp(0.0, p_.omega_min, p_.omega_max), p_.omega_min, p_.omega_max}) {
       double worst = std::numeric_limits<double>::infinity();
-      for (std::size_t j = 0; j < rows.size(); ++j) {
+      for (std::size_t j = 0; j < n_nb; ++j) {
         if (terms[j].h > 0.0) worst = std::min(worst, phi(j, Vec2(p_.a_min, w)) - target[j]);
       }
       if (worst > best) {
@@ -161,7 +180,7 @@ FilterResult PaperFilter::filter(const LocalView& view, double v_nom, double ome
       }
     }
     double lambda = 1.0;
-    for (std::size_t j = 0; j < rows.size(); ++j) {
+    for (std::size_t j = 0; j < n_nb; ++j) {
       if (!(terms[j].h > 0.0)) continue;
       const double phi1 = phi(j, u);
       const double phi0 = phi(j, u_safe);

@@ -5,6 +5,8 @@
 // backend are interchangeable. Options beyond the paper (gamma_max, dt_guard) are off by default;
 // docs/safety.md says how each changes the guarantees.
 #include <functional>
+#include <span>
+#include <vector>
 
 #include "control/local_view.hpp"
 #include "safety/cbf_qp_problem.hpp"
@@ -31,6 +33,15 @@ class PaperFilter {
   /// Defined behaviours: non-finite input, > kMaxQpRows neighbours, or a solver status of
   /// kInfeasible / kInvalidInput → brake (a = clamp(−v/dt) to the box, ω = 0) with the matching flag.
   FilterResult filter(const LocalView& view, double v_nom, double omega_nom) const;
+
+  /// The same QP with `extra_rows` (e.g. agent–obstacle rows, safety/obstacle_rows.hpp) appended after
+  /// the neighbour rows. With no extra rows it is exactly filter(view, v_nom, ω_nom).
+  /// FilterResult::neighbors and min_h cover the neighbours only; active_rows counts every row.
+  /// `extra_gamma`, if given, receives γ* of each extra row (0 when the filter braked).
+  /// Non-finite extra rows → brake with nan_input; > kMaxQpRows rows in total → brake, infeasible.
+  /// dt_guard predicts and scales against the neighbour rows only.
+  FilterResult filter(const LocalView& view, double v_nom, double omega_nom, std::span<const CbfRow> extra_rows,
+                      std::vector<double>* extra_gamma = nullptr) const;
 
   /// The QP rows the filter builds for `view` (one per neighbour, same order), for tests and traces.
   std::vector<CbfRow> build_rows(const LocalView& view, std::vector<ZcbfTerms>* terms = nullptr) const;

@@ -1,9 +1,9 @@
 #pragma once
 // The benchmark scenes, defined once and shared by bench/bench_step.cpp, the tests
 // (tests/scenario/test_bench_scenes.cpp) and demos: n agents in velocity mode on J = −‖p − c‖²
-// (H = I, so μ_ij = 2‖p_i − p_j‖), a dynamic graph with r = 2 (metric range 1 m), orientation-based
+// (H = I, source at the centre of the square, so μ_ij = 2‖p_i − p_j‖), a dynamic graph with r = 2 (metric range 1 m), orientation-based
 // followers, random connected initial states ("agents.random") in a square whose side grows with
-// √n so that the mean degree is ≈ 6 (n π (r/2)² / side² = 6), dt = 0.01 s.
+// √n so that the mean degree is ≈ 6 (hard-core spacing tuned for a mean degree ≈ 6; see bench_scenes.cpp), dt = 0.01 s.
 #include <string>
 
 #include <nlohmann/json.hpp>

@@ -16,13 +16,13 @@
 namespace flockbox {
 namespace {
 
-struct Run {
+struct PaperRun {
   paper::Trace trace;
   paper::Metrics m;
 };
 
-const Run& run(const std::string& stem, bool flockbox_filter = false) {
-  static std::map<std::string, Run> cache;
+const PaperRun& run(const std::string& stem, bool flockbox_filter = false) {
+  static std::map<std::string, PaperRun> cache;
   const std::string key = stem + (flockbox_filter ? "+flockbox" : "");
   auto it = cache.find(key);
   if (it != cache.end()) return it->second;
@@ -30,7 +30,7 @@ const Run& run(const std::string& stem, bool flockbox_filter = false) {
       paper::read_paper_scenario(std::filesystem::path("assets/scenarios/paper") / (stem + ".json"));
   std::vector<std::string> ov;
   if (flockbox_filter) ov = {"safety.filter=flockbox"};
-  Run r;
+  PaperRun r;
   r.trace = paper::simulate(doc, ov, static_cast<int>(doc.value("record_every", 1)), stem + ".json");
   r.m = paper::measure(r.trace);
   return cache.emplace(key, std::move(r)).first->second;
@@ -41,7 +41,7 @@ constexpr double kBoxTol = 1e-9;
 // ---------------------------------------------------------------------------------------------
 // Fig. 3: orientation-free flocking, complete graph, K_f = 5, d* = 2, d_o = 0.1.
 TEST(PaperFig3, FlockingErrorDecaysAtRateKf) {
-  const Run& r = run("fig3_orientation_free");
+  const PaperRun& r = run("fig3_orientation_free");
   const double K_f = r.trace.scenario.K_f;
   ASSERT_EQ(r.m.eio_rate.size(), 4u);
   // ė_io = −K_f e_io exactly in continuous time; explicit Euler with dt = 0.01 gives
@@ -52,7 +52,7 @@ TEST(PaperFig3, FlockingErrorDecaysAtRateKf) {
 }
 
 TEST(PaperFig3, OffsetMeasurementErrorPersists) {
-  const Run& r = run("fig3_orientation_free");
+  const PaperRun& r = run("fig3_orientation_free");
   // Σ_i |μ_i − μ_io| never vanishes: the law regulates the offset point P_io, not the centre.
   EXPECT_GT(r.m.min_sum_offset_error, 1e-2);
   EXPECT_GT(r.m.max_sum_offset_error, r.m.min_sum_offset_error);
@@ -61,7 +61,7 @@ TEST(PaperFig3, OffsetMeasurementErrorPersists) {
 // ---------------------------------------------------------------------------------------------
 // Fig. 4: orientation-based flocking, complete graph, k_fv = 1, k_fω = 20, d* = 2.
 TEST(PaperFig4, ErrorVanishesAndHeadingsAlignWithGradientDifference) {
-  const Run& r = run("fig4_orientation_based");
+  const PaperRun& r = run("fig4_orientation_based");
   EXPECT_GT(r.m.initial_max_flock_err, 1.0);
   EXPECT_LT(r.m.final_max_etilde, 1e-3);
   // ẽ_i = μ̃_i − d* o_i = 0 ⇒ o_i ∥ μ̃_i (the green and red arrows of Fig. 4(a)).
@@ -72,7 +72,7 @@ TEST(PaperFig4, ErrorVanishesAndHeadingsAlignWithGradientDifference) {
 // ---------------------------------------------------------------------------------------------
 // Fig. 5: no safety filter, dynamic graph r = 10, d* = 1.
 TEST(PaperFig5, AgentsGetTooCloseAndFlockingStillConverges) {
-  const Run& r = run("fig5_collision_no_safety");
+  const PaperRun& r = run("fig5_collision_no_safety");
   const double d_r = r.trace.scenario.safety.d_r;
   EXPECT_TRUE(r.m.initially_complete);
   EXPECT_LT(r.m.min_mu, d_r);
@@ -84,7 +84,7 @@ TEST(PaperFig5, AgentsGetTooCloseAndFlockingStillConverges) {
 // ---------------------------------------------------------------------------------------------
 // Fig. 6: as Fig. 5 with the CBF-QPs, d_r = 0.5, r = 10, γ_ref = 1.
 TEST(PaperFig6, FaithfulPaperFilterLeavesTheBand) {
-  const Run& r = run("fig6_collision_free_cbf");
+  const PaperRun& r = run("fig6_collision_free_cbf");
   const auto& s = r.trace.scenario;
   ASSERT_EQ(s.safety.filter, FilterKind::kPaper);
   // The paper claims d_r < μ_ij < r and h_ij > 0 at all times. Measured: it fails. math.md (last
@@ -108,7 +108,7 @@ TEST(PaperFig6, FaithfulPaperFilterLeavesTheBand) {
 }
 
 TEST(PaperFig6, FlockboxFilterKeepsTheBandOnTheSameInitialState) {
-  const Run& r = run("fig6_collision_free_cbf", true);
+  const PaperRun& r = run("fig6_collision_free_cbf", true);
   const auto& s = r.trace.scenario;
   ASSERT_EQ(s.safety.filter, FilterKind::kFlockbox);
   EXPECT_GT(r.m.min_mu, s.safety.d_r);
@@ -131,7 +131,7 @@ TEST(PaperFig6, FlockboxFilterKeepsTheBandOnTheSameInitialState) {
 // ---------------------------------------------------------------------------------------------
 // Fig. 7: orientation-free followers, dynamic graph r = 4, no filter.
 TEST(PaperFig7, LeaderFollowerEdgeBreaksNearOneSecond) {
-  const Run& r = run("fig7_connectivity_break");
+  const PaperRun& r = run("fig7_connectivity_break");
   EXPECT_TRUE(r.m.initially_connected);
   EXPECT_FALSE(r.m.initially_complete);
   const paper::EdgeLife* e = paper::find_edge(r.m, r.trace.scenario.leader, 3);
@@ -140,15 +140,18 @@ TEST(PaperFig7, LeaderFollowerEdgeBreaksNearOneSecond) {
   EXPECT_GE(e->first_break, 0.8);
   EXPECT_LE(e->first_break, 1.1);
   // It is the only leader edge that breaks.
-  for (const auto& l : r.m.edges)
-    if ((l.e.i == 0 || l.e.j == 0) && !(l.e.i == 0 && l.e.j == 3)) EXPECT_LT(l.first_break, 0.0) << l.e.i << "," << l.e.j;
+  for (const auto& l : r.m.edges) {
+    if ((l.e.i == 0 || l.e.j == 0) && !(l.e.i == 0 && l.e.j == 3)) {
+      EXPECT_LT(l.first_break, 0.0) << l.e.i << "," << l.e.j;
+    }
+  }
   EXPECT_LT(r.m.final_max_abs_eio, 1e-3);
 }
 
 // ---------------------------------------------------------------------------------------------
 // Fig. 8: as Fig. 7 with the CBF-QPs.
 TEST(PaperFig8, FaithfulPaperFilterBreaksInitialEdges) {
-  const Run& r = run("fig8_connectivity_preserved");
+  const PaperRun& r = run("fig8_connectivity_preserved");
   const auto& s = r.trace.scenario;
   ASSERT_EQ(s.safety.filter, FilterKind::kPaper);
   // The paper claims no edge breaks. Measured: initial edges break and the graph disconnects, at the
@@ -168,7 +171,7 @@ TEST(PaperFig8, FaithfulPaperFilterBreaksInitialEdges) {
 }
 
 TEST(PaperFig8, FlockboxFilterPreservesEdgesButTheLeaderDeadlocks) {
-  const Run& r = run("fig8_connectivity_preserved", true);
+  const PaperRun& r = run("fig8_connectivity_preserved", true);
   const auto& s = r.trace.scenario;
   EXPECT_EQ(r.m.initial_edges_broken, 0);
   EXPECT_TRUE(r.m.always_connected);
@@ -177,12 +180,17 @@ TEST(PaperFig8, FlockboxFilterPreservesEdgesButTheLeaderDeadlocks) {
   EXPECT_GT(r.m.min_h, 0.0);
   EXPECT_LE(r.m.max_a_violation, kBoxTol);
   EXPECT_LE(r.m.max_omega_violation, kBoxTol);
-  // Not the paper's outcome: the leader is held by its upper-band row on edge (0,3) while the
-  // followers sit at their own flocking equilibrium (e_io = 0), so nobody moves (a band conflict,
-  // counted). The leader does not reach the source.
+  // Not the paper's outcome: follower 4 ends up between the leader and the source and the leader is
+  // pinned by its lower-band row on edge (0,4) (μ_04 → d_r + δ, v_cap → 0; the bound uses |Δp|, not
+  // the direction, docs/safety.md "Conservatism") while the followers sit at their own flocking
+  // equilibrium (e_io = 0). The leader only creeps (~1 mm/s, v_nom ≈ 4 m/s) and does not reach the source.
   EXPECT_LT(r.m.time_to_source, 0.0);
   EXPECT_GT(r.m.leader_final_distance, 5.0);
   EXPECT_GT(r.trace.summary["safety"]["degenerate"]["band_conflict"].get<long>(), 0);
+  const paper::EdgeLife* e04 = paper::find_edge(r.m, s.leader, 4);
+  ASSERT_NE(e04, nullptr);
+  EXPECT_TRUE(e04->present_at_end);
+  EXPECT_LT(r.m.min_mu, s.safety.d_r + 0.01);  // the pinned edge sits at the lower band edge
 }
 
 }  // namespace

@@ -209,8 +209,8 @@ TEST(SweepRunner, ShippedClutterSweepParses) {
 }
 
 // Runs only under mpirun (skipped otherwise); .ci/run:
-//   mpirun --allow-run-as-root --oversubscribe -np 2 build/tests/app/test_sweep_runner \
-//       --gtest_filter=SweepRunner.MpiMasterWorkerMatchesLocal
+//   mpirun --allow-run-as-root --oversubscribe -np 2 build/tests/app/test_sweep_runner
+//          --gtest_filter=SweepRunner.MpiMasterWorkerMatchesLocal
 TEST(SweepRunner, MpiMasterWorkerMatchesLocal) {
   const char* size = std::getenv("OMPI_COMM_WORLD_SIZE");
   const char* rank = std::getenv("OMPI_COMM_WORLD_RANK");

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstdlib>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -34,12 +35,32 @@ SafetyParams test_params() {
   return p;
 }
 
+// J = −(p−c)ᵀH(p−c) − β Σ s_k log cosh(w_kᵀ(p−c)/s_k): quadratic when β = 0, else a non-quadratic
+// strongly concave field with −A·I ≤ ∇²J ≤ −B·I, A = 2λ_max(H) + β Σ‖w_k‖²/s_k, B = 2λ_min(H).
 struct Field {
   Mat2 H;
   Vec2 c;
-  Vec2 grad(const Vec2& p) const { return -2.0 * H * (p - c); }
-  Mat2 hess() const { return -2.0 * H; }
-  double lipschitz() const { return 2.0 * H.eigenvalues().real().maxCoeff(); }
+  double beta = 0.0;
+  std::vector<std::pair<Vec2, double>> ridges;  // (w_k, s_k)
+  Vec2 grad(const Vec2& p) const {
+    Vec2 g = -2.0 * H * (p - c);
+    for (const auto& [w, sk] : ridges) g -= beta * std::tanh(w.dot(p - c) / sk) * w;
+    return g;
+  }
+  Mat2 hess(const Vec2& p) const {
+    Mat2 M = -2.0 * H;
+    for (const auto& [w, sk] : ridges) {
+      const double ch = std::cosh(w.dot(p - c) / sk);
+      M -= beta / (sk * ch * ch) * w * w.transpose();
+    }
+    return M;
+  }
+  double lipschitz() const {
+    double A = 2.0 * H.eigenvalues().real().maxCoeff();
+    for (const auto& [w, sk] : ridges) A += beta * w.squaredNorm() / sk;
+    return A;
+  }
+  double curvature_lower() const { return 2.0 * H.eigenvalues().real().minCoeff(); }
 };
 
 Field random_field(Rng& rng) {
@@ -47,7 +68,20 @@ Field random_field(Rng& rng) {
   Mat2 R;
   R << std::cos(phi), -std::sin(phi), std::sin(phi), std::cos(phi);
   const Vec2 lam(rng.uniform(0.3, 1.5), rng.uniform(0.3, 1.5));
-  return {R * lam.asDiagonal() * R.transpose(), Vec2(rng.uniform(-2, 2), rng.uniform(-2, 2))};
+  Field f;
+  f.H = R * lam.asDiagonal() * R.transpose();
+  f.c = Vec2(rng.uniform(-2, 2), rng.uniform(-2, 2));
+  return f;
+}
+
+Field random_nonquadratic_field(Rng& rng) {
+  Field f = random_field(rng);
+  f.beta = rng.uniform(0.3, 1.0);
+  for (int k = 0; k < 2; ++k) {
+    const double a = rng.uniform(-kPi, kPi);
+    f.ridges.emplace_back(Vec2(std::cos(a), std::sin(a)), rng.uniform(0.2, 0.6));
+  }
+  return f;
 }
 
 struct Agent {
@@ -95,7 +129,7 @@ LocalView view_of(const Field& f, const std::vector<Agent>& ag, std::size_t i, d
     NeighborMessage nb;
     nb.id = static_cast<int>(j);
     nb.grad = f.grad(ag[j].p);
-    nb.hess = f.hess();
+    nb.hess = f.hess(ag[j].p);
     nb.v = ag[j].v;
     nb.theta = ag[j].theta;
     nb.rel_pos = ag[j].p - ag[i].p;
@@ -104,7 +138,7 @@ LocalView view_of(const Field& f, const std::vector<Agent>& ag, std::size_t i, d
   LocalView v;
   v.self.id = static_cast<int>(i);
   v.self.grad = f.grad(ag[i].p);
-  v.self.hess = f.hess();
+  v.self.hess = f.hess(ag[i].p);
   v.self.theta = ag[i].theta;
   v.self.v = ag[i].v;
   v.neighbors = std::span<const NeighborMessage>(buf.data(), buf.size());
@@ -137,7 +171,7 @@ std::vector<Agent> initial(const Field& f, int n, const SafetyParams& p, Rng& rn
         const double ang = rng.uniform(-kPi, kPi);
         const Vec2 u(std::cos(ang), std::sin(ang));
         const double mu = rng.uniform(p.d_r + p.band_margin, p.r - p.band_margin);
-        ag[k].p = anchor.p + mu / (2.0 * f.H * u).norm() * u;
+        ag[k].p = anchor.p + mu / (f.hess(anchor.p) * u).norm() * u;
         placed = true;
         for (int j = 0; j < k; ++j) {
           const double m = mu_of(f, ag[j], ag[k]);
@@ -162,15 +196,46 @@ struct SimStats {
   long asym_adoption = 0;
   long band_conflicts = 0;
   long tentative = 0;
+  long band_edge = 0;
+  long hessian_mismatch = 0;
+  long wanting = 0;  // agent-steps with |v_nom| > 0.1
+  long frozen = 0;   // ... of which |v'| < 1e-3
+  long frozen_unjustified = 0;  // ... while the nominal motion is compatible with every active margin
   double min_mu = std::numeric_limits<double>::infinity();
   double max_adopted_mu = 0.0;
 };
 
-SimStats simulate(std::uint64_t seed, int n, int steps, bool use_filter, bool isolated = false) {
+struct SimOpts {
+  bool directional = true;   // SafetyParams::directional
+  bool affine = true;        // SafetyParams::affine_gradient (false: curvature-bound model)
+  bool nonquadratic = false; // log-cosh field (needs affine = false)
+  bool chord = false;        // exact unicycle arc per step (the simulator's velocity mode) instead of o(θ')
+  bool goals = false;        // "reasonable" nominal: drive toward random goals near the flock
+};
+
+// Goal-seeking nominal: forward or reverse toward the goal, turn toward it (gains chosen for dt = 0.02).
+void goal_nominal(const Agent& a, const Vec2& goal, double& v_nom, double& w_nom) {
+  const Vec2 to = goal - a.p;
+  const double dist = to.norm();
+  double err = wrap_angle(std::atan2(to.y(), to.x()) - a.theta);
+  double sgn = 1.0;
+  if (std::abs(err) > 0.5 * kPi) {
+    sgn = -1.0;
+    err = wrap_angle(err - kPi);
+  }
+  v_nom = sgn * std::min(0.8, 2.0 * dist) * std::cos(err);
+  w_nom = 4.0 * err;
+}
+
+SimStats simulate(std::uint64_t seed, int n, int steps, bool use_filter, bool isolated = false,
+                  const SimOpts& opt = SimOpts{}) {
   Rng rng(seed);
-  const Field f = random_field(rng);
+  const Field f = opt.nonquadratic ? random_nonquadratic_field(rng) : random_field(rng);
   SafetyParams p = test_params();
   p.lipschitz = f.lipschitz();
+  p.directional = opt.directional;
+  p.affine_gradient = opt.affine;
+  p.curvature_lower = f.curvature_lower();
   const FlockboxFilter filt(p);
   std::vector<Agent> ag = initial(f, n, p, rng, isolated);
   std::vector<std::vector<bool>> initial_edge(n, std::vector<bool>(n, false));
@@ -180,10 +245,27 @@ SimStats simulate(std::uint64_t seed, int n, int steps, bool use_filter, bool is
   std::vector<NeighborMessage> buf;
   std::vector<double> a_cmd(n), w_cmd(n);
   const double tol = 1e-12;
+  std::vector<Vec2> goal(n, Vec2::Zero());
+  std::vector<int> goal_hold(n, 0);
   for (int s = 0; s < steps; ++s) {
     for (int i = 0; i < n; ++i) {
       double v_nom = 0, w_nom = 0;
-      nominal(ag, i, rng, v_nom, w_nom);
+      if (opt.goals) {
+        // "Reasonable" nominal: every 3–8 s the flock is sent by a common random displacement (≤ 1 m),
+        // each goal jittered by ≤ 0.1 gradient units, so pairs approach and leave their margins.
+        if (i == 0 && goal_hold[0]-- <= 0) {
+          const double ang = rng.uniform(-kPi, kPi), rad = std::sqrt(rng.uniform(0.0, 1.0));
+          const Vec2 d = rad * Vec2(std::cos(ang), std::sin(ang));
+          for (int k = 0; k < n; ++k) {
+            const double aj = rng.uniform(-kPi, kPi), rj = 0.1 * std::sqrt(rng.uniform(0.0, 1.0));
+            goal[k] = ag[k].p + d + f.hess(ag[k].p).inverse() * Vec2(rj * std::cos(aj), rj * std::sin(aj));
+          }
+          goal_hold[0] = 150 + static_cast<int>(rng.index(250));
+        }
+        goal_nominal(ag[i], goal[i], v_nom, w_nom);
+      } else {
+        nominal(ag, i, rng, v_nom, w_nom);
+      }
       if (use_filter) {
         const LocalView view = view_of(f, ag, i, p.r, buf);
         const FilterResult res = filt.filter(view, v_nom, w_nom, ag[i].mem);
@@ -193,6 +275,8 @@ SimStats simulate(std::uint64_t seed, int n, int steps, bool use_filter, bool is
         st.band_conflicts += res.band_conflict ? 1 : 0;
         st.tentative += res.tentative;
         st.nan += res.nan_input ? 1 : 0;
+        st.band_edge += res.band_edge;
+        st.hessian_mismatch += res.hessian_mismatch;
       } else {
         a_cmd[i] = std::clamp(p.k_a * (v_nom - ag[i].v), p.a_min, p.a_max);
         w_cmd[i] = std::clamp(w_nom, p.omega_min, p.omega_max);
@@ -200,12 +284,38 @@ SimStats simulate(std::uint64_t seed, int n, int steps, bool use_filter, bool is
       if (!(a_cmd[i] >= p.a_min && a_cmd[i] <= p.a_max && w_cmd[i] >= p.omega_min && w_cmd[i] <= p.omega_max)) {
         ++st.box_violations;
       }
+      const double v1 = ag[i].v + a_cmd[i] * p.dt;
+      if (std::abs(v_nom) > 0.1) {
+        ++st.wanting;
+        if (std::abs(v1) < 1e-3) {
+          ++st.frozen;
+          // Justified when the nominal motion pushes into an active margin (within 0.02 of it).
+          const Vec2 u = (v_nom > 0 ? 1.0 : -1.0) * heading(ag[i].theta);
+          bool justified = false;
+          for (int j = 0; j < n; ++j) {
+            const double mu = j == i ? p.r : mu_of(f, ag[i], ag[j]);
+            if (!(mu < p.r)) continue;
+            const double rate = ((f.grad(ag[j].p) - f.grad(ag[i].p)) / mu).dot(f.hess(ag[i].p) * u);  // > 0: approach
+            if ((mu < p.d_r + p.band_margin + 0.02 && rate > 0) || (mu > p.r - p.band_margin - 0.02 && rate < 0))
+              justified = true;
+          }
+          if (!justified) ++st.frozen_unjustified;
+        }
+      }
     }
     // Semi-implicit Euler (Box2D order): velocity, heading, then position with the new velocity.
+    // Or the exact unicycle arc (chord along θ + ω dt/2, length v' dt sinc), as World::command_velocity.
     for (int i = 0; i < n; ++i) {
       ag[i].v += a_cmd[i] * p.dt;
-      ag[i].theta = wrap_angle(ag[i].theta + w_cmd[i] * p.dt);
-      ag[i].p += ag[i].v * p.dt * heading(ag[i].theta);
+      if (opt.chord) {
+        const double h = 0.5 * w_cmd[i] * p.dt;
+        const double sinc = std::abs(h) < 1e-8 ? 1.0 - h * h / 6.0 : std::sin(h) / h;
+        ag[i].p += ag[i].v * sinc * p.dt * heading(ag[i].theta + h);
+        ag[i].theta = wrap_angle(ag[i].theta + w_cmd[i] * p.dt);
+      } else {
+        ag[i].theta = wrap_angle(ag[i].theta + w_cmd[i] * p.dt);
+        ag[i].p += ag[i].v * p.dt * heading(ag[i].theta);
+      }
       if (!ag[i].p.allFinite() || !std::isfinite(ag[i].v)) ++st.nan;
     }
     for (int i = 0; i < n; ++i) {
@@ -438,5 +548,397 @@ TEST(FlockboxFilter, BandConflictIsReportedWhenHeldAtTheEdge) {
   EXPECT_LT(min_mu, p.d_r + p.band_margin + 1e-3);
 }
 
+// ---------------------------------------------------------------------------------------------
+// Directional certificates (docs/safety.md §flockbox "Directional certificates").
+
+TEST(FlockboxFilter, DiskReachAndArcSupportMatchBruteForce) {
+  Rng rng(7);
+  for (int k = 0; k < 20000; ++k) {
+    const double R = rng.uniform(0.2, 2.0);
+    const double ang = rng.uniform(-kPi, kPi);
+    const double rad = R * std::sqrt(rng.uniform(0.0, 1.0)) * (k % 10 == 0 ? 1.0 : rng.uniform(0.0, 1.0));
+    const Vec2 y = (k % 7 == 0 ? R : rad) * Vec2(std::cos(ang), std::sin(ang));  // some exactly on the circle
+    const Vec2 n(rng.uniform(-3, 3), rng.uniform(-3, 3));
+    const double rho = k % 3 == 0 ? 0.0 : rng.uniform(0.0, 3.0);
+    const double T = FlockboxFilter::disk_reach(y, n, rho, R);
+    ASSERT_GE(T, 0.0);
+    auto f = [&](double t) { return (y - 2.0 * t * n).norm() + 2.0 * t * rho; };
+    const double Tcheck = std::isfinite(T) ? T : 50.0;
+    for (int i = 0; i <= 200; ++i) ASSERT_LE(f(Tcheck * i / 200.0), R * (1 + 1e-9) + 1e-12) << k;
+    if (std::isfinite(T) && T > 0) {  // tight: just beyond T the disk is left
+      EXPECT_GT(f(T * (1 + 1e-6) + 1e-9), R * (1 - 1e-12)) << k;
+    }
+  }
+  for (int k = 0; k < 20000; ++k) {
+    const Vec2 c(rng.uniform(-3, 3), rng.uniform(-3, 3));
+    const double th = rng.uniform(-kPi, kPi), d = rng.uniform(-0.5, 0.5);
+    double best = -1e300;
+    for (int i = 0; i <= 2000; ++i) best = std::max(best, c.dot(heading(th + d * i / 2000.0)));
+    const double s = FlockboxFilter::arc_support(c, th, d);
+    EXPECT_GE(s, best - 1e-12);
+    EXPECT_LE(s, best + 1e-6 * (1 + c.norm()));
+  }
+}
+
+TEST(FlockboxFilter, RejectsOmegaBoxWithoutZeroAndBadCurvature) {
+  SafetyParams p = test_params();
+  p.omega_min = 0.5;
+  EXPECT_THROW(FlockboxFilter{p}, std::invalid_argument);
+  p = test_params();
+  p.curvature_lower = 2.5 * p.lipschitz;
+  EXPECT_THROW(FlockboxFilter{p}, std::invalid_argument);
+}
+
+// Randomized band invariance for the variants: simulator-like integrator, curvature-bound model on
+// quadratic and non-quadratic fields, and the original direction-agnostic rows.
+void expect_safe(const SimStats& st, std::uint64_t seed, const char* what) {
+  EXPECT_EQ(st.lower_violations, 0) << what << " seed " << seed << " min mu " << st.min_mu;
+  EXPECT_EQ(st.upper_violations, 0) << what << " seed " << seed << " max mu " << st.max_adopted_mu;
+  EXPECT_EQ(st.box_violations + st.nan + st.asym_adoption, 0) << what << " seed " << seed;
+  EXPECT_EQ(st.infeasible, 0) << what << " seed " << seed;
+  EXPECT_EQ(st.band_edge, 0) << what << " seed " << seed;
+}
+
+TEST(FlockboxFilter, DirectionalVariantsKeepTheBand) {
+  SimOpts chord;
+  chord.chord = true;
+  SimOpts curv;
+  curv.affine = false;
+  SimOpts nonquad;
+  nonquad.affine = false;
+  nonquad.nonquadratic = true;
+  nonquad.chord = true;
+  SimOpts agnostic;
+  agnostic.directional = false;
+  long conflicts = 0;
+  double min_mu = 1e9;
+  for (int s = 0; s < 60; ++s) {
+    for (const auto& [opt, name] : {std::pair{chord, "chord"}, std::pair{curv, "curvature model"},
+                                    std::pair{nonquad, "non-quadratic"}, std::pair{agnostic, "agnostic"}}) {
+      const SimStats two = simulate(1000 + s, 2, 3000, true, false, opt);
+      const SimStats six = simulate(5000 + s, 6, 2000, true, false, opt);
+      expect_safe(two, 1000 + s, name);
+      expect_safe(six, 5000 + s, name);
+      conflicts += two.band_conflicts;
+      min_mu = std::min(min_mu, two.min_mu);
+      EXPECT_EQ(two.hessian_mismatch + six.hessian_mismatch, 0);
+    }
+  }
+  const SafetyParams p = test_params();
+  EXPECT_GT(conflicts, 0);
+  EXPECT_LT(min_mu, p.d_r + 2.0 * p.band_margin);
+}
+
+TEST(FlockboxFilter, NonQuadraticFieldIsDetectedInAffineMode) {
+  // affine_gradient = true on a non-quadratic field breaks an assumption. Edges whose two Hessians differ
+  // are detected and use the curvature model; edges whose Hessians happen to agree (both agents far
+  // from the ridges) keep the affine model, which is then unjustified: a safety net, not a proof.
+  SimOpts opt;
+  opt.nonquadratic = true;
+  long mismatch = 0, band_edge = 0, infeasible = 0, violations = 0;
+  for (int s = 0; s < 20; ++s) {
+    const SimStats st = simulate(5000 + s, 6, 1000, true, false, opt);
+    EXPECT_EQ(st.box_violations + st.nan + st.asym_adoption, 0);
+    mismatch += st.hessian_mismatch;
+    band_edge += st.band_edge;
+    infeasible += st.infeasible;
+    violations += st.lower_violations + st.upper_violations;
+  }
+  EXPECT_GT(mismatch, 0);
+  std::printf("affine flag on a non-quadratic field (20 six-agent seeds): %ld mismatched edge-steps, %ld band_edge, "
+              "%ld infeasible, %ld band violations\n", mismatch, band_edge, infeasible, violations);
+}
+
+// Two agents at rest exactly at a band margin, nominal commands with a clear separating (lower) or
+// closing (upper) component. Returns μ over time.
+struct MarginRun {
+  double mu0 = 0, mu_end = 0, min_mu = 1e9, max_mu = 0;
+  long infeasible = 0;
+};
+
+MarginRun margin_run(std::uint64_t seed, bool upper, bool directional, int steps) {
+  Rng rng(seed);
+  const Field f = random_field(rng);
+  SafetyParams p = test_params();
+  p.lipschitz = f.lipschitz();
+  p.directional = directional;
+  const FlockboxFilter filt(p);
+  const double ang = rng.uniform(-kPi, kPi);
+  const Vec2 b(std::cos(ang), std::sin(ang));
+  const double target = upper ? p.r - p.band_margin - 1e-12 : p.d_r + p.band_margin + 1e-12;
+  std::vector<Agent> ag(2);
+  ag[0].p = f.c + Vec2(rng.uniform(-1, 1), rng.uniform(-1, 1));
+  ag[1].p = ag[0].p + target / (f.hess(ag[0].p) * b).norm() * b;
+  const Mat2 M = f.hess(ag[0].p);
+  const Vec2 x = f.grad(ag[1].p) - f.grad(ag[0].p);
+  const Vec2 e = x / x.norm();
+  // Headings within ±60° of "apart" (lower) / "toward" (upper) in metres, redrawn until the motion
+  // separates (closes) in gradient space at a rate ≥ 0.3 L per m/s for both agents.
+  for (int k = 0; k < 2; ++k) {
+    for (;;) {
+      const Vec2 base = ((k == 0) == upper ? b : Vec2(-b));
+      const double th = std::atan2(base.y(), base.x()) + rng.uniform(-kPi / 3, kPi / 3);
+      const double rate = (k == 0 ? -1.0 : 1.0) * e.dot(M * heading(th));  // dμ/ds to first order
+      if ((upper ? -rate : rate) >= 0.3 * p.lipschitz) {
+        ag[k].theta = th;
+        break;
+      }
+    }
+  }
+  MarginRun out;
+  out.mu0 = mu_of(f, ag[0], ag[1]);
+  std::vector<NeighborMessage> buf;
+  for (int s = 0; s < steps; ++s) {
+    double a_cmd[2], w_cmd[2];
+    for (int i = 0; i < 2; ++i) {
+      const LocalView view = view_of(f, ag, static_cast<std::size_t>(i), p.r, buf);
+      const FilterResult r = filt.filter(view, 1.0, 0.0, ag[i].mem);
+      a_cmd[i] = r.a;
+      w_cmd[i] = r.omega;
+      out.infeasible += r.infeasible ? 1 : 0;
+    }
+    for (int i = 0; i < 2; ++i) {
+      ag[i].v += a_cmd[i] * p.dt;
+      ag[i].theta = wrap_angle(ag[i].theta + w_cmd[i] * p.dt);
+      ag[i].p += ag[i].v * p.dt * heading(ag[i].theta);
+    }
+    const double mu = mu_of(f, ag[0], ag[1]);
+    out.min_mu = std::min(out.min_mu, mu);
+    out.max_mu = std::max(out.max_mu, mu);
+  }
+  out.mu_end = mu_of(f, ag[0], ag[1]);
+  return out;
+}
+
+TEST(FlockboxFilter, LivenessAtLowerMarginSeparates) {
+  const SafetyParams p = test_params();
+  double sum = 0, worst = 1e9, old_max = 0;
+  for (int s = 0; s < 50; ++s) {
+    const MarginRun nw = margin_run(300 + s, false, true, 50);  // 1 s
+    const MarginRun old = margin_run(300 + s, false, false, 50);
+    EXPECT_GE(nw.max_mu - nw.mu0, 0.05) << "seed " << 300 + s;
+    EXPECT_GE(nw.min_mu, p.d_r + p.band_margin - 1e-12);
+    EXPECT_LE(nw.max_mu, p.r - p.band_margin + 1e-12);
+    EXPECT_EQ(nw.infeasible, 0);
+    const double old_move = std::max(old.max_mu - old.mu0, old.mu0 - old.min_mu);
+    EXPECT_LT(old_move, 1e-3) << "the agnostic filter freezes";
+    old_max = std::max(old_max, old_move);
+    sum += nw.max_mu - nw.mu0;
+    worst = std::min(worst, nw.max_mu - nw.mu0);
+  }
+  std::printf("lower margin, 1 s: mean max Δμ = %.3f, worst %.3f (agnostic, from σ = 1e-12: max %.1e)\n", sum / 50, worst, old_max);
+}
+
+TEST(FlockboxFilter, LivenessAtUpperMarginCloses) {
+  const SafetyParams p = test_params();
+  double sum = 0, worst = 1e9, old_max = 0;
+  for (int s = 0; s < 50; ++s) {
+    const MarginRun nw = margin_run(400 + s, true, true, 50);
+    const MarginRun old = margin_run(400 + s, true, false, 50);
+    EXPECT_GE(nw.mu0 - nw.min_mu, 0.05) << "seed " << 400 + s;
+    EXPECT_GE(nw.min_mu, p.d_r + p.band_margin - 1e-12);
+    EXPECT_LE(nw.max_mu, p.r - p.band_margin + 1e-12);
+    EXPECT_EQ(nw.infeasible, 0);
+    const double old_move = std::max(old.max_mu - old.mu0, old.mu0 - old.min_mu);
+    EXPECT_LT(old_move, 1e-3) << "the agnostic filter freezes";
+    old_max = std::max(old_max, old_move);
+    sum += nw.mu0 - nw.min_mu;
+    worst = std::min(worst, nw.mu0 - nw.min_mu);
+  }
+  std::printf("upper margin, 1 s: mean max -Δμ = %.3f, worst %.3f (agnostic, from σ = 1e-12: max %.1e)\n", sum / 50, worst, old_max);
+}
+
+TEST(FlockboxFilter, GoalSeekingFlockDoesNotFreeze) {
+  // Six agents, goal-seeking nominal (common random displacement + per-agent jitter, redrawn every
+  // 3–8 s). Frozen = |v_nom| > 0.1 while |v'| < 1e-3; "unjustified" = frozen although the nominal
+  // motion is compatible with every active margin (the liveness flaw). Justified freezes (the nominal
+  // pushes into a margin: Lemma lemma:equil) remain with any safe filter.
+  SimOpts nw, old;
+  nw.goals = old.goals = true;
+  old.directional = false;
+  SimStats a_tot, b_tot;
+  for (int s = 0; s < 40; ++s) {
+    const SimStats a = simulate(7000 + s, 6, 3000, true, false, nw);
+    const SimStats b = simulate(7000 + s, 6, 3000, true, false, old);
+    expect_safe(a, 7000 + s, "goals, directional");
+    expect_safe(b, 7000 + s, "goals, agnostic");
+    for (auto [t, x] : {std::pair{&a_tot, &a}, std::pair{&b_tot, &b}}) {
+      t->wanting += x->wanting;
+      t->frozen += x->frozen;
+      t->frozen_unjustified += x->frozen_unjustified;
+      t->band_conflicts += x->band_conflicts;
+      t->min_mu = std::min(t->min_mu, x->min_mu);
+    }
+  }
+  auto frac = [](long k, long n) { return static_cast<double>(k) / static_cast<double>(std::max(1L, n)); };
+  std::printf("goal-seeking, 40 seeds x 60 s x 6 agents (agent-steps wanting to move: directional %ld, agnostic %ld)\n",
+              a_tot.wanting, b_tot.wanting);
+  std::printf("  frozen fraction:             directional %.4f  agnostic %.4f\n", frac(a_tot.frozen, a_tot.wanting),
+              frac(b_tot.frozen, b_tot.wanting));
+  std::printf("  unjustified frozen fraction: directional %.4f  agnostic %.4f\n",
+              frac(a_tot.frozen_unjustified, a_tot.wanting), frac(b_tot.frozen_unjustified, b_tot.wanting));
+  std::printf("  min mu: directional %.4f agnostic %.4f\n", a_tot.min_mu, b_tot.min_mu);
+  // Measured (40 seeds): frozen 0.147 vs 0.703, unjustified 0.0005 vs 0.212. Thresholds leave ~2x / 10x room.
+  EXPECT_LT(frac(a_tot.frozen, a_tot.wanting), 0.25);
+  EXPECT_LT(frac(a_tot.frozen_unjustified, a_tot.wanting), 0.005);
+  EXPECT_GT(frac(b_tot.frozen, b_tot.wanting), 3.0 * frac(a_tot.frozen, a_tot.wanting));
+  EXPECT_GT(frac(b_tot.frozen_unjustified, b_tot.wanting), 50.0 * frac(a_tot.frozen_unjustified, a_tot.wanting));
+}
+
 }  // namespace
 }  // namespace flockbox
+namespace flockbox { namespace {
+TEST(FlockboxDebug, Seed) {
+  const char* env = std::getenv("FB_SEED");
+  if (!env) GTEST_SKIP();
+  const std::uint64_t seed = std::strtoull(env, nullptr, 10);
+  const int n = std::getenv("FB_N") ? std::atoi(std::getenv("FB_N")) : 2;
+  SimOpts opt;
+  opt.chord = std::getenv("FB_CHORD") != nullptr;
+  opt.affine = std::getenv("FB_CURV") == nullptr;
+  Rng rng(seed);
+  const Field f = std::getenv("FB_NONQUAD") ? random_nonquadratic_field(rng) : random_field(rng);
+  SafetyParams p = test_params();
+  p.lipschitz = f.lipschitz();
+  p.affine_gradient = opt.affine;
+  p.curvature_lower = f.curvature_lower();
+  const FlockboxFilter filt(p);
+  std::vector<Agent> ag = initial(f, n, p, rng, false);
+  std::vector<NeighborMessage> buf;
+  std::vector<double> a_cmd(n), w_cmd(n);
+  std::vector<FilterResult> prev(n);
+  for (int s = 0; s < 3000; ++s) {
+    std::vector<FilterResult> res(n);
+    for (int i = 0; i < n; ++i) {
+      double v_nom = 0, w_nom = 0;
+      nominal(ag, i, rng, v_nom, w_nom);
+      const LocalView view = view_of(f, ag, i, p.r, buf);
+      res[i] = filt.filter(view, v_nom, w_nom, ag[i].mem);
+      a_cmd[i] = res[i].a;
+      w_cmd[i] = res[i].omega;
+      if (res[i].infeasible || res[i].band_edge) {
+        std::printf("step %d agent %d infeasible %d band_edge %d mismatch %d v %.17g theta %.17g\n", s, i, res[i].infeasible,
+                    res[i].band_edge, res[i].hessian_mismatch, ag[i].v, ag[i].theta);
+        for (const auto& nbt : res[i].neighbors)
+          std::printf("   nb %d mu %.17g h_dir %.3e vp_slack %.3e sig_lo %.3e sig_up %.3e cert %d adopted %d cap+ %.3e cap- %.3e\n",
+                      nbt.id, nbt.mu, nbt.h_dir, nbt.vp_slack, nbt.sigma_lo, nbt.sigma_up, nbt.cert, nbt.adopted,
+                      nbt.cap_pos, nbt.cap_neg);
+        std::printf("   prev: a %.6g w %.6g\n", prev[i].a, prev[i].omega);
+        for (const auto& nbt : prev[i].neighbors)
+          std::printf("   prev nb %d mu %.17g h_dir %.3e vp_slack %.3e cert %d cap+ %.3e cap- %.3e\n", nbt.id, nbt.mu,
+                      nbt.h_dir, nbt.vp_slack, nbt.cert, nbt.cap_pos, nbt.cap_neg);
+      }
+    }
+    prev = res;
+    for (int i = 0; i < n; ++i) {
+      ag[i].v += a_cmd[i] * p.dt;
+      if (opt.chord) {
+        const double h = 0.5 * w_cmd[i] * p.dt;
+        const double sinc = std::abs(h) < 1e-8 ? 1.0 - h * h / 6.0 : std::sin(h) / h;
+        ag[i].p += ag[i].v * sinc * p.dt * heading(ag[i].theta + h);
+        ag[i].theta = wrap_angle(ag[i].theta + w_cmd[i] * p.dt);
+      } else {
+        ag[i].theta = wrap_angle(ag[i].theta + w_cmd[i] * p.dt);
+        ag[i].p += ag[i].v * p.dt * heading(ag[i].theta);
+      }
+    }
+  }
+}
+}}
+namespace flockbox { namespace {
+TEST(FlockboxDebug, Goals) {
+  const char* env = std::getenv("FB_SEED");
+  if (!env) GTEST_SKIP();
+  const std::uint64_t seed = std::strtoull(env, nullptr, 10);
+  const int n = 6;
+  Rng rng(seed);
+  const Field f = random_field(rng);
+  SafetyParams p = test_params();
+  p.lipschitz = f.lipschitz();
+  p.directional = std::getenv("FB_OLD") == nullptr;
+  const FlockboxFilter filt(p);
+  std::vector<Agent> ag = initial(f, n, p, rng, false);
+  std::vector<NeighborMessage> buf;
+  std::vector<double> a_cmd(n), w_cmd(n);
+  std::vector<Vec2> goal(n, Vec2::Zero());
+  std::vector<int> goal_hold(n, 0);
+  std::printf("L %.3f formation speed %.3f\n", p.lipschitz, filt.speed_cap(filt.formation_cap()));
+  for (int s = 0; s < 600; ++s) {
+    Vec2 centroid = Vec2::Zero();
+    for (const auto& a : ag) centroid += a.p / n;
+    for (int i = 0; i < n; ++i) {
+      double v_nom = 0, w_nom = 0;
+      if (goal_hold[i]-- <= 0) {
+        const double ang = rng.uniform(-kPi, kPi), rad = 0.4 * std::sqrt(rng.uniform(0.0, 1.0));
+        goal[i] = centroid + f.hess(centroid).inverse() * Vec2(rad * std::cos(ang), rad * std::sin(ang));
+        goal_hold[i] = 150 + static_cast<int>(rng.index(250));
+      }
+      goal_nominal(ag[i], goal[i], v_nom, w_nom);
+      const LocalView view = view_of(f, ag, i, p.r, buf);
+      const FilterResult r = filt.filter(view, v_nom, w_nom, ag[i].mem);
+      a_cmd[i] = r.a;
+      w_cmd[i] = r.omega;
+      if (s % 50 == 0) {
+        std::printf("s %d i %d v %.3f vnom %.3f wnom %.3f a %.3f w %.3f dist %.3f |", s, i, ag[i].v, v_nom, w_nom, r.a, r.omega,
+                    (goal[i] - ag[i].p).norm());
+        for (const auto& t : r.neighbors) std::printf(" [%d mu %.3f h %.2e vp %.2e c+ %.2e c- %.2e cert %d]", t.id, t.mu, t.h_dir, t.vp_slack, t.cap_pos, t.cap_neg, t.cert);
+        std::printf("\n");
+      }
+    }
+    for (int i = 0; i < n; ++i) {
+      ag[i].v += a_cmd[i] * p.dt;
+      ag[i].theta = wrap_angle(ag[i].theta + w_cmd[i] * p.dt);
+      ag[i].p += ag[i].v * p.dt * heading(ag[i].theta);
+    }
+  }
+}
+}}
+namespace flockbox { namespace {
+TEST(FlockboxDebug, Margin) {
+  const char* env = std::getenv("FB_SEED");
+  if (!env) GTEST_SKIP();
+  const std::uint64_t seed = std::strtoull(env, nullptr, 10);
+  Rng rng(seed);
+  const Field f = random_field(rng);
+  SafetyParams p = test_params();
+  p.lipschitz = f.lipschitz();
+  const FlockboxFilter filt(p);
+  const double ang = rng.uniform(-kPi, kPi);
+  const Vec2 b(std::cos(ang), std::sin(ang));
+  const bool upper = true;
+  const double target = upper ? p.r - p.band_margin - 1e-12 : p.d_r + p.band_margin + 1e-12;
+  std::vector<Agent> ag(2);
+  ag[0].p = f.c + Vec2(rng.uniform(-1, 1), rng.uniform(-1, 1));
+  ag[1].p = ag[0].p + target / (f.hess(ag[0].p) * b).norm() * b;
+  const Mat2 M = f.hess(ag[0].p);
+  const Vec2 x = f.grad(ag[1].p) - f.grad(ag[0].p);
+  const Vec2 e = x / x.norm();
+  for (int k = 0; k < 2; ++k) {
+    for (;;) {
+      const Vec2 base = ((k == 0) == upper ? b : Vec2(-b));
+      const double th = std::atan2(base.y(), base.x()) + rng.uniform(-kPi / 3, kPi / 3);
+      const double rate = (k == 0 ? -1.0 : 1.0) * e.dot(M * heading(th));
+      if ((upper ? -rate : rate) >= 0.3 * p.lipschitz) { ag[k].theta = th; break; }
+    }
+  }
+  std::vector<NeighborMessage> buf;
+  std::printf("L %.3f H eig %.3f %.3f\n", p.lipschitz, f.H.eigenvalues().real()(0), f.H.eigenvalues().real()(1));
+  for (int s = 0; s < 50; ++s) {
+    double a_cmd[2], w_cmd[2];
+    for (int i = 0; i < 2; ++i) {
+      const LocalView view = view_of(f, ag, static_cast<std::size_t>(i), p.r, buf);
+      const FilterResult r = filt.filter(view, 1.0, 0.0, ag[i].mem);
+      a_cmd[i] = r.a; w_cmd[i] = r.omega;
+      if (s % 5 == 0) {
+        const auto& t = r.neighbors[0];
+        std::printf("s %d i %d v %.4f a %.3f mu %.5f h %.2e vp %.3e c+ %.3e c- %.3e cert %d sig_up %.3e\n", s, i, ag[i].v, r.a, t.mu, t.h_dir, t.vp_slack, t.cap_pos, t.cap_neg, t.cert, t.sigma_up);
+      }
+    }
+    for (int i = 0; i < 2; ++i) {
+      ag[i].v += a_cmd[i] * p.dt;
+      ag[i].theta = wrap_angle(ag[i].theta + w_cmd[i] * p.dt);
+      ag[i].p += ag[i].v * p.dt * heading(ag[i].theta);
+    }
+  }
+}
+}}

@@ -70,8 +70,8 @@ TEST_P(BenchScenes, LoadConnectedWithMeanDegreeNearSix) {
     EXPECT_TRUE(scenario_warnings(s).empty()) << "radius rule";
     const GraphFacts f = facts(s);
     EXPECT_EQ(f.components, 1) << filter;
-    EXPECT_GT(f.mean_degree, 4.0) << filter;
-    EXPECT_LT(f.mean_degree, 9.0) << filter;
+    EXPECT_GT(f.mean_degree, 4.5) << filter;
+    EXPECT_LT(f.mean_degree, 7.5) << filter;
     if (std::string(filter) != "off") {
       EXPECT_GT(f.min_mu, s.safety.d_r) << filter;
     }

@@ -28,6 +28,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <set>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -62,6 +63,8 @@ struct Outcome {
   long infeasible = 0, band_edge = 0, adopted_lost = 0;
   double max_gamma = 0.0;
   bool disconnected = false;
+  bool aborted = false;           // World::step refused the command (|ω| dt > π/2 or |v| dt > 2 m)
+  std::string abort_reason;
 };
 
 // c(v) = v²/(2b) + |v| dt, the flockbox filter's commitment (same expression and order).
@@ -78,7 +81,15 @@ Outcome simulate(const Scenario& s) {
   const double delta = 1e-3 * (s.r - s.safety.d_r);  // the default band margin δ
   std::set<Edge> adopted, tentative;
   while (!sim.done()) {
-    sim.step();
+    try {
+      sim.step();
+    } catch (const std::exception& e) {
+      // Only the unfiltered laws get here: their ω is unbounded (e.g. the orientation-free law's
+      // ω = −o⊥ṗ/d_o), and World::step refuses a step Box2D would clip. Counted, never hidden.
+      o.aborted = true;
+      o.abort_reason = e.what();
+      break;
+    }
     const SimData& d = sim.data();
     const std::set<Edge> now(d.edges.begin(), d.edges.end());
     for (const Edge& e : adopted)
@@ -139,7 +150,7 @@ Scenario load_case_off(PropertyLaw law, std::uint64_t seed) {
 
 struct Tally {
   int runs = 0, broken = 0, initial_broken = 0, below = 0, contacts = 0, disconnected = 0;
-  int tentative_runs = 0;
+  int tentative_runs = 0, aborted = 0;
   long tentative_breaks = 0;
   double max_gamma = 0.0;
   void add(const Outcome& o) {
@@ -150,20 +161,21 @@ struct Tally {
     contacts += o.contacts > 0;
     disconnected += o.disconnected;
     tentative_runs += o.tentative_broken > 0;
+    aborted += o.aborted;
     tentative_breaks += o.tentative_broken;
     max_gamma = std::max(max_gamma, o.max_gamma);
   }
   void print(const char* filter, const char* law) const {
-    std::printf("| %s | %s | %d | %d/%d (%.0f%%) | %d/%d (%.0f%%) | %d/%d (%.0f%%) | %d/%d (%.0f%%) | %.4g |\n",
+    std::printf("| %s | %s | %d | %d/%d (%.0f%%) | %d/%d (%.0f%%) | %d/%d (%.0f%%) | %d/%d (%.0f%%) | %.4g | %d |\n",
                 filter, law, runs, broken, runs, 100.0 * broken / runs, initial_broken, runs,
                 100.0 * initial_broken / runs, below, runs, 100.0 * below / runs, contacts, runs,
-                100.0 * contacts / runs, max_gamma);
+                100.0 * contacts / runs, max_gamma, aborted);
   }
 };
 
 void print_header() {
   std::printf("| filter | law | runs | runs with a broken edge | runs with a broken initial edge | runs with mu <= d_r | "
-              "runs with contacts | max gamma* |\n|---|---|---|---|---|---|---|---|\n");
+              "runs with contacts | max gamma* | runs aborted |\n|---|---|---|---|---|---|---|---|---|\n");
 }
 
 double seconds_since(std::chrono::steady_clock::time_point t0) {
@@ -176,6 +188,7 @@ void check_flockbox(PropertyLaw law) {
   const auto t0 = std::chrono::steady_clock::now();
   Tally t;
   long infeasible = 0, band_edge = 0;
+  long by_mode_band_edge[2] = {0, 0}, by_mode_infeasible[2] = {0, 0}, by_mode_runs_with_band_edge[2] = {0, 0};
   double min_margin = 1e300;
   for (int seed = 1; seed <= kSeedsPerLaw; ++seed) {
     const Scenario s = load_case(law, seed, "flockbox");
@@ -183,6 +196,7 @@ void check_flockbox(PropertyLaw law) {
     const Outcome o = simulate(s);
     const std::string who = std::string(test::law_name(law)) + " seed " + std::to_string(seed) + " (n = " +
                             std::to_string(s.n) + (s.actuation == ActuationMode::kForce ? ", force" : ", velocity") + ")";
+    EXPECT_FALSE(o.aborted) << who << ": " << o.abort_reason;
     EXPECT_EQ(o.steps, kSteps) << who;
     EXPECT_EQ(o.initial_edges_broken, 0) << who << ": an initial edge broke (P2)";
     EXPECT_EQ(o.adopted_broken, 0) << who << ": an adopted (protected) edge broke (P2)";
@@ -195,6 +209,10 @@ void check_flockbox(PropertyLaw law) {
                   o.tentative_broken);
     infeasible += o.infeasible;
     band_edge += o.band_edge;
+    const int k = s.actuation == ActuationMode::kForce ? 1 : 0;
+    by_mode_band_edge[k] += o.band_edge;
+    by_mode_infeasible[k] += o.infeasible;
+    by_mode_runs_with_band_edge[k] += o.band_edge > 0;
     min_margin = std::min(min_margin, o.min_mu_margin);
     t.add(o);
   }
@@ -202,6 +220,12 @@ void check_flockbox(PropertyLaw law) {
               "band_edge rows %ld; min(mu - d_r) = %.4g\n",
               test::law_name(law), t.runs, kSteps, seconds_since(t0), t.tentative_breaks, t.tentative_runs, infeasible,
               band_edge, min_margin);
+  // Diagnostics of the filter's own accounting (not asserted): band_edge counts rows whose
+  // certificate the filter found already broken (sigma < -1e-12), infeasible counts brake fallbacks.
+  std::printf("  by actuation: velocity band_edge %ld (in %ld runs), infeasible %ld; force band_edge %ld (in %ld runs), "
+              "infeasible %ld\n",
+              by_mode_band_edge[0], by_mode_runs_with_band_edge[0], by_mode_infeasible[0], by_mode_band_edge[1],
+              by_mode_runs_with_band_edge[1], by_mode_infeasible[1]);
   print_header();
   t.print("flockbox", test::law_name(law));
 }
@@ -214,6 +238,7 @@ TEST(SafetyProperties, FlockboxFilterKeepsTheBandOrientationBased) { check_flock
 struct Pinned {
   int broken, initial_broken, below, contacts;
   double max_gamma;
+  int aborted = 0;
 };
 
 void check_paper(PropertyLaw law, const Pinned& expect) {
@@ -222,6 +247,7 @@ void check_paper(PropertyLaw law, const Pinned& expect) {
   for (int seed = 1; seed <= kSeedsPerLaw; ++seed) {
     const Outcome o = simulate(load_case(law, seed, "paper"));
     EXPECT_EQ(o.box_violations, 0) << "seed " << seed << ": the paper QP keeps the box (P3)";
+    EXPECT_FALSE(o.aborted) << "seed " << seed << ": " << o.abort_reason;
     t.add(o);
   }
   std::printf("paper %s: %d runs in %.1f s: broken %d, initial broken %d, mu <= d_r %d, contacts %d, max gamma* %.17g\n",
@@ -239,10 +265,13 @@ void check_paper(PropertyLaw law, const Pinned& expect) {
 }
 
 TEST(SafetyProperties, PaperFilterMeasuredOrientationFree) {
-  check_paper(PropertyLaw::kOrientationFree, Pinned{-1, -1, -1, -1, -1});
+  // Measured 2026-12-13 (Release, gcc, x86-64): 48/50 runs broke an edge (all of them an initial
+  // edge), 50/50 reached mu <= d_r, 34/50 had Box2D contacts; max gamma* = 1.42e6 (gamma* ~ 1/h).
+  check_paper(PropertyLaw::kOrientationFree, Pinned{48, 48, 50, 34, 1420135.9679655966});
 }
 TEST(SafetyProperties, PaperFilterMeasuredOrientationBased) {
-  check_paper(PropertyLaw::kOrientationBased, Pinned{-1, -1, -1, -1, -1});
+  // Measured: 50/50 broke an (initial) edge, 49/50 reached mu <= d_r, 45/50 had contacts.
+  check_paper(PropertyLaw::kOrientationBased, Pinned{50, 50, 49, 45, 1381247.2905788538});
 }
 
 // ---------------------------------------------------------------- filter "off": same initial states
@@ -259,13 +288,17 @@ void check_off(PropertyLaw law, const Pinned& expect) {
   EXPECT_EQ(t.initial_broken, expect.initial_broken);
   EXPECT_EQ(t.below, expect.below);
   EXPECT_EQ(t.contacts, expect.contacts);
+  EXPECT_EQ(t.aborted, expect.aborted);
 }
 
 TEST(SafetyProperties, NoFilterMeasuredOrientationFree) {
-  check_off(PropertyLaw::kOrientationFree, Pinned{-1, -1, -1, -1, 0});
+  // Measured: 49/50 broke an edge, 48/50 mu <= d_r, 41/50 contacts; 2 runs aborted (the unbounded
+  // orientation-free omega exceeded Box2D's pi/2 per step, World::step throws).
+  check_off(PropertyLaw::kOrientationFree, Pinned{49, 49, 48, 41, 0, 2});
 }
 TEST(SafetyProperties, NoFilterMeasuredOrientationBased) {
-  check_off(PropertyLaw::kOrientationBased, Pinned{-1, -1, -1, -1, 0});
+  // Measured: every run broke an edge, reached mu <= d_r and collided.
+  check_off(PropertyLaw::kOrientationBased, Pinned{50, 50, 50, 50, 0, 0});
 }
 
 // ---------------------------------------------------------------- the paper's Fig. 5 / Fig. 7 setups, filter off
@@ -295,17 +328,19 @@ nlohmann::json fig_setup(bool fig7, std::uint64_t seed) {
 
 void check_fig(bool fig7, int expect_contact_runs, int expect_broken_runs) {
   constexpr int kSeeds = 10;
-  int contact_runs = 0, broken_runs = 0, below_runs = 0;
+  int contact_runs = 0, broken_runs = 0, below_runs = 0, aborted_runs = 0;
   for (int seed = 1; seed <= kSeeds; ++seed) {
     const nlohmann::json doc = fig_setup(fig7, seed);
     const Outcome o = simulate(load_scenario(doc, doc["name"].get<std::string>()));
     contact_runs += o.contacts > 0;
     broken_runs += o.edges_broken > 0;
     below_runs += o.steps_mu_below > 0;
+    aborted_runs += o.aborted;
+    if (o.aborted) std::printf("  seed %d aborted at step %ld: %s\n", seed, o.steps, o.abort_reason.c_str());
   }
-  std::printf("%s, filter off, %d seeds x 20 s: runs with contacts %d, with broken edges %d, with mu <= d_r %d\n",
+  std::printf("%s, filter off, %d seeds x 20 s: runs with contacts %d, with broken edges %d, with mu <= d_r %d, aborted %d\n",
               fig7 ? "Fig. 7-like (orientation-free, r = 4, d* = 2)" : "Fig. 5-like (orientation-based, r = 10, d* = 1)",
-              kSeeds, contact_runs, broken_runs, below_runs);
+              kSeeds, contact_runs, broken_runs, below_runs, aborted_runs);
   // The property: without a filter, the paper's own setups do collide / break edges.
   EXPECT_GE(contact_runs + broken_runs, 1);
   // Measurements, pinned.
@@ -313,8 +348,9 @@ void check_fig(bool fig7, int expect_contact_runs, int expect_broken_runs) {
   EXPECT_EQ(broken_runs, expect_broken_runs);
 }
 
-TEST(SafetyProperties, NoFilterFig5SetupCollides) { check_fig(false, -1, -1); }
-TEST(SafetyProperties, NoFilterFig7SetupCollidesOrBreaksEdges) { check_fig(true, -1, -1); }
+// Measured: Fig. 5-like 10/10 seeds collide, 1/10 breaks an edge; Fig. 7-like 2/10 collide, 5/10 break edges.
+TEST(SafetyProperties, NoFilterFig5SetupCollides) { check_fig(false, 10, 1); }
+TEST(SafetyProperties, NoFilterFig7SetupCollidesOrBreaksEdges) { check_fig(true, 2, 5); }
 
 // ---------------------------------------------------------------- determinism
 
@@ -341,7 +377,8 @@ TEST(SafetyProperties, DeterminismDefaultScenarioTraceHashIsPinned) {
   EXPECT_EQ(ha, hb);
   // Pinned on this machine's Release build (Box2D determinism style): a change in the physics, the
   // laws, the filter or the trace format moves it; re-pin deliberately, with the reason.
-  EXPECT_EQ(ha, "PIN_ME");
+  // The default scenario runs the flockbox filter, which is under revision: expect to re-pin then.
+  EXPECT_EQ(ha, "05f1fd1e9aacaae1");
 }
 
 }  // namespace
