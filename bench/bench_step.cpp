@@ -9,6 +9,7 @@
 // A small std::chrono harness rather than Google Benchmark: the machine is shared (2 cores, other
 // builds running), so each figure is the MINIMUM over several batches of ≈ 0.25 s (the least
 // disturbed batch), which is steadier than a mean. Usage: bench_step [--quick] [--n 1000] ...
+// Profiling: bench_step --profile off|paper|flockbox N (steps that scene for 5 s).
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -65,6 +66,7 @@ Scenario load(int n, const char* filter) {
 struct Row {
   int n = 0;
   double off = 0, paper = 0, flockbox = 0, bare = 0, graph = 0;  // s per step
+  double paper_filter = 0, flockbox_filter = 0;  // s per step inside the filter calls
   double load_s = 0;
   double mean_degree = 0;
 };
@@ -78,13 +80,22 @@ Row measure(int n, double batch_seconds, int batches) {
   const Scenario s_fb = load(n, "flockbox");
   row.load_s = seconds(t0, Clock::now()) / 3.0;
 
-  auto sim_time = [&](const Scenario& s) {
+  // Also the filter's own share: Simulation samples every agent's filter call (stats().qp_time_us,
+  // µs); mean × n is the filter time per step (includes two steady_clock reads per agent).
+  auto sim_time = [&](const Scenario& s, double* filter_s) {
     Simulation sim(s);
-    return time_it([&] { sim.step(); }, batch_seconds, batches).sec_per_step;
+    const double t = time_it([&] { sim.step(); }, batch_seconds, batches).sec_per_step;
+    if (filter_s) {
+      const auto& q = sim.stats().qp_time_us;
+      double sum = 0;
+      for (float x : q) sum += x;
+      *filter_s = q.empty() ? 0.0 : 1e-6 * sum / static_cast<double>(q.size()) * n;
+    }
+    return t;
   };
-  row.off = sim_time(s_off);
-  row.paper = sim_time(s_paper);
-  row.flockbox = sim_time(s_fb);
+  row.off = sim_time(s_off, nullptr);
+  row.paper = sim_time(s_paper, &row.paper_filter);
+  row.flockbox = sim_time(s_fb, &row.flockbox_filter);
 
   // (d) the same bodies as Simulation builds them (world defs as in simulation.cpp), moving at a
   // typical speed so that the broad phase works as in the full run.
@@ -121,7 +132,22 @@ Row measure(int n, double batch_seconds, int batches) {
 
 }  // namespace
 
+// --profile FILTER N: step that one configuration for ~5 s and exit (for perf record / callgrind).
+int profile(const char* filter, int n) {
+  const Scenario s = load(n, filter);
+  Simulation sim(s);
+  const auto t0 = Clock::now();
+  long k = 0;
+  while (seconds(t0, Clock::now()) < 5.0) {
+    sim.step();
+    ++k;
+  }
+  std::printf("profile %s n = %d: %ld steps, %.3f ms/step\n", filter, n, k, 1e3 * seconds(t0, Clock::now()) / k);
+  return 0;
+}
+
 int main(int argc, char** argv) {
+  if (argc == 4 && !std::strcmp(argv[1], "--profile")) return profile(argv[2], std::atoi(argv[3]));
   std::vector<int> sizes;
   double batch_seconds = 0.25;
   int batches = 5;
@@ -153,10 +179,12 @@ int main(int argc, char** argv) {
                 r.mean_degree, 1 / r.off, 1 / r.paper, 1 / r.flockbox, 1 / r.bare, 1e3 * r.graph, r.off / r.bare,
                 r.paper / r.bare, r.flockbox / r.bare, (r.paper - r.off) / r.bare, (r.flockbox - r.off) / r.bare);
   }
-  std::printf("\nper step (ms):\n| n | off | paper | flockbox | bare | graph | scene load (s) |\n|---|---|---|---|---|---|---|\n");
+  std::printf("\nper step (ms):\n| n | off | paper | flockbox | bare | graph | paper filter calls | flockbox filter calls | "
+              "paper filter/bare | flockbox filter/bare | scene load (s) |\n|---|---|---|---|---|---|---|---|---|---|---|\n");
   for (const Row& r : rows)
-    std::printf("| %d | %.4f | %.4f | %.4f | %.4f | %.4f | %.2f |\n", r.n, 1e3 * r.off, 1e3 * r.paper,
-                1e3 * r.flockbox, 1e3 * r.bare, 1e3 * r.graph, r.load_s);
+    std::printf("| %d | %.4f | %.4f | %.4f | %.4f | %.4f | %.4f | %.4f | %.2f | %.2f | %.2f |\n", r.n, 1e3 * r.off,
+                1e3 * r.paper, 1e3 * r.flockbox, 1e3 * r.bare, 1e3 * r.graph, 1e3 * r.paper_filter,
+                1e3 * r.flockbox_filter, r.paper_filter / r.bare, r.flockbox_filter / r.bare, r.load_s);
   std::printf("\ntargets: n = 1000 full step <= 2x bare; filter adds <= 1x bare at n = 1000; graph at n = 10000 < 10 ms\n");
   for (const Row& r : rows) {
     if (r.n == 1000) {

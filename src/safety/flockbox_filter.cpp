@@ -191,14 +191,22 @@ double FlockboxFilter::disk_reach(const Vec2& y, const Vec2& n, double rho, doub
   return 0.5 * tau;
 }
 
+namespace {
+// max over the arc from o0 = o(θ) to o1 = o(θ + Δ) (|Δ| < π, Δ ≠ 0) of ⟨c, o(φ)⟩: ‖c‖ if c points into
+// the (convex) cone between o0 and o1, else the better end.
+double arc_support_fast(const Vec2& c, const Vec2& o0, const Vec2& o1, double dtheta) {
+  const double e0 = c.dot(o0), e1 = c.dot(o1);
+  const double x0 = o0.x() * c.y() - o0.y() * c.x();  // o0 × c
+  const double x1 = c.x() * o1.y() - c.y() * o1.x();  // c × o1
+  const bool inside = dtheta > 0.0 ? (x0 >= 0.0 && x1 >= 0.0) : (x0 <= 0.0 && x1 <= 0.0);
+  return inside ? std::max({c.norm(), e0, e1}) : std::max(e0, e1);
+}
+}  // namespace
+
 double FlockboxFilter::arc_support(const Vec2& c, double theta, double dtheta) {
   if (!(std::abs(dtheta) < std::numbers::pi)) return c.norm();
-  const double e0 = c.dot(heading(theta));
-  if (dtheta == 0.0) return e0;
-  const double e1 = c.dot(heading(theta + dtheta));
-  const double d = wrap_angle(std::atan2(c.y(), c.x()) - theta);
-  const bool inside = dtheta > 0.0 ? (d >= 0.0 && d <= dtheta) : (d <= 0.0 && d >= dtheta);
-  return inside ? c.norm() : std::max(e0, e1);
+  if (dtheta == 0.0) return c.dot(heading(theta));
+  return arc_support_fast(c, heading(theta), heading(theta + dtheta), dtheta);
 }
 
 FilterResult FlockboxFilter::filter(const LocalView& view, double v_nom, double omega_nom,
@@ -229,7 +237,7 @@ FilterResult FlockboxFilter::filter(const LocalView& view, double v_nom, double 
   const bool directional = p_.directional;
   const ZcbfParams zp{p_.r, p_.d_r, p_.epsilon};
   const Model md_affine{true, 0.0, 0.0};
-  const Model md_curv{false, 0.5 * (L + p_.curvature_lower), 0.5 * (L - p_.curvature_lower)};
+  const Model md_curv{false, 0.5 * (L + p_.curvature_lower), 0.0};
   const Kin me{self.grad, self.hess, v, self.theta};
 
   // Adopted edges that left the view cannot be protected any more: forget them, and count.
@@ -405,6 +413,7 @@ FilterResult FlockboxFilter::filter(const LocalView& view, double v_nom, double 
   // Rows as intervals v' ∈ [−cap_neg, cap_pos] for a fixed ω; the admissible a closest to a_nom.
   const double a_nom = p_.k_a * (v_nom - v);
   const double cap_f = speed_cap(formation_cap());
+  const Vec2 o0 = heading(self.theta);
   struct Choice {
     bool ok = false;
     double a = 0.0, omega = 0.0, cost = kInf, lo = 0.0, hi = 0.0, cap_pos = kInf, cap_neg = kInf;
@@ -417,6 +426,7 @@ FilterResult FlockboxFilter::filter(const LocalView& view, double v_nom, double 
     const double dth = omega * p_.dt;
     const double th1 = self.theta + dth;
     const Vec2 o1 = heading(th1);
+    const bool wide = !(std::abs(dth) < std::numbers::pi);
     const double chord = 2.0 * std::abs(std::sin(0.5 * dth));  // conv(arc of headings) ⊂ disk(o(θ'), chord)
     for (std::size_t j = 0; j < N; ++j) {
       const EdgeRows& w = rows[j];
@@ -427,7 +437,9 @@ FilterResult FlockboxFilter::filter(const LocalView& view, double v_nom, double 
           const Vec2 u1 = s == 0 ? o1 : Vec2(-o1);
           // Lower: this step's approach (any heading on the arc θ → θ', any length ≤ |v'| dt) + new Q.
           const double ab = alpha(w.md, self.hess, w.e_own, u1);
-          const double as = dth == 0.0 ? ab : std::max(ab, arc_support(Vec2(sg * w.ce), self.theta, dth) + w.md.rho);
+          const Vec2 cs = sg * w.ce;
+          const double arc = wide ? cs.norm() : arc_support_fast(cs, o0, o1, dth);
+          const double as = dth == 0.0 ? ab : std::max(ab, arc + w.md.rho);
           cap[s] = std::min(cap[s], lower_cap(std::max(0.0, as), std::max(0.0, ab), w.K_lo, p_.brake, p_.dt));
           if (w.up == 1) {
             // Upper: y − 2(step set + new backup set) inside the disk; the turn widens the step disk.

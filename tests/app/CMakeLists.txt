@@ -3,3 +3,13 @@ foreach(src ${FLOCKBOX_app_TESTS})
   get_filename_component(tname ${src} NAME_WE)
   flockbox_test(${tname} SOURCES ${src} DEPS flockbox_app LABELS app)
 endforeach()
+
+# MPI: the sweep's master/worker path under a real mpirun (2 ranks, oversubscribed, root allowed).
+find_program(FLOCKBOX_MPIRUN NAMES mpirun mpiexec)
+if(MPI_CXX_FOUND AND FLOCKBOX_MPIRUN)
+  add_test(NAME SweepRunner.MpiTwoRanks
+           COMMAND ${FLOCKBOX_MPIRUN} --allow-run-as-root --oversubscribe -np 2
+                   $<TARGET_FILE:test_sweep_runner> --gtest_filter=SweepRunner.MpiMasterWorkerMatchesLocal)
+  set_tests_properties(SweepRunner.MpiTwoRanks PROPERTIES LABELS "app;mpi" TIMEOUT 600
+    ENVIRONMENT "FLOCKBOX_SOURCE_DIR=${PROJECT_SOURCE_DIR};FLOCKBOX_BINARY_DIR=${PROJECT_BINARY_DIR};OMPI_MCA_rmaps_base_oversubscribe=1")
+endif()
