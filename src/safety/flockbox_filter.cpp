@@ -237,7 +237,7 @@ FilterResult FlockboxFilter::filter(const LocalView& view, double v_nom, double 
   const bool directional = p_.directional;
   const ZcbfParams zp{p_.r, p_.d_r, p_.epsilon};
   const Model md_affine{true, 0.0, 0.0};
-  const Model md_curv{false, 0.5 * (L + p_.curvature_lower), 0.0};
+  const Model md_curv{false, 0.5 * (L + p_.curvature_lower), 0.5 * (L - p_.curvature_lower)};
   const Kin me{self.grad, self.hess, v, self.theta};
 
   // Adopted edges that left the view cannot be protected any more: forget them, and count.

@@ -464,6 +464,13 @@ Scenario load_scenario(const nlohmann::json& doc, const std::string& source) {
 
 std::vector<std::string> scenario_warnings(const Scenario& s) {
   std::vector<std::string> w;
+  // Clutter layers and maps that could not meet their target (the generator says so instead of hanging).
+  if (const auto world = s.json.find("world"); world != s.json.end() && world->is_object())
+    for (const char* key : {"clutter", "map"})
+      if (const auto it = world->find(key); it != world->end())
+        for (const auto& item : it->is_array() ? *it : nlohmann::json::array({*it}))
+          if (item.is_object() && item.contains("report") && !item["report"].value("met", true))
+            w.push_back(item["report"].value("message", std::string("world.") + key + ": target not met"));
   const auto field = make_field(s.field);
   const double A = field->curvature_upper();
   const double need = 2.0 * s.radius * A;

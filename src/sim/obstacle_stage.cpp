@@ -90,4 +90,25 @@ ObstacleCap ObstacleStage::apply_flockbox_cap(const World& world, int agent, con
   return cap;
 }
 
+FilterResult ObstacleStage::filter_flockbox(const FlockboxFilter& filter, const LocalView& view, double v_nom,
+                                            double omega_nom, FlockboxFilterState& state, const World& world, int agent,
+                                            const AgentData& a) {
+  saved_ = state;
+  FilterResult fr = filter.filter(view, v_nom, omega_nom, state);
+  const double omega_zero = std::clamp(0.0, omega_min_, omega_max_);
+  sense(world, agent, sensed_);
+  terms_.clear();
+  const ObstacleCap cap = obstacle_cap(sensed_, cap_);
+  const ObstacleClamp probe = clamp_to_obstacles(a.v, fr.a, cap.v_cap, cap_);
+  if (probe.clipped && !probe.infeasible && fr.omega != omega_zero) {
+    state = saved_;
+    fr = filter.filter(view, v_nom, 0.0, state);
+    ++stats_.refiltered;
+  }
+  const ObstacleClamp c = apply_obstacle_cap(a.v, cap, cap_, omega_min_, omega_max_, fr);
+  if (c.infeasible) ++stats_.infeasible;
+  else if (c.clipped) ++stats_.capped;
+  return fr;
+}
+
 }  // namespace flockbox

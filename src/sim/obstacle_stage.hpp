@@ -10,7 +10,9 @@
 #include <span>
 #include <vector>
 
+#include "control/local_view.hpp"
 #include "safety/cbf_qp_problem.hpp"
+#include "safety/flockbox_filter.hpp"
 #include "safety/filter_types.hpp"
 #include "safety/obstacle_rows.hpp"
 #include "safety/obstacle_zcbf.hpp"
@@ -29,6 +31,7 @@ struct ObstacleStageStats {
   long truncated = 0;          ///< agent-steps with more sensed obstacles than max_paper_rows (farthest dropped)
   long capped = 0;             ///< flockbox: agent-steps where the obstacle interval moved a
   long infeasible = 0;         ///< flockbox: agent-steps with an empty obstacle interval (braked)
+  long refiltered = 0;         ///< flockbox: agent-steps re-filtered at ω = 0 (filter_flockbox)
   long violated = 0;           ///< agent-steps with some s_o = distance − margin < −slack_tol
   double min_slack = 1e300;    ///< m, min s_o = distance − margin over sensed obstacles (1e300: none sensed)
 };
@@ -61,6 +64,14 @@ class ObstacleStage {
   /// fr.infeasible). `a.v` is the speed the flockbox filter saw.
   ObstacleCap apply_flockbox_cap(const World& world, int agent, const AgentData& a, FilterResult& fr);
 
+  /// filter "flockbox", the whole step for agent i: FlockboxFilter::filter, then apply_flockbox_cap.
+  /// The projection argument needs braking inside the filter's admissible interval at the ω it chose,
+  /// which the flockbox filter guarantees for ω = 0 only (its backup: brake, ω = 0). So when the obstacle
+  /// interval moves a while ω ≠ 0, the filter is run again from the saved state with ω_nom = 0 and the
+  /// cap applied to that result (counted `refiltered`): the command then satisfies both filters' rows.
+  FilterResult filter_flockbox(const FlockboxFilter& filter, const LocalView& view, double v_nom, double omega_nom,
+                               FlockboxFilterState& state, const World& world, int agent, const AgentData& a);
+
   const ObstacleStageStats& stats() const { return stats_; }
   /// What the last paper_rows / apply_flockbox_cap call sensed (nearest first) and, for paper_rows,
   /// the ZCBF terms of each row (same order; rows cover the first terms().size() obstacles).
@@ -85,6 +96,7 @@ class ObstacleStage {
   std::vector<SensedObstacle> sensed_;
   std::vector<CbfRow> rows_;
   std::vector<ObstacleZcbfTerms> terms_;
+  FlockboxFilterState saved_;
 };
 
 }  // namespace flockbox

@@ -16,6 +16,7 @@
 #include "safety/zcbf.hpp"
 #include "scenario/field_factory.hpp"
 #include "scenario/scenario_error.hpp"
+#include "sim/obstacle_stage.hpp"
 #include "sim/qp_backend.hpp"
 #include "world/world.hpp"
 
@@ -40,6 +41,7 @@ struct Simulation::Impl {
   std::unique_ptr<FlockboxFilter> flockbox;
   std::vector<FlockboxFilterState> flockbox_state;  // (n)
   std::vector<FilterResult> filtered;               // (n)
+  std::unique_ptr<ObstacleStage> obstacles;         // safety.obstacles with a filter on
   ZcbfParams zcbf;
   long qp_sample_stride = 1;
   long qp_sample_counter = 0;
@@ -96,6 +98,7 @@ Simulation::Simulation(const Scenario& scenario) : scenario_(scenario), impl_(st
     if (s.safety.filter == FilterKind::kPaper)
       m.paper = std::make_unique<PaperFilter>(p, make_qp_solve_fn(s.safety.qp));
     if (s.safety.filter == FilterKind::kFlockbox) m.flockbox = std::make_unique<FlockboxFilter>(p);
+    if (ObstacleStage::wanted(s)) m.obstacles = std::make_unique<ObstacleStage>(s);
   } catch (const std::invalid_argument& e) {
     throw ScenarioError(s.source_file + ": safety: " + e.what());
   }
@@ -117,6 +120,9 @@ Simulation::~Simulation() = default;
 
 const SignalField& Simulation::field() const { return *impl_->field; }
 const World& Simulation::world() const { return *impl_->world; }
+const ObstacleStageStats* Simulation::obstacle_stats() const {
+  return impl_->obstacles ? &impl_->obstacles->stats() : nullptr;
+}
 bool Simulation::done() const { return steps_done_ >= scenario_.steps; }
 
 void Simulation::step() {
@@ -269,10 +275,14 @@ void Simulation::filter() {
     FilterResult& fr = m.filtered[i];
     if (on) {
       const auto t0 = std::chrono::steady_clock::now();
-      if (m.paper)
-        fr = m.paper->filter(view, a.v_nom, a.omega_nom);
-      else
-        fr = m.flockbox->filter(view, a.v_nom, a.omega_nom, m.flockbox_state[i]);
+      if (m.paper) {
+        fr = m.paper->filter(view, a.v_nom, a.omega_nom,
+                             m.obstacles ? m.obstacles->paper_rows(*m.world, i, a) : std::span<const CbfRow>{});
+      } else {
+        fr = m.obstacles ? m.obstacles->filter_flockbox(*m.flockbox, view, a.v_nom, a.omega_nom, m.flockbox_state[i],
+                                                        *m.world, i, a)
+                         : m.flockbox->filter(view, a.v_nom, a.omega_nom, m.flockbox_state[i]);
+      }
       const auto t1 = std::chrono::steady_clock::now();
       if (++m.qp_sample_counter % m.qp_sample_stride == 0)
         stats_.qp_time_us.push_back(static_cast<float>(std::chrono::duration<double, std::micro>(t1 - t0).count()));

@@ -13,6 +13,7 @@ namespace flockbox {
 
 class SignalField;
 class World;
+struct ObstacleStageStats;
 
 class Simulation {
  public:
@@ -34,6 +35,8 @@ class Simulation {
   const SignalField& field() const;
   const World& world() const;
   long steps_done() const { return steps_done_; }
+  /// Obstacle-safety counters; null unless safety.obstacles is on with a filter.
+  const ObstacleStageStats* obstacle_stats() const;
 
  private:
   struct Impl;

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "sim/obstacle_stage.hpp"
 #include "sim/simulation.hpp"
 #include "world/world.hpp"
 
@@ -73,6 +74,15 @@ nlohmann::json make_summary(const Simulation& sim, const std::vector<std::string
                                  {"p90", percentile(st.qp_time_us, 0.9)},
                                  {"p99", percentile(st.qp_time_us, 0.99)},
                                  {"samples", st.qp_time_us.size()}}}};
+  if (const ObstacleStageStats* o = sim.obstacle_stats())
+    j["safety"]["obstacles"] = {{"sensed_max", o->max_sensed},
+                                {"paper_rows", o->paper_rows},
+                                {"truncated_steps", o->truncated},
+                                {"capped_steps", o->capped},
+                                {"infeasible_steps", o->infeasible},
+                                {"refiltered_steps", o->refiltered},
+                                {"margin_violated_steps", o->violated},
+                                {"min_slack", finite_or_null(o->min_slack)}};
   j["deadlock"] = {{"detected", st.deadlock}, {"time", st.deadlock ? nlohmann::json(st.deadlock_time) : nlohmann::json()}};
   j["wall_seconds"] = st.wall_seconds;
   j["steps_per_second"] = st.wall_seconds > 0 ? static_cast<double>(st.steps) / st.wall_seconds : 0.0;

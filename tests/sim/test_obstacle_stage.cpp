@@ -191,6 +191,47 @@ TEST(ObstacleStage, FlockboxCapClampsTowardAnObstacleAndBrakesInsideTheMargin) {
   EXPECT_EQ(st.stats().violated, 1);
 }
 
+// The whole flockbox step: a clip at ω ≠ 0 re-runs the filter at ω = 0 (braking admissible there).
+TEST(ObstacleStage, FilterFlockboxRefiltersAtZeroTurnWhenTheCapClips) {
+  const Scenario s = stage_scenario(FilterKind::kFlockbox);
+  World w = make_world({Vec2(1.3, 0.0), Vec2(-3.0, -2.0)}, obstacles());
+  w.set_agent_state(0, Vec2(1.3, 0.0), 0.0, 0.3);
+  SafetyParams p = DefaultSafetyParamsDef();
+  p.dt = s.dt;
+  p.brake = 1.5;
+  p.a_min = s.safety.a_min;
+  p.a_max = s.safety.a_max;
+  p.omega_min = -3.0;
+  p.omega_max = 3.0;
+  const FlockboxFilter filter(p);
+  ObstacleStage st(s);
+  const AgentData a = agent_data(w, 0);
+  OwnMeasurement self;
+  self.id = 0;
+  self.grad = -2.0 * a.p;
+  self.hess = -2.0 * Mat2::Identity();
+  self.theta = a.theta;
+  self.v = a.v;
+  const LocalView view{self, {}};
+  FlockboxFilterState state;
+  // Far from the cap: nothing changes, no re-filter.
+  FlockboxFilterState ref_state;
+  const FilterResult ref = filter.filter(view, 0.35, 1.0, ref_state);
+  FilterResult fr = st.filter_flockbox(filter, view, 0.35, 1.0, state, w, 0, a);
+  EXPECT_EQ(fr.a, ref.a);
+  EXPECT_EQ(fr.omega, ref.omega);
+  EXPECT_EQ(st.stats().refiltered, 0);
+  // Full throttle: the obstacle interval clips a at ω = 1 → filtered again at ω = 0, then capped.
+  state = FlockboxFilterState{};
+  fr = st.filter_flockbox(filter, view, 3.0, 1.0, state, w, 0, a);
+  EXPECT_EQ(st.stats().refiltered, 1);
+  EXPECT_EQ(fr.omega, 0.0);
+  EXPECT_LT(fr.a, p.a_max);
+  EXPECT_LE(std::abs(a.v + fr.a * s.dt), obstacle_speed_cap(st.last_sensed().front().distance - 0.05, st.cap_params()) + 1e-12);
+  EXPECT_TRUE(state.initialized);
+  EXPECT_FALSE(fr.infeasible);
+}
+
 // Closed loop through Box2D (velocity mode, exact-unicycle chord): nominal full throttle with random
 // turning; the cap alone keeps every agent out of the margin of every obstacle and wall.
 TEST(ObstacleStage, ClosedLoopInBox2DNeverEntersTheMargin) {

@@ -12,7 +12,10 @@
 //     re-derives adoption from the shared data (μ, v_i, v_j) exactly as the filter does and checks
 //     that every edge adopted at step k is still in the graph at step k + 1; also
 //     stats().initial_edges_broken == 0. Tentative (never adopted) edges may break by design:
-//     those breaks are counted and printed, not asserted.
+//     those breaks are counted and printed, not asserted. The re-derived rule (initial, or σ_up ≥ 0 of
+//     the direction-agnostic rows, then kept while present) is a SUBSET of what the directional filter
+//     adopts (it also adopts on a fresh virtual-point anchoring), so a flagged break is always real;
+//     some "tentative" breaks printed may be edges the directional filter had adopted.
 //   - μ_ij > d_r on every edge every step (the lower band holds for every current neighbour);
 //   - zero Box2D agent–agent contacts (the radius rule d_r ≥ 2·radius·A holds by construction);
 //   - a*, ω* inside the box (stats().box_violations == 0).
@@ -45,8 +48,9 @@ namespace {
 using test::PropertyLaw;
 
 constexpr int kSeedsPerLaw = 50;
-// 8 s of simulated time per case at dt = 0.01 s (measured: the whole executable takes ~1 min
-// on the loaded 2-core machine; see the reply/docs for the figures).
+// 8 s of simulated time per case at dt = 0.01 s. Measured: the whole executable (9 tests, 500 runs of
+// 800 steps + 20 runs of 2000 + 2 default runs) takes 28 s wall / 27 s user (51 s wall under heavier load)
+// on the shared 2-core machine.
 constexpr long kSteps = 800;
 
 struct Outcome {
@@ -63,6 +67,7 @@ struct Outcome {
   long infeasible = 0, band_edge = 0, adopted_lost = 0;
   double max_gamma = 0.0;
   bool disconnected = false;
+  std::string first_violation;    // first step with μ ≤ d_r: step, pair, μ now and one step before, speeds
   bool aborted = false;           // World::step refused the command (|ω| dt > π/2 or |v| dt > 2 m)
   std::string abort_reason;
 };
@@ -80,6 +85,8 @@ Outcome simulate(const Scenario& s) {
   const double b = std::min(-s.safety.a_min, s.safety.a_max);
   const double delta = 1e-3 * (s.r - s.safety.d_r);  // the default band margin δ
   std::set<Edge> adopted, tentative;
+  std::vector<EdgeData> prev_directed;
+  std::vector<AgentData> prev_agents;
   while (!sim.done()) {
     try {
       sim.step();
@@ -99,8 +106,25 @@ Outcome simulate(const Scenario& s) {
     bool below = false;
     for (const EdgeData& e : d.directed) {
       o.min_mu_margin = std::min(o.min_mu_margin, e.mu - s.safety.d_r);
+      if (e.mu <= s.safety.d_r && !below && o.first_violation.empty()) {
+        char buf[400];
+        double mu_prev = -1;
+        for (const EdgeData& q : prev_directed)
+          if (q.i == e.i && q.j == e.j) mu_prev = q.mu;
+        const AgentData* pi = prev_agents.empty() ? nullptr : &prev_agents[e.i];
+        const AgentData* pj = prev_agents.empty() ? nullptr : &prev_agents[e.j];
+        std::snprintf(buf, sizeof buf,
+                      "step %ld pair (%d,%d): mu %.6g (d_r %.6g); previous step mu %.6g (-1: not an edge), v_i %.4g -> "
+                      "%.4g, v_j %.4g -> %.4g, a_cmd_i %.4g, a_cmd_j %.4g, |dp_i| %.4g, |dp_j| %.4g",
+                      d.step, e.i, e.j, e.mu, s.safety.d_r, mu_prev, pi ? pi->v : 0.0, d.agents[e.i].v, pj ? pj->v : 0.0,
+                      d.agents[e.j].v, pi ? pi->a_cmd : 0.0, pj ? pj->a_cmd : 0.0,
+                      pi ? (d.agents[e.i].p - pi->p).norm() : 0.0, pj ? (d.agents[e.j].p - pj->p).norm() : 0.0);
+        o.first_violation = buf;
+      }
       if (e.mu <= s.safety.d_r) below = true;
     }
+    prev_directed = d.directed;
+    prev_agents = d.agents;
     if (below) ++o.steps_mu_below;
     if (!d.connected) o.disconnected = true;
     // Adoption at step k, re-derived from the shared data exactly as FlockboxFilter does.
@@ -200,7 +224,7 @@ void check_flockbox(PropertyLaw law) {
     EXPECT_EQ(o.steps, kSteps) << who;
     EXPECT_EQ(o.initial_edges_broken, 0) << who << ": an initial edge broke (P2)";
     EXPECT_EQ(o.adopted_broken, 0) << who << ": an adopted (protected) edge broke (P2)";
-    EXPECT_EQ(o.steps_mu_below, 0) << who << ": mu_ij <= d_r on some edge (P1); min mu - d_r = " << o.min_mu_margin;
+    EXPECT_EQ(o.steps_mu_below, 0) << who << ": mu_ij <= d_r on some edge (P1); min mu - d_r = " << o.min_mu_margin << "; first: " << o.first_violation;
     EXPECT_EQ(o.stats_mu_below, 0) << who;
     EXPECT_EQ(o.contacts, 0) << who << ": Box2D agent-agent contact with the radius rule holding";
     EXPECT_EQ(o.box_violations, 0) << who << ": command outside U_adm (P3)";
