@@ -36,6 +36,8 @@ struct Simulation::Impl {
   std::vector<std::vector<NeighborMessage>> msgs;  // (n x N_i)
   std::vector<NominalCommand> nominal;             // (n)
   std::vector<double> v_iter;                      // (n) fixed-point speeds
+  std::vector<int> coef_offsets;                   // (n+1) rows of the affine speed map
+  std::vector<double> coef, coef_b;                // (Σ N_i), (n)
   SafetyParams safety_params;
   std::unique_ptr<PaperFilter> paper;
   std::unique_ptr<FlockboxFilter> flockbox;
@@ -232,12 +234,43 @@ void Simulation::nominal() {
   };
   if (s.safety.filter == FilterKind::kOff) {
     for (int i = 0; i < s.n; ++i) m.v_iter[i] = steps_done_ == 0 ? m.selves[i].v : data_.agents[i].v_nom;
-    const SpeedSweep sweep = make_speed_sweep(m.selves, m.msgs, law);
+    // Both follower laws are affine in the neighbours' speeds, v_i = b_i + Σ_k c_ik v_k. Each agent
+    // extracts its own row from N_i + 1 evaluations of its law (local data only), then the
+    // distributed Jacobi iteration of the Remark runs on these rows: the same iterates as
+    // re-evaluating the law every sweep, without its trigonometry.
+    m.coef_offsets.assign(static_cast<size_t>(s.n) + 1, 0);
+    for (int i = 0; i < s.n; ++i) m.coef_offsets[i + 1] = m.coef_offsets[i] + static_cast<int>(m.msgs[i].size());
+    m.coef.assign(static_cast<size_t>(m.coef_offsets[s.n]), 0.0);
+    m.coef_b.assign(static_cast<size_t>(s.n), 0.0);
+    for (int i = 0; i < s.n; ++i) {
+      auto& box = m.msgs[i];
+      for (auto& msg : box) msg.v = 0.0;
+      const double b = law(i, LocalView{m.selves[i], box}).v;
+      m.coef_b[i] = b;
+      if (i == s.leader) continue;  // eq:SS does not use the neighbours' speeds
+      for (size_t k = 0; k < box.size(); ++k) {
+        box[k].v = 1.0;
+        m.coef[static_cast<size_t>(m.coef_offsets[i]) + k] = law(i, LocalView{m.selves[i], box}).v - b;
+        box[k].v = 0.0;
+      }
+    }
+    const SpeedSweep sweep = [&](std::span<const double> prev, std::span<double> next) {
+      for (int i = 0; i < s.n; ++i) {
+        double v = m.coef_b[i];
+        const auto& box = m.msgs[i];
+        for (size_t k = 0; k < box.size(); ++k) v += m.coef[static_cast<size_t>(m.coef_offsets[i]) + k] * prev[box[k].id];
+        next[i] = v;
+      }
+    };
     const FixedPointResult fp = iterate_fixed_point(m.v_iter, s.implicit_max_iters, s.implicit_tol, sweep);
     data_.fixed_point_iters = fp.iterations;
     data_.fixed_point_residual = fp.residual;
     if (!fp.converged) ++stats_.fixed_point_unconverged;
-    m.nominal = evaluate_commands(m.selves, m.msgs, law, m.v_iter);
+    // Final commands (and the laws' diagnostics) with the neighbours' solved speeds.
+    for (int i = 0; i < s.n; ++i) {
+      for (auto& msg : m.msgs[i]) msg.v = m.v_iter[msg.id];
+      m.nominal[i] = law(i, LocalView{m.selves[i], m.msgs[i]});
+    }
   } else {
     for (int i = 0; i < s.n; ++i) m.nominal[i] = law(i, LocalView{m.selves[i], m.msgs[i]});
     data_.fixed_point_iters = 0;
