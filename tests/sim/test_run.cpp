@@ -31,7 +31,7 @@ TEST(Run, WritesTraceAndSummary) {
   ASSERT_TRUE(fs::exists(dir / "scenario.resolved.json"));
   const auto agents = read_csv((dir / "trace/agents.csv").string());
   // Steps 0, 10, ..., 110 and the last step 119.
-  EXPECT_EQ(agents.rows.size(), 13u * 10u);
+  EXPECT_EQ(agents.rows.size(), 13u * summary["n"].get<size_t>());
   EXPECT_EQ(agents.header.front(), "step");
   const auto edges = read_csv((dir / "trace/edges.csv").string());
   EXPECT_GT(edges.rows.size(), 0u);
