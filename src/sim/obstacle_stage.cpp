@@ -1,5 +1,7 @@
 #include "sim/obstacle_stage.hpp"
 
+#include "sim/safety_params.hpp"
+
 #include <algorithm>
 #include <sstream>
 #include <stdexcept>
@@ -24,18 +26,8 @@ ObstacleStage::ObstacleStage(const Scenario& s, int max_paper_rows) : radius_(s.
   if (max_paper_rows < 0 || max_paper_rows > kMaxQpRows)
     throw std::invalid_argument("ObstacleStage: max_paper_rows = " + std::to_string(max_paper_rows) +
                                 " not in [0, " + std::to_string(kMaxQpRows) + "]");
-  SafetyParams& p = params_;
-  p.epsilon = q.epsilon;
-  p.gamma_ref = q.gamma_ref;
-  p.alpha_kind = q.alpha == AlphaChoice::kCubic ? AlphaKind::kCubic : AlphaKind::kLinear;
-  p.alpha_gain = q.alpha_gain;
-  p.gamma_max = q.gamma_max;
-  p.a_min = q.a_min;
-  p.a_max = q.a_max;
-  p.omega_min = q.omega_min;
-  p.omega_max = q.omega_max;
-  p.dt = s.dt;
-  p.brake = q.braking > 0 ? q.braking : std::min(-q.a_min, q.a_max);
+  params_ = safety_params_of(s, 1.0);  // obstacles are static: the slack is Lipschitz-1 in metres
+  const SafetyParams& p = params_;
   zcbf_.margin = q.obstacle_margin;
   zcbf_.epsilon = q.epsilon;
   cap_ = obstacle_cap_params(p, q.obstacle_margin, q.sensing_range);

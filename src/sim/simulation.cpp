@@ -18,6 +18,7 @@
 #include "scenario/scenario_error.hpp"
 #include "sim/obstacle_stage.hpp"
 #include "sim/qp_backend.hpp"
+#include "sim/safety_params.hpp"
 #include "world/world.hpp"
 
 namespace flockbox {
@@ -78,24 +79,8 @@ Simulation::Simulation(const Scenario& scenario) : scenario_(scenario), impl_(st
   }
 
   m.zcbf = ZcbfParams{s.r, s.safety.d_r, s.safety.epsilon};
-  SafetyParams& p = m.safety_params;
-  p.r = s.r;
-  p.d_r = s.safety.d_r;
-  p.epsilon = s.safety.epsilon;
-  p.gamma_ref = s.safety.gamma_ref;
-  p.alpha_kind = s.safety.alpha == AlphaChoice::kCubic ? AlphaKind::kCubic : AlphaKind::kLinear;
-  p.alpha_gain = s.safety.alpha_gain;
-  p.a_min = s.safety.a_min;
-  p.a_max = s.safety.a_max;
-  p.omega_min = s.safety.omega_min;
-  p.omega_max = s.safety.omega_max;
-  p.gamma_max = s.safety.gamma_max;
-  p.dt_guard = s.safety.dt_guard;
-  p.dt = s.dt;
-  p.k_a = s.k_a;
-  p.lipschitz = m.field->curvature_upper();
-  p.brake = s.safety.braking > 0 ? s.safety.braking : std::min(-s.safety.a_min, s.safety.a_max);
-  p.band_margin = s.safety.margin > 0 ? s.safety.margin : 1e-3 * (s.r - s.safety.d_r);
+  m.safety_params = safety_params_of(s, m.field->curvature_upper());
+  const SafetyParams& p = m.safety_params;
   try {
     if (s.safety.filter == FilterKind::kPaper)
       m.paper = std::make_unique<PaperFilter>(p, make_qp_solve_fn(s.safety.qp));

@@ -1,0 +1,30 @@
+#include "sim/safety_params.hpp"
+
+#include <algorithm>
+
+namespace flockbox {
+
+SafetyParams safety_params_of(const Scenario& s, double lipschitz) {
+  const SafetySpec& q = s.safety;
+  SafetyParams p = DefaultSafetyParamsDef();
+  p.r = s.r;
+  p.d_r = q.d_r;
+  p.epsilon = q.epsilon;
+  p.gamma_ref = q.gamma_ref;
+  p.alpha_kind = q.alpha == AlphaChoice::kCubic ? AlphaKind::kCubic : AlphaKind::kLinear;
+  p.alpha_gain = q.alpha_gain;
+  p.a_min = q.a_min;
+  p.a_max = q.a_max;
+  p.omega_min = q.omega_min;
+  p.omega_max = q.omega_max;
+  p.gamma_max = q.gamma_max;
+  p.dt_guard = q.dt_guard;
+  p.dt = s.dt;
+  p.k_a = s.k_a;
+  p.lipschitz = lipschitz;
+  p.brake = q.braking > 0 ? q.braking : std::min(-q.a_min, q.a_max);
+  p.band_margin = q.margin > 0 ? q.margin : 1e-3 * (s.r - q.d_r);
+  return p;
+}
+
+}  // namespace flockbox
