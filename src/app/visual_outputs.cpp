@@ -20,6 +20,15 @@ std::string frame_name(long index) {
   return buf;
 }
 
+// FLOCKBOX_FONT overrides the TrueType font (default: DejaVu Sans from fonts-dejavu-core).
+render::RendererDef renderer_def(std::pair<int, int> size) {
+  render::RendererDef rd = render::DefaultRendererDef();
+  rd.width = size.first;
+  rd.height = size.second;
+  if (const char* font = std::getenv("FLOCKBOX_FONT")) rd.font_path = font;
+  return rd;
+}
+
 bool have_ffmpeg() { return std::system("command -v ffmpeg >/dev/null 2>&1") == 0; }
 
 }  // namespace
@@ -43,10 +52,7 @@ void encode_video(const std::filesystem::path& run_dir) {
 
 void render_run_folder(const std::filesystem::path& run_dir, const RenderFolderOptions& o) {
   const viz::RecordedRun run = viz::load_recorded_run(run_dir);
-  render::RendererDef rd = render::DefaultRendererDef();
-  rd.width = o.size.first;
-  rd.height = o.size.second;
-  render::Renderer renderer(rd);
+  render::Renderer renderer(renderer_def(o.size));
   viz::FrameOptions fo;
   viz::read_render_options(run.scenario, fo);
   fo.width = o.size.first;
@@ -83,10 +89,7 @@ void attach_visual_outputs(RunOptions& opt, const VisualOptions& vis) {
   if (vis.frames) {
     opt.observer = [live, vis, out](const Simulation& sim, bool last) {
       if (!live->maker) {
-        render::RendererDef rd = render::DefaultRendererDef();
-        rd.width = vis.size.first;
-        rd.height = vis.size.second;
-        live->renderer = std::make_unique<render::Renderer>(rd);
+        live->renderer = std::make_unique<render::Renderer>(renderer_def(vis.size));
         viz::FrameOptions fo;
         viz::read_render_options(sim.scenario(), fo);
         fo.width = vis.size.first;
