@@ -17,7 +17,6 @@
 #include "scenario/field_factory.hpp"
 #include "scenario/scenario_error.hpp"
 #include "sim/obstacle_stage.hpp"
-#include "sim/qp_backend.hpp"
 #include "sim/safety_params.hpp"
 #include "world/world.hpp"
 
@@ -83,7 +82,7 @@ Simulation::Simulation(const Scenario& scenario) : scenario_(scenario), impl_(st
   const SafetyParams& p = m.safety_params;
   try {
     if (s.safety.filter == FilterKind::kPaper)
-      m.paper = std::make_unique<PaperFilter>(p, make_qp_solve_fn(s.safety.qp));
+      m.paper = std::make_unique<PaperFilter>(p, s.safety.qp == QpBackendChoice::kCgal ? QpBackend::kCgal : QpBackend::kFast);
     if (s.safety.filter == FilterKind::kFlockbox) m.flockbox = std::make_unique<FlockboxFilter>(p);
     if (ObstacleStage::wanted(s)) m.obstacles = std::make_unique<ObstacleStage>(s);
   } catch (const std::invalid_argument& e) {

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "scenario/scenario_loader.hpp"
+#include "test_paths.hpp"
 #include "world/world.hpp"
 
 using namespace flockbox;
@@ -78,3 +79,32 @@ TEST(Simulation, HeadOnWithoutFilterCollidesInBox2D) {
   while (!sim.done()) sim.step();
   EXPECT_GE(sim.world().contacts().agent_agent_begins, 1);
 }
+
+// A whole simulation with CGAL's exact QP solver (`safety.qp: "cgal"`) follows the fast backend's
+// trace: same statuses, commands and states to round-off growth over the horizon.
+TEST(Simulation, CgalQpBackendRunMatchesFastRun) {
+  auto doc = read_scenario_json((fbtest::source_dir() / "assets/scenarios/paper/fig6_collision_free_cbf.json").string());
+  doc["steps"] = 250;
+  doc["safety"]["qp"] = "fast";
+  Simulation fast(load_scenario(doc, "fig6"));
+  doc["safety"]["qp"] = "cgal";
+  Simulation exact(load_scenario(doc, "fig6"));
+  double max_du = 0, max_dp = 0;
+  int status_mismatch = 0;
+  while (!fast.done()) {
+    fast.step();
+    exact.step();
+    for (size_t i = 0; i < fast.data().agents.size(); ++i) {
+      const AgentData& a = fast.data().agents[i];
+      const AgentData& b = exact.data().agents[i];
+      max_du = std::max({max_du, std::abs(a.a_cmd - b.a_cmd), std::abs(a.omega_cmd - b.omega_cmd)});
+      max_dp = std::max(max_dp, (a.p - b.p).norm());
+      if (a.qp_status != b.qp_status) ++status_mismatch;
+    }
+  }
+  std::printf("max |u_fast - u_cgal| = %.3g, max |p_fast - p_cgal| = %.3g m over 250 steps\n", max_du, max_dp);
+  EXPECT_EQ(status_mismatch, 0);
+  EXPECT_LT(max_du, 1e-6);
+  EXPECT_LT(max_dp, 1e-6);
+}
+
