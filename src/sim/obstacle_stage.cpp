@@ -26,7 +26,7 @@ ObstacleStage::ObstacleStage(const Scenario& s, int max_paper_rows) : radius_(s.
   if (max_paper_rows < 0 || max_paper_rows > kMaxQpRows)
     throw std::invalid_argument("ObstacleStage: max_paper_rows = " + std::to_string(max_paper_rows) +
                                 " not in [0, " + std::to_string(kMaxQpRows) + "]");
-  params_ = safety_params_of(s, 1.0);  // obstacles are static: the slack is Lipschitz-1 in metres
+  params_ = safety_params_of(s, 1.0, 0.0);  // obstacles are static: the slack is Lipschitz-1 in metres
   const SafetyParams& p = params_;
   zcbf_.margin = q.obstacle_margin;
   zcbf_.epsilon = q.epsilon;

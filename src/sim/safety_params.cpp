@@ -4,7 +4,7 @@
 
 namespace flockbox {
 
-SafetyParams safety_params_of(const Scenario& s, double lipschitz) {
+SafetyParams safety_params_of(const Scenario& s, double lipschitz, double curvature_lower) {
   const SafetySpec& q = s.safety;
   SafetyParams p = DefaultSafetyParamsDef();
   p.r = s.r;
@@ -22,6 +22,10 @@ SafetyParams safety_params_of(const Scenario& s, double lipschitz) {
   p.dt = s.dt;
   p.k_a = s.k_a;
   p.lipschitz = lipschitz;
+  // The flockbox filter's exact (affine) model needs constant Hessians; other fields use the
+  // curvature-bound model (docs/safety.md).
+  p.affine_gradient = s.field.type == "quadratic";
+  p.curvature_lower = p.affine_gradient ? 0.0 : std::min(curvature_lower, lipschitz);
   p.brake = q.braking > 0 ? q.braking : std::min(-q.a_min, q.a_max);
   p.band_margin = q.margin > 0 ? q.margin : 1e-3 * (s.r - q.d_r);
   return p;

@@ -3,6 +3,7 @@
 #include "scenario/scenario.hpp"
 
 namespace flockbox {
-/// The safety layer's parameters for a scenario; `lipschitz` is the field's curvature bound A.
-SafetyParams safety_params_of(const Scenario& s, double lipschitz);
+/// The safety layer's parameters for a scenario. `lipschitz` and `curvature_lower` are the field's
+/// curvature bounds A and B (−A·I ≤ ∇²J ≤ −B·I); only the quadratic field has an affine gradient.
+SafetyParams safety_params_of(const Scenario& s, double lipschitz, double curvature_lower);
 }  // namespace flockbox

@@ -78,7 +78,7 @@ Simulation::Simulation(const Scenario& scenario) : scenario_(scenario), impl_(st
   }
 
   m.zcbf = ZcbfParams{s.r, s.safety.d_r, s.safety.epsilon};
-  m.safety_params = safety_params_of(s, m.field->curvature_upper());
+  m.safety_params = safety_params_of(s, m.field->curvature_upper(), m.field->curvature_lower());
   const SafetyParams& p = m.safety_params;
   try {
     if (s.safety.filter == FilterKind::kPaper)
