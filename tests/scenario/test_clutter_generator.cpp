@@ -96,9 +96,8 @@ TEST(UniformClutter, ImpossibleDensityReturnsWithMessage) {
   d.density = 0.8;
   d.min_gap = 0.3;
   d.max_attempts = 3000;
-  const auto t0 = std::chrono::steady_clock::now();
+  // Bounded work, not wall time: the generator stops at exactly max_attempts.
   const ClutterResult r = generate_uniform_clutter(d, agents_and_source(), 3);
-  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 5.0);
   EXPECT_FALSE(r.met);
   EXPECT_EQ(r.attempts, 3000);
   EXPECT_LT(r.achieved_density, 0.8);

@@ -128,10 +128,10 @@ TEST(GeneratedObstacles, UnreachableDensityIsAReportNotAHang) {
   json doc = base_doc();
   doc["world"]["clutter"]["density"] = 0.85;
   doc["world"]["clutter"]["max_attempts"] = 3000;
-  const auto t0 = std::chrono::steady_clock::now();
   const Scenario s = load_scenario(doc, "case.json");
-  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 10.0);
   const json& rep = s.json["world"]["clutter"]["report"];
+  // Bounded work, not wall time: the generator stops at exactly max_attempts.
+  EXPECT_EQ(rep["attempts"].get<long>(), 3000);
   EXPECT_FALSE(rep["met"].get<bool>());
   EXPECT_LT(rep["achieved_density"].get<double>(), 0.85);
   EXPECT_FALSE(rep["message"].get<std::string>().empty());
