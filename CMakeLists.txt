@@ -29,8 +29,12 @@ find_package(MPI COMPONENTS CXX)
 add_library(flockbox_warnings INTERFACE)
 target_compile_options(flockbox_warnings INTERFACE -Wall -Wextra -Wpedantic)
 
-add_compile_definitions(FLOCKBOX_VERSION="${PROJECT_VERSION}"
-                        FLOCKBOX_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_compile_definitions(FLOCKBOX_VERSION="${PROJECT_VERSION}")
+# The source path lives in one generated header, included only where it is used, so that the other
+# translation units do not depend on where the checkout is (compiler caches can share them).
+file(CONFIGURE OUTPUT ${PROJECT_BINARY_DIR}/generated/flockbox_source_dir.hpp
+     CONTENT "#pragma once\n#define FLOCKBOX_SOURCE_DIR \"${PROJECT_SOURCE_DIR}\"\n")
+include_directories(${PROJECT_BINARY_DIR}/generated)
 
 include(cmake/flockbox_helpers.cmake)
 

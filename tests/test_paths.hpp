@@ -1,5 +1,6 @@
 #pragma once
 // Where the tests find the source tree and a scratch folder.
+#include "flockbox_source_dir.hpp"
 #include <cstdlib>
 #include <filesystem>
 #include <string>

@@ -1,3 +1,4 @@
+#include "flockbox_source_dir.hpp"
 #include "app/paper_figures.hpp"
 
 #include <algorithm>

@@ -1,3 +1,4 @@
+#include "flockbox_source_dir.hpp"
 #include "app/sweep_runner.hpp"
 
 #include <gtest/gtest.h>

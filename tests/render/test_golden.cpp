@@ -1,4 +1,5 @@
 // Golden images of small synthetic scenes. See docs/rendering.md for review and update.
+#include "flockbox_source_dir.hpp"
 #include <gtest/gtest-spi.h>
 #include <gtest/gtest.h>
 

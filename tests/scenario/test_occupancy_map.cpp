@@ -1,3 +1,4 @@
+#include "flockbox_source_dir.hpp"
 #include "scenario/occupancy_map.hpp"
 
 #include <gtest/gtest.h>

@@ -23,6 +23,7 @@
 //   section: its guarantee does not hold as written), pinned so that any change is noticed.
 //  filter "off": the same initial states (listed), pinned measurements; and the paper's Fig. 5 and
 //   Fig. 7-like setups, where collisions / broken edges must show up.
+#include "flockbox_source_dir.hpp"
 #include <gtest/gtest.h>
 
 #include <algorithm>
