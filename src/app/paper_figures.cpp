@@ -391,7 +391,7 @@ std::vector<render::Series> agent_series(const Trace& tr, const AgentFn& f, bool
 
 using EdgeFn = std::function<double(const EdgeData&)>;
 /// One series per edge; `directed` keeps (i, j) and (j, i) apart, else the i < j view. NaN where absent.
-std::vector<render::Series> edge_series(const Trace& tr, const EdgeFn& f, bool directed, const std::string& prefix) {
+std::vector<render::Series> edge_series(const Trace& tr, const EdgeFn& f, bool directed) {
   std::map<std::pair<int, int>, size_t> index;
   std::vector<render::Series> out;
   const size_t st = stride_of(tr);
@@ -404,7 +404,7 @@ std::vector<render::Series> edge_series(const Trace& tr, const EdgeFn& f, bool d
   for (auto& [key, idx] : index) {
     idx = col++;
     render::Series ser;
-    ser.label = prefix + std::to_string(key.first) + std::to_string(key.second);
+    ser.label = "edge (" + std::to_string(key.first) + "," + std::to_string(key.second) + ")";
     ser.color = render::categorical(static_cast<int>(idx));
     out.push_back(std::move(ser));
   }
@@ -421,9 +421,22 @@ std::vector<render::Series> edge_series(const Trace& tr, const EdgeFn& f, bool d
   return out;
 }
 
+// "(b) a*_i" → panel "(b)", title "a*_i": the tag is drawn in the panel's corner, not in its title.
+std::string split_tag(const std::string& title, std::string* panel) {
+  if (title.size() > 3 && title[0] == '(' && title[2] == ')' && title[3] == ' ') {
+    *panel = title.substr(0, 3);
+    return title.substr(4);
+  }
+  return title;
+}
+
 render::PlotSpec plot(std::string title, std::string ylabel, std::vector<render::Series> series) {
   render::PlotSpec p;
-  p.title = std::move(title);
+  p.title = split_tag(title, &p.panel);
+  const auto starts = [&](const char* w) {
+    return std::any_of(series.begin(), series.end(), [w](const render::Series& x) { return x.label.rfind(w, 0) == 0; });
+  };
+  p.legend_group = starts("edge") ? "edges" : starts("leader") ? "agents" : "followers";
   p.x_label = "t [s]";
   p.y_label = std::move(ylabel);
   p.series = std::move(series);
@@ -434,7 +447,7 @@ render::FrameData frame_at(const Trace& tr, size_t k_end, bool trails, bool edge
   const Scenario& s = tr.scenario;
   const Sample& smp = tr.samples[k_end];
   render::FrameData f;
-  f.title = title;
+  f.title = split_tag(title, &f.panel);
   f.radii = {s.radius};
   for (int i = 0; i < s.n; ++i) {
     const AgentData& a = smp.agents[static_cast<size_t>(i)];
@@ -552,7 +565,7 @@ std::vector<std::string> render_figure(const std::string& fig, const Trace& tr, 
     f0.gradient_arrows.clear();  // headings only: the gradient arrows are long at t = 0
     scenes.push_back(render::build_frame_scene(f0, kPanelW, kPanelH, fs));
     traj("(b) trajectories, no safety filter", false, false);
-    auto c = plot("(c) μ_ij", "μ_ij [signal/m]", edge_series(tr, [](const EdgeData& e) { return e.mu; }, false, "μ"));
+    auto c = plot("(c) μ_ij", "μ_ij [signal/m]", edge_series(tr, [](const EdgeData& e) { return e.mu; }, false));
     c.hlines = {hline(s.safety.d_r, "d_r", {200, 0, 0, 255})};
     add_plot(c);
     add_plot(plot("(d) ‖ẽ_i‖", "‖ẽ_i‖ [signal/m]", agent_series(tr, [](const AgentData& a) { return a.e_tilde.norm(); }, true)));
@@ -567,18 +580,18 @@ std::vector<std::string> render_figure(const std::string& fig, const Trace& tr, 
     add_plot(c);
     add_plot(plot("(d) ‖ẽ_i‖", "‖ẽ_i‖ [signal/m]", agent_series(tr, [](const AgentData& a) { return a.e_tilde.norm(); }, true)));
     add_plot(plot("(e) ‖μ̃_i‖", "‖μ̃_i‖ [signal/m]", agent_series(tr, [](const AgentData& a) { return a.mu_tilde.norm(); }, true)));
-    auto f = plot("(f) μ_ij (log scale)", "μ_ij [signal/m]", edge_series(tr, [](const EdgeData& e) { return e.mu; }, false, "μ"));
+    auto f = plot("(f) μ_ij (log scale)", "μ_ij [signal/m]", edge_series(tr, [](const EdgeData& e) { return e.mu; }, false));
     f.hlines = band_lines();
     f.log_y = true;
     add_plot(f);
     auto g = plot(s.safety.filter == FilterKind::kPaper ? "(g) γ*_ij (all directed edges, log scale)"
                                                         : "(g) γ*_ij: none (the flockbox filter has no γ)",
                   "γ*",
-                  edge_series(tr, [](const EdgeData& e) { return e.gamma; }, true, "γ"));
+                  edge_series(tr, [](const EdgeData& e) { return e.gamma; }, true));
     g.log_y = true;
     g.legend = false;
     add_plot(g);
-    auto h = plot("(h) h_ij (clipped at 30)", "h_ij", edge_series(tr, [](const EdgeData& e) { return e.h; }, false, "h"));
+    auto h = plot("(h) h_ij (clipped at 30)", "h_ij", edge_series(tr, [](const EdgeData& e) { return e.h; }, false));
     h.hlines = {hline(0.0, "h = 0", {200, 0, 0, 255})};
     double hmin = 0.0;
     for (const Sample& smp : tr.samples)
@@ -606,14 +619,14 @@ std::vector<std::string> render_figure(const std::string& fig, const Trace& tr, 
     auto c = plot("(c) ω*_i", "ω* [rad/s]", agent_series(tr, [](const AgentData& a) { return a.omega_cmd; }, false));
     c.hlines = box_lines(s.safety.omega_min, s.safety.omega_max);
     add_plot(c);
-    auto d = plot("(d) h_ij", "h_ij", edge_series(tr, [](const EdgeData& e) { return e.h; }, false, "h"));
+    auto d = plot("(d) h_ij", "h_ij", edge_series(tr, [](const EdgeData& e) { return e.h; }, false));
     d.hlines = {hline(0.0, "h = 0", {200, 0, 0, 255})};
     add_plot(d);
     auto e = plot("(e) e_io", "e_io [signal/m]", agent_series(tr, [](const AgentData& a) { return a.e_io; }, true));
     e.hlines = {hline(0.0, "")};
     add_plot(e);
     auto f = plot("(f) μ_ij (plotted while the edge exists)", "μ_ij [signal/m]",
-                  edge_series(tr, [](const EdgeData& x) { return x.mu; }, false, "μ"));
+                  edge_series(tr, [](const EdgeData& x) { return x.mu; }, false));
     f.hlines = band_lines();
     add_plot(f);
   } else {

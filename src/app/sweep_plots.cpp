@@ -43,11 +43,14 @@ std::vector<std::string> write_sweep_plots(const std::filesystem::path& out) {
               " (95 % Wilson interval dashed)";
     p.x_label = spec.axes[xa].key;
     p.y_label = which == 0 ? "success rate" : "agent-agent collision rate";
-    p.y_range = std::make_pair(-0.02, 1.02);
+    // Padded so a rate of exactly 0 or 1 (flockbox's 0 % collisions) is a visible line off the axes.
+    p.y_range = std::make_pair(-0.08, 1.08);
     int color = 0;
     for (const auto& [label, members] : groups) {
       render::Series mid, lo, hi;
       mid.label = label;
+      mid.markers = true;  // one marker per sweep cell: the line only joins measured points
+      mid.width = 2.0f;
       mid.color = lo.color = hi.color = render::categorical(color++);
       lo.dashed = hi.dashed = true;
       lo.width = hi.width = 1.0f;

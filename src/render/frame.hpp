@@ -50,8 +50,9 @@ struct FrameData {
   std::optional<FieldGrid> field;           ///< heat map + contours
   std::optional<double> time;               ///< s, printed as "t = 12.50 s"
   std::string title;
+  std::string panel;                        ///< panel tag drawn top left, e.g. "(a)"; empty → none
   std::vector<LegendEntry> legend;          ///< empty → automatic entries for what is drawn
-  std::optional<Rect> camera;               ///< world rect to show; unset → fit everything but the field
+  std::optional<Rect> camera;               ///< world rect to fit; unset → frame_extent (all data, not the field)
 };
 
 struct FrameStyle {
@@ -65,7 +66,7 @@ struct FrameStyle {
   Color active_edge{255, 140, 0, 255};
   Color trail{70, 70, 70, 110};
   Color leader_trail{220, 30, 30, 140};
-  Color source{230, 0, 230, 255};
+  Color source{230, 0, 230, 255};  ///< hollow target ring drawn above the agents (never hides the leader)
   Color obstacle{150, 150, 150, 255};
   Color obstacle_edge{90, 90, 90, 255};
   Color text{0, 0, 0, 255};
@@ -77,14 +78,34 @@ struct FrameStyle {
   bool show_contours = true;
   int contour_count = 8;
   bool show_trails = true, show_edges = true, show_legend = true, show_scale_bar = true, show_time = true;
-  double margin_px = 24.0;
+  double margin_px = 10.0;  ///< between the fitted world rect and the data area's border
   float font_px = 14.0f;
+  /// From this many agents on, edges are drawn solid and thin and edges/trails fade as sqrt(crowd_n / n)
+  /// (dashed per-edge lines swamp a crowded picture).
+  int crowd_n = 50;
 };
 FrameStyle DefaultFrameStyle();
+
+/// Where build_frame_scene puts things (pixels). The world is fitted into `data`, keeping its aspect
+/// ratio; the legend and the scale bar sit inside `data` where the rasterised data (agents, trails,
+/// edges, arrows, obstacles, source) leaves room, otherwise in a strip reserved beside (legend) or
+/// below (scale bar) the data area.
+struct FrameLayout {
+  View view;                      ///< world → pixels
+  Rect data;                      ///< pixel rect the world is fitted into
+  Rect header;                    ///< title / time strip (height 0 without either)
+  std::optional<Rect> legend;     ///< legend box
+  std::optional<Rect> scale_bar;  ///< scale bar with its label
+  bool legend_strip = false, scale_bar_strip = false;  ///< placed in a reserved strip
+  double scale_bar_m = 0.0;       ///< length of the scale bar, m
+};
 
 /// The world rect auto-fit uses: agents, trails, initial positions, obstacles, source (+ radii, 5 % pad).
 Rect frame_extent(const FrameData& frame, const FrameStyle& style = DefaultFrameStyle());
 /// Throws std::invalid_argument when per-agent arrays do not match positions.size().
+FrameLayout layout_frame(const FrameData& frame, int width, int height, const FrameStyle& style = DefaultFrameStyle());
+/// Layers: "field", "obstacles", "trails", "edges", "agents" (world), then "header", "legend",
+/// "scale_bar" (screen; the panel tag, time and title are in "header"). Throws like layout_frame.
 Scene build_frame_scene(const FrameData& frame, int width, int height, const FrameStyle& style = DefaultFrameStyle());
 
 }  // namespace flockbox::render

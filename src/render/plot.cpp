@@ -149,18 +149,113 @@ void append_plot(Scene& scene, const PlotSpec& spec, const Rect& area, const Plo
     for (const double v : nice_ticks(y0, y1, target)) yt.emplace_back(v, format_tick(v, ystep));
   }
 
+  // Legend entries (before the layout: a legend that fits nowhere inside the plot gets a strip).
+  int labelled = 0;
+  for (const Series& s : spec.series) labelled += s.label.empty() ? 0 : 1;
+  const bool collapsed = labelled > spec.legend_max_entries;
+  struct Entry { std::string label; LineStyle line; std::vector<Color> swatches; bool marker = false; };
+  std::vector<Entry> entries;
+  if (spec.legend && collapsed) {
+    // One entry for the bundle: its size and a colour scale of (up to 32 of) its colours.
+    Entry e{spec.legend_group + " (" + std::to_string(labelled) + ")", {}, {}};
+    std::vector<Color> all;
+    for (std::size_t k = 0; k < spec.series.size(); ++k)
+      if (!spec.series[k].label.empty()) all.push_back(spec.series[k].color.value_or(categorical(static_cast<int>(k))));
+    const std::size_t m = std::min<std::size_t>(all.size(), 32);
+    for (std::size_t q = 0; q < m; ++q) e.swatches.push_back(all[q * all.size() / m]);
+    entries.push_back(e);
+  } else if (spec.legend) {
+    for (std::size_t k = 0; k < spec.series.size(); ++k) {
+      const Series& s = spec.series[k];
+      if (!s.label.empty())
+        entries.push_back({s.label, LineStyle{s.color.value_or(categorical(static_cast<int>(k))), std::max(1.5f, s.width), s.dashed, 7.0f, 4.0f},
+                           {}, s.markers});
+    }
+  }
+  if (spec.legend)
+    for (const HLine& h : spec.hlines)
+      if (!h.label.empty()) entries.push_back({h.label, LineStyle{h.color, 1.5f, h.dashed, 7.0f, 4.0f}, {}});
+  const double lfs = 0.9 * fs, row = 1.45 * lfs, sample = 2.2 * lfs, pad = 0.5 * lfs;
+  double lw = 0.0;
+  for (const Entry& e : entries) lw = std::max(lw, text_width_est(e.label, lfs) + (e.swatches.empty() ? sample : 2.0 * sample));
+  const double bw = std::round(pad * 3 + lw), bh = std::round(pad * 2 + row * static_cast<double>(entries.size()));
+
   // Layout in px.
   double ylab_w = 0.0;
   for (const auto& [v, s] : yt) ylab_w = std::max(ylab_w, text_width_est(s, fs));
   const double left = area.min.x() + style.tick_px + 6.0 + ylab_w + (spec.y_label.empty() ? 6.0 : 1.6 * fs + 6.0);
-  const double right = area.max.x() - std::max(12.0, 0.5 * text_width_est(format_tick(xt.empty() ? x1 : xt.back(), xstep), fs));
-  const double top = area.min.y() + (spec.title.empty() ? 0.8 * fs : 2.2 * fs);
+  const double right_full = area.max.x() - std::max(12.0, 0.5 * text_width_est(format_tick(xt.empty() ? x1 : xt.back(), xstep), fs));
+  const double top = area.min.y() + (spec.title.empty() && spec.panel.empty() ? 0.8 * fs : 2.2 * fs);
   const double bottom = area.max.y() - (style.tick_px + 4.0 + 1.3 * fs + (spec.x_label.empty() ? 6.0 : 1.5 * fs + 4.0));
-  const Rect plot{{std::floor(left) + 0.5, std::floor(top) + 0.5}, {std::floor(right) + 0.5, std::floor(bottom) + 0.5}};
-
+  auto plot_rect = [&](double right) {
+    return Rect{{std::floor(left) + 0.5, std::floor(top) + 0.5}, {std::floor(std::max(right, left + 10.0)) + 0.5, std::floor(bottom) + 0.5}};
+  };
+  Rect plot = plot_rect(right_full);
   View view;
   view.world = {{x0, y0}, {x1, y1}};
   view.pixels = plot;
+  Vec2 b0(0.0, 0.0);
+  if (!entries.empty()) {
+    // Does a box (px, grown by 4) touch any drawn data: series segments, markers, hlines?
+    auto touches = [&](const Rect& box) {
+      const Rect g{box.min - Vec2(4.0, 4.0), box.max + Vec2(4.0, 4.0)};
+      auto seg_hits = [&](Vec2 a, Vec2 b) {  // Liang–Barsky clip of segment ab against g
+        double t0 = 0.0, t1 = 1.0;
+        const Vec2 d = b - a;
+        const double p[4] = {-d.x(), d.x(), -d.y(), d.y()};
+        const double q[4] = {a.x() - g.min.x(), g.max.x() - a.x(), a.y() - g.min.y(), g.max.y() - a.y()};
+        for (int k = 0; k < 4; ++k) {
+          if (p[k] == 0.0) {
+            if (q[k] < 0.0) return false;
+          } else {
+            const double t = q[k] / p[k];
+            if (p[k] < 0.0) t0 = std::max(t0, t); else t1 = std::min(t1, t);
+          }
+        }
+        return t0 <= t1;
+      };
+      for (const HLine& h : spec.hlines) {
+        const double y = y_of(h.y, log_y);
+        if (std::isfinite(y) && seg_hits(view.to_pixels({x0, y}), view.to_pixels({x1, y}))) return true;
+      }
+      for (const Series& s : spec.series) {
+        bool have = false;
+        Vec2 prev;
+        for (std::size_t i = 0; i < s.xs.size(); ++i) {
+          const double y = y_of(s.ys[i], log_y);
+          if (!std::isfinite(s.xs[i]) || !std::isfinite(y)) { have = false; continue; }
+          Vec2 p = view.to_pixels({s.xs[i], y});
+          p = Vec2(std::clamp(p.x(), plot.min.x(), plot.max.x()), std::clamp(p.y(), plot.min.y(), plot.max.y()));  // clipped like the drawing
+          if (seg_hits(have ? prev : p, p)) return true;
+          prev = p;
+          have = true;
+        }
+      }
+      return false;
+    };
+    const double in = 8.0;
+    const double xr = std::round(plot.max.x() - in - bw) + 0.5, xl = std::round(plot.min.x() + in) + 0.5;
+    const double yt0 = std::round(plot.min.y() + in) + 0.5, yb = std::round(plot.max.y() - in - bh) + 0.5;
+    const double xc = std::round(0.5 * (plot.min.x() + plot.max.x() - bw)) + 0.5;
+    bool placed = false;
+    std::vector<Vec2> cands;
+    if (xl <= xr && yt0 <= yb) {
+      cands = {Vec2(xr, yt0), Vec2(xl, yt0), Vec2(xr, yb), Vec2(xl, yb), Vec2(xc, yt0), Vec2(xc, yb)};
+      for (double y = yt0 + 8.0; y < yb; y += 8.0)  // then down the right, left and middle
+        for (const double x : {xr, xl, xc}) cands.emplace_back(x, y);
+    }
+    for (const Vec2& c : cands)
+      if (!touches(Rect{c, c + Vec2(bw, bh)})) {
+        b0 = c;
+        placed = true;
+        break;
+      }
+    if (!placed) {  // no free corner: a strip right of the axes
+      plot = plot_rect(area.max.x() - bw - 16.0);
+      view.pixels = plot;
+      b0 = Vec2(std::round(plot.max.x() + 10.0) + 0.5, yt0);
+    }
+  }
 
   Layer& bg = scene.add_layer("plot.background", Space::Screen);
   bg.items.push_back(Polygon{{area.min, {area.max.x(), area.min.y()}, area.max, {area.min.x(), area.max.y()}}, style.background});
@@ -173,6 +268,7 @@ void append_plot(Scene& scene, const PlotSpec& spec, const Rect& area, const Plo
     bg.items.push_back(Segment{{plot.min.x(), py}, {plot.max.x(), py}, LineStyle{style.grid, 1.0f}});
   }
 
+  std::vector<Item> markers;  // screen space (round whatever the axes' aspect), above the lines
   Layer& data = scene.add_layer("plot.data", Space::World);
   data.view = view;
   data.clip = Rect{{plot.min.x() - 0.5, plot.min.y() - 0.5}, {plot.max.x() + 0.5, plot.max.y() + 0.5}};
@@ -180,10 +276,13 @@ void append_plot(Scene& scene, const PlotSpec& spec, const Rect& area, const Plo
     const double y = y_of(h.y, log_y);
     if (std::isfinite(y)) data.items.push_back(Segment{{x0, y}, {x1, y}, LineStyle{h.color, 1.5f, h.dashed, 7.0f, 4.0f}});
   }
+  // Many series: thinner, translucent lines so the bundle reads as a band, not a solid blot.
+  const double fade = collapsed ? std::clamp(std::sqrt(static_cast<double>(spec.legend_max_entries) / labelled), 0.35, 1.0) : 1.0;
   for (std::size_t k = 0; k < spec.series.size(); ++k) {
     const Series& s = spec.series[k];
-    const Color c = s.color.value_or(categorical(static_cast<int>(k)));
-    const LineStyle ls{c, s.width, s.dashed, 7.0f, 4.0f};
+    Color c = s.color.value_or(categorical(static_cast<int>(k)));
+    if (collapsed && !s.label.empty()) c.a = static_cast<std::uint8_t>(std::lround(c.a * fade));
+    const LineStyle ls{c, collapsed && !s.label.empty() ? std::min(s.width, 1.2f) : s.width, s.dashed, 7.0f, 4.0f};
     Polyline cur{{}, ls};
     for (std::size_t i = 0; i <= s.xs.size(); ++i) {
       const bool end = i == s.xs.size();
@@ -196,8 +295,22 @@ void append_plot(Scene& scene, const PlotSpec& spec, const Rect& area, const Plo
       }
       cur.points.emplace_back(s.xs[i], y);
     }
+    if (s.markers)
+      for (std::size_t i = 0; i < s.xs.size(); ++i) {
+        const double y = y_of(s.ys[i], log_y);
+        if (std::isfinite(s.xs[i]) && std::isfinite(y)) {
+          const Vec2 px = view.to_pixels({s.xs[i], y});
+          markers.push_back(Disc{px, s.marker_px, c});
+          markers.push_back(Circle{px, s.marker_px, LineStyle{{255, 255, 255, 255}, 1.0f}});
+        }
+      }
   }
 
+  if (!markers.empty()) {
+    Layer& mk = scene.add_layer("plot.markers", Space::Screen);
+    mk.clip = Rect{{plot.min.x() - 6.0, plot.min.y() - 6.0}, {plot.max.x() + 6.0, plot.max.y() + 6.0}};
+    mk.items = std::move(markers);
+  }
   Layer& ax = scene.add_layer("plot.axes", Space::Screen);
   const LineStyle axis{style.axis, 1.0f};
   ax.items.push_back(Polyline{{plot.min, {plot.max.x(), plot.min.y()}, plot.max, {plot.min.x(), plot.max.y()}}, axis, true});
@@ -219,48 +332,30 @@ void append_plot(Scene& scene, const PlotSpec& spec, const Rect& area, const Plo
     ax.items.push_back(Text{{area.min.x() + 4.0, cy}, spec.y_label, static_cast<float>(fs), style.axis, HAlign::Center, VAlign::Top, 90.0f});
   if (!spec.title.empty())
     ax.items.push_back(Text{{cx, area.min.y() + 0.5 * fs}, spec.title, static_cast<float>(1.15 * fs), style.axis, HAlign::Center, VAlign::Top});
+  if (!spec.panel.empty())
+    ax.items.push_back(Text{{area.min.x() + 6.0, area.min.y() + 0.4 * fs}, spec.panel, static_cast<float>(1.25 * fs), style.axis,
+                            HAlign::Left, VAlign::Top});
 
-  // Legend, top-right inside the plot.
-  if (!spec.legend) return;
-  struct Entry { std::string label; LineStyle line; std::vector<Color> swatches; };
-  std::vector<Entry> entries;
-  int labelled = 0;
-  for (const Series& s : spec.series) labelled += s.label.empty() ? 0 : 1;
-  if (labelled > spec.legend_max_entries) {
-    Entry e{"agent 1…" + std::to_string(spec.series.size()), {}, {}};
-    for (std::size_t k = 0; k < std::min<std::size_t>(spec.series.size(), 10); ++k)
-      e.swatches.push_back(spec.series[k].color.value_or(categorical(static_cast<int>(k))));
-    entries.push_back(e);
-  } else {
-    for (std::size_t k = 0; k < spec.series.size(); ++k) {
-      const Series& s = spec.series[k];
-      if (!s.label.empty())
-        entries.push_back({s.label, LineStyle{s.color.value_or(categorical(static_cast<int>(k))), std::max(1.5f, s.width), s.dashed, 7.0f, 4.0f}, {}});
+  // Legend: a corner (or border spot) of the plot where it covers no data, else the strip on the right.
+  if (!entries.empty()) {
+    Layer& lg = scene.add_layer("plot.legend", Space::Screen);
+    lg.items.push_back(Polygon{{b0, {b0.x() + bw, b0.y()}, {b0.x() + bw, b0.y() + bh}, {b0.x(), b0.y() + bh}},
+                               {255, 255, 255, 235}, LineStyle{{160, 160, 160, 255}, 1.0f}});
+    for (std::size_t i = 0; i < entries.size(); ++i) {
+      const double y = b0.y() + pad + row * (static_cast<double>(i) + 0.5);
+      const double xs = b0.x() + pad;
+      const Entry& e = entries[i];
+      const double sw = e.swatches.empty() ? sample : 2.0 * sample;
+      if (e.swatches.empty()) {
+        lg.items.push_back(Segment{{xs, y}, {xs + sample, y}, e.line});
+        if (e.marker) lg.items.push_back(Disc{{xs + 0.5 * sample, y}, 3.5, e.line.color});
+      } else {
+        const double w = sw / static_cast<double>(e.swatches.size());
+        for (std::size_t k = 0; k < e.swatches.size(); ++k)
+          lg.items.push_back(Segment{{xs + w * k, y}, {xs + w * (k + 1), y}, LineStyle{e.swatches[k], 6.0f}});
+      }
+      lg.items.push_back(Text{{xs + sw + pad, y}, e.label, static_cast<float>(lfs), style.axis, HAlign::Left, VAlign::Middle});
     }
-  }
-  for (const HLine& h : spec.hlines)
-    if (!h.label.empty()) entries.push_back({h.label, LineStyle{h.color, 1.5f, h.dashed, 7.0f, 4.0f}, {}});
-  if (entries.empty()) return;
-  const double lfs = 0.9 * fs, row = 1.45 * lfs, sample = 2.2 * lfs, pad = 0.5 * lfs;
-  double tw = 0.0;
-  for (const Entry& e : entries) tw = std::max(tw, text_width_est(e.label, lfs));
-  const double bw = pad * 3 + sample + tw, bh = pad * 2 + row * static_cast<double>(entries.size());
-  const Vec2 b0(std::round(plot.max.x() - 8.0 - bw) + 0.5, std::round(plot.min.y() + 8.0) + 0.5);
-  Layer& lg = scene.add_layer("plot.legend", Space::Screen);
-  lg.items.push_back(Polygon{{b0, {b0.x() + bw, b0.y()}, {b0.x() + bw, b0.y() + bh}, {b0.x(), b0.y() + bh}},
-                             {255, 255, 255, 230}, LineStyle{{160, 160, 160, 255}, 1.0f}});
-  for (std::size_t i = 0; i < entries.size(); ++i) {
-    const double y = b0.y() + pad + row * (static_cast<double>(i) + 0.5);
-    const double xs = b0.x() + pad;
-    const Entry& e = entries[i];
-    if (e.swatches.empty()) {
-      lg.items.push_back(Segment{{xs, y}, {xs + sample, y}, e.line});
-    } else {
-      const double w = sample / static_cast<double>(e.swatches.size());
-      for (std::size_t k = 0; k < e.swatches.size(); ++k)
-        lg.items.push_back(Segment{{xs + w * k, y}, {xs + w * (k + 1), y}, LineStyle{e.swatches[k], 4.0f}});
-    }
-    lg.items.push_back(Text{{xs + sample + pad, y}, e.label, static_cast<float>(lfs), style.axis, HAlign::Left, VAlign::Middle});
   }
 }
 
@@ -270,6 +365,13 @@ Scene build_plot_scene(const PlotSpec& spec, int width, int height) {
   s.height = height;
   append_plot(s, spec, Rect{{0.0, 0.0}, {static_cast<double>(width), static_cast<double>(height)}});
   return s;
+}
+
+std::string panel_tag(std::size_t index) {
+  std::string s = "(";
+  if (index >= 26) s += static_cast<char>('a' + index / 26 - 1);
+  s += static_cast<char>('a' + index % 26);
+  return s + ")";
 }
 
 Scene build_figure(std::span<const PlotSpec> panels, int cols, int width, int height) {
@@ -282,7 +384,9 @@ Scene build_figure(std::span<const PlotSpec> panels, int cols, int width, int he
   const double cw = static_cast<double>(width) / cols, ch = static_cast<double>(height) / rows;
   for (std::size_t i = 0; i < panels.size(); ++i) {
     const int r = static_cast<int>(i) / cols, c = static_cast<int>(i) % cols;
-    append_plot(s, panels[i], Rect{{std::round(c * cw), std::round(r * ch)}, {std::round((c + 1) * cw), std::round((r + 1) * ch)}});
+    PlotSpec p = panels[i];
+    if (p.panel.empty() && panels.size() > 1) p.panel = panel_tag(i);
+    append_plot(s, p, Rect{{std::round(c * cw), std::round(r * ch)}, {std::round((c + 1) * cw), std::round((r + 1) * ch)}});
   }
   return s;
 }

@@ -16,6 +16,8 @@ struct Series {
   std::vector<double> xs, ys;  ///< same length; NaN breaks the line
   bool dashed = false;
   float width = 1.5f;  ///< px
+  bool markers = false;    ///< a disc at every data point (sparse data such as sweep cells)
+  float marker_px = 3.5f;  ///< marker radius, px
 };
 
 /// Horizontal reference line (e.g. a safety distance), shown in the legend if labelled.
@@ -35,8 +37,10 @@ struct PlotSpec {
   bool log_y = false;                             ///< non-positive values are dropped
   std::optional<std::pair<double, double>> x_range;  ///< unset → data extent
   std::optional<std::pair<double, double>> y_range;  ///< unset → data extent (and hlines) + 5 % padding
-  int legend_max_entries = 10;  ///< more series → one collapsed "agent 1…N" entry
+  int legend_max_entries = 10;  ///< more labelled series → one entry "<legend_group> (N)" with a colour scale
+  std::string legend_group = "series";  ///< what the series are, plural: "edges", "followers", …
   bool legend = true;
+  std::string panel;  ///< panel tag drawn top left, e.g. "(a)"; build_figure fills "(a)", "(b)", … when empty
 };
 
 struct PlotStyle {
@@ -58,7 +62,9 @@ std::string format_tick(double value, double step);
 /// Appends one panel to `scene` inside pixel rect `area`.
 void append_plot(Scene& scene, const PlotSpec& spec, const Rect& area, const PlotStyle& style = DefaultPlotStyle());
 Scene build_plot_scene(const PlotSpec& spec, int width, int height);
-/// Grid of panels, row-major, `cols` per row.
+/// "(a)" … "(z)", "(aa)" …: the tag of panel `index` (0-based).
+std::string panel_tag(std::size_t index);
+/// Grid of panels, row-major, `cols` per row; panels without a tag get "(a)", "(b)", … (more than one panel).
 Scene build_figure(std::span<const PlotSpec> panels, int cols, int width, int height);
 
 }  // namespace flockbox::render

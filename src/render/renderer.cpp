@@ -16,7 +16,9 @@ RendererDef DefaultRendererDef() { return RendererDef{}; }
 
 namespace {
 
-// Instanced SDF shapes: disc (0), ring (1), line segment (2), triangle (3). Positions in px, y down.
+// SDF shapes: disc (0), ring (1), line segment (2), triangle (3), polygon edge fringe (4: the outer
+// half pixel of a fill's edge, so fills are antialiased without seams between their triangles).
+// Positions in px, y down.
 constexpr const char* kShapeVs = R"(#version 330 core
 layout(location = 0) in vec4 a_geom;   // disc/ring: cx, cy, r, -; line: x0, y0, x1, y1
 layout(location = 1) in vec4 a_color;
@@ -33,7 +35,7 @@ void main() {
   int kind = int(a_p.x + 0.5);
   vec2 pos;
   float extra;
-  if (kind == 2) {
+  if (kind == 2 || kind == 4) {
     vec2 p0 = a_geom.xy;
     vec2 d = a_geom.zw - p0;
     float len = length(d);
@@ -87,7 +89,13 @@ void main() {
     cov = clamp(v_q.z - length(v_local) + 0.5, 0.0, 1.0);
   } else if (kind == 1) {
     float r = length(v_local);
-    cov = clamp(v_p.y - abs(r - v_q.z) + 0.5, 0.0, 1.0);  // rings are never dashed (atan is costly)
+    cov = clamp(v_p.y - abs(r - v_q.z) + 0.5, 0.0, 1.0);
+    // Dashes along the arc (atan only for dashed rings); the CPU makes the period divide the circumference.
+    if (v_p.z > 0.0) cov *= dash_cov((atan(v_local.y, v_local.x) + 3.14159265) * v_q.z, v_p.z, v_p.w);
+  } else if (kind == 4) {
+    float u = v_local.x, v = v_local.y, len = v_q.z;
+    if (v <= 0.0 || u < 0.0 || u > len) discard;  // outside only: the fill covers the pixel centres inside
+    cov = clamp(0.5 - v, 0.0, 1.0);
   } else if (kind == 3) {
     vec2 a = v_q.xy, b = v_q.zw, c = v_p.yz;
     float o = sign((b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x));
@@ -338,9 +346,17 @@ class Builder {
     const LineStyle s = thin_fix(ci.line);
     if (s.color.a == 0) return;
     const Vec2 c = P(ci.center);
-    ShapeInst in{{static_cast<float>(c.x()), static_cast<float>(c.y()), static_cast<float>(L(ci.radius)), 0.0f},
+    const double r = L(ci.radius);
+    float dash = 0.0f, gap = 0.0f;
+    if (s.dashed && s.dash_px > 0.0f && r > 0.0) {  // a whole number of periods around the circle: no seam
+      const double circ = 2.0 * 3.14159265358979 * r, period = static_cast<double>(s.dash_px) + std::max(0.0f, s.gap_px);
+      const double k = std::max(1.0, std::round(circ / period)), f = circ / (k * period);
+      dash = static_cast<float>(s.dash_px * f);
+      gap = static_cast<float>(std::max(0.0f, s.gap_px) * f);
+    }
+    ShapeInst in{{static_cast<float>(c.x()), static_cast<float>(c.y()), static_cast<float>(r), 0.0f},
                  {},
-                 {1.0f, 0.5f * s.width_px, 0.0f, 0.0f},
+                 {1.0f, 0.5f * s.width_px, dash, gap},
                  {0, 0}};
     set_color(in.color, s.color);
     shape(in);
@@ -378,8 +394,33 @@ class Builder {
     if (pg.fill.a > 0) {
       const std::vector<int> idx = triangulate(pg.points);
       for (const int k : idx) tri_vert(P(pg.points[static_cast<std::size_t>(k)]), 0, 0, pg.fill, 0, -1);
+      if (!idx.empty()) fringe(pg);
     }
     if (pg.outline.width_px > 0 && pg.outline.color.a > 0) add(Polyline{pg.points, pg.outline, true});
+  }
+  // The aliased fill covers exactly the pixels whose centre is inside; each boundary edge adds the
+  // coverage of the pixels just outside it (centre within half a pixel), which antialiases the edge.
+  void fringe(const Polygon& pg) {
+    std::vector<Vec2> px;
+    px.reserve(pg.points.size());
+    for (const Vec2& p : pg.points) px.push_back(P(p));
+    double area = 0.0;
+    for (std::size_t i = 0; i < px.size(); ++i) {
+      const Vec2& a = px[i];
+      const Vec2& b = px[(i + 1) % px.size()];
+      area += a.x() * b.y() - b.x() * a.y();
+    }
+    for (std::size_t i = 0; i < px.size(); ++i) {
+      Vec2 a = px[i], b = px[(i + 1) % px.size()];
+      if ((b - a).norm() < 1e-9) continue;
+      if (area > 0) std::swap(a, b);  // the quad's +v side (left normal in pixel space) must point outside
+      ShapeInst in{{static_cast<float>(a.x()), static_cast<float>(a.y()), static_cast<float>(b.x()), static_cast<float>(b.y())},
+                   {},
+                   {4.0f, 0.0f, 0.0f, 0.0f},
+                   {0.0f, 0.0f}};
+      set_color(in.color, pg.fill);
+      shape(in);
+    }
   }
   void add(const ScalarImage& im) {
     if (im.nx < 1 || im.ny < 1 || im.values.size() != static_cast<std::size_t>(im.nx) * im.ny) {

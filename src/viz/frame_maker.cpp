@@ -67,7 +67,6 @@ FrameMaker::FrameMaker(const Scenario& scenario, FrameOptions options)
   const Vec2 c = 0.5 * (lo + hi);
   camera_ = render::Rect{c - Vec2(0.65 * span, 0.65 * span), c + Vec2(0.65 * span, 0.65 * span)};
   if (opt_.camera) camera_ = *opt_.camera;
-  build_grid();
 }
 
 FrameMaker::~FrameMaker() = default;
@@ -90,23 +89,24 @@ void FrameMaker::fit_camera(const std::vector<RecordedStep>& steps) {
       add(o.center + Vec2(r, r));
     }
   }
+  // The data's bounding box with a margin (not squared: the frame keeps the aspect ratio and the
+  // heat map fills whatever the canvas shows around it).
   const double span = std::max({hi.x() - lo.x(), hi.y() - lo.y(), 4 * s_.radius, 1e-3});
-  const Vec2 c = 0.5 * (lo + hi);
-  const double half = 0.55 * span + 2 * s_.radius;
-  camera_ = render::Rect{c - Vec2(half, half), c + Vec2(half, half)};
-  build_grid();
+  const Vec2 pad = Vec2::Constant(0.04 * span + 2 * s_.radius);
+  camera_ = render::Rect{lo - pad, hi + pad};
 }
 
-void FrameMaker::build_grid() {
+void FrameMaker::build_grid(const render::Rect& rect) const {
+  if (grid_ && grid_->rect.min == rect.min && grid_->rect.max == rect.max) return;
   grid_.reset();
   if (!opt_.heatmap) return;
   render::FieldGrid g;
-  g.rect = camera_;
+  g.rect = rect;
   g.nx = g.ny = 160;
   g.values.resize(static_cast<size_t>(g.nx * g.ny));
   for (int y = 0; y < g.ny; ++y)
     for (int x = 0; x < g.nx; ++x) {
-      const Vec2 p(camera_.min.x() + (x + 0.5) * camera_.width() / g.nx, camera_.min.y() + (y + 0.5) * camera_.height() / g.ny);
+      const Vec2 p(rect.min.x() + (x + 0.5) * rect.width() / g.nx, rect.min.y() + (y + 0.5) * rect.height() / g.ny);
       g.values[static_cast<size_t>(y * g.nx + x)] = static_cast<float>(field_->value(p));
     }
   grid_ = std::move(g);
@@ -168,7 +168,6 @@ render::FrameData FrameMaker::frame(const RecordedStep& step, const std::string&
     box(a.xmin, a.ymax, a.xmax, a.ymax + w);
   }
   f.source = field_->source();
-  if (grid_) f.field = grid_;
   f.time = step.t;
   f.title = title.empty() ? s_.name : title;
   f.camera = camera_;
@@ -195,7 +194,11 @@ void FrameMaker::write(const RecordedStep& step, const std::filesystem::path& pa
   for (const auto& g : step.grad_diff) longest = std::max(longest, g.norm());
   style.gradient_scale = opt_.gradient_scale > 0 ? opt_.gradient_scale
                                                   : (longest > 0 ? 0.08 * camera_.width() / longest : 1.0);
-  const render::Scene scene = render::build_frame_scene(frame(step, title), opt_.width, opt_.height, style);
+  render::FrameData f = frame(step, title);
+  // The heat map covers exactly what the canvas shows (the fitted view), sampled once per view.
+  build_grid(render::layout_frame(f, opt_.width, opt_.height, style).view.world);
+  if (grid_) f.field = grid_;
+  const render::Scene scene = render::build_frame_scene(f, opt_.width, opt_.height, style);
   const render::Image img = renderer.render(scene);
   render::write_png(path.string(), img, metadata(step));
 }

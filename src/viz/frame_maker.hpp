@@ -60,8 +60,8 @@ class FrameMaker {
   std::vector<std::vector<Vec2>> trails_;  // (n x k)
   std::vector<Vec2> initial_;
   render::Rect camera_;
-  std::optional<render::FieldGrid> grid_;
-  void build_grid();
+  mutable std::optional<render::FieldGrid> grid_;  // cache: the heat map of the last view drawn
+  void build_grid(const render::Rect& rect) const;
 };
 
 }  // namespace flockbox::viz

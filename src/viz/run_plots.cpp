@@ -29,6 +29,7 @@ template <class F>
 PlotSpec per_agent(const RecordedRun& run, bool followers_only, F value) {
   PlotSpec p;
   p.x_label = "t [s]";
+  p.legend_group = followers_only ? "followers" : "agents";
   const auto t = times(run);
   for (int i = 0; i < run.scenario.n; ++i) {
     if (followers_only && i == run.scenario.leader) continue;
@@ -48,6 +49,7 @@ template <class F>
 PlotSpec per_edge(const RecordedRun& run, F value, bool directed = false) {
   PlotSpec p;
   p.x_label = "t [s]";
+  p.legend_group = directed ? "directed edges" : "edges";
   const auto t = times(run);
   std::map<std::pair<int, int>, std::vector<double>> by_edge;
   size_t k = 0;
@@ -64,7 +66,7 @@ PlotSpec per_edge(const RecordedRun& run, F value, bool directed = false) {
     int c = 0;
     for (auto& [key, ys] : by_edge) {
       Series s;
-      s.label = "(" + std::to_string(key.first) + "," + std::to_string(key.second) + ")";
+      s.label = "edge (" + std::to_string(key.first) + "," + std::to_string(key.second) + ")";  // directed: i's view of j
       s.color = render::categorical(c++);
       s.xs = t;
       s.ys = std::move(ys);
