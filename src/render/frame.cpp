@@ -255,7 +255,7 @@ Rect frame_extent(const FrameData& f, const FrameStyle& s) {
   if (pts.empty() && f.field) return f.field->rect;
   double rmax = f.radii.empty() ? s.default_radius : *std::max_element(f.radii.begin(), f.radii.end());
   Rect r = bounding_rect(pts, rmax);
-  const double pad = 0.05 * std::max(r.width(), r.height());
+  const double pad = 0.025 * std::max(r.width(), r.height());
   r.min -= Vec2(pad, pad);
   r.max += Vec2(pad, pad);
   return r;

@@ -100,7 +100,7 @@ struct FrameLayout {
   double scale_bar_m = 0.0;       ///< length of the scale bar, m
 };
 
-/// The world rect auto-fit uses: agents, trails, initial positions, obstacles, source (+ radii, 5 % pad).
+/// The world rect auto-fit uses: agents, trails, initial positions, obstacles, source (+ radii, 2.5 % pad).
 Rect frame_extent(const FrameData& frame, const FrameStyle& style = DefaultFrameStyle());
 /// Throws std::invalid_argument when per-agent arrays do not match positions.size().
 FrameLayout layout_frame(const FrameData& frame, int width, int height, const FrameStyle& style = DefaultFrameStyle());

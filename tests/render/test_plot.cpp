@@ -114,3 +114,98 @@ TEST(Plot, FigureGrid) {
   EXPECT_EQ(data_layers, 3);
   EXPECT_THROW(build_figure(panels, 0, 10, 10), std::invalid_argument);
 }
+
+namespace {
+std::vector<std::string> texts_of(const Scene& s, const std::string& layer) {
+  std::vector<std::string> out;
+  for (const Layer& l : s.layers)
+    if (l.name == layer)
+      for (const Item& it : l.items)
+        if (const auto* t = std::get_if<Text>(&it)) out.push_back(t->text);
+  return out;
+}
+Renderer& plot_renderer() {
+  static Renderer r;
+  return r;
+}
+}  // namespace
+
+TEST(Plot, CollapsedLegendNamesWhatTheSeriesAre) {
+  PlotSpec p;
+  p.legend_group = "edges";
+  for (int k = 0; k < 28; ++k) p.series.push_back({"edge (0," + std::to_string(k + 1) + ")", std::nullopt, {0, 1}, {0.0 + k, 1.0 + k}});
+  p.hlines.push_back({-1.0, "d_r"});
+  const auto t = texts_of(build_plot_scene(p, 800, 600), "plot.legend");
+  EXPECT_EQ(t, (std::vector<std::string>{"edges (28)", "d_r"}));
+}
+
+// Wherever the data lie, the legend box holds no data pixel: data fill the top right, then every
+// corner (the legend then sits in a strip beside the axes).
+TEST(Plot, LegendCoversNoData) {
+  auto legend_box = [](const Scene& s) {
+    for (const Layer& l : s.layers)
+      if (l.name == "plot.legend") {
+        const auto& pts = std::get<Polygon>(l.items.front()).points;
+        return Rect{pts[0], pts[2]};
+      }
+    return Rect{{0, 0}, {0, 0}};
+  };
+  auto check = [&](const PlotSpec& p, const std::string& what) {
+    Scene s = build_plot_scene(p, 640, 480);
+    const Rect box = legend_box(s);
+    ASSERT_GT(box.width(), 10.0) << what;
+    std::erase_if(s.layers, [](const Layer& l) { return l.name == "plot.legend"; });
+    const Image img = plot_renderer().render(s);
+    long data = 0;
+    for (int y = static_cast<int>(box.min.y()) - 1; y <= static_cast<int>(box.max.y()) + 1; ++y)
+      for (int x = static_cast<int>(box.min.x()) - 1; x <= static_cast<int>(box.max.x()) + 1; ++x) {
+        const Color c = img.at(x, y);
+        const int hi = std::max({c.r, c.g, c.b}), lo = std::min({c.r, c.g, c.b});
+        data += (hi - lo > 30 || hi < 200) ? 1 : 0;  // coloured or dark: not background, not grid grey
+      }
+    EXPECT_EQ(data, 0) << what;
+  };
+  PlotSpec p;
+  for (int k = 0; k < 4; ++k) {
+    Series s{"s" + std::to_string(k), std::nullopt, {}, {}};
+    for (int i = 0; i <= 100; ++i) {
+      s.xs.push_back(0.1 * i);
+      s.ys.push_back(k + std::pow(0.1 * i, 2));  // rising to the top right
+    }
+    p.series.push_back(s);
+  }
+  check(p, "top right full");
+  for (int k = 0; k < 4; ++k) {  // flat lines along the top and the bottom as well
+    Series s{"", std::nullopt, {0.0, 10.0}, {k < 2 ? 0.0 + 0.2 * k : 100.0 + 0.5 * k, k < 2 ? 0.0 + 0.2 * k : 100.0 + 0.5 * k}};
+    p.series.push_back(s);
+  }
+  for (double y = 0.0; y <= 104.0; y += 4.0) p.series.push_back({"", std::nullopt, {0.0, 0.3, 9.7, 10.0}, {y, y, y, y}});
+  check(p, "all corners full");
+}
+
+TEST(Plot, MarkersAndPanelTags) {
+  PlotSpec p;
+  Series s{"rate", std::nullopt, {1, 2, 3, 4}, {0.0, 0.0, 0.0, 0.0}};
+  s.markers = true;
+  p.series.push_back(s);
+  p.y_range = std::make_pair(-0.08, 1.08);
+  const std::vector<PlotSpec> panels{p, p};
+  const Scene fig = build_figure(panels, 2, 1000, 400);
+  int markers = 0;
+  for (const Layer& l : fig.layers)
+    if (l.name == "plot.markers")
+      for (const Item& it : l.items) markers += std::holds_alternative<Disc>(it) ? 1 : 0;
+  EXPECT_EQ(markers, 8);
+  std::vector<std::string> axes = texts_of(fig, "plot.axes");
+  EXPECT_NE(std::find(axes.begin(), axes.end(), "(a)"), axes.end());
+  EXPECT_NE(std::find(axes.begin(), axes.end(), "(b)"), axes.end());
+  EXPECT_EQ(panel_tag(27), "(ab)");
+  // A rate of 0 on a padded axis is drawn above the x axis, not on it.
+  const Image img = plot_renderer().render(build_plot_scene(p, 600, 400));
+  const Scene one = build_plot_scene(p, 600, 400);
+  const View v = *one.layers[1].view;
+  const double y0 = v.to_pixels({2.5, 0.0}).y(), axis = v.pixels.max.y();
+  EXPECT_GT(axis - y0, 20.0);
+  const Color c = img.at(static_cast<int>(v.to_pixels({2.5, 0.0}).x()), static_cast<int>(y0));
+  EXPECT_LT(std::min({c.r, c.g, c.b}), 200);
+}

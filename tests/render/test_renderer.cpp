@@ -222,3 +222,57 @@ TEST(Geometry, ContourOfRadialFieldIsCircle) {
     EXPECT_NEAR(b.norm(), 0.5, 0.02);
   }
 }
+
+namespace {
+double darkness(const Image& img) {
+  double c = 0.0;
+  for (int y = 0; y < img.height; ++y)
+    for (int x = 0; x < img.width; ++x) c += 1.0 - img.at(x, y).r / 255.0;
+  return c;
+}
+}  // namespace
+
+// Fills are antialiased: a right triangle with a slanted hypotenuse covers its area (to 1.5 %: the
+// fringe lies outside the edge, so edges are a little bold) with partial pixels along the slant,
+// while its axis-aligned legs on pixel edges stay exact.
+TEST(Renderer, PolygonFillIsAntialiased) {
+  Scene s = screen_scene(64, 64);
+  s.layers[0].items.push_back(Polygon{{{10, 10}, {50, 10}, {10, 37.3}}, kBlack});
+  const Image img = shared_renderer().render(s);
+  EXPECT_NEAR(darkness(img), 0.5 * 40.0 * 27.3, 0.015 * 546.0);
+  int partial = 0;
+  for (int y = 0; y < 64; ++y)
+    for (int x = 0; x < 64; ++x) {
+      const int v = img.at(x, y).r;
+      partial += v > 0 && v < 255 ? 1 : 0;
+    }
+  EXPECT_GT(partial, 15);  // the pixels whose centre is within half a pixel outside the slant
+  for (int x = 10; x < 40; ++x) {
+    EXPECT_EQ(img.at(x, 9), kWhite) << x;   // outside the top leg
+    EXPECT_EQ(img.at(x, 10), kBlack) << x;  // inside it
+  }
+  EXPECT_EQ(img.at(9, 20), kWhite);
+  EXPECT_EQ(img.at(10, 20), kBlack);
+}
+
+// Hollow circles honour dashing: dash 6 / gap 4 keeps about 60 % of the solid ring's ink, and walking
+// around the ring meets both ink and gaps.
+TEST(Renderer, DashedCircleHasGaps) {
+  auto ring = [](bool dashed) {
+    Scene s = screen_scene(64, 64);
+    s.layers[0].items.push_back(Circle{{32.0, 32.0}, 20.0, LineStyle{kBlack, 2.0f, dashed, 6.0f, 4.0f}});
+    return shared_renderer().render(s);
+  };
+  const Image solid = ring(false), dashed = ring(true);
+  const double ratio = darkness(dashed) / darkness(solid);
+  EXPECT_GT(ratio, 0.5);
+  EXPECT_LT(ratio, 0.7);
+  int ink = 0, gap = 0;
+  for (int k = 0; k < 180; ++k) {
+    const double a = 2.0 * std::numbers::pi * k / 180.0;
+    const Color c = dashed.at(static_cast<int>(32.0 + 20.0 * std::cos(a)), static_cast<int>(32.0 + 20.0 * std::sin(a)));
+    (c.r < 128 ? ink : gap)++;
+  }
+  EXPECT_GT(ink, 40);
+  EXPECT_GT(gap, 30);
+}
