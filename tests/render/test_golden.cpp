@@ -196,3 +196,38 @@ TEST(Golden, ComparatorDetectsChange) {
     for (int x = 100; x < 200; ++x) img.set(x, y, {255, 0, 255, 255});
   EXPECT_NONFATAL_FAILURE(expect_golden("plot_panel", img, {24, 0.002}), "differ by");
 }
+
+TEST(Golden, CrowdedFrame) {
+  // n = 60 on a ring with chords: edges solid, thin and faded; the legend where no data is.
+  FrameData f = flock(60);
+  for (int i = 0; i < 60; ++i) f.edges.push_back({i, (i + 7) % 60, false});
+  f.gradient_arrows.clear();
+  f.headings.clear();
+  f.radii = {0.04};
+  f.source = Vec2(6.5, 5.0);
+  f.title = "60 agents";
+  const Image img = renderer().render(build_frame_scene(f, 480, 480));
+  expect_golden("frame_crowd", img, {24, 0.002});
+}
+
+TEST(Golden, PlotManyEdges) {
+  // 28 edge series: one legend entry "edges (28)" with a colour scale, translucent thin lines.
+  PlotSpec p;
+  p.title = "Inter-agent gradient difference";
+  p.x_label = "t [s]";
+  p.y_label = "mu_ij [signal/m]";
+  p.legend_group = "edges";
+  for (int k = 0; k < 28; ++k) {
+    Series s;
+    s.label = "edge (" + std::to_string(k / 7) + "," + std::to_string(k % 7 + 1) + ")";
+    for (int i = 0; i <= 150; ++i) {
+      const double t = 0.2 * i;
+      s.xs.push_back(t);
+      s.ys.push_back(0.6 + 0.25 * k * (1 - std::exp(-0.3 * t)) + 2.0 * std::exp(-0.5 * t) * std::cos(0.1 * k * t));
+    }
+    p.series.push_back(s);
+  }
+  p.hlines.push_back({0.5, "d_r", {200, 30, 30, 255}, true});
+  const Image img = renderer().render(build_plot_scene(p, 640, 480));
+  expect_golden("plot_many_edges", img, {24, 0.002});
+}
