@@ -1,5 +1,6 @@
 #include "app/sweep_plots.hpp"
 
+#include <algorithm>
 #include <fstream>
 #include <map>
 
@@ -45,6 +46,16 @@ std::vector<std::string> write_sweep_plots(const std::filesystem::path& out) {
     p.y_label = which == 0 ? "success rate" : "agent-agent collision rate";
     // Padded so a rate of exactly 0 or 1 (flockbox's 0 % collisions) is a visible line off the axes.
     p.y_range = std::make_pair(-0.08, 1.08);
+    {  // and the first and last cells' markers sit inside the axes, not on them
+      double xlo = 1e300, xhi = -1e300;
+      for (const auto& c : cells) {
+        const double x = c.axis_values[static_cast<size_t>(xa)].get<double>();
+        xlo = std::min(xlo, x);
+        xhi = std::max(xhi, x);
+      }
+      const double pad = 0.04 * std::max(xhi - xlo, 1e-12);
+      p.x_range = std::make_pair(xlo - pad, xhi + pad);
+    }
     int color = 0;
     for (const auto& [label, members] : groups) {
       render::Series mid, lo, hi;

@@ -79,7 +79,7 @@ std::vector<LegendEntry> auto_legend(const FrameData& f, const FrameStyle& st) {
   const std::size_t n = f.positions.size();
   if (!f.obstacle_polygons.empty() || !f.obstacle_circles.empty()) out.push_back({"obstacle", st.obstacle, LegendSymbol::Disc});
   if (st.show_edges && !f.edges.empty()) {
-    out.push_back({"edge", st.edge, LegendSymbol::Line, !crowded(f, st)});
+    out.push_back({"edge", st.edge, LegendSymbol::Line, !crowded(f, st)});  // build_frame_scene updates `dashed` as drawn
     if (std::any_of(f.edges.begin(), f.edges.end(), [](const FrameEdge& e) { return e.active; }))
       out.push_back({"CBF active", st.active_edge, LegendSymbol::Line});
   }
@@ -364,9 +364,26 @@ Scene build_frame_scene(const FrameData& f, int width, int height, const FrameSt
           l.items.push_back(Polyline{f.trails[i], LineStyle{is_leader(f, i) ? st.leader_trail : faded(st.trail), st.trail_px}});
   }
 
+  bool solid_edges = crowded(f, st);
   if (st.show_edges && !f.edges.empty()) {
     Layer& l = world_layer("edges");
-    const bool crowd = crowded(f, st);
+    // Ink density of the plain edges: how many edge widths cover the flock's bounding box on average.
+    // Dense graphs (a complete graph of 60 agents has 1770 edges) get an alpha that keeps the bundle
+    // a translucent haze (about 35 % cover) instead of a solid blot.
+    double ink = 0.0;
+    Vec2 lo = L.view.to_pixels(f.positions[0]), hi = lo;
+    for (const Vec2& p : f.positions) {
+      lo = lo.cwiseMin(L.view.to_pixels(p));
+      hi = hi.cwiseMax(L.view.to_pixels(p));
+    }
+    for (const FrameEdge& e : f.edges)
+      if (!e.active) ink += (f.positions[static_cast<std::size_t>(e.i)] - f.positions[static_cast<std::size_t>(e.j)]).norm() * px_per_m * st.edge_px;
+    const double density = ink / std::max(1.0, (hi - lo).prod());
+    const bool crowd = solid_edges = crowded(f, st) || density > 1.0;
+    double edge_alpha = st.edge.a * fade;
+    if (density > 1.0) edge_alpha = std::min(edge_alpha, 255.0 * (1.0 - std::pow(0.65, 1.0 / density)));
+    Color edge_color = st.edge;
+    edge_color.a = static_cast<std::uint8_t>(std::clamp(std::lround(edge_alpha), 4L, 255L));
     for (int pass = 0; pass < 2; ++pass)  // active (highlighted) edges above the others
       for (const FrameEdge& e : f.edges) {
         if (e.active != (pass == 1)) continue;
@@ -374,7 +391,7 @@ Scene build_frame_scene(const FrameData& f, int width, int height, const FrameSt
         if (e.active)
           l.items.push_back(Segment{a, b, LineStyle{st.active_edge, st.active_edge_px}});
         else if (crowd)
-          l.items.push_back(Segment{a, b, LineStyle{faded(st.edge), static_cast<float>(st.edge_px * fade)}});
+          l.items.push_back(Segment{a, b, LineStyle{edge_color, static_cast<float>(st.edge_px * fade)}});
         else
           l.items.push_back(Segment{a, b, LineStyle{st.edge, st.edge_px, true, 5.0f, 4.0f}});
       }
@@ -439,7 +456,10 @@ Scene build_frame_scene(const FrameData& f, int width, int height, const FrameSt
                             st.text, HAlign::Center, VAlign::Bottom});
   }
 
-  const std::vector<LegendEntry> legend = f.legend.empty() ? auto_legend(f, st) : f.legend;
+  std::vector<LegendEntry> legend = f.legend.empty() ? auto_legend(f, st) : f.legend;
+  if (f.legend.empty())
+    for (LegendEntry& e : legend)
+      if (e.label == "edge") e.dashed = !solid_edges;  // as drawn
   if (L.legend) {
     Layer& lg = sc.add_layer("legend", Space::Screen);
     const Rect& b = *L.legend;
