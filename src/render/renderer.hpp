@@ -1,7 +1,7 @@
 #pragma once
 // Renders a Scene off-screen (OSMesa, GL 3.3 core shaders) into an RGBA8 image.
 // Antialiasing is analytic in the shaders (signed distance of discs, rings and lines, 1 px ramp),
-// so results are deterministic; polygon fills are aliased (pixel-centre rule) unless outlined.
+// so results are deterministic; polygon fills use the pixel-centre rule plus an outside half-pixel fringe.
 #include <cstddef>
 #include <memory>
 #include <string>

@@ -49,15 +49,15 @@ struct LineStyle {
 
 /// Filled disc; radius in layer units (world units in world layers, px in screen layers).
 struct Disc { Vec2 center; double radius = 1.0; Color color; };
-/// Hollow circle; outline width in px.
+/// Hollow circle; outline width in px; line.dashed dashes it along the arc.
 struct Circle { Vec2 center; double radius = 1.0; LineStyle line; };
 /// Open polyline (closed = true joins last to first). Round joins, butt ends.
 struct Polyline { std::vector<Vec2> points; LineStyle line; bool closed = false; };
 struct Segment { Vec2 a, b; LineStyle line; };
 /// Arrow from → to with a filled triangular head of length head_px (px).
 struct Arrow { Vec2 from, to; LineStyle line; float head_px = 8.0f; };
-/// Filled simple polygon (convex or not, either orientation; ear-clipped). No AA on the fill;
-/// set outline.width_px > 0 for an antialiased edge.
+/// Filled simple polygon (convex or not, either orientation; ear-clipped), antialiased at its
+/// boundary; outline.width_px > 0 adds a stroked edge.
 struct Polygon { std::vector<Vec2> points; Color fill; LineStyle outline{{0, 0, 0, 0}, 0.0f}; };
 
 /// Grid of scalar values over a world rect, colour-mapped; values (ny x nx), row 0 at rect.min.y,
