@@ -196,7 +196,7 @@ Rect grown(const Rect& r, double d) { return Rect{r.min - Vec2(d, d), r.max + Ve
 // 3 BL), then along the borders, then anywhere (8 px steps). Free: no data cell within 3 px and no
 // overlap with `avoid`.
 std::optional<Rect> find_free(const Occupancy& occ, const Rect& area, double w, double h, const std::vector<int>& corners,
-                              const std::vector<Rect>& avoid) {
+                              const std::vector<Rect>& avoid, const std::optional<Vec2>& hint) {
   const double inset = 6.0;
   const double x0 = std::round(area.min.x() + inset), x1 = std::round(area.max.x() - inset - w);
   const double y0 = std::round(area.min.y() + inset), y1 = std::round(area.max.y() - inset - h);
@@ -208,6 +208,8 @@ std::optional<Rect> find_free(const Occupancy& occ, const Rect& area, double w, 
       if (overlaps(grown(r, 4.0), a)) return false;
     return true;
   };
+  if (hint && hint->x() >= x0 && hint->x() <= x1 && hint->y() >= y0 && hint->y() <= y1 && ok(hint->x(), hint->y()))
+    return box_at(hint->x(), hint->y(), w, h);
   for (const int c : corners) {
     const double x = (c == 0 || c == 2) ? x1 : x0, y = c < 2 ? y0 : y1;
     if (ok(x, y)) return box_at(x, y, w, h);
@@ -284,7 +286,7 @@ FrameLayout layout_frame(const FrameData& f, int width, int height, const FrameS
       if (right > 0.0) {
         L.legend = box_at(std::round(width - right + 4.0), L.data.min.y() + 6.0, ls.w, ls.h);
       } else {
-        L.legend = find_free(occ, L.data, ls.w, ls.h, {0, 1, 2, 3}, {});
+        L.legend = find_free(occ, L.data, ls.w, ls.h, {0, 1, 2, 3}, {}, f.legend_hint);
         if (!L.legend) { right = ls.w + 12.0; continue; }
       }
       avoid.push_back(*L.legend);
@@ -296,7 +298,7 @@ FrameLayout layout_frame(const FrameData& f, int width, int height, const FrameS
       if (bottom > 0.0) {
         L.scale_bar = box_at(6.0, std::round(height - bottom + 2.0), w, m.sb_h);
       } else {
-        L.scale_bar = find_free(occ, L.data, w, m.sb_h, {3, 2, 1, 0}, avoid);
+        L.scale_bar = find_free(occ, L.data, w, m.sb_h, {3, 2, 1, 0}, avoid, f.scale_bar_hint);
         if (!L.scale_bar) { bottom = m.sb_h + 4.0; continue; }
       }
     }

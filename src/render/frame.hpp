@@ -53,6 +53,9 @@ struct FrameData {
   std::string panel;                        ///< panel tag drawn top left, e.g. "(a)"; empty → none
   std::vector<LegendEntry> legend;          ///< empty → automatic entries for what is drawn
   std::optional<Rect> camera;               ///< world rect to fit; unset → frame_extent (all data, not the field)
+  /// Preferred top-left corners (px) of the legend and the scale bar, tried first (e.g. the previous
+  /// frame's, so the overlays of a video stand still until data move under them).
+  std::optional<Vec2> legend_hint, scale_bar_hint;
 };
 
 struct FrameStyle {

@@ -195,8 +195,13 @@ void FrameMaker::write(const RecordedStep& step, const std::filesystem::path& pa
   style.gradient_scale = opt_.gradient_scale > 0 ? opt_.gradient_scale
                                                   : (longest > 0 ? 0.08 * camera_.width() / longest : 1.0);
   render::FrameData f = frame(step, title);
+  f.legend_hint = legend_hint_;  // a video's overlays stay put while they cover no data
+  f.scale_bar_hint = scale_bar_hint_;
+  const render::FrameLayout layout = render::layout_frame(f, opt_.width, opt_.height, style);
+  if (layout.legend) legend_hint_ = layout.legend->min;
+  if (layout.scale_bar) scale_bar_hint_ = layout.scale_bar->min;
   // The heat map covers exactly what the canvas shows (the fitted view), sampled once per view.
-  build_grid(render::layout_frame(f, opt_.width, opt_.height, style).view.world);
+  build_grid(layout.view.world);
   if (grid_) f.field = grid_;
   const render::Scene scene = render::build_frame_scene(f, opt_.width, opt_.height, style);
   const render::Image img = renderer.render(scene);

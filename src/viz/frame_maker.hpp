@@ -61,6 +61,7 @@ class FrameMaker {
   std::vector<Vec2> initial_;
   render::Rect camera_;
   mutable std::optional<render::FieldGrid> grid_;  // cache: the heat map of the last view drawn
+  mutable std::optional<Vec2> legend_hint_, scale_bar_hint_;  // last frame's overlay corners (px)
   void build_grid(const render::Rect& rect) const;
 };
 

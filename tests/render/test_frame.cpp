@@ -198,3 +198,20 @@ TEST(Frame, BadInputThrows) {
   f.edges.push_back({0, 7, false});
   EXPECT_THROW(build_frame_scene(f, 100, 100), std::invalid_argument);
 }
+
+TEST(Frame, OverlayHintsKeepAVideoStill) {
+  FrameData f = flock(5, {4.0, 4.0}, {1.0, 1.0}, 0.8);
+  const FrameLayout first = layout_frame(f, 560, 440);
+  ASSERT_TRUE(first.legend);
+  // A free spot that is not the first choice is kept when hinted ...
+  FrameData g = f;
+  g.legend_hint = first.legend->min + Vec2(0.0, 8.0);
+  const FrameLayout hinted = layout_frame(g, 560, 440);
+  ASSERT_TRUE(hinted.legend);
+  EXPECT_EQ(hinted.legend->min, *g.legend_hint);
+  // ... and abandoned once data lie under it.
+  g.positions[1] = first.view.to_world(first.legend->min + Vec2(20.0, 20.0));
+  const FrameLayout moved = layout_frame(g, 560, 440);
+  ASSERT_TRUE(moved.legend);
+  EXPECT_NE(moved.legend->min, *g.legend_hint);
+}
