@@ -7,6 +7,7 @@
 #include <iostream>
 
 #include "app/commands.hpp"
+#include "app/eval_runner.hpp"
 #include "scenario/scenario_error.hpp"
 
 namespace flockbox {
@@ -51,6 +52,20 @@ int run_cli(int argc, char** argv) {
   sweep_cmd->add_option("--shard", sweep.shard, "run only shard i/N (Slurm job arrays)");
   sweep_cmd->add_flag("--merge", sweep.merge, "rebuild results.csv/aggregate.csv from <out>/runs");
 
+  EvalOptions eval;
+  std::string eval_out;
+  bool eval_no_plots = false;
+  auto* eval_cmd = app.add_subcommand("eval", "score the mission on scenario families x seeds x filters (docs/mission.md)");
+  eval_cmd->add_option("families", eval.families, "family JSON (assets/families/...) or, with --merge, the output folder");
+  eval_cmd->add_option("--filters", eval.filters, "comma list of safety.filter names (default: the file's)");
+  eval_cmd->add_option("--seeds", eval.seeds, "seeds, e.g. 1-50 or 1,4,9 (default: the file's)");
+  eval_cmd->add_option("--jobs", eval.jobs, "local parallel runs");
+  eval_cmd->add_option("--out", eval_out, "output folder (default renders/eval/<name>)");
+  eval_cmd->add_option("--shard", eval.shard, "run only shard i/N (then --merge)");
+  eval_cmd->add_option("--timeout", eval.timeout, "seconds per run before it is killed and recorded as failed");
+  eval_cmd->add_flag("--merge", eval.merge, "rebuild the tables from <out>/runs");
+  eval_cmd->add_flag("--no-plots", eval_no_plots, "skip plots/");
+
 
   try {
     app.parse(argc, argv);
@@ -62,6 +77,11 @@ int run_cli(int argc, char** argv) {
     if (*render_cmd) return render_command(render);
     if (*repro_cmd) return reproduce_command(repro);
     if (*sweep_cmd) return sweep_command(sweep, argc, argv);
+    if (*eval_cmd) {
+      eval.out = eval_out;
+      eval.plots = !eval_no_plots;
+      return eval_main(eval);
+    }
   } catch (const ScenarioError& e) {
     std::cerr << "flockbox: error: " << e.what() << "\n";
     return 2;

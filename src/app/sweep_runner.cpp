@@ -64,7 +64,8 @@ bool read_text(const fs::path& p, std::string& out) {
     ro.write_trace = spec.keep_traces;
     ro.progress = false;
     ro.source_label = spec.base_label + " [" + spec.cells[static_cast<std::size_t>(run.cell)].id + "]";
-    run_scenario(cell_scenario(spec, spec.cells[static_cast<std::size_t>(run.cell)]), ro);
+    run_scenario(spec.scenario_of ? spec.scenario_of(run) : cell_scenario(spec, spec.cells[static_cast<std::size_t>(run.cell)]),
+                 ro);
   } catch (const ScenarioError& e) {
     code = 3, error = std::string("scenario error: ") + e.what();
   } catch (const std::exception& e) {
@@ -220,13 +221,17 @@ std::vector<RunRecord> collect(const SweepSpec& plan, const fs::path& out) {
   return records;  // plan order = cell, then seed
 }
 
-SweepReport write_outputs(const SweepSpec& plan, const fs::path& out) {
+SweepReport write_outputs(const SweepSpec& plan, const fs::path& out, const SweepOptions& opts) {
   SweepReport rep;
   rep.out = out;
   rep.total = static_cast<long>(plan.runs.size());
   const auto records = collect(plan, out);
   rep.aggregates = aggregate_records(plan, records);
   for (const auto& r : records) rep.failed += !r.ok;
+  if (opts.write_tables) {
+    opts.write_tables(plan, records, out);
+    return rep;
+  }
   write_file_atomic(out / "results.csv", results_csv(plan, records));
   write_file_atomic(out / "aggregate.csv", aggregate_csv(plan, rep.aggregates));
   return rep;
@@ -309,7 +314,7 @@ SweepReport run_local(const SweepSpec& spec, const SweepOptions& opts) {
     }
     if (!reaped) std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
-  SweepReport rep = write_outputs(spec, out);
+  SweepReport rep = write_outputs(spec, out, opts);
   rep.selected = static_cast<long>(sel.selected.size());
   rep.skipped = static_cast<long>(sel.selected.size() - sel.todo.size());
   rep.executed = executed;
@@ -349,7 +354,7 @@ SweepReport run_mpi_master(const SweepSpec& spec, const SweepOptions& opts, int 
       --workers;
     }
   }
-  SweepReport rep = write_outputs(spec, out);
+  SweepReport rep = write_outputs(spec, out, opts);
   rep.selected = static_cast<long>(sel.selected.size());
   rep.skipped = static_cast<long>(sel.selected.size() - sel.todo.size());
   rep.executed = executed;
@@ -417,24 +422,25 @@ SweepReport run_sweep(const SweepSpec& spec, const SweepOptions& opts) {
   return run_local(spec, opts);
 }
 
-SweepReport merge_sweep(const fs::path& out) {
+SweepReport merge_sweep(const fs::path& out, const SweepOptions& opts) {
   const SweepSpec plan = read_plan(out);
-  SweepReport rep = write_outputs(plan, out);
+  SweepReport rep = write_outputs(plan, out, opts);
   rep.selected = rep.total;
   return rep;
 }
+
+std::vector<RunRecord> load_sweep_records(const fs::path& out) { return collect(read_plan(out), out); }
 
 std::vector<CellAggregate> load_sweep_aggregates(const fs::path& out) {
   const SweepSpec plan = read_plan(out);
   return aggregate_records(plan, collect(plan, out));
 }
 
-int sweep_main(const SweepOptions& in) {
-  SweepOptions opts = in;
+int sweep_session(const std::string& command, bool use_mpi, const std::function<void(int rank)>& body) {
   bool we_initialized_mpi = false;
   int rank = 0;
 #ifdef FLOCKBOX_HAVE_MPI
-  if (opts.use_mpi && !opts.merge && launched_by_mpirun()) {
+  if (use_mpi && launched_by_mpirun()) {
     int initialized = 0;
     MPI_Initialized(&initialized);
     if (!initialized) {
@@ -444,12 +450,37 @@ int sweep_main(const SweepOptions& in) {
     MPI_Comm_rank(MPI_COMM_WORLD, &rank);
   }
 #endif
+  (void)use_mpi;
   int code = 0;
   try {
+    body(rank);
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "flockbox " << command << ": error: " << e.what() << "\n";
+    code = 2;
+  } catch (const ScenarioError& e) {
+    std::cerr << "flockbox " << command << ": error: " << e.what() << "\n";
+    code = 2;
+  } catch (const std::exception& e) {
+    std::cerr << "flockbox " << command << ": error: " << e.what() << "\n";
+    code = 1;
+  }
+#ifdef FLOCKBOX_HAVE_MPI
+  if (we_initialized_mpi) {
+    if (code != 0) MPI_Abort(MPI_COMM_WORLD, code);  // a bad spec on one rank stops every rank
+    MPI_Finalize();
+  }
+#endif
+  (void)we_initialized_mpi;
+  return code;
+}
+
+int sweep_main(const SweepOptions& in) {
+  SweepOptions opts = in;
+  return sweep_session("sweep", opts.use_mpi && !opts.merge, [&](int rank) {
     if (opts.merge) {
       const fs::path out = !opts.out.empty() ? opts.out : fs::path(opts.spec);
       if (out.empty()) throw std::invalid_argument("sweep --merge: key 'out' is empty: give the sweep output folder");
-      const SweepReport rep = merge_sweep(out);
+      const SweepReport rep = merge_sweep(out, opts);
       if (opts.progress)
         std::cerr << "sweep: merged " << rep.total << " planned runs in " << out.string() << " (" << rep.failed
                   << " failed)\n";
@@ -463,24 +494,7 @@ int sweep_main(const SweepOptions& in) {
                   << rep.executed << " run now, " << rep.failed << " failed) -> " << (opts.out / "results.csv").string()
                   << ", " << (opts.out / "aggregate.csv").string() << "\n";
     }
-  } catch (const std::invalid_argument& e) {
-    std::cerr << "flockbox sweep: error: " << e.what() << "\n";
-    code = 2;
-  } catch (const ScenarioError& e) {
-    std::cerr << "flockbox sweep: error: " << e.what() << "\n";
-    code = 2;
-  } catch (const std::exception& e) {
-    std::cerr << "flockbox sweep: error: " << e.what() << "\n";
-    code = 1;
-  }
-#ifdef FLOCKBOX_HAVE_MPI
-  if (we_initialized_mpi) {
-    if (code != 0) MPI_Abort(MPI_COMM_WORLD, code);  // a bad spec on one rank stops every rank
-    MPI_Finalize();
-  }
-#endif
-  (void)we_initialized_mpi;
-  return code;
+  });
 }
 
 }  // namespace flockbox

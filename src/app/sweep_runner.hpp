@@ -29,6 +29,10 @@ struct SweepOptions {
   bool use_mpi = true;            ///< MPI master/worker when built with MPI and launched with size > 1
   /// Test hook, called in the forked child before the run (e.g. to crash on purpose).
   std::function<void(const SweepRun&)> before_run;
+  /// When set, writes the tables from the records (plan order) instead of results.csv/aggregate.csv
+  /// (`flockbox eval`'s results.csv, scorecard.csv, scorecard.md).
+  std::function<void(const SweepSpec& plan, const std::vector<RunRecord>& records, const std::filesystem::path& out)>
+      write_tables;
 };
 
 struct SweepReport {
@@ -48,8 +52,17 @@ std::pair<int, int> parse_shard(const std::string& shard);
 /// std::invalid_argument on bad options. Under MPI, call on every rank (rank 0 reports).
 SweepReport run_sweep(const SweepSpec& spec, const SweepOptions& opts);
 
-/// Rebuilds results.csv and aggregate.csv from <out>/sweep.json and <out>/runs/**/result.json.
-SweepReport merge_sweep(const std::filesystem::path& out);
+/// Rebuilds results.csv and aggregate.csv (or `write_tables`' files) from <out>/sweep.json and
+/// <out>/runs/**/result.json.
+SweepReport merge_sweep(const std::filesystem::path& out, const SweepOptions& opts = {});
+
+/// The recorded runs of a sweep folder, in plan order.
+std::vector<RunRecord> load_sweep_records(const std::filesystem::path& out);
+
+/// What `flockbox sweep` and `flockbox eval` share around their work: MPI initialisation when
+/// launched by mpirun (unless `merge`), std::invalid_argument / ScenarioError → one line and 2, other
+/// errors → 1, MPI_Abort on failure. `body(rank)` does the work. Returns the exit code.
+int sweep_session(const std::string& command, bool use_mpi, const std::function<void(int rank)>& body);
 
 /// Per-cell aggregates of a sweep folder (for plots), from its result.json files.
 std::vector<CellAggregate> load_sweep_aggregates(const std::filesystem::path& out);

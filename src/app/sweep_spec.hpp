@@ -4,6 +4,7 @@
 // (cell, seed) pairs in a canonical order (cells in axis order, last axis fastest; then seeds).
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -45,6 +46,9 @@ struct SweepSpec {
   bool keep_traces = false;       ///< write trace/*.csv in each run folder
   std::vector<SweepCell> cells;
   std::vector<SweepRun> runs;
+  /// When set, the scenario document of a run (instead of cell_scenario): `flockbox eval` generates
+  /// each run's scenario from a family and the seed. Called in the forked child.
+  std::function<nlohmann::json(const SweepRun&)> scenario_of;
 };
 
 /// Parses and validates a spec; every problem throws std::invalid_argument naming the key, the value

@@ -78,6 +78,18 @@ void fill_metrics(RunRecord& r, const json& s) {
   r.steps = int_or(s, "/steps", 0);
   r.wall_seconds = num_or(s, "/wall_seconds", 0.0);
   r.success = r.reached && !r.collided && r.connected;
+  // The mission (sim/mission.hpp) is the one definition of success when the summary has it.
+  if (const json* m = at(s, "/mission"); m && m->is_object()) {
+    r.mission = *m;
+    r.success = bool_or(*m, "/success", false);
+    r.reached = bool_or(*m, "/reached", false);
+    r.mission["agent_agent_contacts"] = r.agent_agent_contacts;
+    r.mission["agent_obstacle_contacts"] = r.agent_obstacle_contacts;
+    r.mission["steps_mu_below_d_r"] = int_or(s, "/graph/steps_mu_below_d_r", 0);
+    r.mission["steps_disconnected"] = int_or(s, "/graph/steps_disconnected", 0);
+    r.mission["initial_edges"] = int_or(s, "/graph/initial_edges", 0);
+    if (const json* b = at(s, "/graph/band_exits")) r.mission["band_exits"] = *b;
+  }
 }
 
 json record_to_json(const RunRecord& r, const SweepSpec& spec) {
@@ -106,6 +118,7 @@ json record_to_json(const RunRecord& r, const SweepSpec& spec) {
                     {"min_h", num_json(r.min_h)},
                     {"steps", r.steps},
                     {"success", r.success}};
+  if (r.ok && !r.mission.is_null()) j["mission"] = r.mission;
   return j;
 }
 
@@ -138,6 +151,7 @@ RunRecord record_from_json(const json& j) {
     r.min_h = num_or(m, "/min_h", std::nan(""));
     r.steps = int_or(m, "/steps", 0);
     r.success = bool_or(m, "/success", false);
+    if (j.contains("mission")) r.mission = j["mission"];
   }
   return r;
 }

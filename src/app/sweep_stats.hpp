@@ -44,7 +44,9 @@ struct RunRecord {
   double min_surface_gap = std::numeric_limits<double>::quiet_NaN();
   double min_h = std::numeric_limits<double>::quiet_NaN();
   long steps = 0;
-  bool success = false;    ///< reached && !collided && connected
+  bool success = false;    ///< summary.json mission.success (older summaries: reached && !collided && connected)
+  /// summary.json's "mission" object plus the violation counters `flockbox eval` reports (null if absent).
+  nlohmann::json mission;
 };
 
 /// Metrics from a run's summary.json (missing keys keep their defaults).

@@ -20,6 +20,14 @@ struct RunStats {
   long steps_disconnected = 0;
   bool stayed_connected = true;
   long steps_mu_below_dr = 0;         ///< steps with any edge μ ≤ d_r
+  // Band exits, every filter mode (sim/band_exits.hpp). Events count each departure once.
+  long initial_edges = 0;             ///< edges at t = 0
+  long band_exits_lower = 0, band_exits_upper = 0;                  ///< events, all edges
+  long initial_band_exits_lower = 0, initial_band_exits_upper = 0;  ///< events, initial edges
+  long initial_edges_exited_lower = 0, initial_edges_exited_upper = 0;  ///< distinct initial edges
+  long edges_lost_other = 0;          ///< edges gone while μ < r (line of sight blocked)
+  // Mission (sim/mission.hpp): the leader's distance to the source deadlock_time before the end.
+  double leader_distance_window_start = -1.0;
   // Safety.
   double min_h = 1e300;
   long steps_h_nonpositive = 0;

@@ -16,6 +16,7 @@
 #include "safety/zcbf.hpp"
 #include "scenario/field_factory.hpp"
 #include "scenario/scenario_error.hpp"
+#include "sim/band_exits.hpp"
 #include "sim/obstacle_stage.hpp"
 #include "sim/safety_params.hpp"
 #include "world/world.hpp"
@@ -31,6 +32,8 @@ struct Simulation::Impl {
   std::vector<Edge> prev_edges;
   std::vector<Edge> initial_edges;
   EdgeDiff diff;
+  BandExitCounter band_exits;                      // lower/upper exits, every filter mode
+  double exit_min_h = 1e300;                       // min h over this step's upper exits (no trace row)
   std::vector<Vec2> grad_points;                   // (n) measured ∇J at centres
   std::vector<OwnMeasurement> selves;              // (n)
   std::vector<std::vector<NeighborMessage>> msgs;  // (n x N_i)
@@ -172,33 +175,41 @@ void Simulation::build_graph() {
   const Connectivity c = analyze_connectivity(s.n, data_.edges);
   data_.connected = c.connected;
   data_.components = c.components;
+  // Each neighbour's broadcast plus the relative position i measures.
+  auto message = [&](int i, int j) {
+    NeighborMessage msg;
+    msg.id = j;
+    msg.grad = m.selves[j].grad;
+    msg.hess = m.selves[j].hess;
+    msg.v = m.selves[j].v;
+    msg.theta = m.selves[j].theta;
+    msg.rel_pos = data_.agents[j].p - data_.agents[i].p;
+    msg.is_leader = (j == s.leader);
+    return msg;
+  };
+  m.exit_min_h = 1e300;
   if (steps_done_ == 0) {
     m.initial_edges = data_.edges;
     data_.edges_appeared = data_.edges_broken = 0;
+    m.band_exits.start(data_.edges, m.grad_points, s.safety.d_r, stats_);
   } else {
     diff_edges(m.prev_edges, data_.edges, m.diff);
     data_.edges_appeared = static_cast<int>(m.diff.appeared.size());
     data_.edges_broken = static_cast<int>(m.diff.broken.size());
     for (const Edge& e : m.diff.broken)
       if (std::binary_search(m.initial_edges.begin(), m.initial_edges.end(), e)) ++stats_.initial_edges_broken;
+    // An upper exit leaves the graph before any filter or trace row sees it: its h (≤ 0) is taken here.
+    const BandExitStep& bx = m.band_exits.update(data_.edges, m.diff.broken, m.grad_points, s.r, s.safety.d_r, stats_);
+    for (const Edge& e : bx.upper_edges)
+      for (const auto& [a, b] : {std::pair{e.i, e.j}, std::pair{e.j, e.i}})
+        m.exit_min_h = std::min(m.exit_min_h, inter_agent_zcbf(m.selves[a], message(a, b), m.zcbf).h);
   }
   m.prev_edges = data_.edges;
 
-  // Messages: each neighbour's broadcast plus the relative position i measures.
   for (int i = 0; i < s.n; ++i) {
     auto& box = m.msgs[i];
     box.clear();
-    for (int j : m.adj.of(i)) {
-      NeighborMessage msg;
-      msg.id = j;
-      msg.grad = m.selves[j].grad;
-      msg.hess = m.selves[j].hess;
-      msg.v = m.selves[j].v;
-      msg.theta = m.selves[j].theta;
-      msg.rel_pos = data_.agents[j].p - data_.agents[i].p;
-      msg.is_leader = (j == s.leader);
-      box.push_back(msg);
-    }
+    for (int j : m.adj.of(i)) box.push_back(message(i, j));
     data_.agents[i].n_neighbors = static_cast<int>(box.size());
   }
 }
@@ -408,10 +419,12 @@ void Simulation::record() {
   for (const EdgeData& e : data_.directed) {
     st.min_mu = std::min(st.min_mu, e.mu);
     if (e.mu <= s.safety.d_r) below = true;
-    if (s.safety.filter != FilterKind::kOff) {
-      st.min_h = std::min(st.min_h, e.h);
-      if (e.h <= 0) hneg = true;
-    }
+    st.min_h = std::min(st.min_h, e.h);  // every mode: with the filter off h is evaluated for the trace
+    if (e.h <= 0) hneg = true;
+  }
+  if (m.exit_min_h < 1e300) {  // upper exits of this step (dropped from the graph, so not in directed)
+    st.min_h = std::min(st.min_h, m.exit_min_h);
+    hneg = true;
   }
   if (below) ++st.steps_mu_below_dr;
   if (hneg) ++st.steps_h_nonpositive;
@@ -425,6 +438,9 @@ void Simulation::record() {
   }
   if (!s.obstacles.empty() || s.arena.enabled)
     for (int i = 0; i < s.n; ++i) st.min_obstacle_clearance = std::min(st.min_obstacle_clearance, m.world->min_obstacle_clearance(i));
+  // Mission stall rule: the leader's distance deadlock_time before the end (docs/mission.md).
+  const long window = std::max(0L, s.steps - std::lround(s.deadlock_time / s.dt));
+  if (data_.step == window) st.leader_distance_window_start = st.leader_final_distance;
   // Deadlock: everyone nearly still, the leader away from the source, for deadlock_time.
   double vmax = 0;
   for (const auto& a : data_.agents) vmax = std::max(vmax, std::abs(a.v));

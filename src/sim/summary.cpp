@@ -4,6 +4,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "sim/mission.hpp"
 #include "sim/obstacle_stage.hpp"
 #include "sim/simulation.hpp"
 #include "world/world.hpp"
@@ -49,6 +50,14 @@ nlohmann::json make_summary(const Simulation& sim, const std::vector<std::string
                 {"steps_mu_below_d_r", st.steps_mu_below_dr},
                 {"edges_broken", st.edges_broken},
                 {"initial_edges_broken", st.initial_edges_broken},
+                {"initial_edges", st.initial_edges},
+                {"band_exits", {{"lower", st.band_exits_lower},
+                                {"upper", st.band_exits_upper},
+                                {"initial_lower", st.initial_band_exits_lower},
+                                {"initial_upper", st.initial_band_exits_upper},
+                                {"initial_edges_exited_lower", st.initial_edges_exited_lower},
+                                {"initial_edges_exited_upper", st.initial_edges_exited_upper},
+                                {"lost_line_of_sight", st.edges_lost_other}}},
                 {"edges_appeared", st.edges_appeared},
                 {"stayed_connected", st.stayed_connected},
                 {"steps_disconnected", st.steps_disconnected}};
@@ -83,6 +92,7 @@ nlohmann::json make_summary(const Simulation& sim, const std::vector<std::string
                                 {"refiltered_steps", o->refiltered},
                                 {"margin_violated_steps", o->violated},
                                 {"min_slack", finite_or_null(o->min_slack)}};
+  j["mission"] = mission_json(evaluate_mission(sim, leader_alone_time_to_source(s)));
   j["deadlock"] = {{"detected", st.deadlock}, {"time", st.deadlock ? nlohmann::json(st.deadlock_time) : nlohmann::json()}};
   j["wall_seconds"] = st.wall_seconds;
   j["steps_per_second"] = st.wall_seconds > 0 ? static_cast<double>(st.steps) / st.wall_seconds : 0.0;
@@ -112,10 +122,20 @@ std::string format_summary(const nlohmann::json& j) {
     << (j["graph"]["stayed_connected"].get<bool>() ? "yes" : "NO") << "\n";
   o << "  contacts         agent-agent " << j["contacts"]["agent_agent"] << ", agent-obstacle "
     << j["contacts"]["agent_obstacle"] << ", min surface gap " << num(j["contacts"]["min_surface_gap"]) << " m\n";
+  if (const auto& m = j["mission"]; m.is_object())
+    o << "  mission          " << (m["success"].get<bool>() ? "SUCCESS" : "failed") << " (reached "
+      << (m["reached"].get<bool>() ? "yes" : "no") << ", flocked " << (m["flocked"].get<bool>() ? "yes" : "no")
+      << ", collision-free " << (m["collision_free"].get<bool>() ? "yes" : "no") << ", connected "
+      << (m["connected"].get<bool>() ? "yes" : "no") << (m["deadlock"].get<bool>() ? ", DEADLOCK" : "")
+      << "), time ratio " << num(m["time_ratio"]) << "\n";
+  o << "  band exits       lower " << j["graph"]["band_exits"]["lower"] << ", upper " << j["graph"]["band_exits"]["upper"]
+    << " (initial edges: lower " << j["graph"]["band_exits"]["initial_edges_exited_lower"] << ", upper "
+    << j["graph"]["band_exits"]["initial_edges_exited_upper"] << " of " << j["graph"]["initial_edges"] << ")\n";
+  o << "  safety           min h " << num(j["safety"]["min_h"]) << ", steps with h <= 0 "
+    << j["safety"]["steps_h_nonpositive"];
   if (j["filter"] != "off")
-    o << "  safety           min h " << num(j["safety"]["min_h"]) << ", steps with h <= 0 "
-      << j["safety"]["steps_h_nonpositive"] << ", max gamma " << num(j["safety"]["max_gamma"]) << ", QP p50 "
-      << num(j["safety"]["qp_time_us"]["p50"]) << " us\n";
+    o << ", max gamma " << num(j["safety"]["max_gamma"]) << ", QP p50 " << num(j["safety"]["qp_time_us"]["p50"]) << " us";
+  o << "\n";
   for (const auto& w : j["warnings"]) o << "  warning: " << w.get<std::string>() << "\n";
   return o.str();
 }

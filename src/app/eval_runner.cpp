@@ -1,0 +1,220 @@
+#include "app/eval_runner.hpp"
+
+#include <cmath>
+#include <fstream>
+#include <iostream>
+#include <map>
+
+#include "io/atomic_file.hpp"
+#include "render/colormap.hpp"
+#include "render/plot.hpp"
+#include "render/png_writer.hpp"
+#include "render/renderer.hpp"
+#include "scenario/scenario_error.hpp"
+#include "scenario/scenario_loader.hpp"
+
+namespace flockbox {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+std::vector<std::string> split_list(const std::string& text) {
+  std::vector<std::string> out;
+  std::size_t start = 0;
+  while (true) {
+    const std::size_t comma = text.find(',', start);
+    out.push_back(text.substr(start, comma == std::string::npos ? std::string::npos : comma - start));
+    if (comma == std::string::npos) break;
+    start = comma + 1;
+  }
+  return out;
+}
+
+std::vector<std::string> parse_filters(const std::string& text) {
+  std::vector<std::string> out = split_list(text);
+  for (const auto& f : out) {
+    if (f.empty()) throw ScenarioError("eval: key '--filters' = \"" + text + "\": empty filter name in the list");
+    if (std::count(out.begin(), out.end(), f) > 1)
+      throw ScenarioError("eval: key '--filters' = \"" + text + "\": filter '" + f + "' is listed twice");
+  }
+  return out;
+}
+
+void print_scorecard(const std::string& name, const std::vector<ScorecardRow>& rows, const fs::path& out) {
+  std::cout << "scorecard " << name << " (" << (out / "scorecard.md").string() << ")\n\n" << scorecard_table_md(rows) << "\n";
+}
+
+}  // namespace
+
+json eval_scenario(const FamilyDef& family, std::uint64_t seed, const std::string& filter) {
+  json doc = family_scenario(family, seed);
+  doc["safety"]["filter"] = filter;
+  return doc;
+}
+
+SweepSpec eval_plan(const FamilySet& set, const std::vector<std::string>& filters, const std::vector<std::uint64_t>& seeds) {
+  json names = json::array();
+  for (const auto& f : set.families) names.push_back(f.name);
+  const json plan = {{"name", set.name},
+                     {"description", set.description},
+                     {"source", set.source},
+                     {"base", "families:" + set.source},
+                     {"steps", 0},
+                     {"axes", {{{"key", "family"}, {"name", "family"}, {"values", names}},
+                               {{"key", "safety.filter"}, {"name", "filter"}, {"values", filters}}}},
+                     {"seeds", seeds}};
+  SweepSpec spec = plan_from_json(plan);
+  spec.base_label = set.source;
+  const std::vector<FamilyDef> families = set.families;
+  const std::size_t nf = filters.size();
+  spec.scenario_of = [families, filters, nf](const SweepRun& run) {
+    const std::size_t c = static_cast<std::size_t>(run.cell);
+    return eval_scenario(families.at(c / nf), run.seed, filters.at(c % nf));
+  };
+  return spec;
+}
+
+std::vector<ScorecardRow> write_eval_tables(const SweepSpec& plan, const std::vector<RunRecord>& records, const fs::path& out) {
+  const auto rows = scorecard_rows(plan, records);
+  write_file_atomic(out / "results.csv", eval_results_csv(plan, records));
+  write_file_atomic(out / "scorecard.csv", scorecard_csv(rows));
+  std::string md = "# Scorecard: " + plan.name + "\n\n";
+  if (!plan.description.empty()) md += plan.description + "\n\n";
+  md += "Runs per family x filter: " + std::to_string(plan.seeds.size()) + " seeds, the same generated scenario for "
+        "every filter. Columns: docs/mission.md. Violation columns count runs with at least one.\n\n";
+  md += scorecard_table_md(rows);
+  write_file_atomic(out / "scorecard.md", md);
+  return rows;
+}
+
+std::vector<std::string> write_eval_plots(const fs::path& out, const std::vector<ScorecardRow>& rows) {
+  std::vector<std::string> families, filters;
+  for (const auto& r : rows) {
+    if (r.family == "all") continue;
+    if (std::find(families.begin(), families.end(), r.family) == families.end()) families.push_back(r.family);
+    if (std::find(filters.begin(), filters.end(), r.filter) == filters.end()) filters.push_back(r.filter);
+  }
+  if (families.empty()) return {};
+  std::string legend;
+  for (std::size_t k = 0; k < families.size(); ++k) legend += (k ? ", " : "") + std::to_string(k + 1) + " " + families[k];
+  auto x_of = [&](const std::string& fam) {
+    return static_cast<double>(std::find(families.begin(), families.end(), fam) - families.begin() + 1);
+  };
+  render::Renderer renderer;
+  fs::create_directories(out / "plots");
+  std::vector<std::string> written;
+  for (int which = 0; which < 3; ++which) {
+    render::PlotSpec p;
+    p.title = which == 0   ? "Mission success rate (95 % Wilson interval dashed)"
+              : which == 1 ? "Violation rate: runs not collision-free or not connected"
+                           : "Median time ratio (time to source / leader alone)";
+    p.x_label = "family: " + legend;
+    p.y_label = which == 0 ? "success rate" : which == 1 ? "violation rate" : "time ratio";
+    if (which < 2) p.y_range = std::make_pair(-0.02, 1.02);
+    p.x_range = std::make_pair(0.5, static_cast<double>(families.size()) + 0.5);
+    int color = 0;
+    for (const auto& filt : filters) {
+      render::Series mid, lo, hi;
+      mid.label = filt;
+      mid.color = lo.color = hi.color = render::categorical(color++);
+      lo.dashed = hi.dashed = true;
+      lo.width = hi.width = 1.0f;
+      for (const auto& r : rows) {
+        if (r.family == "all" || r.filter != filt || r.ok == 0) continue;
+        const double x = x_of(r.family);
+        const double ok = static_cast<double>(r.ok);
+        double y = 0.0;
+        if (which == 0) {
+          y = static_cast<double>(r.success) / ok;
+          lo.xs.push_back(x);
+          lo.ys.push_back(r.success_ci.lo);
+          hi.xs.push_back(x);
+          hi.ys.push_back(r.success_ci.hi);
+        } else if (which == 1) {
+          const long bad = r.ok - std::min(r.collision_free, r.connected);
+          y = std::min(1.0, static_cast<double>(bad) / ok);
+        } else {
+          y = r.median_time_ratio;
+        }
+        mid.xs.push_back(x);
+        mid.ys.push_back(y);
+      }
+      p.series.push_back(mid);
+      if (which == 0) {
+        p.series.push_back(lo);
+        p.series.push_back(hi);
+      }
+    }
+    if (which == 2) p.hlines.push_back(render::HLine{1.0, "leader alone", {110, 110, 110, 255}, true});
+    const std::string name = which == 0 ? "success_rate.png" : which == 1 ? "violation_rate.png" : "time_ratio.png";
+    render::write_png((out / "plots" / name).string(), renderer.render(render::build_plot_scene(p, 1000, 600)),
+                      {{"Software", std::string("flockbox ") + FLOCKBOX_VERSION}});
+    written.push_back(name);
+  }
+  return written;
+}
+
+int eval_main(const EvalOptions& in) {
+  EvalOptions opts = in;
+  SweepOptions so;
+  so.jobs = opts.jobs;
+  so.shard = opts.shard;
+  so.merge = opts.merge;
+  so.progress = opts.progress;
+  so.timeout = opts.timeout;
+  std::vector<ScorecardRow> rows;
+  std::string name;
+  so.write_tables = [&rows](const SweepSpec& plan, const std::vector<RunRecord>& records, const fs::path& out) {
+    rows = write_eval_tables(plan, records, out);
+  };
+  int rank = 0;
+  const int code = sweep_session("eval", !opts.merge, [&](int r) {
+    rank = r;
+    if (opts.merge) {
+      so.out = !opts.out.empty() ? opts.out : fs::path(opts.families);
+      if (so.out.empty()) throw std::invalid_argument("eval --merge: key 'out' is empty: give the eval output folder");
+      const SweepReport rep = merge_sweep(so.out, so);
+      name = so.out.filename().string();
+      if (opts.progress) std::cerr << "eval: merged " << rep.total << " planned runs (" << rep.failed << " failed)\n";
+      return;
+    }
+    if (opts.families.empty()) throw std::invalid_argument("eval: key 'families' is empty: give a family JSON file");
+    if (opts.jobs < 1 || opts.jobs > 1024)
+      throw std::invalid_argument("eval: key '--jobs' = " + std::to_string(opts.jobs) + ": must be in [1, 1024]");
+    if (!opts.shard.empty()) parse_shard(opts.shard);
+    const FamilySet set = load_families(opts.families);
+    const std::vector<std::string> filters = opts.filters.empty() ? set.filters : parse_filters(opts.filters);
+    const std::vector<std::uint64_t> seeds =
+        opts.seeds.empty() ? set.seeds : parse_seed_list(opts.seeds, "eval: key '--seeds'");
+    // Every filter must be one the loader accepts, on every family (nothing is written before this).
+    for (const auto& filt : filters)
+      for (const auto& fam : set.families) {
+        try {
+          (void)load_scenario(eval_scenario(fam, seeds.front(), filt), "eval");
+        } catch (const ScenarioError& e) {
+          throw ScenarioError(std::string("eval --filters ") + filt + " (family " + fam.name + "): " + e.what());
+        }
+      }
+    const SweepSpec spec = eval_plan(set, filters, seeds);
+    name = spec.name;
+    so.out = !opts.out.empty() ? opts.out : fs::path("renders") / "eval" / spec.name;
+    const SweepReport rep = run_sweep(spec, so);
+    if (rank == 0 && opts.progress)
+      std::cerr << "eval " << spec.name << ": " << rep.selected << " runs (" << rep.skipped << " resumed, " << rep.executed
+                << " run now, " << rep.failed << " failed) -> " << so.out.string() << "\n";
+  });
+  if (code != 0 || rank != 0 || !opts.shard.empty() || rows.empty()) return code;
+  print_scorecard(name, rows, so.out);
+  if (opts.plots) {
+    try {
+      for (const auto& f : write_eval_plots(so.out, rows)) std::cerr << "wrote " << (so.out / "plots" / f).string() << "\n";
+    } catch (const std::exception& e) {
+      std::cerr << "flockbox eval: error: plots: " << e.what() << "\n";
+      return 1;
+    }
+  }
+  return 0;
+}
+
+}  // namespace flockbox

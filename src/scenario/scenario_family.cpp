@@ -1,0 +1,473 @@
+#include "scenario/scenario_family.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <numbers>
+#include <set>
+#include <sstream>
+
+#include "core/math_types.hpp"
+#include "core/random.hpp"
+#include "scenario/json_reader.hpp"
+#include "scenario/scenario_error.hpp"
+#include "scenario/scenario_loader.hpp"
+
+namespace flockbox {
+namespace {
+
+using nlohmann::json;
+
+std::string fmt(double x) {
+  std::ostringstream s;
+  s.precision(6);
+  s << x;
+  return s.str();
+}
+
+std::uint64_t splitmix64(std::uint64_t x) {
+  x += 0x9E3779B97F4A7C15ull;
+  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
+  x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
+  return x ^ (x >> 31);
+}
+
+std::uint64_t fnv1a(const std::string& s) {
+  std::uint64_t h = 0xcbf29ce484222325ull;
+  for (unsigned char c : s) {
+    h ^= c;
+    h *= 0x100000001b3ull;
+  }
+  return h;
+}
+
+// One object of the family file: unknown keys are refused with their value, then typed reads.
+class Section {
+ public:
+  Section(const json& obj, std::string path, std::string file, std::vector<std::string> allowed)
+      : obj_(obj), path_(std::move(path)), file_(std::move(file)) {
+    if (!obj.is_object()) fail_at(path_, obj, "must be an object");
+    for (auto it = obj.begin(); it != obj.end(); ++it)
+      if (std::find(allowed.begin(), allowed.end(), it.key()) == allowed.end()) {
+        std::string list;
+        for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
+        fail(it.key(), it.value(), "unknown key (allowed here: " + list + ")");
+      }
+  }
+  std::string key(const std::string& k) const { return path_.empty() ? k : path_ + "." + k; }
+  [[noreturn]] void fail_at(const std::string& k, const json& v, const std::string& rule) const {
+    throw ScenarioError(file_ + ": key '" + k + "' = " + short_json(v) + ": " + rule);
+  }
+  [[noreturn]] void fail(const std::string& k, const json& v, const std::string& rule) const { fail_at(key(k), v, rule); }
+  bool has(const std::string& k) const { return obj_.contains(k) && !obj_[k].is_null(); }
+  const json& at(const std::string& k) const { return obj_[k]; }
+
+  // A number or [lo, hi] with lo <= hi, both in [min, max] (open at min when strict).
+  DrawRange range(const std::string& k, DrawRange def, double min, double max, bool strict_min,
+                  const std::string& what) const {
+    if (!has(k)) return def;
+    const json& v = obj_[k];
+    DrawRange r;
+    if (v.is_number()) {
+      r.lo = r.hi = v.get<double>();
+    } else if (v.is_array() && v.size() == 2 && v[0].is_number() && v[1].is_number()) {
+      r.lo = v[0].get<double>();
+      r.hi = v[1].get<double>();
+    } else {
+      fail(k, v, "must be a number or a range [lo, hi] (" + what + ")");
+    }
+    if (!std::isfinite(r.lo) || !std::isfinite(r.hi)) fail(k, v, "must be finite");
+    if (r.lo > r.hi) fail(k, v, "a range [lo, hi] needs lo <= hi");
+    const bool low_bad = strict_min ? !(r.lo > min) : !(r.lo >= min);
+    if (low_bad || r.hi > max)
+      fail(k, v, std::string("must lie in ") + (strict_min ? "(" : "[") + fmt(min) + ", " + fmt(max) + "] (" + what + ")");
+    return r;
+  }
+  std::pair<int, int> int_range(const std::string& k, std::pair<int, int> def, int min, int max, const std::string& what) const {
+    if (!has(k)) return def;
+    const json& v = obj_[k];
+    auto is_int = [](const json& x) { return x.is_number_integer(); };
+    long lo = 0, hi = 0;
+    if (is_int(v)) {
+      lo = hi = v.get<long>();
+    } else if (v.is_array() && v.size() == 2 && is_int(v[0]) && is_int(v[1])) {
+      lo = v[0].get<long>();
+      hi = v[1].get<long>();
+    } else {
+      fail(k, v, "must be an integer or an integer range [lo, hi] (" + what + ")");
+    }
+    if (lo > hi) fail(k, v, "a range [lo, hi] needs lo <= hi");
+    if (lo < min || hi > max) fail(k, v, "must lie in [" + std::to_string(min) + ", " + std::to_string(max) + "] (" + what + ")");
+    return {static_cast<int>(lo), static_cast<int>(hi)};
+  }
+  // A string or a non-empty array of strings, each one of `choices`.
+  std::vector<std::string> choices(const std::string& k, std::vector<std::string> def,
+                                   const std::vector<std::string>& choices) const {
+    if (!has(k)) return def;
+    const json& v = obj_[k];
+    std::vector<std::string> out;
+    if (v.is_string()) out.push_back(v.get<std::string>());
+    else if (v.is_array() && !v.empty())
+      for (const auto& e : v) {
+        if (!e.is_string()) fail(k, v, "must be a string or a non-empty array of strings");
+        out.push_back(e.get<std::string>());
+      }
+    else fail(k, v, "must be a string or a non-empty array of strings");
+    std::string list;
+    for (const auto& c : choices) list += (list.empty() ? "" : ", ") + ("\"" + c + "\"");
+    for (const auto& s : out)
+      if (std::find(choices.begin(), choices.end(), s) == choices.end()) fail(k, v, "each must be one of " + list);
+    return out;
+  }
+  double number(const std::string& k, double def, double min, bool strict) const {
+    if (!has(k)) return def;
+    const json& v = obj_[k];
+    if (!v.is_number() || !std::isfinite(v.get<double>())) fail(k, v, "must be a finite number");
+    const double x = v.get<double>();
+    if (strict ? !(x > min) : !(x >= min)) fail(k, v, std::string("must be ") + (strict ? "> " : ">= ") + fmt(min));
+    return x;
+  }
+  std::string string(const std::string& k, const std::string& def) const {
+    if (!has(k)) return def;
+    if (!obj_[k].is_string()) fail(k, obj_[k], "must be a string");
+    return obj_[k].get<std::string>();
+  }
+
+ private:
+  const json& obj_;
+  std::string path_, file_;
+};
+
+constexpr double kInf = 1e300;
+
+FamilyDef parse_family(const json& f, const std::string& path, const std::string& file) {
+  Section s(f, path, file,
+            {"name", "description", "n", "law", "actuation", "field", "source", "band", "agents", "leader", "followers",
+             "clutter", "duration", "dt", "overrides"});
+  FamilyDef d;
+  if (!s.has("name")) s.fail("name", json(), "is required (a family name)");
+  d.name = s.string("name", "");
+  if (d.name.empty() || d.name.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-") !=
+                            std::string::npos)
+    s.fail("name", d.name, "must be non-empty, letters, digits, '_' or '-'");
+  d.description = s.string("description", "");
+  std::tie(d.n_lo, d.n_hi) = s.int_range("n", {d.n_lo, d.n_hi}, 2, 1000, "agents, leader included");
+  d.laws = s.choices("law", d.laws, {"orientation_free", "orientation_based"});
+  d.actuations = s.choices("actuation", d.actuations, {"velocity", "force"});
+  if (s.has("field")) {
+    Section o(s.at("field"), s.key("field"), file,
+              {"type", "lambda_max", "spread", "rotation_deg", "ridges", "ridge_weight", "ridge_scale", "beta"});
+    d.field = o.choices("type", {d.field}, {"quadratic", "log_cosh"}).at(0);
+    if (o.has("type") && !o.at("type").is_string()) o.fail("type", o.at("type"), "must be one string");
+    d.lambda_max = o.range("lambda_max", d.lambda_max, 0.0, kInf, true, "lambda_max(H), signal/m^2");
+    d.spread = o.range("spread", d.spread, 1.0, kInf, false, "lambda_max / lambda_min");
+    d.rotation_deg = o.range("rotation_deg", d.rotation_deg, -kInf, kInf, false, "deg");
+    const bool lc = d.field == "log_cosh";
+    for (const char* k : {"ridges", "ridge_weight", "ridge_scale", "beta"})
+      if (!lc && o.has(k)) o.fail(k, o.at(k), "applies to field type \"log_cosh\" only");
+    std::tie(d.ridges_lo, d.ridges_hi) = o.int_range("ridges", {d.ridges_lo, d.ridges_hi}, 1, 16, "ridge terms");
+    d.ridge_weight = o.range("ridge_weight", d.ridge_weight, 0.0, kInf, true, "|w_k|, signal/m");
+    d.ridge_scale = o.range("ridge_scale", d.ridge_scale, 0.0, kInf, true, "s_k, signal");
+    d.beta = o.range("beta", d.beta, 0.0, kInf, false, "ridge weight beta");
+  }
+  if (s.has("source")) {
+    Section o(s.at("source"), s.key("source"), file, {"distance", "bearing_deg"});
+    d.source_distance = o.range("distance", d.source_distance, 0.0, kInf, true, "m from the start centre");
+    d.source_bearing_deg = o.range("bearing_deg", d.source_bearing_deg, -kInf, kInf, false, "deg");
+  }
+  if (s.has("band")) {
+    Section o(s.at("band"), s.key("band"), file, {"d_r", "c1", "c2"});
+    d.d_r = o.range("d_r", d.d_r, 0.0, kInf, true, "signal/m");
+    d.c1 = o.range("c1", d.c1, 1.0, kInf, true, "d* = c1 d_r, rule r > d* > d_r");
+    d.c2 = o.range("c2", d.c2, 1.0, kInf, true, "r = c2 d*, rule r > d* > d_r");
+  }
+  if (s.has("agents")) {
+    Section o(s.at("agents"), s.key("agents"), file, {"radius", "min_gap", "side_factor"});
+    d.agent_radius = o.number("radius", d.agent_radius, 0.0, true);
+    d.start_min_gap = o.number("min_gap", d.start_min_gap, 0.0, false);
+    d.start_side_factor = o.number("side_factor", d.start_side_factor, 0.0, true);
+  }
+  if (s.has("leader")) {
+    Section o(s.at("leader"), s.key("leader"), file, {"k_v", "k_omega"});
+    d.k_v = o.range("k_v", d.k_v, 0.0, kInf, true, "eq:SS gain");
+    d.k_omega = o.range("k_omega", d.k_omega, 0.0, kInf, true, "eq:SS gain");
+  }
+  if (s.has("followers")) {
+    Section o(s.at("followers"), s.key("followers"), file, {"K_f", "d_o", "k_fv", "k_fomega"});
+    d.K_f = o.range("K_f", d.K_f, 0.0, kInf, true, "orientation-free gain");
+    d.d_o = o.range("d_o", d.d_o, 0.0, kInf, true, "orientation-free offset, m");
+    d.k_fv = o.range("k_fv", d.k_fv, 0.0, kInf, true, "orientation-based gain");
+    d.k_fomega = o.range("k_fomega", d.k_fomega, 0.0, kInf, true, "orientation-based gain");
+  }
+  if (s.has("clutter")) {
+    Section o(s.at("clutter"), s.key("clutter"), file, {"type", "density", "radius", "min_gap", "extent"});
+    FamilyClutterDef c;
+    c.type = o.choices("type", {c.type}, {"forest", "uniform"}).at(0);
+    c.density = o.range("density", c.density, 0.0, 0.5, false, "covered fraction");
+    c.radius = o.range("radius", c.radius, 0.0, kInf, true, "m");
+    c.min_gap = o.number("min_gap", c.min_gap, 0.0, false);
+    c.extent = o.range("extent", c.extent, 0.0, 2.0, true, "clutter square side / source distance");
+    d.clutter = c;
+  }
+  d.duration = s.number("duration", d.duration, 0.0, true);
+  d.dt = s.number("dt", d.dt, 0.0, true);
+  if (d.dt > 0.1) s.fail("dt", d.dt, "must be in (0, 0.1] s");
+  if (d.duration / d.dt > 1e7) s.fail("duration", d.duration, "more than 1e7 steps");
+  if (s.has("overrides")) {
+    if (!s.at("overrides").is_object()) s.fail("overrides", s.at("overrides"), "must be an object {\"dotted.key\": value}");
+    d.overrides = s.at("overrides");
+  }
+
+  // The radius rule d_r >= 2·radius·A must hold for every draw (A = sup curvature of the field).
+  const bool lc = d.field == "log_cosh";
+  const double a_max = 2.0 * d.lambda_max.hi + (lc ? d.beta.hi * d.ridges_hi * d.ridge_weight.hi * d.ridge_weight.hi / d.ridge_scale.lo : 0.0);
+  const double a_min = 2.0 * d.lambda_max.lo + (lc ? d.beta.lo * d.ridges_lo * d.ridge_weight.lo * d.ridge_weight.lo / d.ridge_scale.hi : 0.0);
+  const double need_max = 2.0 * d.agent_radius * a_max, need_min = 2.0 * d.agent_radius * a_min;
+  const json dr = {d.d_r.lo, d.d_r.hi};
+  if (d.d_r.hi < need_min)
+    throw ScenarioError(file + ": key '" + s.key("band.d_r") + "' = " + short_json(dr) +
+                        ": breaks the radius rule d_r >= 2*radius*A for every draw (smallest A = " + fmt(a_min) +
+                        " needs d_r >= " + fmt(need_min) + ", radius " + fmt(d.agent_radius) + " m)");
+  if (d.d_r.hi < need_max)
+    throw ScenarioError(file + ": key '" + s.key("band.d_r") + "' = " + short_json(dr) +
+                        ": breaks the radius rule d_r >= 2*radius*A for some draws (largest A = " + fmt(a_max) +
+                        " needs d_r >= " + fmt(need_max) + ", radius " + fmt(d.agent_radius) + " m)");
+  return d;
+}
+
+std::vector<std::uint64_t> parse_seeds(const json& v, const std::string& file) {
+  auto bad = [&](const std::string& rule) {
+    throw ScenarioError(file + ": key 'seeds' = " + short_json(v) + ": " + rule);
+  };
+  std::vector<std::uint64_t> out;
+  if (v.is_array()) {
+    std::set<std::uint64_t> seen;
+    for (const auto& e : v) {
+      if (!e.is_number_unsigned()) bad("seeds must be non-negative integers");
+      if (!seen.insert(e.get<std::uint64_t>()).second) bad("seeds must be distinct");
+      out.push_back(e.get<std::uint64_t>());
+    }
+  } else if (v.is_object()) {
+    for (auto it = v.begin(); it != v.end(); ++it)
+      if (it.key() != "count" && it.key() != "start") bad("unknown key '" + it.key() + "' (allowed: count, start)");
+    if (!v.contains("count") || !v["count"].is_number_unsigned() || v["count"].get<std::uint64_t>() < 1 ||
+        v["count"].get<std::uint64_t>() > 100000)
+      bad("count must be an integer in [1, 100000]");
+    std::uint64_t start = 1;
+    if (v.contains("start")) {
+      if (!v["start"].is_number_unsigned()) bad("start must be an integer >= 0");
+      start = v["start"].get<std::uint64_t>();
+    }
+    for (std::uint64_t k = 0; k < v["count"].get<std::uint64_t>(); ++k) out.push_back(start + k);
+  } else {
+    bad("must be [seeds...] or {\"count\": N, \"start\": S}");
+  }
+  if (out.empty()) bad("needs at least one seed");
+  return out;
+}
+
+double draw(Rng& rng, const DrawRange& r) { return r.lo == r.hi ? r.lo : rng.uniform(r.lo, r.hi); }
+int draw_int(Rng& rng, int lo, int hi) { return lo + static_cast<int>(rng.index(static_cast<std::uint64_t>(hi - lo + 1))); }
+const std::string& pick(Rng& rng, const std::vector<std::string>& v) { return v[rng.index(v.size())]; }
+
+}  // namespace
+
+std::uint64_t scenario_hash(const json& doc) { return fnv1a(doc.dump()); }
+
+std::vector<std::uint64_t> parse_seed_list(const std::string& text, const std::string& what) {
+  std::vector<std::uint64_t> out;
+  std::set<std::uint64_t> seen;
+  auto bad = [&](const std::string& rule) { throw ScenarioError(what + " = \"" + text + "\": " + rule); };
+  auto parse_u = [&](const std::string& t) -> std::uint64_t {
+    if (t.empty() || t.find_first_not_of("0123456789") != std::string::npos || t.size() > 12)
+      bad("must be seeds like 1-50, 7 or 1,4,9 (non-negative integers)");
+    return std::stoull(t);
+  };
+  std::size_t start = 0;
+  while (start <= text.size()) {
+    const std::size_t comma = text.find(',', start);
+    const std::string part = text.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+    const std::size_t dash = part.find('-');
+    std::uint64_t lo = 0, hi = 0;
+    if (dash == std::string::npos) lo = hi = parse_u(part);
+    else {
+      lo = parse_u(part.substr(0, dash));
+      hi = parse_u(part.substr(dash + 1));
+    }
+    if (lo > hi) bad("a range a-b needs a <= b");
+    if (hi - lo > 100000 || out.size() > 100000) bad("at most 100000 seeds");
+    for (std::uint64_t k = lo; k <= hi; ++k) {
+      if (!seen.insert(k).second) bad("seeds must be distinct");
+      out.push_back(k);
+    }
+    if (comma == std::string::npos) break;
+    start = comma + 1;
+  }
+  return out;
+}
+
+json family_scenario(const FamilyDef& f, std::uint64_t seed) {
+  // One stream per (family, seed); draws in a fixed order, whatever is used.
+  Rng rng(splitmix64(fnv1a(f.name) ^ splitmix64(seed)));
+  const int n = draw_int(rng, f.n_lo, f.n_hi);
+  const std::string law = pick(rng, f.laws);
+  const std::string actuation = pick(rng, f.actuations);
+  const double l1 = draw(rng, f.lambda_max);
+  const double l2 = l1 / draw(rng, f.spread);
+  const double rot = draw(rng, f.rotation_deg);
+  const bool lc = f.field == "log_cosh";
+  const double beta = draw(rng, f.beta);
+  const int ridges = draw_int(rng, f.ridges_lo, f.ridges_hi);
+  json terms = json::array();
+  double ridge_curv = 0.0;
+  for (int k = 0; k < ridges; ++k) {
+    const double ang = rng.uniform(0.0, std::numbers::pi);
+    const double w = draw(rng, f.ridge_weight), sc = draw(rng, f.ridge_scale);
+    terms.push_back({{"w", {w * std::cos(ang), w * std::sin(ang)}}, {"s", sc}});
+    ridge_curv += w * w / sc;
+  }
+  const double A = 2.0 * l1 + (lc ? beta * ridge_curv : 0.0);  // = the field's curvature_upper()
+  const double B = 2.0 * l2;                                    // = curvature_lower()
+  const double dist = draw(rng, f.source_distance);
+  const double bearing = draw(rng, f.source_bearing_deg) * std::numbers::pi / 180.0;
+  const Vec2 src(dist * std::cos(bearing), dist * std::sin(bearing));
+  const double need = 2.0 * f.agent_radius * A;  // radius rule
+  const double d_r = draw(rng, DrawRange{std::max(f.d_r.lo, need), f.d_r.hi});
+  const double d_star = d_r * draw(rng, f.c1);
+  const double r = d_star * draw(rng, f.c2);
+  const double k_v = draw(rng, f.k_v), k_omega = draw(rng, f.k_omega);
+  const double K_f = draw(rng, f.K_f), d_o = draw(rng, f.d_o), k_fv = draw(rng, f.k_fv), k_fomega = draw(rng, f.k_fomega);
+  json clutter;
+  if (f.clutter) {
+    const FamilyClutterDef& c = *f.clutter;
+    const double half = 0.5 * draw(rng, c.extent) * dist;
+    const double density = draw(rng, c.density);
+    const Vec2 mid = 0.5 * src;
+    clutter = {{"type", c.type},
+               {"region", {{"min", {mid.x() - half, mid.y() - half}}, {"max", {mid.x() + half, mid.y() + half}}}},
+               {"density", density},
+               {"radius_min", c.radius.lo},
+               {"radius_max", c.radius.hi},
+               {"min_gap", c.min_gap},
+               {"max_attempts", 20000}};
+    if (c.type == "uniform") {
+      clutter["box_fraction"] = 0.5;
+      clutter["half_extent_min"] = c.radius.lo;
+      clutter["half_extent_max"] = c.radius.hi;
+    }
+  }
+  const double side = std::max(1.5, f.start_side_factor * std::sqrt(static_cast<double>(n)) * r / std::sqrt(A * B));
+
+  json d;
+  d["name"] = f.name + "_" + std::to_string(seed);
+  d["description"] = "Generated by scenario family '" + f.name + "', seed " + std::to_string(seed) + ".";
+  d["seed"] = seed;
+  d["dt"] = f.dt;
+  d["steps"] = std::max(1L, std::lround(f.duration / f.dt));
+  d["record_every"] = 10;
+  d["field"] = {{"type", f.field}, {"eigenvalues", {l1, l2}}, {"rotation_deg", rot}, {"center", {src.x(), src.y()}}};
+  if (lc) {
+    d["field"]["beta"] = beta;
+    d["field"]["terms"] = terms;
+  }
+  d["agents"] = {{"count", n},
+                 {"leader", 0},
+                 {"radius", f.agent_radius},
+                 {"density", 1.0},
+                 {"random", {{"region", {-side / 2, -side / 2, side / 2, side / 2}}, {"min_gap", f.start_min_gap}}}};
+  d["leader"] = {{"k_v", k_v}, {"k_omega", k_omega}};
+  if (law == "orientation_free")
+    d["followers"] = {{"law", law}, {"d_star", d_star}, {"K_f", K_f}, {"d_o", d_o}};
+  else
+    d["followers"] = {{"law", law}, {"d_star", d_star}, {"k_fv", k_fv}, {"k_fomega", k_fomega}};
+  d["graph"] = {{"type", "dynamic"}, {"r", r}};
+  d["safety"] = {{"filter", "paper"}, {"d_r", d_r}};
+  d["actuation"] = {{"mode", actuation}, {"k_a", 5.0}};
+  auto apply = [&](json& doc) {
+    for (auto it = f.overrides.begin(); it != f.overrides.end(); ++it) set_dotted(doc, it.key(), it.value());
+  };
+
+  // Pass 1: the loader grows the start (connected, every edge inside the band: some filter is on).
+  json first = d;
+  apply(first);
+  const Scenario drawn = load_scenario(first, "family '" + f.name + "' seed " + std::to_string(seed));
+  // Pass 2: the start listed, so every filter gets the same one; clutter keeps out of it.
+  json init = json::array();
+  for (const InitialAgentState& st : drawn.initial) init.push_back({st.p.x(), st.p.y(), st.theta});
+  d["agents"].erase("random");
+  d["agents"]["initial"] = init;
+  d["safety"]["filter"] = "off";
+  if (!clutter.is_null()) {
+    d["world"] = {{"clutter", clutter}};
+    d["safety"]["obstacles"] = true;
+  }
+  apply(d);
+  d["safety"]["filter"] = "off";
+  return d;
+}
+
+FamilySet parse_families(const nlohmann::ordered_json& odoc, const std::string& file) {
+  const json doc(odoc);
+  Section top(doc, "", file, {"name", "description", "seeds", "filters", "defaults", "families"});
+  FamilySet set;
+  set.source = file;
+  set.name = top.string("name", std::filesystem::path(file).stem().string());
+  if (set.name.empty() || set.name.find('/') != std::string::npos) top.fail("name", set.name, "must be non-empty without '/'");
+  set.description = top.string("description", "");
+  set.seeds = top.has("seeds") ? parse_seeds(top.at("seeds"), file) : std::vector<std::uint64_t>{1, 2, 3, 4, 5};
+  set.filters = {"off", "paper", "flockbox"};
+  if (top.has("filters")) {
+    const json& v = top.at("filters");
+    if (!v.is_array() || v.empty()) top.fail("filters", v, "must be a non-empty array of safety.filter names");
+    set.filters.clear();
+    for (const auto& e : v) {
+      if (!e.is_string() || e.get<std::string>().empty()) top.fail("filters", v, "each must be a safety.filter name");
+      if (std::find(set.filters.begin(), set.filters.end(), e.get<std::string>()) != set.filters.end())
+        top.fail("filters", v, "names must be distinct");
+      set.filters.push_back(e.get<std::string>());
+    }
+  }
+  json defaults = json::object();
+  if (top.has("defaults")) {
+    defaults = top.at("defaults");
+    if (!defaults.is_object()) top.fail("defaults", defaults, "must be an object of family keys");
+    if (defaults.contains("name")) top.fail("defaults.name", defaults["name"], "a default cannot name a family");
+  }
+  if (!top.has("families") || !top.at("families").is_array() || top.at("families").empty())
+    top.fail("families", top.has("families") ? top.at("families") : json(), "must be a non-empty array of families");
+  std::set<std::string> names;
+  const json& fams = top.at("families");
+  for (std::size_t k = 0; k < fams.size(); ++k) {
+    const std::string path = "families[" + std::to_string(k) + "]";
+    if (!fams[k].is_object()) top.fail(path, fams[k], "must be an object");
+    json merged = defaults;
+    merged.merge_patch(fams[k]);  // the family's own keys win; objects merge key by key
+    FamilyDef f = parse_family(merged, path, file);
+    if (!names.insert(f.name).second) top.fail(path + ".name", f.name, "family names must be distinct");
+    // The first seed's scenario must load: the loader's rules are the family's rules.
+    try {
+      (void)load_scenario(family_scenario(f, set.seeds.front()), "generated");
+    } catch (const ScenarioError& e) {
+      throw ScenarioError(file + ": key '" + path + "' = \"" + f.name + "\": seed " + std::to_string(set.seeds.front()) +
+                          " gives a scenario the loader refuses: " + e.what());
+    }
+    set.families.push_back(std::move(f));
+  }
+  return set;
+}
+
+FamilySet load_families(const std::string& path) {
+  if (std::filesystem::is_directory(path)) throw ScenarioError(path + ": is a folder, not a family file");
+  std::ifstream in(path);
+  if (!in) throw ScenarioError(path + ": cannot open the family file");
+  nlohmann::ordered_json doc;
+  try {
+    doc = nlohmann::ordered_json::parse(in);
+  } catch (const nlohmann::json::exception& e) {
+    throw ScenarioError(path + ": JSON syntax error: " + std::string(e.what()));
+  }
+  return parse_families(doc, path);
+}
+
+}  // namespace flockbox

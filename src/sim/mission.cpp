@@ -1,0 +1,76 @@
+#include "sim/mission.hpp"
+
+#include <algorithm>
+
+#include "field/signal_field.hpp"
+#include "sim/simulation.hpp"
+#include "world/world.hpp"
+
+namespace flockbox {
+
+MissionDef DefaultMissionDef() { return MissionDef{0.25}; }
+
+double leader_alone_time_to_source(const Scenario& scenario) {
+  // The same model with the followers removed: what the leader's law alone needs from this start.
+  Scenario solo = scenario;
+  solo.n = 1;
+  solo.initial = {scenario.initial.at(static_cast<std::size_t>(scenario.leader))};
+  solo.leader = 0;
+  solo.random_init.enabled = false;
+  solo.safety.filter = FilterKind::kOff;
+  solo.safety.obstacles = false;
+  solo.graph = GraphMode::kDynamic;
+  Simulation sim(solo);
+  while (!sim.done() && sim.stats().time_to_source < 0) sim.step();
+  return sim.stats().time_to_source;
+}
+
+MissionResult evaluate_mission(const Simulation& sim, double leader_alone_time, const MissionDef& def) {
+  const Scenario& s = sim.scenario();
+  const RunStats& st = sim.stats();
+  const SimData& d = sim.data();
+  MissionResult m;
+  m.time_to_source = st.time_to_source;
+  m.leader_alone_time = leader_alone_time;
+  const bool at_end = st.leader_final_distance <= s.source_tolerance;
+  m.reached = st.time_to_source >= 0 && at_end;
+  if (m.reached && leader_alone_time > 0) m.time_ratio = st.time_to_source / leader_alone_time;
+
+  double fe = 0.0;
+  for (int i = 0; i < s.n; ++i) {
+    if (i == s.leader) continue;
+    const AgentData& a = d.agents[static_cast<std::size_t>(i)];
+    fe = std::max(fe, a.flock_err);
+    if (a.no_neighbors || a.n_neighbors == 0 || !(a.flock_err <= def.flock_tolerance * s.d_star)) ++m.followers_not_flocked;
+  }
+  m.final_flock_error = fe;
+  m.flocked = d.connected && m.followers_not_flocked == 0;
+
+  m.collision_free = sim.world().contacts().agent_agent_begins == 0 && st.steps_mu_below_dr == 0;
+  m.connected = st.initial_edges_exited_lower == 0 && st.initial_edges_broken == 0 && st.stayed_connected;
+  m.success = m.reached && m.flocked && m.collision_free && m.connected;
+
+  const double start = st.leader_distance_window_start >= 0 ? st.leader_distance_window_start : st.leader_final_distance;
+  m.leader_progress_end = start - st.leader_final_distance;
+  const double still = s.deadlock_speed * std::min(s.deadlock_time, static_cast<double>(st.steps) * s.dt);
+  m.deadlock = !at_end && (m.leader_progress_end < still || st.deadlock);
+  return m;
+}
+
+nlohmann::json mission_json(const MissionResult& m) {
+  auto opt = [](double x) { return x >= 0 ? nlohmann::json(x) : nlohmann::json(); };
+  return {{"success", m.success},
+          {"reached", m.reached},
+          {"flocked", m.flocked},
+          {"collision_free", m.collision_free},
+          {"connected", m.connected},
+          {"deadlock", m.deadlock},
+          {"time_to_source", opt(m.time_to_source)},
+          {"leader_alone_time", opt(m.leader_alone_time)},
+          {"time_ratio", opt(m.time_ratio)},
+          {"final_flock_error", m.final_flock_error},
+          {"followers_not_flocked", m.followers_not_flocked},
+          {"leader_progress_final_window", m.leader_progress_end}};
+}
+
+}  // namespace flockbox

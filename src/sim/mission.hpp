@@ -1,0 +1,45 @@
+#pragma once
+// The mission, defined once: the leader reaches the source, the followers arrive with it as a flock,
+// no two bodies touch, and no initial edge breaks (docs/mission.md says why each part is defined so).
+// Evaluated after a run from RunStats, the world's contacts and the last step's data; written to
+// summary.json under "mission" and read by `flockbox eval`.
+#include <nlohmann/json.hpp>
+
+#include "scenario/scenario.hpp"
+
+namespace flockbox {
+
+class Simulation;
+
+/// Tolerances of the mission parts.
+struct MissionDef {
+  double flock_tolerance = 0.25;  ///< a follower is flocked when its flocking error ≤ this · d* (dimensionless)
+};
+MissionDef DefaultMissionDef();
+
+struct MissionResult {
+  bool reached = false;         ///< leader within source_tolerance at some time and at the end
+  bool flocked = false;         ///< every follower's flocking error ≤ tol·d* at the end, graph connected then
+  bool collision_free = false;  ///< no Box2D agent–agent contact and no step with μ ≤ d_r
+  bool connected = false;       ///< no initial edge left the band (either edge), graph never disconnected
+  bool success = false;         ///< all four
+  bool deadlock = false;        ///< not at the source at the end and the leader stalled (docs/mission.md)
+  double time_to_source = -1.0;     ///< s, first time within tolerance; −1: never
+  double leader_alone_time = -1.0;  ///< s, the same leader start with no followers and no filter; −1: never
+  double time_ratio = -1.0;         ///< time_to_source / leader_alone_time; −1 when either is missing
+  double final_flock_error = 0.0;   ///< max over followers at the end (signal/m)
+  int followers_not_flocked = 0;    ///< at the end (no neighbour counts as not flocked)
+  double leader_progress_end = 0.0; ///< m, decrease of the leader's distance over the final window
+};
+
+/// First time (s) the leader alone reaches the source: the scenario with only the leader (same
+/// initial state, same world and obstacles), no filter, the same dt and horizon. −1 when it does not.
+double leader_alone_time_to_source(const Scenario& scenario);
+
+/// The mission of a finished run. `leader_alone_time` from leader_alone_time_to_source().
+MissionResult evaluate_mission(const Simulation& sim, double leader_alone_time, const MissionDef& def = DefaultMissionDef());
+
+/// summary.json's "mission" object.
+nlohmann::json mission_json(const MissionResult& m);
+
+}  // namespace flockbox
