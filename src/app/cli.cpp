@@ -24,9 +24,9 @@ int run_cli(int argc, char** argv) {
   run_cmd->add_option("--steps", run.steps, "override the number of steps");
   run_cmd->add_option("--set", run.overrides, "override a key: --set safety.filter=paper (repeatable)");
   run_cmd->add_flag("--frames", run.frames, "write frames/frame_NNNNNN.png while simulating");
-  run_cmd->add_option("--every", run.frame_every, "frame interval in steps (default: ~200 frames per run)");
-  run_cmd->add_option("--size", run.size, "frame size WxH (default 800x800)");
-  run_cmd->add_flag("--video", run.video, "also encode movie.mp4 with ffmpeg if it is installed");
+  run_cmd->add_option("--every", run.frame_every, "with --frames: a frame every K simulation steps (default ~200 frames)");
+  run_cmd->add_option("--size", run.size, "with --frames: frame size WxH (default 800x800)");
+  run_cmd->add_flag("--video", run.video, "with --frames: also encode movie.mp4 with ffmpeg if it is installed");
   run_cmd->add_flag("--no-trace", run.no_trace, "skip trace/*.csv");
   run_cmd->add_flag("--no-plots", run.no_plots, "skip final.png and plots/");
   run_cmd->add_flag("--quiet", run.quiet, "no progress and no summary");
@@ -34,7 +34,7 @@ int run_cli(int argc, char** argv) {
   RenderCommand render;
   auto* render_cmd = app.add_subcommand("render", "re-render frames and plots from a recorded run folder");
   render_cmd->add_option("run_dir", render.run_dir, "run folder written by `flockbox run`")->required();
-  render_cmd->add_option("--every", render.frame_every, "frame interval in recorded rows");
+  render_cmd->add_option("--every", render.frame_every, "a frame every K simulation steps, as in `run` (default ~200 frames)");
   render_cmd->add_option("--size", render.size, "frame size WxH");
   render_cmd->add_flag("--no-frames", render.no_frames, "plots and final.png only");
 

@@ -14,9 +14,9 @@ struct RunCommand {
   std::optional<long> steps;
   std::vector<std::string> overrides;
   bool frames = false;
-  int frame_every = 0;
-  std::string size = "800x800";
-  bool video = false;
+  int frame_every = 0;   ///< 0 = not given (about 200 frames); needs --frames
+  std::string size;      ///< "" = not given (800x800); needs --frames
+  bool video = false;    ///< needs --frames
   bool no_trace = false;
   bool no_plots = false;
   bool quiet = false;

@@ -5,6 +5,7 @@
 #include "app/commands.hpp"
 #include "app/visual_outputs.hpp"
 #include "scenario/scenario_loader.hpp"
+#include "sim/interrupt.hpp"
 #include "sim/run.hpp"
 #include "sim/summary.hpp"
 
@@ -28,6 +29,17 @@ std::pair<int, int> parse_size(const std::string& s) {
 }
 
 int run_command(const RunCommand& cmd) {
+  // Frame options without --frames would be silently ignored: refuse them (bad input, exit 2).
+  for (const auto& [given, name] : {std::pair{cmd.frame_every != 0, "--every"}, std::pair{!cmd.size.empty(), "--size"},
+                                    std::pair{cmd.video, "--video"}})
+    if (given && !cmd.frames) {
+      std::cerr << "flockbox run: error: " << name << " needs --frames (it sets how frames are written)\n";
+      return 2;
+    }
+  if (cmd.frame_every < 0) {
+    std::cerr << "flockbox run: error: --every " << cmd.frame_every << ": must be >= 1 (steps between frames)\n";
+    return 2;
+  }
   nlohmann::json doc = read_scenario_json(cmd.scenario);
   RunOptions opt;
   opt.seed = cmd.seed;
@@ -48,11 +60,26 @@ int run_command(const RunCommand& cmd) {
   VisualOptions vis;
   vis.frames = cmd.frames;
   vis.frame_every = cmd.frame_every;
-  vis.size = parse_size(cmd.size);
+  try {
+    vis.size = parse_size(cmd.size.empty() ? std::string("800x800") : cmd.size);
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "flockbox run: error: " << e.what() << "\n";
+    return 2;
+  }
   vis.video = cmd.video;
   vis.plots = !cmd.no_plots;
   attach_visual_outputs(opt, vis);
-  const nlohmann::json summary = run_scenario(doc, opt);
+  nlohmann::json summary;
+  try {
+    summary = run_scenario(doc, opt);
+  } catch (const Interrupted& e) {
+    if (opt.progress && ::isatty(STDERR_FILENO) == 1) std::cerr << "\n";  // end the progress bar's line
+    std::cerr << "flockbox run: " << e.what() << "\n";
+    return e.exit_code();
+  } catch (const RunFolderError& e) {
+    std::cerr << "flockbox run: error: " << e.what() << "\n";
+    return 2;
+  }
   if (!cmd.quiet) std::cout << format_summary(summary) << "  run folder       " << opt.out_dir.string() << "\n";
   return 0;
 }

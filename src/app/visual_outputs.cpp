@@ -29,6 +29,9 @@ render::RendererDef renderer_def(std::pair<int, int> size) {
   return rd;
 }
 
+// About 200 frames per run.
+int default_frame_every(long steps) { return std::max<int>(1, static_cast<int>(steps / 200)); }
+
 bool have_ffmpeg() { return std::system("command -v ffmpeg >/dev/null 2>&1") == 0; }
 
 }  // namespace
@@ -61,11 +64,14 @@ void render_run_folder(const std::filesystem::path& run_dir, const RenderFolderO
   maker.fit_camera(run.steps);
   if (o.frames) {
     std::filesystem::create_directories(run_dir / "frames");
-    const int every = o.frame_every > 0 ? o.frame_every : std::max<int>(1, static_cast<int>(run.steps.size() / 200));
+    // --every counts simulation steps, as in `run`: a frame at the first recorded row of every
+    // K-step window (every row when K is below the recording interval) and at the last row.
+    const long every = o.frame_every > 0 ? o.frame_every : default_frame_every(run.steps.empty() ? 0 : run.steps.back().step + 1);
     long index = 0;
     for (size_t k = 0; k < run.steps.size(); ++k) {
       maker.push(run.steps[k]);
-      if (k % static_cast<size_t>(every) == 0 || k + 1 == run.steps.size())
+      const bool window = k == 0 || run.steps[k].step / every != run.steps[k - 1].step / every;
+      if (window || k + 1 == run.steps.size())
         maker.write(run.steps[k], run_dir / "frames" / frame_name(index++), renderer);
     }
   } else {
@@ -82,12 +88,14 @@ void attach_visual_outputs(RunOptions& opt, const VisualOptions& vis) {
     std::unique_ptr<viz::FrameMaker> maker;
     long index = 0;
     int every = 1;
+    std::filesystem::path dir;  // the folder being written (run_scenario's staging folder)
   };
   auto live = std::make_shared<Live>();
-  const auto out = opt.out_dir;
   const bool trace = opt.write_trace;
+  opt.on_started = [live](const std::filesystem::path& dir) { live->dir = dir; };
   if (vis.frames) {
-    opt.observer = [live, vis, out](const Simulation& sim, bool last) {
+    opt.observer = [live, vis](const Simulation& sim, bool last) {
+      const auto& out = live->dir;
       if (!live->maker) {
         live->renderer = std::make_unique<render::Renderer>(renderer_def(vis.size));
         viz::FrameOptions fo;
@@ -95,7 +103,7 @@ void attach_visual_outputs(RunOptions& opt, const VisualOptions& vis) {
         fo.width = vis.size.first;
         fo.height = vis.size.second;
         live->maker = std::make_unique<viz::FrameMaker>(sim.scenario(), fo);
-        live->every = vis.frame_every > 0 ? vis.frame_every : std::max<int>(1, static_cast<int>(sim.scenario().steps / 200));
+        live->every = vis.frame_every > 0 ? vis.frame_every : default_frame_every(sim.scenario().steps);
         std::filesystem::create_directories(out / "frames");
       }
       const viz::RecordedStep step = viz::step_of(sim.data());
@@ -104,6 +112,8 @@ void attach_visual_outputs(RunOptions& opt, const VisualOptions& vis) {
         live->maker->write(step, out / "frames" / frame_name(live->index++), *live->renderer);
     };
   }
+  opt.finishing_label = std::string(vis.plots && trace ? "final.png and plots/" : "") +
+                        (vis.video && vis.frames ? (vis.plots && trace ? " and movie.mp4" : "movie.mp4") : "");
   opt.on_finished = [vis, trace](const Simulation&, const std::filesystem::path& run_dir) {
     if (vis.plots && trace) {
       RenderFolderOptions ro;

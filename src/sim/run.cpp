@@ -9,7 +9,9 @@
 #include <sstream>
 
 #include "io/atomic_file.hpp"
+#include "io/staged_folder.hpp"
 #include "scenario/scenario_loader.hpp"
+#include "sim/interrupt.hpp"
 #include "sim/simulation.hpp"
 #include "sim/summary.hpp"
 #include "sim/trace_recorder.hpp"
@@ -71,6 +73,42 @@ class Progress {
 
 }  // namespace
 
+bool is_finished_run_folder(const std::filesystem::path& dir) {
+  std::error_code ec;
+  return std::filesystem::is_regular_file(dir / "summary.json", ec);
+}
+
+std::string recover_run_folder(const std::filesystem::path& dir) {
+  return recover_staged_folder(dir, [](const std::filesystem::path& p) { return is_finished_run_folder(p); });
+}
+
+namespace {
+
+// Refuses to replace something that is not a run folder (a re-run replaces the whole folder).
+void check_replaceable(const std::filesystem::path& out) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (!fs::exists(out, ec)) return;
+  if (!fs::is_directory(out, ec))
+    throw RunFolderError("run folder '" + out.string() + "' is a file, not a folder: choose another --out");
+  if (fs::is_empty(out, ec) || is_finished_run_folder(out) || fs::exists(out / "scenario.resolved.json", ec)) return;
+  throw RunFolderError("run folder '" + out.string() +
+                       "' is not empty and holds no flockbox run (no summary.json): a run replaces its whole "
+                       "folder, so choose another --out or empty it");
+}
+
+void check_interrupt(const Scenario& s, long done, const std::filesystem::path& out) {
+  if (const int sig = interrupt_signal()) {
+    char at[96];
+    std::snprintf(at, sizeof at, " at step %ld of %ld (t = %.2f s)", done, static_cast<long>(s.steps),
+                  static_cast<double>(done) * s.dt);
+    throw Interrupted(sig, "interrupted by " + signal_name(sig) + at + "; temporary files removed, " + out.string() +
+                               " left as it was");
+  }
+}
+
+}  // namespace
+
 nlohmann::json run_scenario(const nlohmann::json& scenario_doc, const RunOptions& options) {
   nlohmann::json doc = scenario_doc;
   apply_overrides(doc, options.overrides);
@@ -82,18 +120,23 @@ nlohmann::json run_scenario(const nlohmann::json& scenario_doc, const RunOptions
   if (options.progress)
     for (const auto& w : warnings) std::cerr << "warning: " << label << ": " << w << "\n";
 
-  const auto& out = options.out_dir;
-  std::filesystem::create_directories(out);
-  // A finished run is one with summary.json; remove a stale one before anything else.
-  std::filesystem::remove(out / "summary.json");
+  InterruptGuard interrupts;
+  const std::string recovered = recover_run_folder(options.out_dir);
+  if (options.progress && !recovered.empty()) std::cerr << "note: " << recovered << "\n";
+  check_replaceable(normalized_folder(options.out_dir));
+  // Everything is written into a sibling staging folder; the previous run stays until the swap.
+  StagedFolder folder(options.out_dir);
+  const auto& out = folder.path();
   write_file_atomic(out / "scenario.resolved.json", scenario.json.dump(2) + "\n");
 
   const auto t0 = std::chrono::steady_clock::now();
   Simulation sim(scenario);
   std::unique_ptr<TraceRecorder> rec;
   if (options.write_trace) rec = std::make_unique<TraceRecorder>(out, scenario.leader);
+  if (options.on_started) options.on_started(out);
   Progress progress(options.progress, scenario.steps, scenario.name);
   while (!sim.done()) {
+    check_interrupt(scenario, sim.steps_done(), options.out_dir);
     sim.step();
     const bool last = sim.done();
     if (rec && (sim.data().step % scenario.record_every == 0 || last)) rec->record(sim.data());
@@ -108,8 +151,20 @@ nlohmann::json run_scenario(const nlohmann::json& scenario_doc, const RunOptions
   std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(trace_hash));
   summary["trace_hash"] = options.write_trace ? std::string(hex) : std::string();
   // Frames/plots first: summary.json is the last file, the mark of a finished run.
-  if (options.on_finished) options.on_finished(sim, out);
+  if (options.on_finished) {
+    const auto f0 = std::chrono::steady_clock::now();
+    const std::string what = options.finishing_label.empty() ? std::string("final outputs") : options.finishing_label;
+    if (options.progress) std::cerr << scenario.name << ": writing " << what << " ..." << std::flush;
+    options.on_finished(sim, out);
+    if (options.progress) {
+      char took[32];
+      std::snprintf(took, sizeof took, "%.1f s", std::chrono::duration<double>(std::chrono::steady_clock::now() - f0).count());
+      std::cerr << " done in " << took << "\n";
+    }
+  }
+  check_interrupt(scenario, sim.steps_done(), options.out_dir);
   write_file_atomic(out / "summary.json", summary.dump(2) + "\n");
+  folder.commit();
   return summary;
 }
 

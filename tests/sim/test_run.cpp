@@ -2,10 +2,15 @@
 
 #include <gtest/gtest.h>
 
-#include <filesystem>
+#include <signal.h>
 
+#include <filesystem>
+#include <fstream>
+
+#include "io/atomic_file.hpp"
 #include "io/csv.hpp"
 #include "scenario/scenario_loader.hpp"
+#include "sim/interrupt.hpp"
 #include "sim/simulation.hpp"
 #include "sim/trace_recorder.hpp"
 #include "test_paths.hpp"
@@ -41,8 +46,8 @@ TEST(Run, WritesTraceAndSummary) {
     EXPECT_EQ(e.path().string().find(".tmp"), std::string::npos) << e.path();
 }
 
-TEST(Run, AKilledRunLeavesNoSummaryAndNoHalfTrace) {
-  const auto dir = fbtest::scratch_dir("run_killed");
+TEST(Run, AFailedRunLeavesNothingAndThePreviousRunSurvives) {
+  const auto dir = fbtest::scratch_dir("run_killed") / "out";
   RunOptions o;
   o.out_dir = dir;
   // A run that dies mid-way (the observer throws at step 50, as a crash would stop it).
@@ -50,16 +55,70 @@ TEST(Run, AKilledRunLeavesNoSummaryAndNoHalfTrace) {
     if (sim.steps_done() == 50) throw std::runtime_error("killed");
   };
   EXPECT_THROW(run_scenario(small(), o), std::runtime_error);
-  EXPECT_FALSE(fs::exists(dir / "summary.json"));
-  EXPECT_FALSE(fs::exists(dir / "trace/agents.csv"));
-  EXPECT_FALSE(fs::exists(dir / "trace/edges.csv"));
-  // A stale summary from an earlier finished run in the same folder is removed at the start.
+  EXPECT_FALSE(fs::exists(dir)) << "a failed first run leaves no run folder";
+  // A finished run, then a failing re-run into the same folder: the first run is untouched.
   RunOptions ok;
   ok.out_dir = dir;
   run_scenario(small(), ok);
   ASSERT_TRUE(fs::exists(dir / "summary.json"));
-  EXPECT_THROW(run_scenario(small(), o), std::runtime_error);
-  EXPECT_FALSE(fs::exists(dir / "summary.json"));
+  const std::string summary = read_file(dir / "summary.json"), trace = read_file(dir / "trace/agents.csv");
+  auto other = small();
+  other["steps"] = 90;  // a different run: its files must not appear next to the old ones
+  EXPECT_THROW(run_scenario(other, o), std::runtime_error);
+  EXPECT_EQ(read_file(dir / "summary.json"), summary);
+  EXPECT_EQ(read_file(dir / "trace/agents.csv"), trace);
+  EXPECT_EQ(read_file(dir / "scenario.resolved.json").find("\"steps\": 90"), std::string::npos);
+  for (const auto& e : fs::directory_iterator(dir.parent_path()))
+    EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos) << e.path();
+  // A successful re-run replaces the whole folder (no stale file of the old run stays).
+  std::ofstream(dir / "trace" / "stale.csv") << "old";
+  run_scenario(other, ok);
+  EXPECT_FALSE(fs::exists(dir / "trace" / "stale.csv"));
+  EXPECT_NE(read_file(dir / "scenario.resolved.json").find("\"steps\": 90"), std::string::npos);
+  for (const auto& e : fs::directory_iterator(dir.parent_path())) EXPECT_EQ(e.path(), dir) << "no sibling left";
+}
+
+TEST(Run, RefusesToReplaceAFolderThatIsNotARun) {
+  const auto dir = fbtest::scratch_dir("run_notarun");
+  std::ofstream(dir / "notes.txt") << "mine";
+  RunOptions o;
+  o.out_dir = dir;
+  EXPECT_THROW(run_scenario(small(), o), RunFolderError);
+  EXPECT_TRUE(fs::exists(dir / "notes.txt"));
+  std::ofstream(dir / "afile") << "x";
+  o.out_dir = dir / "afile";
+  EXPECT_THROW(run_scenario(small(), o), RunFolderError);
+}
+
+TEST(Run, SigintAndSigtermStopAtAStepBoundaryAndLeaveTheFolderAsItWas) {
+  for (const int sig : {SIGINT, SIGTERM}) {
+    SCOPED_TRACE(sig);
+    const auto dir = fbtest::scratch_dir("run_sig") / "out";
+    RunOptions o;
+    o.out_dir = dir;
+    run_scenario(small(), o);
+    const std::string before = read_file(dir / "summary.json");
+    long stopped_at = -1;
+    o.observer = [&](const Simulation& sim, bool) {
+      if (sim.steps_done() == 40) ::raise(sig);  // delivered now; the run stops before the next step
+      stopped_at = sim.steps_done();
+    };
+    try {
+      run_scenario(small(), o);
+      ADD_FAILURE() << "not interrupted";
+    } catch (const Interrupted& e) {
+      EXPECT_EQ(e.signal(), sig);
+      EXPECT_EQ(e.exit_code(), 128 + sig);
+      EXPECT_NE(std::string(e.what()).find("at step 40 of 120"), std::string::npos) << e.what();
+    }
+    EXPECT_EQ(stopped_at, 40);
+    EXPECT_EQ(read_file(dir / "summary.json"), before);
+    for (const auto& e : fs::directory_iterator(dir.parent_path())) EXPECT_EQ(e.path(), dir) << "no temporary left";
+    // The handlers are gone with the run: the default action would apply again.
+    struct sigaction now {};
+    ::sigaction(sig, nullptr, &now);
+    EXPECT_EQ(now.sa_handler, SIG_DFL);
+  }
 }
 
 TEST(Run, SameSeedSameTraceOtherSeedOtherTrace) {
