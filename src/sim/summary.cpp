@@ -90,33 +90,97 @@ nlohmann::json make_summary(const Simulation& sim, const std::vector<std::string
   return j;
 }
 
+// The text summary says what happened in words; a missing value is never printed as a number.
 std::string format_summary(const nlohmann::json& j) {
-  std::ostringstream o;
-  auto num = [](const nlohmann::json& v) {
-    if (v.is_null()) return std::string("-");
+  using nlohmann::json;
+  const auto at = [&](const char* ptr) -> const json& {
+    static const json null;
+    const json::json_pointer p(ptr);
+    return j.contains(p) ? j.at(p) : null;
+  };
+  const auto num = [](const json& v) {
     std::ostringstream s;
     s.precision(4);
-    s << v.get<double>();
+    if (v.is_number()) s << v.get<double>();
     return s.str();
   };
-  o << "scenario " << j["scenario"].get<std::string>() << "  seed " << j["seed"] << "  n " << j["n"] << "  filter "
-    << j["filter"].get<std::string>() << "\n";
-  o << "  steps            " << j["steps"] << " (t = " << num(j["t_final"]) << " s) in " << num(j["wall_seconds"])
-    << " s, " << num(j["steps_per_second"]) << " steps/s\n";
-  o << "  leader           distance to source " << num(j["leader"]["final_distance_to_source"]) << " m, reached at t = "
-    << num(j["leader"]["time_to_source"]) << " s\n";
-  o << "  flocking error   final " << num(j["flocking"]["final_error"]) << ", max " << num(j["flocking"]["max_error"])
+  const auto count = [&](const char* ptr) { return at(ptr).is_number() ? at(ptr).get<long>() : 0L; };
+  const auto flag = [&](const char* ptr) { return at(ptr).is_boolean() && at(ptr).get<bool>(); };
+  const auto plural = [](long n, const std::string& one, const std::string& many) {
+    return std::to_string(n) + " " + (n == 1 ? one : many);
+  };
+
+  const bool reached = flag("/leader/reached_source");
+  const long contacts = count("/contacts/agent_agent"), obstacle_contacts = count("/contacts/agent_obstacle");
+  const long broken = count("/graph/edges_broken"), initial_broken = count("/graph/initial_edges_broken");
+  const bool connected = !at("/graph/stayed_connected").is_boolean() || at("/graph/stayed_connected").get<bool>();
+  const bool deadlock = flag("/deadlock/detected");
+
+  std::vector<std::string> problems;
+  if (!reached) problems.push_back("the leader did NOT reach the source");
+  if (deadlock) problems.push_back("DEADLOCK");
+  if (contacts > 0) problems.push_back(plural(contacts, "agent-agent CONTACT", "agent-agent CONTACTS"));
+  if (initial_broken > 0) problems.push_back(plural(initial_broken, "initial edge BROKE", "initial edges BROKE"));
+  if (!connected) problems.push_back("the graph DISCONNECTED");
+
+  std::ostringstream o;
+  o << "scenario " << at("/scenario").get<std::string>() << "  seed " << at("/seed") << "  n " << at("/n")
+    << "  filter " << at("/filter").get<std::string>() << "\n";
+  if (problems.empty()) {
+    o << "  result           the leader reached the source; no contact; no initial edge broke\n";
+  } else {
+    o << "  result           ";
+    for (std::size_t k = 0; k < problems.size(); ++k) o << (k ? "; " : "") << problems[k];
+    o << "\n";
+  }
+  o << "  steps            " << at("/steps") << " (t = " << num(at("/t_final")) << " s) in " << num(at("/wall_seconds"))
+    << " s, " << (at("/steps_per_second").is_number() ? std::to_string(std::lround(at("/steps_per_second").get<double>())) : "?")
+    << " steps/s\n";
+  const std::string dist = num(at("/leader/final_distance_to_source"));
+  if (reached)
+    o << "  leader           reached the source at t = " << num(at("/leader/time_to_source"))
+      << " s; final distance " << dist << " m\n";
+  else
+    o << "  leader           did not reach the source: final distance " << (dist.empty() ? "unknown" : dist + " m")
+      << " (tolerance " << num(at("/leader/source_tolerance")) << " m)\n";
+  o << "  flocking error   final " << num(at("/flocking/final_error")) << ", max " << num(at("/flocking/max_error"))
     << "\n";
-  o << "  graph            min mu " << num(j["graph"]["min_mu"]) << ", edges broken " << j["graph"]["edges_broken"]
-    << " (initial " << j["graph"]["initial_edges_broken"] << "), stayed connected "
-    << (j["graph"]["stayed_connected"].get<bool>() ? "yes" : "NO") << "\n";
-  o << "  contacts         agent-agent " << j["contacts"]["agent_agent"] << ", agent-obstacle "
-    << j["contacts"]["agent_obstacle"] << ", min surface gap " << num(j["contacts"]["min_surface_gap"]) << " m\n";
-  if (j["filter"] != "off")
-    o << "  safety           min h " << num(j["safety"]["min_h"]) << ", steps with h <= 0 "
-      << j["safety"]["steps_h_nonpositive"] << ", max gamma " << num(j["safety"]["max_gamma"]) << ", QP p50 "
-      << num(j["safety"]["qp_time_us"]["p50"]) << " us\n";
-  for (const auto& w : j["warnings"]) o << "  warning: " << w.get<std::string>() << "\n";
+  const std::string min_mu = at("/graph/min_mu").is_number() ? ", min mu " + num(at("/graph/min_mu")) : ", no edges";
+  if (broken == 0 && connected) {
+    o << "  graph            no edge broke, stayed connected" << min_mu << "\n";
+  } else {
+    o << "  graph            WARNING: " << plural(broken, "edge broke", "edges broke") << " ("
+      << initial_broken << " of them initial)";
+    if (!connected) o << ", disconnected for " << plural(count("/graph/steps_disconnected"), "step", "steps");
+    o << min_mu << "\n";
+  }
+  const std::string gap = at("/contacts/min_surface_gap").is_number()
+                              ? ", min surface gap " + num(at("/contacts/min_surface_gap")) + " m"
+                              : std::string();
+  if (contacts == 0) {
+    o << "  contacts         no two agents touched" << gap;
+  } else {
+    o << "  contacts         WARNING: " << plural(contacts, "agent-agent contact", "agent-agent contacts");
+    if (at("/contacts/first_agent_agent_time").is_number())
+      o << ", the first at t = " << num(at("/contacts/first_agent_agent_time")) << " s";
+  }
+  if (obstacle_contacts > 0)
+    o << "; WARNING: " << plural(obstacle_contacts, "agent-obstacle contact", "agent-obstacle contacts");
+  o << "\n";
+  if (deadlock)
+    o << "  deadlock         WARNING: from t = " << num(at("/deadlock/time"))
+      << " s every agent stayed nearly still away from the source\n";
+  else
+    o << "  deadlock         none\n";
+  if (at("/filter") != "off") {
+    const long hneg = count("/safety/steps_h_nonpositive");
+    o << "  safety           " << (hneg > 0 ? "WARNING: h <= 0 on " + plural(hneg, "step", "steps") : "h > 0 throughout");
+    if (at("/safety/min_h").is_number()) o << ", min h " << num(at("/safety/min_h"));
+    if (at("/filter") == "paper") o << ", max gamma " << num(at("/safety/max_gamma"));
+    o << ", QP p50 " << num(at("/safety/qp_time_us/p50")) << " us\n";
+  }
+  for (const auto& w : at("/warnings").is_array() ? at("/warnings") : json::array())
+    o << "  warning: " << w.get<std::string>() << "\n";
   return o.str();
 }
 
