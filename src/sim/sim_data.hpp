@@ -13,8 +13,8 @@ namespace flockbox {
 struct AgentData {
   Vec2 p = Vec2::Zero();  ///< m
   double theta = 0.0;     ///< rad
-  double v = 0.0;         ///< m/s, read back from the body: ⟨linear velocity, o(θ)⟩
-  double omega = 0.0;     ///< rad/s, body angular velocity
+  double v = 0.0;         ///< m/s, forward speed (velocity mode: the exact state v; force mode: ⟨body velocity, o(θ)⟩)
+  double omega = 0.0;     ///< rad/s, velocity mode: the ω applied during step k (= omega_cmd); force mode: body ω at the start
   Vec2 grad = Vec2::Zero();  ///< measured ∇J at the centre
   double v_nom = 0.0, omega_nom = 0.0, a_nom = 0.0;  ///< nominal law (a_nom = k_a (v_nom − v))
   double a_cmd = 0.0, omega_cmd = 0.0;              ///< applied command (QP solution when filtered)

@@ -370,10 +370,11 @@ void Simulation::actuate() {
   const Scenario& s = scenario_;
   const bool on = s.safety.filter != FilterKind::kOff;
   for (int i = 0; i < s.n; ++i) {
-    const AgentData& a = data_.agents[i];
+    AgentData& a = data_.agents[i];
     if (s.actuation == ActuationMode::kVelocity) {
       const double v_next = on ? a.v + a.a_cmd * s.dt : a.v_nom;
       m.world->command_velocity(i, v_next, a.omega_cmd, s.dt);
+      a.omega = a.omega_cmd;  // the kinematic unicycle has no ω state: the row's ω is the one of this step
     } else {
       m.world->command_force(i, a.a_cmd, a.omega_cmd, s.dt);
     }

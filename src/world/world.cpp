@@ -75,6 +75,9 @@ struct World::Impl {
   detail::Box2dScene scene;
   Listener listener;
   std::vector<double> pending_accel;  // m/s², force-mode a commanded for the next step (speed-cap check)
+  // Velocity mode: the unicycle's (v, ω), kept exact. Reading v back from the body would give the
+  // chord speed along the new heading, v·sin(ωdt)/(ωdt), and shrink v every step of a turn.
+  std::vector<double> speed, turn_rate;  // m/s, rad/s
   double time = 0.0;
 
   b2Body* body(int i) const {
@@ -149,6 +152,8 @@ World::World(const WorldDef& def, std::span<const AgentBodyDef> agents, std::spa
   impl_->scene = detail::build_box2d_scene(def, agents, obstacles, arena);
   impl_->scene.world->SetContactListener(&impl_->listener);  // Impl is heap-allocated: stable across moves
   impl_->pending_accel.assign(agents.size(), 0.0);
+  for (const AgentBodyDef& a : agents) impl_->speed.push_back(a.v0);
+  impl_->turn_rate.assign(agents.size(), 0.0);
 }
 
 World::~World() = default;
@@ -173,6 +178,8 @@ void World::command_velocity(int i, double v, double omega, double dt) {
     b->SetLinearVelocity(detail::heading_velocity(theta, v));
   }
   b->SetAngularVelocity(static_cast<float>(omega));
+  impl_->speed[static_cast<std::size_t>(i)] = v;
+  impl_->turn_rate[static_cast<std::size_t>(i)] = omega;
 }
 
 void World::command_force(int i, double a, double omega_target, double dt) {
@@ -230,9 +237,15 @@ AgentKinematics World::agent(int i) const {
   const double theta = b->GetAngle();
   k.theta = wrap_angle(theta);
   k.velocity = from_b2(b->GetLinearVelocity());
-  k.v = k.velocity.dot(heading(theta));
+  k.body_v = k.velocity.dot(heading(theta));
   k.lateral_speed = k.velocity.dot(heading_perp_cw(theta));
-  k.omega = b->GetAngularVelocity();
+  if (impl_->def.mode == ActuationMode::kVelocity) {
+    k.v = impl_->speed[static_cast<std::size_t>(i)];
+    k.omega = impl_->turn_rate[static_cast<std::size_t>(i)];
+  } else {
+    k.v = k.body_v;
+    k.omega = b->GetAngularVelocity();
+  }
   return k;
 }
 
@@ -360,6 +373,8 @@ void World::set_agent_state(int i, const Vec2& p, double theta, double v, double
   b->SetTransform(to_b2(p), static_cast<float>(theta));
   b->SetLinearVelocity(to_b2(v * heading(theta) + lateral * heading_perp_cw(theta)));
   b->SetAngularVelocity(static_cast<float>(omega));
+  impl_->speed[static_cast<std::size_t>(i)] = v;
+  impl_->turn_rate[static_cast<std::size_t>(i)] = omega;
 }
 
 }  // namespace flockbox

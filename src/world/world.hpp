@@ -17,13 +17,17 @@
 
 namespace flockbox {
 
-/// State of one agent, read back from Box2D (float32 rounded to double).
+/// State of one agent. Pose and velocity are read back from Box2D (float32 rounded to double).
+/// The forward speed v is the unicycle's state: in velocity mode it is the speed last commanded
+/// (exact, in double: the body follows it, not the other way round; a contact that pushes the
+/// body changes its velocity and pose, not v); in force mode it is read back from the body.
 struct AgentKinematics {
   Vec2 position{0.0, 0.0};  ///< m
   double theta = 0.0;       ///< rad, wrapped to (−π, π]
   Vec2 velocity{0.0, 0.0};  ///< m/s, world frame
-  double v = 0.0;           ///< m/s, ⟨velocity, o(θ)⟩ (signed forward speed)
-  double omega = 0.0;       ///< rad/s
+  double v = 0.0;           ///< m/s, signed forward speed (velocity mode: commanded; force mode: ⟨velocity, o(θ)⟩)
+  double body_v = 0.0;      ///< m/s, ⟨velocity, o(θ)⟩ read back in both modes (velocity mode: the chord, ≠ v when turning)
+  double omega = 0.0;       ///< rad/s, velocity mode: last commanded ω (double); force mode: the body's (float32)
   double lateral_speed = 0.0;  ///< m/s, ⟨velocity, o⊥(θ)⟩; the nonholonomic constraint wants 0
 };
 
@@ -61,6 +65,7 @@ class World {
   /// Velocity mode. dt == 0: linear velocity v·o(θ), angular velocity ω (Box2D then integrates
   /// semi-implicit Euler). dt > 0: zero-order-hold exact unicycle, the chord velocity
   /// v·sinc(ωdt/2)·o(θ + ωdt/2), so that a contact-free step(dt) lands exactly on the unicycle flow.
+  /// v and ω are kept (in double) as the agent's kinematic state, returned by agent().
   void command_velocity(int i, double v, double omega, double dt = 0.0);
 
   /// Force mode. (1) no-slip wheels: impulse −m⟨vel, o⊥⟩o⊥ removes the lateral velocity;

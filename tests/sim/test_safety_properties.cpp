@@ -403,7 +403,7 @@ TEST(SafetyProperties, DeterminismDefaultScenarioTraceHashIsPinned) {
   // Pinned on this machine's Release build (Box2D determinism style): a change in the physics, the
   // laws, the filter or the trace format moves it; re-pin deliberately, with the reason.
   // The default scenario runs the flockbox filter, which is under revision: expect to re-pin then.
-  EXPECT_EQ(ha, "450682bad86d1a5e");
+  EXPECT_EQ(ha, "b3c2c136e330bab6");
 }
 
 }  // namespace

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "scenario/scenario_loader.hpp"
@@ -41,13 +42,60 @@ TEST(Simulation, StagesProduceConsistentData) {
   EXPECT_EQ(L.a_cmd, L.a_nom);
 }
 
+// Velocity mode, filter off: the recorded v is exactly the v_nom commanded the step before.
 TEST(Simulation, VelocityModeFollowsTheCommandedUnicycle) {
-  Simulation sim(load_scenario(two_agents("off"), "t"));
+  json d = two_agents("off");
+  d["agents"]["initial"] = json::parse("[[3, 0, 1.0], [4, 0, 2.5]]");  // both turn
+  Simulation sim(load_scenario(d, "t"));
   sim.step();
-  const double v0 = sim.data().agents[0].v_nom;
-  sim.step();
-  // The body's read-back speed is the speed commanded the step before (no contacts).
-  EXPECT_NEAR(sim.data().agents[0].v, v0, 1e-4 * (1 + std::abs(v0)));
+  for (int k = 0; k < 100; ++k) {
+    const SimData prev = sim.data();
+    sim.step();
+    for (size_t i = 0; i < 2; ++i) ASSERT_EQ(sim.data().agents[i].v, prev.agents[i].v_nom) << "step " << k << " agent " << i;
+  }
+}
+
+// Velocity mode with a filter: v is a state, v' = v + a·dt exactly (it used to be read back from the
+// body, the chord speed along the new heading, which shrank by sin(ωdt)/(ωdt) per step).
+TEST(Simulation, VelocityModeFilteredSpeedIntegratesTheAcceleration) {
+  for (const char* f : {"paper", "flockbox"}) {
+    SCOPED_TRACE(f);
+    json d = two_agents(f);
+    d["agents"]["initial"] = json::parse("[[3, 0, 1.0], [4, 0, 2.5]]");
+    Simulation sim(load_scenario(d, "t"));
+    sim.step();
+    double turn = 0.0;
+    for (int k = 0; k < 150; ++k) {
+      const SimData prev = sim.data();
+      sim.step();
+      for (size_t i = 0; i < 2; ++i) {
+        const AgentData& a = prev.agents[i];
+        ASSERT_NEAR(sim.data().agents[i].v, a.v + a.a_cmd * 0.01, 1e-12) << "step " << k << " agent " << i;
+        turn = std::max(turn, std::abs(a.omega_cmd));
+      }
+    }
+    EXPECT_GT(turn, 0.1);  // the agents really turn, so the old read-back would have decayed
+  }
+}
+
+// A row is one instant: the state at the start of the step and the commands applied during it.
+// Velocity mode has no ω state, so `omega` is the ω of this step; force mode records the body's ω
+// at the start of the step (the torque then acts on it).
+TEST(Simulation, RowOmegaIsThisStepsTurnRate) {
+  json d = two_agents("flockbox");
+  d["agents"]["initial"] = json::parse("[[3, 0, 1.0], [4, 0, 2.5]]");
+  Simulation vel(load_scenario(d, "t"));
+  for (int k = 0; k < 50; ++k) {
+    vel.step();
+    for (const AgentData& a : vel.data().agents) ASSERT_EQ(a.omega, a.omega_cmd) << "step " << k;
+  }
+  d["actuation"] = json::parse(R"({"mode": "force"})");
+  Simulation force(load_scenario(d, "t"));
+  for (int k = 0; k < 50; ++k) {
+    const double w0 = force.world().agent(1).omega;
+    force.step();
+    ASSERT_EQ(force.data().agents[1].omega, w0) << "step " << k;
+  }
 }
 
 TEST(Simulation, LeaderApproachesTheSource) {

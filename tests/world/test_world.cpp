@@ -124,6 +124,29 @@ TEST(WorldVelocity, AngleStaysAccurateOverManyTurns) {
   EXPECT_LE(std::abs(w.agent(0).theta), kPi);
 }
 
+// The speed is the unicycle's state, kept exact: reading it back from the body (the chord velocity
+// along the new heading) would shrink it by sin(ωdt)/(ωdt) every step of a turn.
+TEST(WorldVelocity, SpeedIsAnExactStateWhileTurning) {
+  const double om = 3.0, dt = 0.01, a = 0.1;
+  World w = make_world(world_def(ActuationMode::kVelocity), {agent_at({0, 0}, 0.2, 0.1, 0.8)});
+  EXPECT_EQ(w.agent(0).v, 0.8);  // v0 of the body def
+  double v = 0.8;
+  for (int k = 1; k <= 1000; ++k) {
+    w.command_velocity(0, w.agent(0).v + a * dt, om, dt);  // v' = v + a dt, as the filtered step does
+    w.step(dt);
+    v += a * dt;
+    const AgentKinematics s = w.agent(0);
+    ASSERT_EQ(s.v, v) << "step " << k;
+    ASSERT_EQ(s.omega, om) << "step " << k;
+    // The body itself moves on the chord: its read-back forward speed is v·sin(ωdt)/(ωdt) (float32).
+    ASSERT_NEAR(s.body_v, v * std::sin(om * dt) / (om * dt), 1e-5 * v) << "step " << k;
+  }
+  EXPECT_NEAR(v, 1.8, 1e-12);
+  w.set_agent_state(0, {1, 1}, 0.0, 0.3, -1.0);
+  EXPECT_EQ(w.agent(0).v, 0.3);
+  EXPECT_EQ(w.agent(0).omega, -1.0);
+}
+
 TEST(WorldVelocity, StepRejectsSpeedAboveBox2dCap) {
   World w = make_world(world_def(ActuationMode::kVelocity), {agent_at({0, 0}, 0.0)});
   w.command_velocity(0, 300.0, 0.0);
@@ -169,6 +192,25 @@ TEST(WorldForce, NonholonomicConstraintHoldsWhileTurning) {
     // The heading turns by ω·dt during the step while the velocity keeps its direction.
     ASSERT_LE(std::abs(s.lateral_speed), std::abs(s.v) * std::abs(s.omega) * dt * 1.01 + 1e-6) << "step " << k;
   }
+}
+
+// Force mode reads v back from the body. Measured: with a = 0 and a deadbeat turn at ω, the no-slip
+// impulse projects the velocity onto the turned heading, so v shrinks by cos(ωdt) per step (the
+// wheels' lateral impulse takes that kinetic energy; O(dt²) per step, like any first-order scheme).
+TEST(WorldForce, NoSlipImpulseProjectsTheSpeedOntoTheTurnedHeading) {
+  const double om = 3.0, dt = 0.01;
+  WorldDef d = world_def(ActuationMode::kForce);
+  d.torque_gain = 1000.0;  // deadbeat: ω = om after the first step
+  World w = make_world(d, {agent_at({0, 0}, 0.0, 0.1, 0.8)});
+  w.command_force(0, 0.0, om, dt);
+  w.step(dt);
+  const double v1 = w.agent(0).v;
+  for (int k = 1; k <= 100; ++k) {
+    w.command_force(0, 0.0, om, dt);
+    w.step(dt);
+  }
+  EXPECT_NEAR(w.agent(0).v, v1 * std::pow(std::cos(om * dt), 100), 1e-5);
+  EXPECT_LT(w.agent(0).v, v1 - 0.03);  // 0.8·(1 − cos(0.03)^100) ≈ 0.036 lost
 }
 
 TEST(WorldForce, ConstantAccelerationGivesVEqualsAT) {
