@@ -291,12 +291,14 @@ void check_paper(PropertyLaw law, const Pinned& expect) {
 
 TEST(SafetyProperties, PaperFilterMeasuredOrientationFree) {
   // Measured 2026-12-13 (Release, gcc, x86-64): 48/50 runs broke an edge (all of them an initial
-  // edge), 50/50 reached mu <= d_r, 34/50 had Box2D contacts; max gamma* = 1.42e6 (gamma* ~ 1/h).
-  check_paper(PropertyLaw::kOrientationFree, Pinned{48, 48, 50, 34, 1420135.9679655966});
+  // edge), 50/50 reached mu <= d_r; re-measured 2026-12-15 with v an exact state in velocity mode
+  // (no read-back decay): 36/50 had Box2D contacts (was 34), max gamma* = 4.10e6 (gamma* ~ 1/h).
+  check_paper(PropertyLaw::kOrientationFree, Pinned{48, 48, 50, 36, 4098128.5723440694});
 }
 TEST(SafetyProperties, PaperFilterMeasuredOrientationBased) {
-  // Measured: 50/50 broke an (initial) edge, 49/50 reached mu <= d_r, 45/50 had contacts.
-  check_paper(PropertyLaw::kOrientationBased, Pinned{50, 50, 49, 45, 1381247.2905788538});
+  // Measured: 50/50 broke an (initial) edge, 49/50 reached mu <= d_r, 45/50 had contacts; max gamma*
+  // 6.51e5 since v is an exact state (was 1.38e6).
+  check_paper(PropertyLaw::kOrientationBased, Pinned{50, 50, 49, 45, 650990.44708333339});
 }
 
 // ---------------------------------------------------------------- filter "off": same initial states
