@@ -24,6 +24,21 @@ pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
 find_package(GTest REQUIRED)
 find_package(benchmark REQUIRED)
 find_package(MPI COMPONENTS CXX)
+# The Python module `flockbox` (src/python, docs/python.md): pybind11 from Debian, built against Debian's
+# interpreter (it has python3-numpy) even when another python3 comes first on PATH.
+option(FLOCKBOX_PYTHON "Build the Python module into build/python/flockbox" ON)
+if(FLOCKBOX_PYTHON)
+  if(NOT DEFINED Python_EXECUTABLE AND EXISTS /usr/bin/python3)
+    set(Python_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Interpreter the Python module is built for")
+  endif()
+  set(PYBIND11_FINDPYTHON ON)
+  find_package(Python COMPONENTS Interpreter Development.Module REQUIRED)
+  find_package(pybind11 CONFIG REQUIRED)
+  # The layers' static libraries are linked into the extension module; no interposition is wanted,
+  # so PIC code keeps the same inlining.
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+  add_compile_options(-fno-semantic-interposition)
+endif()
 
 # Warnings for our own code only.
 add_library(flockbox_warnings INTERFACE)

@@ -10,6 +10,7 @@ PACKAGES=(
   nlohmann-json3-dev libcli11-dev libgtest-dev libbenchmark-dev
   libosmesa6-dev libpng-dev libfreetype-dev fonts-dejavu-core
   libopenmpi-dev openmpi-bin
+  pybind11-dev python3-dev python3-numpy python3-pytest
 )
 missing=()
 for p in "${PACKAGES[@]}"; do

@@ -111,10 +111,29 @@ const ObstacleStageStats* Simulation::obstacle_stats() const {
 }
 bool Simulation::done() const { return steps_done_ >= scenario_.steps; }
 
+// Stage 3b (optional): a user's controller replaces the laws' commands; a_nom follows from v_nom as in nominal().
+void Simulation::override_nominal() {
+  if (!nominal_override_) return;
+  const int n = scenario_.n;
+  override_buf_.resize(2 * static_cast<size_t>(n));
+  for (int i = 0; i < n; ++i) {
+    override_buf_[2 * i] = data_.agents[i].v_nom;
+    override_buf_[2 * i + 1] = data_.agents[i].omega_nom;
+  }
+  nominal_override_(data_, override_buf_);
+  for (int i = 0; i < n; ++i) {
+    AgentData& a = data_.agents[i];
+    a.v_nom = override_buf_[2 * i];
+    a.omega_nom = override_buf_[2 * i + 1];
+    a.a_nom = scenario_.k_a * (a.v_nom - a.v);
+  }
+}
+
 void Simulation::step() {
   sense();
   build_graph();
   nominal();
+  override_nominal();
   filter();
   actuate();
   physics();

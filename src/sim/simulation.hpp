@@ -4,6 +4,7 @@
 // The scenario (constant model) is separate from SimData (mutable, current step) and RunStats.
 #include <functional>
 #include <memory>
+#include <span>
 
 #include "scenario/scenario.hpp"
 #include "sim/run_stats.hpp"
@@ -38,11 +39,19 @@ class Simulation {
   /// Obstacle-safety counters; null unless safety.obstacles is on with a filter.
   const ObstacleStageStats* obstacle_stats() const;
 
+  /// A user's controller in place of the paper's nominal laws (the Python API): called in every step
+  /// after the laws, with the step's data and v_omega (n x 2, row-major) pre-filled with the laws'
+  /// (v_nom m/s, ω_nom rad/s); what it writes there is the nominal command the safety filter (if any)
+  /// then filters. An empty function restores the paper's laws.
+  using NominalOverride = std::function<void(const SimData& data, std::span<double> v_omega)>;
+  void set_nominal_override(NominalOverride f) { nominal_override_ = std::move(f); }
+
  private:
   struct Impl;
   void sense();
   void build_graph();
   void nominal();
+  void override_nominal();
   void filter();
   void actuate();
   void physics();
@@ -52,6 +61,8 @@ class Simulation {
   SimData data_;
   RunStats stats_;
   long steps_done_ = 0;
+  NominalOverride nominal_override_;
+  std::vector<double> override_buf_;  // (n x 2)
   std::unique_ptr<Impl> impl_;
 };
 

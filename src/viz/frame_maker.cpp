@@ -185,8 +185,8 @@ render::PngMetadata FrameMaker::metadata(const RecordedStep& step) const {
           {"flockbox.t", t}};
 }
 
-void FrameMaker::write(const RecordedStep& step, const std::filesystem::path& path, render::Renderer& renderer,
-                       const std::string& title) const {
+render::Image FrameMaker::image(const RecordedStep& step, render::Renderer& renderer, const std::string& title,
+                                int width, int height) const {
   render::FrameStyle style = render::DefaultFrameStyle();
   style.show_heatmap = opt_.heatmap;
   style.show_contours = opt_.heatmap && opt_.contours;
@@ -195,9 +195,14 @@ void FrameMaker::write(const RecordedStep& step, const std::filesystem::path& pa
   for (const auto& g : step.grad_diff) longest = std::max(longest, g.norm());
   style.gradient_scale = opt_.gradient_scale > 0 ? opt_.gradient_scale
                                                   : (longest > 0 ? 0.08 * camera_.width() / longest : 1.0);
-  const render::Scene scene = render::build_frame_scene(frame(step, title), opt_.width, opt_.height, style);
-  const render::Image img = renderer.render(scene);
-  render::write_png(path.string(), img, metadata(step));
+  const render::Scene scene = render::build_frame_scene(frame(step, title), width > 0 ? width : opt_.width,
+                                                        height > 0 ? height : opt_.height, style);
+  return renderer.render(scene);
+}
+
+void FrameMaker::write(const RecordedStep& step, const std::filesystem::path& path, render::Renderer& renderer,
+                       const std::string& title) const {
+  render::write_png(path.string(), image(step, renderer, title), metadata(step));
 }
 
 }  // namespace flockbox::viz

@@ -47,6 +47,9 @@ class FrameMaker {
   /// Fixes the camera to fit these steps (trajectories) plus obstacles and source.
   void fit_camera(const std::vector<RecordedStep>& steps);
   render::FrameData frame(const RecordedStep& step, const std::string& title = "") const;
+  /// Renders the frame (RGBA8); width/height 0 = the options' size.
+  render::Image image(const RecordedStep& step, render::Renderer& renderer, const std::string& title = "",
+                      int width = 0, int height = 0) const;
   /// Renders and writes a PNG with metadata (scenario, seed, step, t, version) atomically.
   void write(const RecordedStep& step, const std::filesystem::path& path, render::Renderer& renderer,
              const std::string& title = "") const;

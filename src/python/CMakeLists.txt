@@ -1,0 +1,20 @@
+# The Python module: build/python/flockbox/ (the compiled _flockbox plus the package files), importable
+# with PYTHONPATH=build/python (docs/python.md). It links the same layer libraries as the CLI.
+file(GLOB FLOCKBOX_python_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+pybind11_add_module(_flockbox MODULE NO_EXTRAS ${FLOCKBOX_python_SOURCES})
+target_link_libraries(_flockbox PRIVATE flockbox_app flockbox_warnings)
+set(FLOCKBOX_PYTHON_PACKAGE_DIR ${PROJECT_BINARY_DIR}/python/flockbox)
+set_target_properties(_flockbox PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${FLOCKBOX_PYTHON_PACKAGE_DIR})
+
+# The pure-Python part of the package and its type stubs, copied next to the extension.
+file(GLOB FLOCKBOX_python_PACKAGE_FILES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/flockbox/*)
+set(FLOCKBOX_python_PACKAGE_OUTPUTS)
+foreach(f ${FLOCKBOX_python_PACKAGE_FILES})
+  get_filename_component(name ${f} NAME)
+  add_custom_command(OUTPUT ${FLOCKBOX_PYTHON_PACKAGE_DIR}/${name}
+                     COMMAND ${CMAKE_COMMAND} -E copy_if_different ${f} ${FLOCKBOX_PYTHON_PACKAGE_DIR}/${name}
+                     DEPENDS ${f})
+  list(APPEND FLOCKBOX_python_PACKAGE_OUTPUTS ${FLOCKBOX_PYTHON_PACKAGE_DIR}/${name})
+endforeach()
+add_custom_target(flockbox_python_package ALL DEPENDS ${FLOCKBOX_python_PACKAGE_OUTPUTS})
+add_dependencies(_flockbox flockbox_python_package)

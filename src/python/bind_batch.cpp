@@ -1,0 +1,212 @@
+// flockbox.BatchSimulation: B independent simulations stepped on a thread pool, stacked arrays, and
+// the Gymnasium reset/step return conventions (without depending on Gymnasium).
+#include <pybind11/numpy.h>
+#include <pybind11/stl.h>
+
+#include <algorithm>
+#include <thread>
+
+#include "field/signal_field.hpp"
+#include "python/arrays.hpp"
+#include "python/bindings.hpp"
+#include "python/py_json.hpp"
+#include "python/sim_handle.hpp"
+#include "python/thread_pool.hpp"
+#include "world/world.hpp"
+
+namespace py = pybind11;
+
+namespace flockbox::python {
+namespace {
+
+struct PyBatch {
+  PyScenario base;
+  std::vector<unsigned long long> seeds;        // (B)
+  std::vector<std::unique_ptr<SimHandle>> sims;  // (B)
+  std::unique_ptr<ThreadPool> pool;
+  int n = 0;
+
+  py::ssize_t size() const { return static_cast<py::ssize_t>(sims.size()); }
+
+  // (Re)builds members `which` with their seeds, in parallel, without the GIL.
+  void build(const std::vector<int>& which) {
+    py::gil_scoped_release nogil;
+    pool->parallel_for(static_cast<int>(which.size()), [&](int k) {
+      const int b = which[static_cast<size_t>(k)];
+      const PyScenario s = with_seed(base, seeds[static_cast<size_t>(b)]);
+      sims[static_cast<size_t>(b)] = std::make_unique<SimHandle>(*s.model, std::nullopt, false);
+    });
+  }
+
+  // (B x n x d) stacked export of one per-member array.
+  template <class T, class F>
+  py::array_t<T> stacked(py::ssize_t d, F&& f) const {
+    std::vector<py::ssize_t> shape{size(), n};
+    if (d > 1) shape.push_back(d);
+    return make_array<T>(shape, [&](T* p) {
+      for (size_t b = 0; b < sims.size(); ++b) f(*sims[b], p + b * static_cast<size_t>(n) * static_cast<size_t>(d));
+    });
+  }
+
+  py::dict obs() const {
+    py::dict o;
+    o["positions"] = stacked<double>(2, [](const SimHandle& h, double* p) { h.positions(p); });
+    o["headings"] = stacked<double>(1, [](const SimHandle& h, double* p) { h.headings(p); });
+    o["speeds"] = stacked<double>(1, [](const SimHandle& h, double* p) { h.speeds(p); });
+    o["gradients"] = stacked<double>(2, [](const SimHandle& h, double* p) { h.gradients(p); });
+    return o;
+  }
+
+  // Leader distance to the source now (m), per member.
+  std::vector<double> leader_distance() const {
+    std::vector<double> d;
+    for (const auto& h : sims) {
+      const Simulation& s = h->sim();
+      d.push_back((s.world().agent(s.scenario().leader).position - s.field().source()).norm());
+    }
+    return d;
+  }
+
+  py::dict info() const {
+    const auto dist = leader_distance();
+    py::dict i;
+    i["leader_distance"] = py::array_t<double>(static_cast<py::ssize_t>(dist.size()), dist.data());
+    std::vector<long> contacts, steps;
+    std::vector<double> gap;
+    std::vector<unsigned long long> seed = seeds;
+    for (const auto& h : sims) {
+      contacts.push_back(h->sim().world().contacts().agent_agent_begins);
+      steps.push_back(h->steps_done());
+      gap.push_back(h->sim().world().min_agent_surface_gap());
+    }
+    i["agent_agent_contacts"] = py::array_t<long>(static_cast<py::ssize_t>(contacts.size()), contacts.data());
+    i["min_surface_gap"] = py::array_t<double>(static_cast<py::ssize_t>(gap.size()), gap.data());
+    i["step_index"] = py::array_t<long>(static_cast<py::ssize_t>(steps.size()), steps.data());
+    i["seed"] = py::array_t<unsigned long long>(static_cast<py::ssize_t>(seed.size()), seed.data());
+    return i;
+  }
+};
+
+PyBatch make_batch(const PyScenario& scenario, std::vector<unsigned long long> seeds, std::optional<int> threads) {
+  if (seeds.empty()) throw py::value_error("BatchSimulation: seeds is empty, need at least one");
+  PyBatch b;
+  b.base = scenario;
+  b.n = scenario.model->n;
+  b.seeds = std::move(seeds);
+  b.sims.resize(b.seeds.size());
+  const int hw = std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  const int t = threads ? *threads : std::min(hw, static_cast<int>(b.seeds.size()));
+  if (t < 1) throw py::value_error("BatchSimulation: threads = " + std::to_string(t) + ", need >= 1");
+  b.pool = std::make_unique<ThreadPool>(t);
+  std::vector<int> all(b.seeds.size());
+  for (size_t k = 0; k < all.size(); ++k) all[k] = static_cast<int>(k);
+  b.build(all);
+  return b;
+}
+
+py::tuple reset(PyBatch& b, py::object seed, std::optional<int> index) {
+  std::vector<int> which;
+  if (index) {
+    if (*index < 0 || *index >= b.size())
+      throw py::index_error("reset: index " + std::to_string(*index) + " outside [0, " + std::to_string(b.size()) + ")");
+    which.push_back(*index);
+    if (!seed.is_none()) b.seeds[static_cast<size_t>(*index)] = seed.cast<unsigned long long>();
+  } else {
+    for (int k = 0; k < b.size(); ++k) which.push_back(k);
+    if (py::isinstance<py::int_>(seed)) {
+      // Gymnasium's vector convention: one int seeds member k with seed + k.
+      const auto s0 = seed.cast<unsigned long long>();
+      for (size_t k = 0; k < b.seeds.size(); ++k) b.seeds[k] = s0 + k;
+    } else if (!seed.is_none()) {
+      const auto list = seed.cast<std::vector<unsigned long long>>();
+      if (static_cast<py::ssize_t>(list.size()) != b.size())
+        throw py::value_error("reset: " + std::to_string(list.size()) + " seeds for " + std::to_string(b.size()) + " members");
+      b.seeds = list;
+    }
+  }
+  b.build(which);
+  return py::make_tuple(b.obs(), b.info());
+}
+
+py::tuple step(PyBatch& b, py::object actions, long k) {
+  if (k < 0) throw py::value_error("step: k = " + std::to_string(k) + ", need >= 0");
+  DoubleArray a;
+  const bool have = !actions.is_none();
+  if (have) a = checked_commands(actions, {b.size(), b.n, 2}, "actions");
+  {
+    py::gil_scoped_release nogil;
+    const double* base = have ? a.data() : nullptr;
+    const size_t stride = 2 * static_cast<size_t>(b.n);
+    b.pool->parallel_for(static_cast<int>(b.size()), [&](int m) {
+      const auto span = base ? std::span<const double>(base + static_cast<size_t>(m) * stride, stride) : std::span<const double>{};
+      b.sims[static_cast<size_t>(m)]->step(k, span);
+    });
+  }
+  const auto dist = b.leader_distance();
+  py::array_t<double> reward(b.size());
+  py::array_t<bool> terminated(b.size()), truncated(b.size());
+  for (py::ssize_t m = 0; m < b.size(); ++m) {
+    const Simulation& s = b.sims[static_cast<size_t>(m)]->sim();
+    reward.mutable_data()[m] = -dist[static_cast<size_t>(m)];
+    const bool reached = s.stats().time_to_source >= 0;
+    terminated.mutable_data()[m] = reached;
+    truncated.mutable_data()[m] = !reached && s.done();
+  }
+  return py::make_tuple(b.obs(), reward, terminated, truncated, b.info());
+}
+
+}  // namespace
+
+void bind_batch(py::module_& m) {
+  py::class_<PyBatch>(m, "BatchSimulation", R"doc(
+B independent simulations of one scenario with different seeds, stepped together in C++ on a
+thread pool (the GIL is released). Member b equals Simulation(scenario.with_seed(seeds[b])) step for
+step. Arrays are stacked: (B, n, 2), (B, n).
+
+reset() and step() follow Gymnasium's conventions without importing it:
+  obs, info = batch.reset(seed=None)
+  obs, reward, terminated, truncated, info = batch.step(actions)
+obs = {"positions": (B, n, 2) m, "headings": (B, n) rad, "speeds": (B, n) m/s,
+       "gradients": (B, n, 2) signal/m}, the bodies now; reward (B,) = -(leader's distance to the
+source, m); terminated (B,) bool = the leader has reached the source; truncated (B,) bool = the
+scenario's steps are used up without it. Members are not reset automatically.)doc")
+      .def(py::init(&make_batch), py::arg("scenario"), py::kw_only(), py::arg("seeds"), py::arg("threads") = py::none(),
+           "scenario: a Scenario; seeds: one seed per member (B = len(seeds)); threads: pool size "
+           "(default min(B, cores)).")
+      .def("__len__", &PyBatch::size)
+      .def_property_readonly("size", &PyBatch::size, "B, the number of members")
+      .def_property_readonly("n", [](const PyBatch& b) { return b.n; }, "agents per member")
+      .def_property_readonly("threads", [](const PyBatch& b) { return b.pool->threads(); })
+      .def_property_readonly("seeds", [](const PyBatch& b) { return b.seeds; })
+      .def("reset", &reset, py::arg("seed") = py::none(), py::kw_only(), py::arg("index") = py::none(), R"doc(
+Rebuild members from the scenario: all of them, or only member `index`. seed: None keeps each
+member's seed; an int gives member k seed + k (with index: that member gets the int); a list gives
+one seed per member. Returns (obs, info).)doc")
+      .def("step", &step, py::arg("actions") = py::none(), py::kw_only(), py::arg("k") = 1, R"doc(
+Advance every member k steps. actions: (B, n, 2) float64 (v m/s, omega rad/s) replacing the paper's
+nominal laws in every member (the scenario's safety filter still applies), or None for the paper's
+laws. Returns (obs, reward, terminated, truncated, info).)doc")
+      .def_property_readonly("positions", [](const PyBatch& b) {
+        return b.stacked<double>(2, [](const SimHandle& h, double* p) { h.positions(p); }); }, "(B, n, 2) m")
+      .def_property_readonly("headings", [](const PyBatch& b) {
+        return b.stacked<double>(1, [](const SimHandle& h, double* p) { h.headings(p); }); }, "(B, n) rad")
+      .def_property_readonly("speeds", [](const PyBatch& b) {
+        return b.stacked<double>(1, [](const SimHandle& h, double* p) { h.speeds(p); }); }, "(B, n) m/s")
+      .def_property_readonly("gradients", [](const PyBatch& b) {
+        return b.stacked<double>(2, [](const SimHandle& h, double* p) { h.gradients(p); }); }, "(B, n, 2) signal/m")
+      .def_property_readonly("nominal_commands", [](const PyBatch& b) {
+        return b.stacked<double>(2, [](const SimHandle& h, double* p) { h.nominal_commands(p); }); },
+        "(B, n, 2) last step's (v m/s, omega rad/s)")
+      .def_property_readonly("filtered_commands", [](const PyBatch& b) {
+        return b.stacked<double>(2, [](const SimHandle& h, double* p) { h.filtered_commands(p); }); },
+        "(B, n, 2) last step's applied (a m/s^2, omega rad/s)")
+      .def_property_readonly("filter_status", [](const PyBatch& b) {
+        return b.stacked<std::int32_t>(1, [](const SimHandle& h, std::int32_t* p) { h.filter_status(p); }); },
+        "(B, n) int32 last step's QP status")
+      .def("summaries", [](PyBatch& b) {
+        py::list l;
+        for (auto& h : b.sims) l.append(from_json(h->summary()));
+        return l; }, "summary.json of each member's run so far (list of B dicts)");
+}
+
+}  // namespace flockbox::python

@@ -1,0 +1,184 @@
+// flockbox.run (the CLI's `flockbox run`), flockbox.read_run, flockbox.render, flockbox.save_png.
+#include <pybind11/numpy.h>
+#include <pybind11/stl.h>
+#include <pybind11/stl/filesystem.h>
+
+#include <fstream>
+#include <map>
+
+#include "app/commands.hpp"
+#include "io/csv.hpp"
+#include "python/arrays.hpp"
+#include "python/bindings.hpp"
+#include "python/py_json.hpp"
+#include "python/sim_handle.hpp"
+#include "render/png_writer.hpp"
+
+namespace py = pybind11;
+namespace fs = std::filesystem;
+
+namespace flockbox::python {
+namespace {
+
+nlohmann::json read_json_file(const fs::path& p) {
+  std::ifstream in(p);
+  if (!in) throw std::runtime_error("read_run: cannot open " + p.string());
+  return nlohmann::json::parse(in);
+}
+
+py::dict run(const std::string& scenario, const fs::path& out, std::optional<unsigned long long> seed,
+             std::optional<long> steps, std::optional<py::dict> overrides, bool frames, int every,
+             std::pair<int, int> size, bool video, bool trace, bool plots, bool quiet) {
+  RunCommand cmd;
+  cmd.scenario = scenario;
+  cmd.out = out.string();
+  cmd.seed = seed;
+  cmd.steps = steps;
+  if (overrides)
+    for (auto kv : *overrides)  // --set key=value, the value as JSON
+      cmd.overrides.push_back(std::string(py::str(kv.first)) + "=" + to_json(kv.second, py::str(kv.first)).dump());
+  cmd.frames = frames;
+  cmd.frame_every = every;
+  cmd.size = std::to_string(size.first) + "x" + std::to_string(size.second);
+  cmd.video = video;
+  cmd.no_trace = !trace;
+  cmd.no_plots = !plots;
+  cmd.quiet = quiet;
+  {
+    py::gil_scoped_release nogil;
+    run_command(cmd);
+  }
+  return from_json(read_json_file(out / "summary.json"));
+}
+
+struct RunData {
+  fs::path dir;
+  py::object scenario, summary;
+  py::dict agents, edges;
+  py::ssize_t n = 0, recorded = 0;
+};
+
+// Numeric columns of a trace CSV; `per_agent` reshapes each to (S, n). String columns are skipped.
+py::dict columns(const CsvTable& t, py::ssize_t n_per_row_group) {
+  py::dict d;
+  const auto rows = static_cast<py::ssize_t>(t.rows.size());
+  for (size_t c = 0; c < t.header.size(); ++c) {
+    if (t.header[c] == "role") continue;  // leader/follower: the scenario's leader index says it
+    std::vector<py::ssize_t> shape{rows};
+    if (n_per_row_group > 0) shape = {rows / n_per_row_group, n_per_row_group};
+    d[py::str(t.header[c])] = make_array<double>(shape, [&](double* p) {
+      for (py::ssize_t r = 0; r < rows; ++r) p[r] = to_double(t.rows[static_cast<size_t>(r)][c]);
+    });
+  }
+  return d;
+}
+
+RunData read_run(const fs::path& dir) {
+  RunData r;
+  r.dir = dir;
+  const nlohmann::json sc = read_json_file(dir / "scenario.resolved.json");
+  r.scenario = from_json(sc);
+  r.summary = fs::exists(dir / "summary.json") ? from_json(read_json_file(dir / "summary.json")) : py::none();
+  CsvTable agents, edges;
+  {
+    py::gil_scoped_release nogil;
+    agents = read_csv((dir / "trace" / "agents.csv").string());
+    edges = read_csv((dir / "trace" / "edges.csv").string());
+  }
+  r.n = sc.at("agents").at("count").get<py::ssize_t>();
+  if (r.n <= 0 || agents.rows.size() % static_cast<size_t>(r.n) != 0)
+    throw std::runtime_error("read_run: " + agents.source + " has " + std::to_string(agents.rows.size()) +
+                             " rows, not a multiple of agents.count = " + std::to_string(r.n));
+  r.recorded = static_cast<py::ssize_t>(agents.rows.size()) / r.n;
+  r.agents = columns(agents, r.n);
+  r.edges = columns(edges, 0);
+  return r;
+}
+
+py::array_t<std::uint8_t> to_array(const render::Image& img) {
+  return make_array<std::uint8_t>({img.height, img.width, 3}, [&](std::uint8_t* p) {
+    const size_t count = static_cast<size_t>(img.width) * static_cast<size_t>(img.height);
+    for (size_t k = 0; k < count; ++k)
+      for (int c = 0; c < 3; ++c) p[3 * k + static_cast<size_t>(c)] = img.pixels[4 * k + static_cast<size_t>(c)];
+  });
+}
+
+void save_png(py::array_t<std::uint8_t, py::array::c_style | py::array::forcecast> a, const fs::path& path) {
+  if (a.ndim() != 3 || (a.shape(2) != 3 && a.shape(2) != 4))
+    throw py::value_error("save_png: image must be (H, W, 3) or (H, W, 4) uint8");
+  const int h = static_cast<int>(a.shape(0)), w = static_cast<int>(a.shape(1)), ch = static_cast<int>(a.shape(2));
+  render::Image img(w, h);
+  for (size_t k = 0; k < static_cast<size_t>(w) * static_cast<size_t>(h); ++k)
+    for (int c = 0; c < 4; ++c)
+      img.pixels[4 * k + static_cast<size_t>(c)] = c < ch ? a.data()[static_cast<size_t>(ch) * k + static_cast<size_t>(c)] : 255;
+  render::write_png(path.string(), img);
+}
+
+}  // namespace
+
+void bind_run(py::module_& m) {
+  m.def("run", &run, py::arg("scenario"), py::kw_only(), py::arg("out"), py::arg("seed") = py::none(),
+        py::arg("steps") = py::none(), py::arg("overrides") = py::none(), py::arg("frames") = false,
+        py::arg("every") = 0, py::arg("size") = std::pair<int, int>{800, 800}, py::arg("video") = false,
+        py::arg("trace") = true, py::arg("plots") = true, py::arg("quiet") = true, R"doc(
+``flockbox run`` from Python (the same C++ entry point): simulate the scenario file and write the run
+folder `out` (scenario.resolved.json, trace/, frames/, final.png, plots/, summary.json).
+
+seed, steps, overrides ({"dotted.key": value}) as --seed, --steps, --set; frames, every, size (W, H),
+video as --frames, --every, --size, --video; trace=False / plots=False as --no-trace / --no-plots;
+quiet=False prints progress and the summary. Returns summary.json as a dict. A bad scenario raises
+ScenarioError before anything is written.)doc");
+
+  py::class_<RunData>(m, "RunData", R"doc(
+A run folder read back (read_run). S recorded steps, n agents, R edge rows.
+
+agents: {column: (S, n) float64} for every numeric column of trace/agents.csv (docs/outputs.md),
+  e.g. agents["x"], agents["v"], agents["a_cmd"], agents["step"], agents["t"].
+edges: {column: (R,) float64} for every column of trace/edges.csv (one row per directed edge and
+  recorded step: step, t, i, j, mu_ij, d_ij, h_ij, gamma_ij, ...).
+scenario: scenario.resolved.json as a dict; summary: summary.json as a dict (None for an unfinished run).)doc")
+      .def_readonly("dir", &RunData::dir)
+      .def_readonly("scenario", &RunData::scenario)
+      .def_readonly("summary", &RunData::summary)
+      .def_readonly("agents", &RunData::agents)
+      .def_readonly("edges", &RunData::edges)
+      .def_readonly("n", &RunData::n)
+      .def_readonly("recorded_steps", &RunData::recorded, "S, the number of recorded steps")
+      .def_property_readonly("t", [](const RunData& r) { return r.agents["t"].attr("__getitem__")(py::make_tuple(py::slice(0, r.recorded, 1), 0)); },
+                             "(S,) s: time of each recorded step")
+      .def_property_readonly("positions", [](const RunData& r) {
+        return py::module_::import("numpy").attr("stack")(py::make_tuple(r.agents["x"], r.agents["y"]), py::arg("axis") = -1); },
+        "(S, n, 2) m")
+      .def("__repr__", [](const RunData& r) {
+        return "<flockbox.RunData '" + r.dir.string() + "' S=" + std::to_string(r.recorded) + " n=" + std::to_string(r.n) + ">"; });
+  m.def("read_run", &read_run, py::arg("dir"), "Read a run folder (flockbox run / flockbox.run / a Simulation's trace_dir "
+        "with scenario.resolved.json) into NumPy arrays: a RunData.");
+
+  m.def("render", [](py::handle sim, std::pair<int, int> size, const std::string& title) {
+          if (size.first < 16 || size.second < 16 || size.first > 8192 || size.second > 8192)
+            throw py::value_error("render: size (" + std::to_string(size.first) + ", " + std::to_string(size.second) +
+                                  "): width and height must be in [16, 8192]");
+          SimHandle& h = handle_of(sim);
+          render::Image img;
+          {
+            py::gil_scoped_release nogil;
+            img = h.render(size.first, size.second, title);
+          }
+          return to_array(img);
+        },
+        py::arg("sim"), py::kw_only(), py::arg("size") = std::pair<int, int>{800, 800}, py::arg("title") = "", R"doc(
+The frame ``flockbox run --frames`` draws for the simulation's last step (OSMesa): agents at their
+true radius, trails, edges (CBF-active ones highlighted), headings, gradient-difference arrows,
+obstacles, the source and the field's heat map. size = (W, H) px. Returns (H, W, 3) uint8.)doc");
+  m.def("read_png", [](const fs::path& path) {
+          const render::Image img = render::read_png(path.string());
+          return make_array<std::uint8_t>({img.height, img.width, 4}, [&](std::uint8_t* p) {
+            std::copy(img.pixels.begin(), img.pixels.end(), p);
+          });
+        },
+        py::arg("path"), "Read a PNG (8 or 16 bit) as an (H, W, 4) uint8 RGBA array.");
+  m.def("save_png", &save_png, py::arg("image"), py::arg("path"),
+        "Write an (H, W, 3) or (H, W, 4) uint8 image as PNG (atomically: temporary file, then rename).");
+}
+
+}  // namespace flockbox::python

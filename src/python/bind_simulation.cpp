@@ -1,0 +1,160 @@
+// flockbox.Simulation: stepping (GIL released), state as NumPy arrays, user controllers.
+#include <pybind11/functional.h>
+#include <pybind11/numpy.h>
+#include <pybind11/stl.h>
+#include <pybind11/stl/filesystem.h>
+
+#include "python/arrays.hpp"
+#include "python/bindings.hpp"
+#include "python/py_json.hpp"
+#include "python/sim_handle.hpp"
+#include "world/world.hpp"
+
+namespace py = pybind11;
+
+namespace flockbox::python {
+namespace {
+
+struct PySimulation {
+  PyScenario scenario;
+  std::unique_ptr<SimHandle> handle;
+};
+
+py::tuple last_commands(const SimHandle& h) {
+  const py::ssize_t n = h.n();
+  return py::make_tuple(make_array<double>({n, 2}, [&](double* p) { h.filtered_commands(p); }),
+                        make_array<std::int32_t>({n}, [&](std::int32_t* p) { h.filter_status(p); }));
+}
+
+py::tuple step(py::object self, long k, py::object nominal, py::object controller) {
+  auto& s = self.cast<PySimulation&>();
+  SimHandle& h = *s.handle;
+  const py::ssize_t n = h.n();
+  if (k < 0) throw py::value_error("step: k = " + std::to_string(k) + ", need >= 0");
+  if (!nominal.is_none() && !controller.is_none()) throw py::value_error("step: give nominal or controller, not both");
+  if (!nominal.is_none()) {
+    const DoubleArray a = checked_commands(nominal, {n, 2}, "nominal");
+    py::gil_scoped_release nogil;
+    h.step(k, std::span<const double>(a.data(), static_cast<size_t>(a.size())));
+  } else if (!controller.is_none()) {
+    // Called inside each step, after the laws and before the filter: the GIL is taken back for it.
+    const Simulation::NominalOverride hook = [&](const SimData&, std::span<double> vw) {
+      py::gil_scoped_acquire gil;
+      const DoubleArray a = checked_commands(controller(self), {n, 2}, "controller(sim)");
+      std::copy(a.data(), a.data() + a.size(), vw.begin());
+    };
+    py::gil_scoped_release nogil;
+    h.step(k, {}, hook);
+  } else {
+    py::gil_scoped_release nogil;
+    h.step(k);
+  }
+  return last_commands(h);
+}
+
+}  // namespace
+
+void bind_simulation(py::module_& m) {
+  py::class_<PySimulation>(m, "Simulation", R"doc(
+One run of a scenario: the C++ step (sense -> graph -> nominal law -> safety filter -> actuate ->
+Box2D -> record) driven from Python.
+
+State arrays (positions, headings, speeds, gradients) are the bodies *now*: before the first step,
+the initial state. Command, status and edge arrays are the decisions of the *last* step taken.
+Every property returns a fresh array (float64 unless stated).)doc")
+      .def(py::init([](const PyScenario& sc, std::optional<std::filesystem::path> trace_dir, bool trails) {
+             PySimulation s{sc, nullptr};
+             s.handle = std::make_unique<SimHandle>(*sc.model, trace_dir, trails);
+             return s;
+           }),
+           py::arg("scenario"), py::kw_only(), py::arg("trace_dir") = py::none(), py::arg("trails") = true, R"doc(
+scenario: a Scenario from load_scenario().
+trace_dir: if given, trace/agents.csv and trace/edges.csv are written there, the same rows as
+  ``flockbox run`` (finish them with finish_trace()).
+trails: keep each step's positions for render()'s trails (memory n x steps).)doc")
+      .def("step", &step, py::arg("k") = 1, py::kw_only(), py::arg("nominal") = py::none(),
+           py::arg("controller") = py::none(), R"doc(
+Advance k steps of dt (the GIL is released while C++ runs).
+
+nominal: (n, 2) array of (v m/s, omega rad/s) replacing the paper's nominal laws in each of the k
+  steps; the scenario's safety filter still filters it (with the filter off it is applied as is).
+controller: callable controller(sim) -> (n, 2) array, called inside every step after the laws and
+  before the filter; during the call the state arrays are the step's sensed state and
+  nominal_commands are the paper's laws' commands for it.
+
+Returns (filtered_commands, filter_status) of the last step: (n, 2) float64 (a m/s^2, omega rad/s)
+and (n,) int32; compare with nominal_commands / nominal_accel to see what the filter changed.)doc")
+      .def_property_readonly("t", [](const PySimulation& s) { return static_cast<double>(s.handle->steps_done()) * s.handle->sim().scenario().dt; },
+                             "current time (s) = step_index * dt")
+      .def_property_readonly("step_index", [](const PySimulation& s) { return s.handle->steps_done(); }, "steps taken")
+      .def_property_readonly("done", [](const PySimulation& s) { return s.handle->sim().done(); },
+                             "step_index >= scenario.steps (stepping further is allowed)")
+      .def_property_readonly("n", [](const PySimulation& s) { return s.handle->n(); })
+      .def_property_readonly("scenario", [](const PySimulation& s) { return s.scenario; })
+      .def_property_readonly("positions", [](const PySimulation& s) {
+        return make_array<double>({s.handle->n(), 2}, [&](double* p) { s.handle->positions(p); }); },
+        "(n, 2) m: body centres now")
+      .def_property_readonly("headings", [](const PySimulation& s) {
+        return make_array<double>({s.handle->n()}, [&](double* p) { s.handle->headings(p); }); },
+        "(n,) rad in (-pi, pi]: headings now")
+      .def_property_readonly("speeds", [](const PySimulation& s) {
+        return make_array<double>({s.handle->n()}, [&](double* p) { s.handle->speeds(p); }); },
+        "(n,) m/s: signed forward speeds now, <velocity, o(theta)>")
+      .def_property_readonly("gradients", [](const PySimulation& s) {
+        return make_array<double>({s.handle->n(), 2}, [&](double* p) { s.handle->gradients(p); }); },
+        "(n, 2) signal/m: the field's gradient at the positions now (noise-free)")
+      .def_property_readonly("nominal_commands", [](const PySimulation& s) {
+        return make_array<double>({s.handle->n(), 2}, [&](double* p) { s.handle->nominal_commands(p); }); },
+        "(n, 2): last step's nominal (v m/s, omega rad/s), the paper's laws or yours")
+      .def_property_readonly("nominal_accel", [](const PySimulation& s) {
+        return make_array<double>({s.handle->n()}, [&](double* p) { s.handle->nominal_accel(p); }); },
+        "(n,) m/s^2: last step's a_nom = k_a (v_nom - v), what the filter receives")
+      .def_property_readonly("filtered_commands", [](const PySimulation& s) {
+        return make_array<double>({s.handle->n(), 2}, [&](double* p) { s.handle->filtered_commands(p); }); },
+        "(n, 2): last step's applied (a m/s^2, omega rad/s); = (a_nom, omega_nom) with the filter off")
+      .def_property_readonly("filter_status", [](const PySimulation& s) {
+        return make_array<std::int32_t>({s.handle->n()}, [&](std::int32_t* p) { s.handle->filter_status(p); }); },
+        "(n,) int32: last step's QP status per agent (0 optimal, 1 infeasible, 2 max iterations, 3 invalid input)")
+      .def_property_readonly("filter_active", [](const PySimulation& s) {
+        return make_array<std::int32_t>({s.handle->n()}, [&](std::int32_t* p) { s.handle->filter_active(p); }); },
+        "(n,) int32: last step's binding constraint rows per agent (0: the filter left the command alone)")
+      .def_property_readonly("edges", [](const PySimulation& s) {
+        const py::ssize_t e = s.handle->edge_count();
+        std::vector<double> mu(static_cast<size_t>(e)), h(static_cast<size_t>(e));
+        return make_array<std::int32_t>({e, 2}, [&](std::int32_t* p) { s.handle->edges(p, mu.data(), h.data()); }); },
+        "(E, 2) int32: last step's directed edges (i, j), i's view of neighbour j (both directions listed)")
+      .def_property_readonly("mu", [](const PySimulation& s) {
+        const py::ssize_t e = s.handle->edge_count();
+        std::vector<std::int32_t> ij(2 * static_cast<size_t>(e));
+        std::vector<double> h(static_cast<size_t>(e));
+        return make_array<double>({e}, [&](double* p) { s.handle->edges(ij.data(), p, h.data()); }); },
+        "(E,) signal/m: mu_ij = |grad J_j - grad J_i| per edge")
+      .def_property_readonly("h", [](const PySimulation& s) {
+        const py::ssize_t e = s.handle->edge_count();
+        std::vector<std::int32_t> ij(2 * static_cast<size_t>(e));
+        std::vector<double> mu(static_cast<size_t>(e));
+        return make_array<double>({e}, [&](double* p) { s.handle->edges(ij.data(), mu.data(), p); }); },
+        "(E,) ZCBF value h_ij per edge (eq:hij)")
+      .def("contacts", [](const PySimulation& s) {
+        const ContactStats c = s.handle->sim().world().contacts();
+        py::dict d;
+        d["agent_agent"] = c.agent_agent_begins;
+        d["agent_obstacle"] = c.agent_obstacle_begins;
+        d["touching_agent_pairs"] = s.handle->sim().world().touching_agent_pairs();
+        d["min_surface_gap"] = s.handle->sim().world().min_agent_surface_gap();
+        return d; },
+        "Box2D contact counts since the start: {'agent_agent', 'agent_obstacle' (begin events), "
+        "'touching_agent_pairs' (now), 'min_surface_gap' (m, now)}")
+      .def("summary", [](PySimulation& s) { return from_json(s.handle->summary()); },
+           "summary.json of the run so far (docs/outputs.md); trace_hash is '' until finish_trace().")
+      .def("finish_trace", [](PySimulation& s) { return s.handle->finish_trace(); },
+           "Write the last row if needed, move the trace files into place; returns the trace hash "
+           "(16 hex digits, summary.json's trace_hash for the same scenario and seed).")
+      .def("__repr__", [](const PySimulation& s) {
+        return "<flockbox.Simulation '" + s.scenario.model->name + "' step " + std::to_string(s.handle->steps_done()) + ">"; });
+}
+
+// Used by render() (bind_run.cpp).
+SimHandle& handle_of(py::handle sim) { return *sim.cast<PySimulation&>().handle; }
+
+}  // namespace flockbox::python

@@ -1,0 +1,160 @@
+# Type stubs for the flockbox Python module (the compiled _flockbox, re-exported). Shapes in comments:
+# n agents, E directed edges, B batch members, S recorded steps, R edge rows.
+from os import PathLike
+from typing import Any, Callable, Mapping, Sequence
+
+import numpy as np
+import numpy.typing as npt
+
+__version__: str
+
+F64 = npt.NDArray[np.float64]
+I32 = npt.NDArray[np.int32]
+
+class ScenarioError(ValueError):
+    """A bad scenario: the CLI's one-line message (file, key, value, rule)."""
+
+class Scenario:
+    @property
+    def name(self) -> str: ...
+    @property
+    def n(self) -> int: ...
+    @property
+    def leader(self) -> int: ...
+    @property
+    def dt(self) -> float: ...  # s
+    @property
+    def steps(self) -> int: ...
+    @property
+    def seed(self) -> int: ...
+    @property
+    def filter(self) -> str: ...  # "off" | "paper" | "flockbox"
+    @property
+    def source(self) -> str: ...
+    @property
+    def initial_positions(self) -> F64: ...  # (n, 2) m
+    def to_dict(self) -> dict[str, Any]: ...
+    def with_seed(self, seed: int) -> Scenario: ...
+
+def load_scenario(
+    source: str | PathLike[str] | Mapping[str, Any],
+    *,
+    seed: int | None = None,
+    steps: int | None = None,
+    overrides: Mapping[str, Any] | None = None,
+) -> Scenario: ...
+def bench_scene(n: int, filter: str = "flockbox", steps: int = 1000) -> dict[str, Any]: ...
+
+class Simulation:
+    def __init__(self, scenario: Scenario, *, trace_dir: str | PathLike[str] | None = None, trails: bool = True) -> None: ...
+    def step(
+        self,
+        k: int = 1,
+        *,
+        nominal: npt.ArrayLike | None = None,  # (n, 2): v m/s, omega rad/s
+        controller: Callable[[Simulation], npt.ArrayLike] | None = None,  # -> (n, 2)
+    ) -> tuple[F64, I32]: ...  # filtered commands (n, 2) a m/s^2, omega rad/s; status (n,)
+    @property
+    def t(self) -> float: ...  # s
+    @property
+    def step_index(self) -> int: ...
+    @property
+    def done(self) -> bool: ...
+    @property
+    def n(self) -> int: ...
+    @property
+    def scenario(self) -> Scenario: ...
+    @property
+    def positions(self) -> F64: ...  # (n, 2) m
+    @property
+    def headings(self) -> F64: ...  # (n,) rad
+    @property
+    def speeds(self) -> F64: ...  # (n,) m/s
+    @property
+    def gradients(self) -> F64: ...  # (n, 2) signal/m
+    @property
+    def nominal_commands(self) -> F64: ...  # (n, 2) v m/s, omega rad/s
+    @property
+    def nominal_accel(self) -> F64: ...  # (n,) m/s^2
+    @property
+    def filtered_commands(self) -> F64: ...  # (n, 2) a m/s^2, omega rad/s
+    @property
+    def filter_status(self) -> I32: ...  # (n,)
+    @property
+    def filter_active(self) -> I32: ...  # (n,)
+    @property
+    def edges(self) -> I32: ...  # (E, 2)
+    @property
+    def mu(self) -> F64: ...  # (E,) signal/m
+    @property
+    def h(self) -> F64: ...  # (E,)
+    def contacts(self) -> dict[str, float]: ...
+    def summary(self) -> dict[str, Any]: ...
+    def finish_trace(self) -> str: ...
+
+class BatchSimulation:
+    def __init__(self, scenario: Scenario, *, seeds: Sequence[int], threads: int | None = None) -> None: ...
+    def __len__(self) -> int: ...
+    @property
+    def size(self) -> int: ...
+    @property
+    def n(self) -> int: ...
+    @property
+    def threads(self) -> int: ...
+    @property
+    def seeds(self) -> list[int]: ...
+    def reset(
+        self, seed: int | Sequence[int] | None = None, *, index: int | None = None
+    ) -> tuple[dict[str, F64], dict[str, np.ndarray]]: ...
+    def step(
+        self, actions: npt.ArrayLike | None = None, *, k: int = 1  # (B, n, 2)
+    ) -> tuple[dict[str, F64], F64, npt.NDArray[np.bool_], npt.NDArray[np.bool_], dict[str, np.ndarray]]: ...
+    @property
+    def positions(self) -> F64: ...  # (B, n, 2) m
+    @property
+    def headings(self) -> F64: ...  # (B, n) rad
+    @property
+    def speeds(self) -> F64: ...  # (B, n) m/s
+    @property
+    def gradients(self) -> F64: ...  # (B, n, 2) signal/m
+    @property
+    def nominal_commands(self) -> F64: ...  # (B, n, 2)
+    @property
+    def filtered_commands(self) -> F64: ...  # (B, n, 2)
+    @property
+    def filter_status(self) -> I32: ...  # (B, n)
+    def summaries(self) -> list[dict[str, Any]]: ...
+
+class RunData:
+    dir: PathLike[str]
+    scenario: dict[str, Any]
+    summary: dict[str, Any] | None
+    agents: dict[str, F64]  # column -> (S, n)
+    edges: dict[str, F64]  # column -> (R,)
+    n: int
+    recorded_steps: int
+    @property
+    def t(self) -> F64: ...  # (S,) s
+    @property
+    def positions(self) -> F64: ...  # (S, n, 2) m
+    def to_pandas(self) -> tuple[Any, Any]: ...
+
+def read_run(dir: str | PathLike[str]) -> RunData: ...
+def run(
+    scenario: str | PathLike[str],
+    *,
+    out: str | PathLike[str],
+    seed: int | None = None,
+    steps: int | None = None,
+    overrides: Mapping[str, Any] | None = None,
+    frames: bool = False,
+    every: int = 0,
+    size: tuple[int, int] = (800, 800),
+    video: bool = False,
+    trace: bool = True,
+    plots: bool = True,
+    quiet: bool = True,
+) -> dict[str, Any]: ...
+def render(sim: Simulation, *, size: tuple[int, int] = (800, 800), title: str = "") -> npt.NDArray[np.uint8]: ...  # (H, W, 3)
+def read_png(path: str | PathLike[str]) -> npt.NDArray[np.uint8]: ...  # (H, W, 4)
+def save_png(image: npt.ArrayLike, path: str | PathLike[str]) -> None: ...

@@ -1,0 +1,170 @@
+#include "python/sim_handle.hpp"
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <map>
+#include <mutex>
+#include <stdexcept>
+
+#include "field/signal_field.hpp"
+#include "render/renderer.hpp"
+#include "scenario/scenario_loader.hpp"
+#include "sim/summary.hpp"
+#include "sim/trace_recorder.hpp"
+#include "viz/frame_maker.hpp"
+#include "world/world.hpp"
+
+namespace flockbox::python {
+
+SimHandle::SimHandle(const Scenario& scenario, std::optional<std::filesystem::path> trace_dir, bool trails)
+    : sim_(std::make_unique<Simulation>(scenario)), trails_(trails) {
+  if (trace_dir) rec_ = std::make_unique<TraceRecorder>(*trace_dir, scenario.leader);
+  if (trails_) {
+    viz::FrameOptions fo;
+    viz::read_render_options(sim_->scenario(), fo);
+    maker_ = std::make_unique<viz::FrameMaker>(sim_->scenario(), fo);
+  }
+}
+
+SimHandle::~SimHandle() = default;
+
+void SimHandle::step(long k, std::span<const double> nominal, const Simulation::NominalOverride& controller) {
+  if (!nominal.empty() && nominal.size() != 2 * static_cast<size_t>(n()))
+    throw std::invalid_argument("nominal: " + std::to_string(nominal.size()) + " values, need n x 2 = " +
+                                std::to_string(2 * n()));
+  if (!nominal.empty()) {
+    sim_->set_nominal_override([nominal](const SimData&, std::span<double> vw) {
+      std::copy(nominal.begin(), nominal.end(), vw.begin());
+    });
+  } else {
+    sim_->set_nominal_override(controller);
+  }
+  struct Restore {  // the override lasts for this call only, also when a step throws
+    Simulation& s;
+    ~Restore() { s.set_nominal_override({}); }
+  } restore{*sim_};
+  const Scenario& s = sim_->scenario();
+  const auto t0 = std::chrono::steady_clock::now();
+  for (long q = 0; q < k; ++q) {
+    sim_->step();
+    const SimData& d = sim_->data();
+    // The same rows as run_scenario(): every record_every steps and the last one.
+    if (rec_ && (d.step % s.record_every == 0 || sim_->done())) {
+      rec_->record(d);
+      last_recorded_ = d.step;
+    }
+    if (maker_) {
+      viz::RecordedStep p;
+      p.p.reserve(d.agents.size());
+      for (const auto& a : d.agents) p.p.push_back(a.p);
+      maker_->push(p);
+    }
+  }
+  wall_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+int SimHandle::edge_count() const { return static_cast<int>(sim_->data().directed.size()); }
+
+void SimHandle::positions(double* out) const {
+  for (int i = 0; i < n(); ++i) {
+    const Vec2 p = sim_->world().agent(i).position;
+    out[2 * i] = p.x();
+    out[2 * i + 1] = p.y();
+  }
+}
+void SimHandle::headings(double* out) const {
+  for (int i = 0; i < n(); ++i) out[i] = sim_->world().agent(i).theta;
+}
+void SimHandle::speeds(double* out) const {
+  for (int i = 0; i < n(); ++i) out[i] = sim_->world().agent(i).v;
+}
+void SimHandle::gradients(double* out) const {
+  for (int i = 0; i < n(); ++i) {
+    const Vec2 g = sim_->field().gradient(sim_->world().agent(i).position);
+    out[2 * i] = g.x();
+    out[2 * i + 1] = g.y();
+  }
+}
+void SimHandle::nominal_commands(double* out) const {
+  const auto& a = sim_->data().agents;
+  for (int i = 0; i < n(); ++i) {
+    out[2 * i] = a[i].v_nom;
+    out[2 * i + 1] = a[i].omega_nom;
+  }
+}
+void SimHandle::nominal_accel(double* out) const {
+  const auto& a = sim_->data().agents;
+  for (int i = 0; i < n(); ++i) out[i] = a[i].a_nom;
+}
+void SimHandle::filtered_commands(double* out) const {
+  const auto& a = sim_->data().agents;
+  for (int i = 0; i < n(); ++i) {
+    out[2 * i] = a[i].a_cmd;
+    out[2 * i + 1] = a[i].omega_cmd;
+  }
+}
+void SimHandle::filter_status(std::int32_t* out) const {
+  const auto& a = sim_->data().agents;
+  for (int i = 0; i < n(); ++i) out[i] = a[i].qp_status;
+}
+void SimHandle::filter_active(std::int32_t* out) const {
+  const auto& a = sim_->data().agents;
+  for (int i = 0; i < n(); ++i) out[i] = a[i].qp_active;
+}
+void SimHandle::edges(std::int32_t* ij, double* mu, double* h) const {
+  const auto& d = sim_->data().directed;
+  for (size_t k = 0; k < d.size(); ++k) {
+    ij[2 * k] = d[k].i;
+    ij[2 * k + 1] = d[k].j;
+    mu[k] = d[k].mu;
+    h[k] = d[k].h;
+  }
+}
+
+nlohmann::json SimHandle::summary() {
+  sim_->mutable_stats().wall_seconds = wall_seconds_;  // this session's stepping time
+  nlohmann::json j = make_summary(*sim_, scenario_warnings(sim_->scenario()));
+  j["trace_hash"] = trace_hash_;
+  return j;
+}
+
+std::string SimHandle::finish_trace() {
+  if (!rec_) throw std::runtime_error(trace_hash_.empty() ? "finish_trace: this Simulation has no trace_dir"
+                                                          : "finish_trace: the trace is already finished");
+  if (sim_->steps_done() > 0 && last_recorded_ != sim_->data().step) rec_->record(sim_->data());
+  char hex[24];
+  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(rec_->finish()));
+  rec_.reset();
+  trace_hash_ = hex;
+  return trace_hash_;
+}
+
+render::Image SimHandle::render(int width, int height, const std::string& title) {
+  if (sim_->steps_done() == 0) throw std::runtime_error("render: no step taken yet (a frame shows a step's data)");
+  const viz::RecordedStep step = viz::step_of(sim_->data());
+  if (!maker_) {  // no trails kept: a frame without them
+    viz::FrameOptions fo;
+    viz::read_render_options(sim_->scenario(), fo);
+    viz::FrameMaker maker(sim_->scenario(), fo);
+    return maker.image(step, cached_renderer(width, height), title, width, height);
+  }
+  return maker_->image(step, cached_renderer(width, height), title, width, height);
+}
+
+render::Renderer& cached_renderer(int width, int height) {
+  static std::mutex mu;
+  static std::map<std::pair<int, int>, std::unique_ptr<render::Renderer>> cache;
+  std::lock_guard lock(mu);
+  auto& r = cache[{width, height}];
+  if (!r) {
+    render::RendererDef rd = render::DefaultRendererDef();
+    rd.width = width;
+    rd.height = height;
+    if (const char* font = std::getenv("FLOCKBOX_FONT")) rd.font_path = font;  // as the CLI
+    r = std::make_unique<render::Renderer>(rd);
+  }
+  return *r;
+}
+
+}  // namespace flockbox::python

@@ -1,0 +1,82 @@
+#pragma once
+// One simulation as the Python API drives it: the C++ Simulation plus what a Python session adds
+// around the step loop — an optional trace (the CLI's TraceRecorder, so the hash matches
+// `flockbox run`), trails for render(), a per-call nominal override — and flat array exports.
+// No pybind11 here: BatchSimulation runs these on worker threads without the GIL.
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <span>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "render/image.hpp"
+#include "scenario/scenario.hpp"
+#include "sim/simulation.hpp"
+
+namespace flockbox {
+class TraceRecorder;
+namespace render { class Renderer; }
+namespace viz { class FrameMaker; }
+}  // namespace flockbox
+
+namespace flockbox::python {
+
+class SimHandle {
+ public:
+  /// trace_dir: write trace/agents.csv and trace/edges.csv there (the rows `flockbox run` writes).
+  /// trails: keep every step's positions for render() (n x steps memory).
+  SimHandle(const Scenario& scenario, std::optional<std::filesystem::path> trace_dir, bool trails);
+  ~SimHandle();
+
+  /// k steps. nominal (n x 2 row-major v m/s, ω rad/s), if non-empty, replaces the paper's laws in each;
+  /// else controller, if set, is asked for it in each step (after the laws, before the filter).
+  void step(long k, std::span<const double> nominal = {}, const Simulation::NominalOverride& controller = {});
+
+  const Simulation& sim() const { return *sim_; }
+  int n() const { return sim_->scenario().n; }
+  long steps_done() const { return sim_->steps_done(); }
+  /// Directed edges of the last step (i's view of j).
+  int edge_count() const;
+
+  // Exports into caller-owned memory. Current state: the bodies now (before the first step: the
+  // initial state); ∇J is the field's, noise-free, at those positions.
+  void positions(double* out) const;         ///< (n x 2) m
+  void headings(double* out) const;          ///< (n) rad
+  void speeds(double* out) const;            ///< (n) m/s
+  void gradients(double* out) const;         ///< (n x 2) signal/m
+  // The last step's decisions.
+  void nominal_commands(double* out) const;  ///< (n x 2) v_nom m/s, ω_nom rad/s
+  void nominal_accel(double* out) const;     ///< (n) a_nom = k_a (v_nom − v), m/s²
+  void filtered_commands(double* out) const; ///< (n x 2) a_cmd m/s², ω_cmd rad/s
+  void filter_status(std::int32_t* out) const;  ///< (n) QpStatus
+  void filter_active(std::int32_t* out) const;  ///< (n) binding rows
+  void edges(std::int32_t* ij, double* mu, double* h) const;  ///< (E x 2), (E), (E)
+
+  /// summary.json of the run so far (trace_hash once finish_trace() ran, else "").
+  nlohmann::json summary();
+  /// Records the last step if the trace has not, renames the trace files into place and returns the
+  /// trace hash as 16 hex digits (summary.json's trace_hash). Throws without a trace.
+  std::string finish_trace();
+  bool has_trace() const { return rec_ != nullptr || !trace_hash_.empty(); }
+
+  /// The frame `flockbox run --frames` draws for the last step (RGBA8, width x height px).
+  render::Image render(int width, int height, const std::string& title);
+
+ private:
+  std::unique_ptr<Simulation> sim_;
+  std::unique_ptr<TraceRecorder> rec_;
+  long last_recorded_ = -1;
+  std::string trace_hash_;
+  std::unique_ptr<viz::FrameMaker> maker_;
+  bool trails_;
+  double wall_seconds_ = 0.0;
+};
+
+/// Renderers are costly (GL context, font atlas): one per size, kept for the process.
+render::Renderer& cached_renderer(int width, int height);
+
+}  // namespace flockbox::python

@@ -1,0 +1,68 @@
+"""flockbox.load_scenario / Scenario / ScenarioError (src/python/bind_scenario.cpp)."""
+import json
+
+import numpy as np
+import pytest
+
+import flockbox
+from conftest import DEFAULT, cli
+
+
+def test_load_file_and_properties():
+    s = flockbox.load_scenario(DEFAULT)
+    assert (s.name, s.n, s.leader, s.filter, s.seed) == ("default", 8, 0, "flockbox", 5)
+    assert s.dt == 0.01 and s.steps == 3000
+    assert s.initial_positions.shape == (8, 2) and s.initial_positions.dtype == np.float64
+
+
+def test_seed_steps_and_overrides_as_the_cli():
+    s = flockbox.load_scenario(DEFAULT, seed=3, steps=50, overrides={"safety.filter": "paper", "agents.count": 6})
+    assert (s.seed, s.steps, s.filter, s.n) == (3, 50, "paper", 6)
+    # Another seed draws other initial states (agents.random).
+    other = s.with_seed(4)
+    assert other.seed == 4 and not np.array_equal(other.initial_positions, s.initial_positions)
+    assert np.array_equal(s.with_seed(3).initial_positions, s.initial_positions)
+
+
+def test_dict_equals_file():
+    doc = json.loads(DEFAULT.read_text())
+    a, b = flockbox.load_scenario(doc), flockbox.load_scenario(DEFAULT)
+    assert a.source == "<dict>"
+    assert a.to_dict() == b.to_dict()
+    assert np.array_equal(a.initial_positions, b.initial_positions)
+
+
+@pytest.mark.parametrize("key,value,words", [
+    ("safety.d_r", -1, ["d_r", "-1"]),
+    ("agents.colour", "red", ["colour"]),
+    ("safety.filter", "magic", ["filter", "magic"]),
+])
+def test_errors_name_the_key_with_the_clis_line(tmp_path, key, value, words):
+    with pytest.raises(flockbox.ScenarioError) as e:
+        flockbox.load_scenario(str(DEFAULT), overrides={key: value})
+    msg = str(e.value)
+    assert "\n" not in msg
+    for w in words:
+        assert w in msg
+    assert isinstance(e.value, ValueError)
+    # The CLI prints the same line and exits 2, writing nothing.
+    out = tmp_path / "run"
+    p = cli("run", DEFAULT, "--set", f"{key}={json.dumps(value)}", "--out", out, "--quiet", check=False)
+    assert p.returncode == 2
+    assert p.stderr == f"flockbox: error: {msg}\n"
+    assert not out.exists()
+
+
+def test_missing_file_and_bad_values():
+    with pytest.raises(flockbox.ScenarioError, match="nope.json"):
+        flockbox.load_scenario("nope.json")
+    with pytest.raises(TypeError, match="safety.d_r"):
+        flockbox.load_scenario(DEFAULT, overrides={"safety.d_r": object()})
+    # numpy values are plain JSON values
+    s = flockbox.load_scenario(DEFAULT, overrides={"safety.d_r": np.float64(0.4), "agents.count": np.int64(5)})
+    assert s.n == 5
+
+
+def test_bench_scene_is_a_scenario():
+    s = flockbox.load_scenario(flockbox.bench_scene(50, "off", 10))
+    assert (s.n, s.filter, s.steps) == (50, "off", 10)

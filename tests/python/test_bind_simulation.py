@@ -1,0 +1,184 @@
+"""flockbox.Simulation (src/python/bind_simulation.cpp, sim_handle.cpp) and the nominal-override hook
+in Simulation::step (src/sim/simulation.cpp)."""
+import json
+import math
+import threading
+
+import numpy as np
+import pytest
+
+import flockbox
+from conftest import DEFAULT, cli, without_timing
+
+
+def small(**kw):
+    return flockbox.load_scenario(DEFAULT, steps=kw.pop("steps", 120), **kw)
+
+
+def test_arrays_have_the_stated_shapes_and_dtypes():
+    sim = flockbox.Simulation(small())
+    n = sim.n
+    # Before the first step: the initial state.
+    assert np.array_equal(sim.positions.astype(np.float32), sim.scenario.initial_positions.astype(np.float32))
+    assert sim.step_index == 0 and sim.t == 0.0
+    filtered, status = sim.step(k=3)
+    assert sim.step_index == 3 and sim.t == pytest.approx(0.03)
+    expect = {
+        "positions": ((n, 2), np.float64), "headings": ((n,), np.float64), "speeds": ((n,), np.float64),
+        "gradients": ((n, 2), np.float64), "nominal_commands": ((n, 2), np.float64),
+        "nominal_accel": ((n,), np.float64), "filtered_commands": ((n, 2), np.float64),
+        "filter_status": ((n,), np.int32), "filter_active": ((n,), np.int32),
+    }
+    for name, (shape, dtype) in expect.items():
+        a = getattr(sim, name)
+        assert a.shape == shape and a.dtype == dtype, name
+        assert np.all(np.isfinite(a)), name
+    assert filtered.shape == (n, 2) and status.dtype == np.int32
+    assert np.array_equal(filtered, sim.filtered_commands) and np.array_equal(status, sim.filter_status)
+    E = sim.edges.shape[0]
+    assert E > 0 and E % 2 == 0  # both directions
+    assert sim.edges.shape == (E, 2) and sim.edges.dtype == np.int32
+    assert sim.mu.shape == (E,) and sim.h.shape == (E,) and sim.mu.dtype == np.float64
+    # μ_ij = |∇J_j − ∇J_i| in gradient space; the edge list is symmetric.
+    pairs = {tuple(e) for e in sim.edges}
+    assert all((j, i) in pairs for i, j in pairs)
+    # Quadratic field: gradients are exactly -2 H (p - c); heading in (-pi, pi].
+    assert np.all(np.abs(sim.headings) <= math.pi)
+
+
+def test_python_stepping_gives_the_clis_trace_hash(tmp_path):
+    cli_dir = tmp_path / "cli"
+    cli("run", DEFAULT, "--seed", 3, "--steps", 200, "--out", cli_dir, "--no-plots", "--quiet")
+    cli_summary = json.loads((cli_dir / "summary.json").read_text())
+
+    sim = flockbox.Simulation(flockbox.load_scenario(DEFAULT, seed=3, steps=200), trace_dir=tmp_path / "py")
+    ks = [1, 7, 1, 30]
+    while not sim.done:  # uneven chunks: the trace must not depend on how Python splits the run
+        sim.step(k=min(ks[sim.step_index % len(ks)], sim.scenario.steps - sim.step_index))
+    h = sim.finish_trace()
+    assert h == cli_summary["trace_hash"]
+    for f in ("agents.csv", "edges.csv"):
+        assert (tmp_path / "py" / "trace" / f).read_bytes() == (cli_dir / "trace" / f).read_bytes()
+    # summary() is summary.json, up to the timing fields.
+    assert without_timing(sim.summary()) == without_timing(cli_summary)
+
+
+def test_a_controller_returning_the_laws_commands_changes_nothing(tmp_path):
+    a = flockbox.Simulation(small(), trace_dir=tmp_path / "a")
+    b = flockbox.Simulation(small(), trace_dir=tmp_path / "b")
+    a.step(k=120)
+    b.step(k=120, controller=lambda s: s.nominal_commands)  # inside the step: this step's laws
+    assert a.finish_trace() == b.finish_trace()
+
+
+def test_nominal_array_replaces_the_laws_for_that_step():
+    sim = flockbox.Simulation(small(overrides={"safety.filter": "off"}))
+    nominal = np.zeros((sim.n, 2))
+    nominal[:, 0] = 0.2  # everyone straight ahead at 0.2 m/s
+    nominal[0, 1] = 0.5
+    sim.step(nominal=nominal)
+    assert np.array_equal(sim.nominal_commands, nominal)
+    # Filter off: the command goes through as is (a = k_a (v_nom - v), omega unchanged).
+    assert np.array_equal(sim.filtered_commands[:, 1], nominal[:, 1])
+    assert np.all(sim.filter_active == 0)
+    sim.step(k=5, nominal=nominal)
+    assert np.allclose(sim.speeds, 0.2, atol=1e-6)
+    sim.step()  # and back to the paper's laws
+    assert not np.array_equal(sim.nominal_commands, nominal)
+
+
+def test_bad_nominal_arrays_are_rejected():
+    sim = flockbox.Simulation(small())
+    with pytest.raises(ValueError, match=r"shape \(3, 2\), need \(8, 2\)"):
+        sim.step(nominal=np.zeros((3, 2)))
+    bad = np.zeros((8, 2))
+    bad[2, 1] = np.nan
+    with pytest.raises(ValueError, match="non-finite"):
+        sim.step(nominal=bad)
+    with pytest.raises(ValueError, match="controller"):
+        sim.step(controller=lambda s: np.zeros(8))
+    with pytest.raises(ZeroDivisionError):
+        sim.step(controller=lambda s: 1 / 0)
+    assert sim.step_index == 0  # nothing was stepped
+    sim.step()
+    assert sim.step_index == 1
+
+
+def charge_scenario(filter_name):
+    """Agents 1 and 2 start 1.5 m from agent 0 and will be driven straight at it."""
+    return flockbox.load_scenario({
+        "name": "charge", "seed": 1, "dt": 0.01, "steps": 400,
+        "field": {"type": "quadratic", "eigenvalues": [1.0, 1.0], "center": [20, 20]},
+        "agents": {"count": 3, "leader": 0, "radius": 0.1,
+                   "initial": [[0, 0, 0], [1.5, 0, math.pi], [0, 1.5, -math.pi / 2]]},
+        "graph": {"type": "dynamic", "r": 10.0},
+        "safety": {"filter": filter_name, "d_r": 0.5, "a_min": -2.0, "a_max": 2.0,
+                   "omega_min": -3.0, "omega_max": 3.0},
+        "actuation": {"mode": "velocity", "k_a": 5.0},
+    })
+
+
+def charge_at_agent_0(sim):
+    p, th = sim.positions, sim.headings
+    u = np.zeros((sim.n, 2))
+    for i in (1, 2):
+        d = p[0] - p[i]
+        err = math.atan2(d[1], d[0]) - th[i]
+        u[i] = (1.5, 4.0 * math.atan2(math.sin(err), math.cos(err)))
+    return u
+
+
+@pytest.mark.parametrize("mode", ["controller", "nominal"])
+def test_the_flockbox_filter_keeps_a_charging_controller_collision_free(mode):
+    results = {}
+    for f in ("off", "flockbox"):
+        sim = flockbox.Simulation(charge_scenario(f))
+        changed = 0
+        while not sim.done:
+            if mode == "controller":
+                sim.step(controller=charge_at_agent_0)
+            else:
+                sim.step(nominal=charge_at_agent_0(sim))
+            changed += int(np.any(np.abs(sim.filtered_commands[:, 0] - sim.nominal_accel) > 1e-9))
+        results[f] = (sim.contacts(), sim.summary(), changed)
+    off, fb = results["off"], results["flockbox"]
+    assert off[0]["agent_agent"] > 0  # the controller does hit agent 0 when nothing filters it
+    assert fb[0]["agent_agent"] == 0 and fb[0]["min_surface_gap"] > 0
+    assert fb[1]["contacts"]["agent_agent"] == 0 and fb[1]["graph"]["initial_edges_broken"] == 0
+    assert fb[2] > 0  # and the returned filtered commands show the filter braking
+
+
+def test_step_releases_the_gil():
+    sim = flockbox.Simulation(flockbox.load_scenario(flockbox.bench_scene(400, "flockbox", 400)), trails=False)
+    seen, stop = [], threading.Event()
+
+    def watch():  # reads step_index while the main thread is inside one step(k=...) call
+        while not stop.is_set():
+            seen.append(sim.step_index)
+
+    t = threading.Thread(target=watch)
+    t.start()
+    try:
+        sim.step(k=300)
+    finally:
+        stop.set()
+        t.join()
+    # With the GIL held for the whole call, the watcher could only ever see 0 or 300.
+    assert any(0 < v < 300 for v in seen), sorted(set(seen))[:10]
+
+
+def test_render_is_the_clis_frame(tmp_path):
+    out = tmp_path / "cli"
+    cli("run", DEFAULT, "--steps", 60, "--frames", "--every", 25, "--size", "320x240", "--out", out,
+        "--no-plots", "--quiet")
+    sim = flockbox.Simulation(flockbox.load_scenario(DEFAULT, steps=60))
+    sim.step(k=51)  # frame_000002 is step 50
+    img = flockbox.render(sim, size=(320, 240))
+    assert img.shape == (240, 320, 3) and img.dtype == np.uint8
+    ref = flockbox.read_png(out / "frames" / "frame_000002.png")
+    assert ref.shape == (240, 320, 4)
+    assert np.array_equal(img, ref[:, :, :3])
+    flockbox.save_png(img, tmp_path / "me.png")
+    assert np.array_equal(flockbox.read_png(tmp_path / "me.png")[:, :, :3], img)
+    with pytest.raises(RuntimeError, match="no step"):
+        flockbox.render(flockbox.Simulation(small()))
