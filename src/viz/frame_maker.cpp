@@ -184,8 +184,8 @@ render::PngMetadata FrameMaker::metadata(const RecordedStep& step) const {
           {"flockbox.t", t}};
 }
 
-void FrameMaker::write(const RecordedStep& step, const std::filesystem::path& path, render::Renderer& renderer,
-                       const std::string& title) const {
+render::Image FrameMaker::image(const RecordedStep& step, render::Renderer& renderer, const std::string& title,
+                                int width, int height) const {
   render::FrameStyle style = render::DefaultFrameStyle();
   style.show_heatmap = opt_.heatmap;
   style.show_contours = opt_.heatmap && opt_.contours;
@@ -194,13 +194,17 @@ void FrameMaker::write(const RecordedStep& step, const std::filesystem::path& pa
   for (const auto& g : step.grad_diff) longest = std::max(longest, g.norm());
   style.gradient_scale = opt_.gradient_scale > 0 ? opt_.gradient_scale
                                                   : (longest > 0 ? 0.08 * camera_.width() / longest : 1.0);
+  const int w = width > 0 ? width : opt_.width, h = height > 0 ? height : opt_.height;
   render::FrameData f = frame(step, title);
   // The heat map covers exactly what the canvas shows (the fitted view), sampled once per view.
-  build_grid(render::layout_frame(f, opt_.width, opt_.height, style).view.world);
+  build_grid(render::layout_frame(f, w, h, style).view.world);
   if (grid_) f.field = grid_;
-  const render::Scene scene = render::build_frame_scene(f, opt_.width, opt_.height, style);
-  const render::Image img = renderer.render(scene);
-  render::write_png(path.string(), img, metadata(step));
+  return renderer.render(render::build_frame_scene(f, w, h, style));
+}
+
+void FrameMaker::write(const RecordedStep& step, const std::filesystem::path& path, render::Renderer& renderer,
+                       const std::string& title) const {
+  render::write_png(path.string(), image(step, renderer, title), metadata(step));
 }
 
 }  // namespace flockbox::viz
