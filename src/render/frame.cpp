@@ -104,6 +104,11 @@ class Occupancy {
     if (!std::isfinite(c.x()) || !std::isfinite(c.y()) || !std::isfinite(r)) return;
     const int i0 = clampi(std::floor((c.x() - r) / kCell), cw_), i1 = clampi(std::floor((c.x() + r) / kCell), cw_);
     const int j0 = clampi(std::floor((c.y() - r) / kCell), ch_), j1 = clampi(std::floor((c.y() + r) / kCell), ch_);
+    if (r <= kCell) {  // small marks (trails, thin lines): the bounding cells, no distance test
+      for (int j = j0; j <= j1; ++j)
+        for (int i = i0; i <= i1; ++i) cells_[static_cast<std::size_t>(j) * cw_ + i] = 1;
+      return;
+    }
     for (int j = j0; j <= j1; ++j)
       for (int i = i0; i <= i1; ++i) {
         const double dx = std::max({kCell * i - c.x(), 0.0, c.x() - kCell * (i + 1)});
@@ -111,11 +116,22 @@ class Occupancy {
         if (dx * dx + dy * dy <= r * r) cells_[static_cast<std::size_t>(j) * cw_ + i] = 1;
       }
   }
-  void segment(const Vec2& a, const Vec2& b, double hw) {
+  void segment(const Vec2& a, const Vec2& b, double hw, bool skip_start = false) {
     const double len = (b - a).norm();
     if (!std::isfinite(len)) return;
     const int steps = std::min(100000, static_cast<int>(std::ceil(len / kCell)));
-    for (int k = 0; k <= steps; ++k) disc(a + (b - a) * (steps ? static_cast<double>(k) / steps : 0.0), hw);
+    for (int k = skip_start ? 1 : 0; k <= steps; ++k) disc(a + (b - a) * (steps ? static_cast<double>(k) / steps : 0.0), hw);
+  }
+  /// A polyline in pixels, decimated to about one mark per cell (a 500-step trail moves a few px).
+  void polyline(const std::vector<Vec2>& px, double hw) {
+    if (px.empty()) return;
+    Vec2 last = px.front();
+    disc(last, hw);
+    for (std::size_t k = 1; k < px.size(); ++k) {
+      if ((px[k] - last).squaredNorm() < kCell * kCell && k + 1 < px.size()) continue;
+      segment(last, px[k], hw, true);
+      last = px[k];
+    }
   }
   void polygon(const std::vector<Vec2>& p) {
     if (p.size() < 3) return;
@@ -167,9 +183,14 @@ void mark_data(Occupancy& occ, const FrameData& f, const FrameStyle& st, const V
     occ.polygon(px);
   }
   for (const auto& c : f.obstacle_circles) occ.disc(v.to_pixels(c.center), c.radius * s + aa);
-  if (st.show_trails)
-    for (const auto& t : f.trails)
-      for (std::size_t k = 0; k + 1 < t.size(); ++k) occ.segment(v.to_pixels(t[k]), v.to_pixels(t[k + 1]), 0.5 * st.trail_px + aa);
+  if (st.show_trails) {
+    std::vector<Vec2> px;
+    for (const auto& t : f.trails) {
+      px.clear();
+      for (const Vec2& q : t) px.push_back(v.to_pixels(q));
+      occ.polyline(px, 0.5 * st.trail_px + aa);
+    }
+  }
   if (st.show_edges)
     for (const FrameEdge& e : f.edges)
       occ.segment(v.to_pixels(f.positions[static_cast<std::size_t>(e.i)]), v.to_pixels(f.positions[static_cast<std::size_t>(e.j)]),
@@ -310,7 +331,11 @@ FrameLayout layout_frame(const FrameData& f, int width, int height, const FrameS
 }
 
 Scene build_frame_scene(const FrameData& f, int width, int height, const FrameStyle& st) {
-  const FrameLayout L = layout_frame(f, width, height, st);
+  return build_frame_scene(f, layout_frame(f, width, height, st), width, height, st);
+}
+
+Scene build_frame_scene(const FrameData& f, const FrameLayout& L, int width, int height, const FrameStyle& st) {
+  validate(f);
   const Metrics m(st);
   const std::size_t n = f.positions.size();
   Scene sc;

@@ -110,5 +110,8 @@ FrameLayout layout_frame(const FrameData& frame, int width, int height, const Fr
 /// Layers: "field", "obstacles", "trails", "edges", "agents" (world), then "header", "legend",
 /// "scale_bar" (screen; the panel tag, time and title are in "header"). Throws like layout_frame.
 Scene build_frame_scene(const FrameData& frame, int width, int height, const FrameStyle& style = DefaultFrameStyle());
+/// Same with a layout computed before (layout_frame of the same frame, size and style).
+Scene build_frame_scene(const FrameData& frame, const FrameLayout& layout, int width, int height,
+                        const FrameStyle& style = DefaultFrameStyle());
 
 }  // namespace flockbox::render

@@ -204,7 +204,7 @@ render::Image FrameMaker::image(const RecordedStep& step, render::Renderer& rend
   // The heat map covers exactly what the canvas shows (the fitted view), sampled once per view.
   build_grid(layout.view.world);
   if (grid_) f.field = grid_;
-  return renderer.render(render::build_frame_scene(f, w, h, style));
+  return renderer.render(render::build_frame_scene(f, layout, w, h, style));  // the field does not move the layout
 }
 
 void FrameMaker::write(const RecordedStep& step, const std::filesystem::path& path, render::Renderer& renderer,
