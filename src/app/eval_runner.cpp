@@ -121,9 +121,9 @@ std::vector<std::string> write_eval_plots(const fs::path& out, const std::vector
       lo.dashed = hi.dashed = true;
       lo.width = hi.width = 1.0f;
       for (const auto& r : rows) {
-        if (r.family == "all" || r.filter != filt || r.ok == 0) continue;
+        if (r.family == "all" || r.filter != filt || r.runs == 0) continue;
         const double x = x_of(r.family);
-        const double ok = static_cast<double>(r.ok);
+        const double ok = static_cast<double>(r.runs);
         double y = 0.0;
         if (which == 0) {
           y = static_cast<double>(r.success) / ok;
@@ -132,8 +132,7 @@ std::vector<std::string> write_eval_plots(const fs::path& out, const std::vector
           hi.xs.push_back(x);
           hi.ys.push_back(r.success_ci.hi);
         } else if (which == 1) {
-          const long bad = r.ok - std::min(r.collision_free, r.connected);
-          y = std::min(1.0, static_cast<double>(bad) / ok);
+          y = static_cast<double>(r.violated) / ok;
         } else {
           y = r.median_time_ratio;
         }

@@ -65,6 +65,7 @@ void add(ScorecardRow& row, const RunRecord& r, std::vector<double>& ratios, dou
   row.collision_free += flag(m, "/collision_free");
   row.connected += flag(m, "/connected");
   row.deadlock += flag(m, "/deadlock");
+  row.violated += !(flag(m, "/collision_free") && flag(m, "/connected"));
   row.agent_contact += count(m, "/agent_agent_contacts") > 0;
   row.obstacle_contact += count(m, "/agent_obstacle_contacts") > 0;
   row.mu_below_d_r += count(m, "/steps_mu_below_d_r") > 0;
@@ -78,7 +79,8 @@ void add(ScorecardRow& row, const RunRecord& r, std::vector<double>& ratios, dou
 }
 
 void finish(ScorecardRow& row, std::vector<double>& ratios, double steps, double wall) {
-  row.success_ci = wilson_interval(row.success, row.ok);
+  // A failed run (error, crash, timeout) is a mission not achieved: every rate is over all runs.
+  row.success_ci = wilson_interval(row.success, row.runs);
   row.median_time_ratio = median(ratios);
   if (wall > 0) row.steps_per_second = steps / wall;
 }
@@ -158,7 +160,7 @@ std::string scorecard_csv(const std::vector<ScorecardRow>& rows) {
     out.append(csv_field(r.family));
     col(out, csv_field(r.filter));
     for (long v : {r.runs, r.failed, r.ok, r.success}) col(out, fmt(v));
-    col(out, fmt(r.ok > 0 ? static_cast<double>(r.success) / static_cast<double>(r.ok) : std::nan("")));
+    col(out, fmt(r.runs > 0 ? static_cast<double>(r.success) / static_cast<double>(r.runs) : std::nan("")));
     col(out, fmt(r.success_ci.lo));
     col(out, fmt(r.success_ci.hi));
     for (long v : {r.reached, r.flocked, r.collision_free, r.connected, r.deadlock, r.agent_contact, r.mu_below_d_r,
@@ -178,8 +180,8 @@ std::string scorecard_table_md(const std::vector<ScorecardRow>& rows) {
       "| --- | --- | ---: | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |\n";
   for (const ScorecardRow& r : rows) {
     char buf[512];
-    const double rate = r.ok > 0 ? static_cast<double>(r.success) / static_cast<double>(r.ok) : 0.0;
-    std::snprintf(buf, sizeof buf, "%s%ld/%ld = %.0f%% [%.0f, %.0f]", r.family == "all" ? "**" : "", r.success, r.ok,
+    const double rate = r.runs > 0 ? static_cast<double>(r.success) / static_cast<double>(r.runs) : 0.0;
+    std::snprintf(buf, sizeof buf, "%s%ld/%ld = %.0f%% [%.0f, %.0f]", r.family == "all" ? "**" : "", r.success, r.runs,
                   100.0 * rate, 100.0 * r.success_ci.lo, 100.0 * r.success_ci.hi);
     std::string success = buf;
     if (r.family == "all") success += "**";
@@ -190,11 +192,11 @@ std::string scorecard_table_md(const std::vector<ScorecardRow>& rows) {
     }();
     std::string sps = std::isnan(r.steps_per_second) ? "–" : std::to_string(std::lround(r.steps_per_second));
     std::string runs = std::to_string(r.runs) + (r.failed ? " (" + std::to_string(r.failed) + " failed)" : "");
-    out += "| " + r.family + " | " + r.filter + " | " + runs + " | " + success + " | " + pct(r.reached, r.ok) + " | " +
-           pct(r.flocked, r.ok) + " | " + pct(r.collision_free, r.ok) + " | " + pct(r.connected, r.ok) + " | " +
-           pct(r.deadlock, r.ok) + " | " + pct(r.agent_contact, r.ok) + " | " + pct(r.mu_below_d_r, r.ok) + " | " +
-           pct(r.initial_exit_lower, r.ok) + " / " + pct(r.initial_exit_upper, r.ok) + " | " + pct(r.disconnected, r.ok) +
-           " | " + pct(r.obstacle_contact, r.ok) + " | " + ratio + " | " + sps + " |\n";
+    out += "| " + r.family + " | " + r.filter + " | " + runs + " | " + success + " | " + pct(r.reached, r.runs) + " | " +
+           pct(r.flocked, r.runs) + " | " + pct(r.collision_free, r.runs) + " | " + pct(r.connected, r.runs) + " | " +
+           pct(r.deadlock, r.runs) + " | " + pct(r.agent_contact, r.runs) + " | " + pct(r.mu_below_d_r, r.runs) + " | " +
+           pct(r.initial_exit_lower, r.runs) + " / " + pct(r.initial_exit_upper, r.runs) + " | " + pct(r.disconnected, r.runs) +
+           " | " + pct(r.obstacle_contact, r.runs) + " | " + ratio + " | " + sps + " |\n";
   }
   return out;
 }

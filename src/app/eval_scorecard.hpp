@@ -17,6 +17,7 @@ struct ScorecardRow {
   long success = 0, reached = 0, flocked = 0, collision_free = 0, connected = 0, deadlock = 0;
   WilsonInterval success_ci;
   // Violations by kind: runs with at least one.
+  long violated = 0;  ///< runs not collision-free or not connected (the safety parts)
   long agent_contact = 0, mu_below_d_r = 0, initial_exit_lower = 0, initial_exit_upper = 0, disconnected = 0,
        obstacle_contact = 0;
   double median_time_ratio = std::numeric_limits<double>::quiet_NaN();  ///< over runs that reached the source
