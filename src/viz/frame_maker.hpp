@@ -47,6 +47,9 @@ class FrameMaker {
   /// Fixes the camera to fit these steps (trajectories) plus obstacles and source.
   void fit_camera(const std::vector<RecordedStep>& steps);
   render::FrameData frame(const RecordedStep& step, const std::string& title = "") const;
+  /// Renders the frame (RGBA8); width/height 0 = the options' size.
+  render::Image image(const RecordedStep& step, render::Renderer& renderer, const std::string& title = "",
+                      int width = 0, int height = 0) const;
   /// Renders and writes a PNG with metadata (scenario, seed, step, t, version) atomically.
   void write(const RecordedStep& step, const std::filesystem::path& path, render::Renderer& renderer,
              const std::string& title = "") const;
@@ -60,8 +63,8 @@ class FrameMaker {
   std::vector<std::vector<Vec2>> trails_;  // (n x k)
   std::vector<Vec2> initial_;
   render::Rect camera_;
-  std::optional<render::FieldGrid> grid_;
-  void build_grid();
+  mutable std::optional<render::FieldGrid> grid_;  // cache: the heat map of the last view drawn
+  void build_grid(const render::Rect& rect) const;
 };
 
 }  // namespace flockbox::viz
