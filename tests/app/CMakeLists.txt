@@ -13,3 +13,8 @@ if(MPI_CXX_FOUND AND FLOCKBOX_MPIRUN)
   set_tests_properties(SweepRunner.MpiTwoRanks PROPERTIES LABELS "app;mpi" TIMEOUT 600
     ENVIRONMENT "FLOCKBOX_SOURCE_DIR=${PROJECT_SOURCE_DIR};FLOCKBOX_BINARY_DIR=${PROJECT_BINARY_DIR};OMPI_MCA_rmaps_base_oversubscribe=1")
 endif()
+
+# `flockbox eval` end to end through the command line on the quick family file (a fresh folder each time).
+add_test(NAME Eval.MissionQuickCli
+         COMMAND sh -c "rm -rf '${PROJECT_BINARY_DIR}/eval_quick_ctest' && '$<TARGET_FILE:flockbox>' eval '${PROJECT_SOURCE_DIR}/assets/families/mission_quick.json' --jobs 2 --out '${PROJECT_BINARY_DIR}/eval_quick_ctest'")
+set_tests_properties(Eval.MissionQuickCli PROPERTIES LABELS "app;eval" TIMEOUT 300 PASS_REGULAR_EXPRESSION "\\| all \\| flockbox \\|")

@@ -1,0 +1,118 @@
+#include "sim/mission.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "scenario/scenario_loader.hpp"
+#include "sim/simulation.hpp"
+#include "sim/summary.hpp"
+#include "test_paths.hpp"
+#include "world/world.hpp"
+
+using namespace flockbox;
+
+namespace {
+
+nlohmann::json summary_of(const std::string& file, const std::vector<std::string>& overrides = {}, long steps = 0) {
+  auto doc = read_scenario_json((fbtest::source_dir() / file).string());
+  if (steps > 0) doc["steps"] = steps;
+  apply_overrides(doc, overrides);
+  Simulation sim(load_scenario(doc, file));
+  while (!sim.done()) sim.step();
+  return make_summary(sim, {});
+}
+
+// The four parts, checked against the raw counters they are defined from.
+void expect_consistent(const nlohmann::json& j, double d_star, double tol) {
+  const auto& m = j["mission"];
+  const bool reached = m["reached"], flocked = m["flocked"], cf = m["collision_free"], conn = m["connected"];
+  EXPECT_EQ(m["success"].get<bool>(), reached && flocked && cf && conn);
+  EXPECT_EQ(reached, j["leader"]["reached_source"].get<bool>() && j["leader"]["final_distance_to_source"].get<double>() <= tol);
+  EXPECT_EQ(cf, j["contacts"]["agent_agent"].get<long>() == 0 && j["graph"]["steps_mu_below_d_r"].get<long>() == 0);
+  EXPECT_EQ(conn, j["graph"]["band_exits"]["initial_edges_exited_lower"].get<long>() == 0 &&
+                      j["graph"]["initial_edges_broken"].get<long>() == 0 && j["graph"]["stayed_connected"].get<bool>());
+  if (flocked) EXPECT_LE(m["final_flock_error"].get<double>(), 0.25 * d_star);
+  if (m["time_ratio"].is_number())
+    EXPECT_DOUBLE_EQ(m["time_ratio"].get<double>(), m["time_to_source"].get<double>() / m["leader_alone_time"].get<double>());
+}
+
+}  // namespace
+
+// Fig. 7 with no filter: the leader-follower edge leaves at the upper band. The graph drops it before
+// any row is written, so only the band-exit count and h of the exit step show it.
+TEST(Mission, UpperBandExitWithTheFilterOffIsCounted) {
+  const auto j = summary_of("assets/scenarios/paper/fig7_connectivity_break.json");
+  EXPECT_GE(j["graph"]["band_exits"]["upper"].get<long>(), 1) << j["graph"].dump();
+  EXPECT_GE(j["graph"]["band_exits"]["initial_edges_exited_upper"].get<long>(), 1);
+  ASSERT_TRUE(j["safety"]["min_h"].is_number()) << "filter off: min_h must not be null";
+  EXPECT_LE(j["safety"]["min_h"].get<double>(), 0.0);
+  EXPECT_GE(j["safety"]["steps_h_nonpositive"].get<long>(), 1);
+  EXPECT_FALSE(j["mission"]["connected"].get<bool>());
+  EXPECT_FALSE(j["mission"]["success"].get<bool>());
+  expect_consistent(j, 2.0, 0.1);
+}
+
+// Fig. 8 with the paper filter: initial edges break at the upper band; before the fix the summary said
+// 0 steps with h <= 0.
+TEST(Mission, UpperBandExitWithThePaperFilterShowsAsHNonpositive) {
+  const auto j = summary_of("assets/scenarios/paper/fig8_connectivity_preserved.json", {"safety.filter=paper"});
+  const long exits = j["graph"]["band_exits"]["initial_edges_exited_upper"].get<long>();
+  ASSERT_GE(exits, 1) << j["graph"].dump();
+  EXPECT_EQ(exits, j["graph"]["initial_edges_broken"].get<long>());  // every initial break here is an upper exit
+  EXPECT_GE(j["safety"]["steps_h_nonpositive"].get<long>(), 1);
+  EXPECT_LE(j["safety"]["min_h"].get<double>(), 0.0);
+  EXPECT_FALSE(j["mission"]["connected"].get<bool>());
+  expect_consistent(j, 2.0, 0.1);
+}
+
+// Fig. 5 with no filter: μ falls to d_r (lower exits, contacts); min_h is a number and h <= 0 steps counted.
+TEST(Mission, FilterOffLowerExitsShowAsHNonpositive) {
+  const auto j = summary_of("assets/scenarios/paper/fig5_collision_no_safety.json");
+  ASSERT_TRUE(j["safety"]["min_h"].is_number());
+  EXPECT_LE(j["safety"]["min_h"].get<double>(), 0.0);
+  EXPECT_GT(j["safety"]["steps_h_nonpositive"].get<long>(), 0);
+  EXPECT_GE(j["graph"]["band_exits"]["lower"].get<long>(), 1);
+  EXPECT_GE(j["graph"]["steps_mu_below_d_r"].get<long>(), 1);
+  EXPECT_FALSE(j["mission"]["collision_free"].get<bool>());
+  expect_consistent(j, 1.0, 0.1);
+}
+
+TEST(Mission, PartsAgreeWithTheirCountersUnderEveryFilter) {
+  for (const char* f : {"off", "paper", "flockbox"}) {
+    const auto j = summary_of("assets/scenarios/default.json", {std::string("safety.filter=") + f});
+    SCOPED_TRACE(f);
+    expect_consistent(j, 1.0, 0.1);
+    EXPECT_TRUE(j["mission"]["leader_alone_time"].is_number());
+  }
+}
+
+// The leader alone in velocity mode on J = −λ|p|², heading at the source: eq:SS gives
+// v = 2 k_v λ |p|, so |p(t)| = |p0| e^{−2 k_v λ t} and t* = ln(|p0| / tol) / (2 k_v λ).
+TEST(Mission, LeaderAloneTimeMatchesTheClosedForm) {
+  nlohmann::json doc = {{"name", "solo"},
+                        {"dt", 0.001},
+                        {"steps", 30000},
+                        {"field", {{"type", "quadratic"}, {"eigenvalues", {0.5, 0.5}}, {"center", {0, 0}}}},
+                        {"agents", {{"count", 2}, {"radius", 0.05}, {"initial", {{4.0, 0.0, M_PI}, {4.0, 0.6, 0.0}}}}},
+                        {"leader", {{"k_v", 0.3}, {"k_omega", 1.0}}},
+                        {"followers", {{"law", "orientation_based"}, {"d_star", 1.0}}},
+                        {"graph", {{"type", "dynamic"}, {"r", 3.0}}},
+                        {"metrics", {{"source_tolerance", 0.1}}}};
+  const Scenario s = load_scenario(doc, "solo");
+  const double t = leader_alone_time_to_source(s);
+  const double expected = std::log(4.0 / 0.1) / (2 * 0.3 * 0.5);
+  EXPECT_NEAR(t, expected, 0.01 * expected);
+  // No time when the horizon is too short.
+  Scenario shorter = s;
+  shorter.steps = 1000;
+  EXPECT_LT(leader_alone_time_to_source(shorter), 0.0);
+}
+
+// A follower with no neighbour at the end is not flocked, whatever its error says.
+TEST(Mission, FollowerWithoutNeighboursIsNotFlocked) {
+  const auto j = summary_of("assets/scenarios/paper/fig7_connectivity_break.json");
+  ASSERT_GT(j["flocking"]["followers_without_neighbors_steps"].get<long>(), 0);
+  EXPECT_FALSE(j["mission"]["flocked"].get<bool>());
+  EXPECT_GE(j["mission"]["followers_not_flocked"].get<long>(), 1);
+}
