@@ -188,13 +188,8 @@ int eval_main(const EvalOptions& in) {
         opts.seeds.empty() ? set.seeds : parse_seed_list(opts.seeds, "eval: key '--seeds'");
     // Every filter must be one the loader accepts, on every family (nothing is written before this).
     for (const auto& filt : filters)
-      for (const auto& fam : set.families) {
-        try {
-          (void)load_scenario(eval_scenario(fam, seeds.front(), filt), "eval");
-        } catch (const ScenarioError& e) {
-          throw ScenarioError(std::string("eval --filters ") + filt + " (family " + fam.name + "): " + e.what());
-        }
-      }
+      for (const auto& fam : set.families)
+        (void)load_scenario(eval_scenario(fam, seeds.front(), filt), "--filters " + filt + ", family " + fam.name);
     const SweepSpec spec = eval_plan(set, filters, seeds);
     name = spec.name;
     so.out = !opts.out.empty() ? opts.out : fs::path("renders") / "eval" / spec.name;

@@ -244,19 +244,19 @@ std::vector<std::uint64_t> parse_seeds(const json& v, const std::string& file) {
   if (v.is_array()) {
     std::set<std::uint64_t> seen;
     for (const auto& e : v) {
-      if (!e.is_number_unsigned()) bad("seeds must be non-negative integers");
+      if (!e.is_number_integer() || e.get<long long>() < 0) bad("seeds must be non-negative integers");
       if (!seen.insert(e.get<std::uint64_t>()).second) bad("seeds must be distinct");
       out.push_back(e.get<std::uint64_t>());
     }
   } else if (v.is_object()) {
     for (auto it = v.begin(); it != v.end(); ++it)
       if (it.key() != "count" && it.key() != "start") bad("unknown key '" + it.key() + "' (allowed: count, start)");
-    if (!v.contains("count") || !v["count"].is_number_unsigned() || v["count"].get<std::uint64_t>() < 1 ||
-        v["count"].get<std::uint64_t>() > 100000)
+    if (!v.contains("count") || !v["count"].is_number_integer() || v["count"].get<long long>() < 1 ||
+        v["count"].get<long long>() > 100000)
       bad("count must be an integer in [1, 100000]");
     std::uint64_t start = 1;
     if (v.contains("start")) {
-      if (!v["start"].is_number_unsigned()) bad("start must be an integer >= 0");
+      if (!v["start"].is_number_integer() || v["start"].get<long long>() < 0) bad("start must be an integer >= 0");
       start = v["start"].get<std::uint64_t>();
     }
     for (std::uint64_t k = 0; k < v["count"].get<std::uint64_t>(); ++k) out.push_back(start + k);

@@ -43,7 +43,7 @@ TEST(ScenarioFamily, SameFamilyAndSeedGiveTheSameScenario) {
   EXPECT_NE(scenario_hash(a), scenario_hash(family_scenario(set.families[1], 1)));
   char hex[24];
   std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(scenario_hash(a)));
-  EXPECT_EQ(std::string(hex), "PIN") << a.dump();
+  EXPECT_EQ(std::string(hex), "33fac228b4904ffd") << a.dump();
 }
 
 // Every filter gets the same start and the same obstacles from the same document.

@@ -32,9 +32,12 @@ void expect_consistent(const nlohmann::json& j, double d_star, double tol) {
   EXPECT_EQ(cf, j["contacts"]["agent_agent"].get<long>() == 0 && j["graph"]["steps_mu_below_d_r"].get<long>() == 0);
   EXPECT_EQ(conn, j["graph"]["band_exits"]["initial_edges_exited_lower"].get<long>() == 0 &&
                       j["graph"]["initial_edges_broken"].get<long>() == 0 && j["graph"]["stayed_connected"].get<bool>());
-  if (flocked) EXPECT_LE(m["final_flock_error"].get<double>(), 0.25 * d_star);
-  if (m["time_ratio"].is_number())
+  if (flocked) {
+    EXPECT_LE(m["final_flock_error"].get<double>(), 0.25 * d_star);
+  }
+  if (m["time_ratio"].is_number()) {
     EXPECT_DOUBLE_EQ(m["time_ratio"].get<double>(), m["time_to_source"].get<double>() / m["leader_alone_time"].get<double>());
+  }
 }
 
 }  // namespace
@@ -109,10 +112,22 @@ TEST(Mission, LeaderAloneTimeMatchesTheClosedForm) {
   EXPECT_LT(leader_alone_time_to_source(shorter), 0.0);
 }
 
-// A follower with no neighbour at the end is not flocked, whatever its error says.
+// A follower with no neighbour at the end is not flocked, whatever its (undefined, zero) error says:
+// follower 2 starts behind a wall that blocks its line of sight to everyone.
 TEST(Mission, FollowerWithoutNeighboursIsNotFlocked) {
-  const auto j = summary_of("assets/scenarios/paper/fig7_connectivity_break.json");
-  ASSERT_GT(j["flocking"]["followers_without_neighbors_steps"].get<long>(), 0);
-  EXPECT_FALSE(j["mission"]["flocked"].get<bool>());
-  EXPECT_GE(j["mission"]["followers_not_flocked"].get<long>(), 1);
+  nlohmann::json doc = {{"name", "isolated"},
+                        {"steps", 300},
+                        {"field", {{"type", "quadratic"}, {"eigenvalues", {1.0, 1.0}}, {"center", {0, 0}}}},
+                        {"agents", {{"count", 3}, {"radius", 0.1}, {"initial", {{3.0, 0.0, M_PI}, {3.0, 0.8, M_PI}, {3.0, -1.2, M_PI}}}}},
+                        {"followers", {{"law", "orientation_based"}, {"d_star", 1.0}}},
+                        {"graph", {{"type", "dynamic"}, {"r", 4.0}, {"comm", "line_of_sight"}}},
+                        {"world", {{"obstacles", {{{"type", "box"}, {"center", {3.0, -0.6}}, {"half_extents", {1.5, 0.1}}}}}}}};
+  Simulation sim(load_scenario(doc, "isolated"));
+  while (!sim.done()) sim.step();
+  ASSERT_EQ(sim.data().agents[2].n_neighbors, 0);
+  const MissionResult m = evaluate_mission(sim, -1.0);
+  EXPECT_FALSE(m.flocked);
+  EXPECT_GE(m.followers_not_flocked, 1);
+  EXPECT_FALSE(m.connected);  // the graph was never connected
+  EXPECT_LT(m.time_ratio, 0.0);  // no leader-alone time given
 }
