@@ -5,7 +5,11 @@
 #include <limits>
 #include <memory>
 #include <stdexcept>
+#include <numeric>
 #include <string>
+
+#include <Eigen/SparseCore>
+#include <Eigen/SparseLU>
 
 namespace flockbox {
 
@@ -90,6 +94,147 @@ bool solve_affine_direct(const AffineSpeedSystem& sys, std::span<double> v) {
   if (!x.allFinite()) return false;
   std::copy(x.data(), x.data() + n, v.begin());
   return true;
+}
+
+namespace {
+
+void check_rows(const AffineSpeedRows& rows, std::size_t v_size) {
+  const std::size_t n = rows.b.size();
+  if (rows.offsets.size() != n + 1 || rows.offsets.front() != 0 ||
+      static_cast<std::size_t>(rows.offsets.back()) != rows.cols.size() || rows.cols.size() != rows.coef.size() ||
+      v_size != n)
+    throw std::invalid_argument("affine speed rows: n = " + std::to_string(n) + ", offsets " +
+                                std::to_string(rows.offsets.size()) + ", cols " + std::to_string(rows.cols.size()) +
+                                ", coef " + std::to_string(rows.coef.size()) + ", v " + std::to_string(v_size) +
+                                " do not fit");
+  for (int c : rows.cols)
+    if (c < 0 || static_cast<std::size_t>(c) >= n)
+      throw std::invalid_argument("affine speed rows: column " + std::to_string(c) + " outside [0, " +
+                                  std::to_string(n) + ")");
+}
+
+int find_root(std::vector<int>& parent, int i) {
+  while (parent[static_cast<std::size_t>(i)] != i) {
+    parent[static_cast<std::size_t>(i)] = parent[static_cast<std::size_t>(parent[static_cast<std::size_t>(i)])];
+    i = parent[static_cast<std::size_t>(i)];
+  }
+  return i;
+}
+
+}  // namespace
+
+void sweep_affine_rows(const AffineSpeedRows& rows, std::span<const double> prev, std::span<double> next) {
+  const int n = rows.size();
+  for (int i = 0; i < n; ++i) {
+    double v = rows.b[static_cast<std::size_t>(i)];
+    for (int k = rows.offsets[static_cast<std::size_t>(i)]; k < rows.offsets[static_cast<std::size_t>(i) + 1]; ++k)
+      v += rows.coef[static_cast<std::size_t>(k)] * prev[static_cast<std::size_t>(rows.cols[static_cast<std::size_t>(k)])];
+    next[static_cast<std::size_t>(i)] = v;
+  }
+}
+
+double affine_rows_residuals(const AffineSpeedRows& rows, std::span<const double> v, std::span<double> out) {
+  check_rows(rows, v.size());
+  if (out.size() != v.size())
+    throw std::invalid_argument("affine_rows_residuals: out has " + std::to_string(out.size()) + " entries, need " +
+                                std::to_string(v.size()));
+  sweep_affine_rows(rows, v, out);
+  double m = 0.0;
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    out[i] = std::abs(out[i] - v[i]);
+    m = std::max(m, out[i]);
+  }
+  return m;
+}
+
+DirectSolveResult solve_affine_rows_direct(const AffineSpeedRows& rows, std::span<const int> anchors,
+                                           const DirectSolveOptions& options, std::span<double> v) {
+  check_rows(rows, v.size());
+  const int n = rows.size();
+  DirectSolveResult res;
+  // Components of the row graph (union-find), each listed in increasing agent order.
+  std::vector<int> parent(static_cast<std::size_t>(n));
+  std::iota(parent.begin(), parent.end(), 0);
+  for (int i = 0; i < n; ++i)
+    for (int k = rows.offsets[static_cast<std::size_t>(i)]; k < rows.offsets[static_cast<std::size_t>(i) + 1]; ++k) {
+      const int a = find_root(parent, i), b = find_root(parent, rows.cols[static_cast<std::size_t>(k)]);
+      if (a != b) parent[static_cast<std::size_t>(std::max(a, b))] = std::min(a, b);
+    }
+  std::vector<std::vector<int>> comps;
+  std::vector<int> comp_of(static_cast<std::size_t>(n), -1), local(static_cast<std::size_t>(n), -1);
+  for (int i = 0; i < n; ++i) {
+    const int r = find_root(parent, i);
+    if (comp_of[static_cast<std::size_t>(r)] < 0) {
+      comp_of[static_cast<std::size_t>(r)] = static_cast<int>(comps.size());
+      comps.emplace_back();
+    }
+    auto& c = comps[static_cast<std::size_t>(comp_of[static_cast<std::size_t>(r)])];
+    local[static_cast<std::size_t>(i)] = static_cast<int>(c.size());
+    c.push_back(i);
+  }
+  res.components = static_cast<int>(comps.size());
+
+  std::vector<char> is_anchor(static_cast<std::size_t>(n), 0);
+  for (int a : anchors)
+    if (a >= 0 && a < n) is_anchor[static_cast<std::size_t>(a)] = 1;
+  std::vector<char> singular_agent(static_cast<std::size_t>(n), 0);
+  std::vector<Eigen::Triplet<double>> trip;
+  for (const auto& c : comps) {
+    const auto m = static_cast<Eigen::Index>(c.size());
+    bool anchored = false;
+    trip.clear();
+    Eigen::VectorXd b(m);
+    for (Eigen::Index li = 0; li < m; ++li) {
+      const int i = c[static_cast<std::size_t>(li)];
+      anchored = anchored || is_anchor[static_cast<std::size_t>(i)];
+      b(li) = rows.b[static_cast<std::size_t>(i)];
+      trip.emplace_back(li, li, 1.0);
+      for (int k = rows.offsets[static_cast<std::size_t>(i)]; k < rows.offsets[static_cast<std::size_t>(i) + 1]; ++k)
+        trip.emplace_back(li, local[static_cast<std::size_t>(rows.cols[static_cast<std::size_t>(k)])],
+                          -rows.coef[static_cast<std::size_t>(k)]);
+    }
+    if (!anchored) ++res.leaderless_components;
+    Eigen::SparseMatrix<double> A(m, m);
+    A.setFromTriplets(trip.begin(), trip.end());  // duplicates are summed
+    Eigen::SparseLU<Eigen::SparseMatrix<double>, Eigen::COLAMDOrdering<int>> lu;
+    lu.compute(A);
+    bool ok = lu.info() == Eigen::Success;
+    Eigen::VectorXd x;
+    if (ok) {
+      x = lu.solve(b);
+      ok = lu.info() == Eigen::Success && x.allFinite();
+    }
+    if (ok) {
+      const Eigen::VectorXd r = b - A * x;
+      if (r.cwiseAbs().maxCoeff() > options.tol) x += lu.solve(r);  // one step of iterative refinement
+      // ‖x‖ ≤ ‖A⁻¹‖‖b‖: a solution far larger than b means I − C is (numerically) singular.
+      ok = x.allFinite() && x.cwiseAbs().maxCoeff() * options.singular_tol <= std::max(b.cwiseAbs().maxCoeff(), 1e-300);
+    }
+    if (!ok) {
+      ++res.singular_components;
+      for (int i : c) singular_agent[static_cast<std::size_t>(i)] = 1;
+      continue;
+    }
+    for (Eigen::Index li = 0; li < m; ++li) v[static_cast<std::size_t>(c[static_cast<std::size_t>(li)])] = x(li);
+  }
+  if (res.singular_components > 0) {
+    // Jacobi on the singular components only (their rows reference their own members).
+    std::vector<double> prev(v.begin(), v.end()), next(prev.size());
+    for (int it = 0; it < options.fallback_max_iters; ++it) {
+      sweep_affine_rows(rows, prev, next);
+      bool finite = true;
+      for (int i = 0; i < n; ++i) finite = finite && std::isfinite(next[static_cast<std::size_t>(i)]);
+      if (!finite) break;
+      for (int i = 0; i < n; ++i)
+        if (singular_agent[static_cast<std::size_t>(i)]) prev[static_cast<std::size_t>(i)] = next[static_cast<std::size_t>(i)];
+    }
+    for (int i = 0; i < n; ++i)
+      if (singular_agent[static_cast<std::size_t>(i)]) v[static_cast<std::size_t>(i)] = prev[static_cast<std::size_t>(i)];
+  }
+  std::vector<double> r(static_cast<std::size_t>(n));
+  res.residual = affine_rows_residuals(rows, std::span<const double>(v.data(), v.size()), r);
+  res.converged = res.residual <= options.tol;
+  return res;
 }
 
 namespace {

@@ -49,6 +49,43 @@ AffineSpeedSystem probe_affine_sweep(int n, const SpeedSweep& sweep, double sing
 /// Direct solve (I − M) v = b. Returns false (v untouched) when the system is singular or not finite.
 bool solve_affine_direct(const AffineSpeedSystem& sys, std::span<double> v);
 
+/// The affine speed map in sparse rows, as each agent extracts it from its own law (local data):
+/// v_i = b_i + Σ_{k ∈ [offsets_i, offsets_{i+1})} coef_k · v_{cols_k}.
+struct AffineSpeedRows {
+  std::vector<int> offsets;   ///< (n + 1), offsets[0] = 0
+  std::vector<int> cols;      ///< (nnz) neighbour ids in [0, n)
+  std::vector<double> coef;   ///< (nnz)
+  std::vector<double> b;      ///< (n)
+  int size() const { return static_cast<int>(b.size()); }
+};
+
+/// One Jacobi sweep of the rows: next = b + C prev.
+void sweep_affine_rows(const AffineSpeedRows& rows, std::span<const double> prev, std::span<double> next);
+/// Per-agent residual out_i = |b_i + Σ c_ik v_k − v_i| (m/s); returns the max over i (0 for n = 0).
+double affine_rows_residuals(const AffineSpeedRows& rows, std::span<const double> v, std::span<double> out);
+
+struct DirectSolveOptions {
+  double tol = 1e-12;           ///< m/s, required max_i residual; one refinement step is taken above it
+  double singular_tol = 1e-10;  ///< a component is singular if LU fails or ‖v‖∞ > ‖b‖∞ / singular_tol
+  int fallback_max_iters = 100; ///< Jacobi sweeps (warm start) on a singular component
+};
+
+struct DirectSolveResult {
+  double residual = 0.0;          ///< max_i |b_i + Σ c v − v_i| of the returned v (m/s)
+  bool converged = false;         ///< residual ≤ tol
+  int components = 0;             ///< connected components of the rows
+  int leaderless_components = 0;  ///< components without an anchor: no speed fixed by the leader
+  int singular_components = 0;    ///< I − C singular (or numerically so) there: Jacobi fallback, speeds not unique
+};
+
+/// Solves v = b + C v component by component with Eigen's SparseLU. `anchors` are the agents whose
+/// rows do not depend on others (the leader, eq:SS); a component with none is counted as leaderless
+/// (it is solved if I − C is regular there, e.g. headings not aligned, and flagged either way). A
+/// singular component keeps the warm start `v` advanced by Jacobi sweeps. v (n): in warm start, out
+/// the solution.
+DirectSolveResult solve_affine_rows_direct(const AffineSpeedRows& rows, std::span<const int> anchors,
+                                           const DirectSolveOptions& options, std::span<double> v);
+
 /// A Jacobi sweep over agent views. Agent i sees (selves[i], neighbors[i]) with every neighbour's
 /// v replaced by v_prev[nb.id] (ids index 0..n−1); v_next[i] = law(i, view).v. The spans must
 /// outlive the returned sweep. Use law(i, view) = leader_law(view.self, …) for the leader.

@@ -1,5 +1,5 @@
 #pragma once
-// Internal helpers shared by the control laws: input validation (math.md: degenerate inputs never
+// Internal helpers shared by the control laws: input validation (docs/math.md: degenerate inputs never
 // produce NaN silently).
 #include <cmath>
 

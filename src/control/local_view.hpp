@@ -40,7 +40,7 @@ struct NominalCommand {
   double v = 0.0;       ///< m/s
   double omega = 0.0;   ///< rad/s
   double flock_err = 0.0;  ///< |e_io| or ‖ẽ_i‖ (followers), distance proxy 0 for the leader
-  bool no_neighbors = false;  ///< follower without neighbours: v = ω = 0 (math.md edge case)
+  bool no_neighbors = false;  ///< follower without neighbours: v = ω = 0 (docs/math.md edge case)
   bool invalid_input = false; ///< non-finite input, singular Hessian or bad gain: v = ω = 0, diagnostics 0
 
   // Diagnostics (zero unless the law that produced the command sets them).

@@ -6,7 +6,7 @@
 //   ṗ_io  = (∇²J_io)⁻¹ ( K_f e_io o_eᵀ + (1/N_i) Σ_k ∇²J_k o_kᵀ v_k )
 //   v_i   = o_i ṗ_io,   ω_i = −o_i^⊥ ṗ_io / d_o
 //
-// This is eq:ori_free_error_v/w with the paper's undefined `d` read as d_o (math.md). Sign check:
+// This is eq:ori_free_error_v/w with the paper's undefined `d` read as d_o (docs/math.md). Sign check:
 // Ṗ_io = v o − d_o ω o^⊥ = ṗ_io, and ė_io = o_e (ṁ_i − ∇²J_io Ṗ_io) with ṁ_i = (1/N_i) Σ ∇²J_k o_kᵀ v_k,
 // so ė_io = −K_f e_io exactly; the paper's printed signs agree.
 //

@@ -13,7 +13,7 @@ class SignalField {
   virtual double value(const Vec2& p) const = 0;      ///< J(p)
   virtual Vec2 gradient(const Vec2& p) const = 0;     ///< ∇J(p) (transposed row)
   virtual Mat2 hessian(const Vec2& p) const = 0;      ///< ∇²J(p), symmetric negative definite
-  /// Global bounds −A·I ≤ ∇²J ≤ −B·I (math.md: then B·d ≤ μ ≤ A·d). A is the Lipschitz constant of ∇J.
+  /// Global bounds −A·I ≤ ∇²J ≤ −B·I (docs/math.md: then B·d ≤ μ ≤ A·d). A is the Lipschitz constant of ∇J.
   virtual double curvature_upper() const = 0;         ///< A  (1/m²·signal)
   virtual double curvature_lower() const = 0;         ///< B > 0
   virtual Vec2 source() const = 0;                    ///< argmax J

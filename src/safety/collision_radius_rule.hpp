@@ -1,6 +1,6 @@
 #pragma once
 // When does μ_ij > d_r keep disks of radius ρ apart? For a field with −A·I ≤ ∇²J (A = Lipschitz
-// constant of ∇J, SignalField::curvature_upper), μ_ij ≤ A d_ij (math.md). Touching means d_ij ≤ 2ρ,
+// constant of ∇J, SignalField::curvature_upper), μ_ij ≤ A d_ij (docs/math.md). Touching means d_ij ≤ 2ρ,
 // hence μ_ij ≤ 2ρA. So μ_ij > d_r excludes contact whenever d_r ≥ 2ρA (quadratic field: A = 2λ_max(H),
 // i.e. d_r ≥ 4ρλ_max(H)). The rule is sufficient, not necessary (it is tight only along the
 // eigenvector of λ_max).

@@ -1,6 +1,6 @@
 #pragma once
 // Inter-agent ZCBF h_ij (eq:CBF_hij) and agent i's share of its Lie derivatives (eq:cons_i), in the
-// state convention (x, y, θ, v), v̇ = a, θ̇ = ω (math.md: equivalent to eq:ext_dynamics, smooth at v ≤ 0).
+// state convention (x, y, θ, v), v̇ = a, θ̇ = ω (docs/math.md: equivalent to eq:ext_dynamics, smooth at v ≤ 0).
 #include <cstdint>
 
 #include "control/local_view.hpp"

@@ -18,6 +18,9 @@ enum class FilterKind { kOff, kPaper, kFlockbox };
 enum class AlphaChoice { kLinear, kCubic };
 enum class QpBackendChoice { kFast, kCgal };
 enum class CommModel { kGradient, kLineOfSight };
+/// Filter off, how the followers' implicit speeds are solved: sparse LU per component to implicit_tol
+/// (default), or the paper's distributed Jacobi iteration capped at implicit_max_iters (reference).
+enum class ImplicitSolverChoice { kDirect, kJacobi };
 
 /// J = −(p−c)ᵀH(p−c) (type "quadratic") or the log-cosh bowl (type "log_cosh").
 struct FieldSpec {
@@ -92,8 +95,9 @@ struct Scenario {
   double d_star = 1.0;                      ///< desired gradient difference d* (signal/m)
   double K_f = 5.0, d_o = 0.1;              ///< orientation-free law
   double k_fv = 1.0, k_fomega = 1.0;        ///< orientation-based law
-  int implicit_max_iters = 100;
-  double implicit_tol = 1e-12;
+  ImplicitSolverChoice implicit_solver = ImplicitSolverChoice::kDirect;
+  int implicit_max_iters = 100;  ///< Jacobi sweeps (solver "jacobi"; the fallback on a singular component)
+  double implicit_tol = 1e-12;   ///< m/s, max_i |b_i + Σ c_ik v_k − v_i| required of the solved speeds
 
   GraphMode graph = GraphMode::kDynamic;
   double r = 10.0;           ///< communication range in gradient space (signal/m)

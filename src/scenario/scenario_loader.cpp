@@ -310,8 +310,12 @@ Scenario load_scenario(const nlohmann::json& doc, const std::string& source) {
       positive(*o, "k_fomega", s.k_fomega);
       if (o->has("K_f") || o->has("d_o")) o->fail_rule("followers: K_f/d_o belong to law \"orientation_free\"");
     }
+    s.implicit_solver = o->choice("implicit_solver", "direct", {"direct", "jacobi"}) == "jacobi"
+                            ? ImplicitSolverChoice::kJacobi
+                            : ImplicitSolverChoice::kDirect;
     s.implicit_max_iters = static_cast<int>(o->integer("implicit_max_iters", 100));
     s.implicit_tol = o->number("implicit_tol", 1e-12);
+    positive(*o, "implicit_tol", s.implicit_tol);
     if (s.implicit_max_iters < 1) o->fail("implicit_max_iters", s.implicit_max_iters, "must be >= 1");
     o->finish();
     root.resolved()["followers"] = o->resolved();

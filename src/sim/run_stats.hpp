@@ -26,6 +26,10 @@ struct RunStats {
   double max_gamma = 0.0;
   long degenerate_speed = 0, band_edge = 0, coincident = 0, nan_input = 0, dt_guard_scaled = 0, infeasible = 0,
        band_conflict = 0, tentative_edge_steps = 0, no_neighbor_followers = 0, fixed_point_unconverged = 0;
+  // Implicit speeds (filter off): residual max_i |b_i + Σ c v − v_i|, steps with a component cut off
+  // from the leader, steps with a singular I − C there (speeds not unique; Jacobi fallback).
+  double max_fixed_point_residual = 0.0;
+  long implicit_leaderless_steps = 0, implicit_singular_steps = 0;
   long box_violations = 0;            ///< commands outside U_adm (must stay 0)
   std::vector<float> qp_time_us;      ///< sampled per-agent filter times
   // Deadlock (issue: obstacle clutter).

@@ -17,6 +17,7 @@ struct AgentData {
   double omega = 0.0;     ///< rad/s, velocity mode: the ω applied during step k (= omega_cmd); force mode: body ω at the start
   Vec2 grad = Vec2::Zero();  ///< measured ∇J at the centre
   double v_nom = 0.0, omega_nom = 0.0, a_nom = 0.0;  ///< nominal law (a_nom = k_a (v_nom − v))
+  double v_residual = 0.0;  ///< m/s, filter off: |b_i + Σ c_ik v_k − v_i| of the solved implicit speeds (0 with a filter)
   double a_cmd = 0.0, omega_cmd = 0.0;              ///< applied command (QP solution when filtered)
   double flock_err = 0.0;
   int n_neighbors = 0;
@@ -48,8 +49,8 @@ struct SimData {
   bool connected = true;
   int components = 1;
   int edges_appeared = 0, edges_broken = 0;  ///< this step, versus the previous step
-  double fixed_point_residual = 0.0;
-  int fixed_point_iters = 0;
+  double fixed_point_residual = 0.0;  ///< m/s, max_i v_residual (filter off)
+  int fixed_point_iters = 0;          ///< Jacobi sweeps (solver "jacobi"; 0 for "direct")
 };
 
 }  // namespace flockbox

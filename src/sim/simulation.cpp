@@ -36,8 +36,8 @@ struct Simulation::Impl {
   std::vector<std::vector<NeighborMessage>> msgs;  // (n x N_i)
   std::vector<NominalCommand> nominal;             // (n)
   std::vector<double> v_iter;                      // (n) fixed-point speeds
-  std::vector<int> coef_offsets;                   // (n+1) rows of the affine speed map
-  std::vector<double> coef, coef_b;                // (Σ N_i), (n)
+  AffineSpeedRows rows;                            // the affine speed map v = b + C v, one row per agent
+  std::vector<double> row_residual;                // (n) |b_i + Σ c_ik v_k − v_i|
   SafetyParams safety_params;
   std::unique_ptr<PaperFilter> paper;
   std::unique_ptr<FlockboxFilter> flockbox;
@@ -205,7 +205,7 @@ void Simulation::build_graph() {
 
 // Stage 3: the paper's nominal laws. Filter off: the kinematic setting, so the followers' speeds
 // solve the implicit system by the distributed fixed point (Remark remark:contraction_mapping).
-// Filter on: v is a state and neighbours' current v_k are used (math.md).
+// Filter on: v is a state and neighbours' current v_k are used (docs/math.md).
 void Simulation::nominal() {
   auto& m = *impl_;
   const Scenario& s = scenario_;
@@ -219,37 +219,47 @@ void Simulation::nominal() {
   if (s.safety.filter == FilterKind::kOff) {
     for (int i = 0; i < s.n; ++i) m.v_iter[i] = steps_done_ == 0 ? m.selves[i].v : data_.agents[i].v_nom;
     // Both follower laws are affine in the neighbours' speeds, v_i = b_i + Σ_k c_ik v_k. Each agent
-    // extracts its own row from N_i + 1 evaluations of its law (local data only), then the
-    // distributed Jacobi iteration of the Remark runs on these rows: the same iterates as
-    // re-evaluating the law every sweep, without its trigonometry.
-    m.coef_offsets.assign(static_cast<size_t>(s.n) + 1, 0);
-    for (int i = 0; i < s.n; ++i) m.coef_offsets[i + 1] = m.coef_offsets[i] + static_cast<int>(m.msgs[i].size());
-    m.coef.assign(static_cast<size_t>(m.coef_offsets[s.n]), 0.0);
-    m.coef_b.assign(static_cast<size_t>(s.n), 0.0);
+    // extracts its own row from N_i + 1 evaluations of its law (local data only).
+    AffineSpeedRows& rows = m.rows;
+    rows.offsets.assign(static_cast<size_t>(s.n) + 1, 0);
+    for (int i = 0; i < s.n; ++i) rows.offsets[i + 1] = rows.offsets[i] + static_cast<int>(m.msgs[i].size());
+    rows.cols.assign(static_cast<size_t>(rows.offsets[s.n]), 0);
+    rows.coef.assign(static_cast<size_t>(rows.offsets[s.n]), 0.0);
+    rows.b.assign(static_cast<size_t>(s.n), 0.0);
     for (int i = 0; i < s.n; ++i) {
       auto& box = m.msgs[i];
       for (auto& msg : box) msg.v = 0.0;
       const double b = law(i, LocalView{m.selves[i], box}).v;
-      m.coef_b[i] = b;
-      if (i == s.leader) continue;  // eq:SS does not use the neighbours' speeds
+      rows.b[i] = b;
       for (size_t k = 0; k < box.size(); ++k) {
+        const size_t at = static_cast<size_t>(rows.offsets[i]) + k;
+        rows.cols[at] = box[k].id;
+        if (i == s.leader) continue;  // eq:SS does not use the neighbours' speeds
         box[k].v = 1.0;
-        m.coef[static_cast<size_t>(m.coef_offsets[i]) + k] = law(i, LocalView{m.selves[i], box}).v - b;
+        rows.coef[at] = law(i, LocalView{m.selves[i], box}).v - b;
         box[k].v = 0.0;
       }
     }
-    const SpeedSweep sweep = [&](std::span<const double> prev, std::span<double> next) {
-      for (int i = 0; i < s.n; ++i) {
-        double v = m.coef_b[i];
-        const auto& box = m.msgs[i];
-        for (size_t k = 0; k < box.size(); ++k) v += m.coef[static_cast<size_t>(m.coef_offsets[i]) + k] * prev[box[k].id];
-        next[i] = v;
-      }
-    };
-    const FixedPointResult fp = iterate_fixed_point(m.v_iter, s.implicit_max_iters, s.implicit_tol, sweep);
-    data_.fixed_point_iters = fp.iterations;
-    data_.fixed_point_residual = fp.residual;
-    if (!fp.converged) ++stats_.fixed_point_unconverged;
+    // Solved to implicit_tol by sparse LU per component, or by the Remark's distributed Jacobi
+    // iteration on the rows (the reference; it stalls at its sweep cap when the contraction is weak).
+    if (s.implicit_solver == ImplicitSolverChoice::kDirect) {
+      const int anchor[] = {s.leader};
+      const DirectSolveResult r = solve_affine_rows_direct(
+          rows, anchor, DirectSolveOptions{s.implicit_tol, 1e-10, s.implicit_max_iters}, m.v_iter);
+      data_.fixed_point_iters = 0;
+      if (r.leaderless_components > 0) ++stats_.implicit_leaderless_steps;
+      if (r.singular_components > 0) ++stats_.implicit_singular_steps;
+    } else {
+      const SpeedSweep sweep = [&](std::span<const double> prev, std::span<double> next) {
+        sweep_affine_rows(rows, prev, next);
+      };
+      data_.fixed_point_iters = iterate_fixed_point(m.v_iter, s.implicit_max_iters, s.implicit_tol, sweep).iterations;
+    }
+    m.row_residual.resize(static_cast<size_t>(s.n));
+    data_.fixed_point_residual = affine_rows_residuals(rows, m.v_iter, m.row_residual);
+    for (int i = 0; i < s.n; ++i) data_.agents[i].v_residual = m.row_residual[i];
+    stats_.max_fixed_point_residual = std::max(stats_.max_fixed_point_residual, data_.fixed_point_residual);
+    if (!(data_.fixed_point_residual <= s.implicit_tol)) ++stats_.fixed_point_unconverged;
     // Final commands (and the laws' diagnostics) with the neighbours' solved speeds.
     for (int i = 0; i < s.n; ++i) {
       for (auto& msg : m.msgs[i]) msg.v = m.v_iter[msg.id];

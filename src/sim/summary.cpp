@@ -24,6 +24,17 @@ const char* filter_name(FilterKind f) {
   return f == FilterKind::kOff ? "off" : f == FilterKind::kPaper ? "paper" : "flockbox";
 }
 
+// Filter off: how the followers' implicit speeds were solved and how well (null with a filter on).
+nlohmann::json implicit_speeds_summary(const Scenario& s, const RunStats& st) {
+  if (s.safety.filter != FilterKind::kOff) return nlohmann::json();
+  return {{"solver", s.implicit_solver == ImplicitSolverChoice::kDirect ? "direct" : "jacobi"},
+          {"tolerance", s.implicit_tol},
+          {"max_residual", st.max_fixed_point_residual},
+          {"steps_above_tolerance", st.fixed_point_unconverged},
+          {"steps_leaderless_component", st.implicit_leaderless_steps},
+          {"steps_singular", st.implicit_singular_steps}};
+}
+
 }  // namespace
 
 nlohmann::json make_summary(const Simulation& sim, const std::vector<std::string>& warnings) {
@@ -44,7 +55,8 @@ nlohmann::json make_summary(const Simulation& sim, const std::vector<std::string
   j["flocking"] = {{"final_error", st.final_flock_error},
                    {"max_error", st.max_flock_error},
                    {"followers_without_neighbors_steps", st.no_neighbor_followers},
-                   {"fixed_point_unconverged_steps", st.fixed_point_unconverged}};
+                   {"fixed_point_unconverged_steps", st.fixed_point_unconverged},
+                   {"implicit_speeds", implicit_speeds_summary(s, st)}};
   j["graph"] = {{"min_mu", finite_or_null(st.min_mu)},
                 {"steps_mu_below_d_r", st.steps_mu_below_dr},
                 {"edges_broken", st.edges_broken},

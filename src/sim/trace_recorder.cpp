@@ -49,7 +49,7 @@ void TraceRecorder::record(const SimData& d) {
       sep();
     }
     const double tail[] = {a.min_h, a.e_io, a.mu_io, a.mu_i, a.mu_tilde.x(), a.mu_tilde.y(), a.e_tilde.x(),
-                           a.e_tilde.y(), a.grad_diff.x(), a.grad_diff.y()};
+                           a.e_tilde.y(), a.grad_diff.x(), a.grad_diff.y(), a.v_residual};
     for (size_t k = 0; k < std::size(tail); ++k) {
       append_number(buf_, tail[k]);
       buf_ += k + 1 < std::size(tail) ? ',' : '\n';

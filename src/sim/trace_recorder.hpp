@@ -15,7 +15,8 @@ class AtomicOutputFile;
 
 inline constexpr const char* kAgentsCsvHeader =
     "step,t,agent,role,x,y,theta,v,omega,v_nom,omega_nom,a_nom,a_cmd,omega_cmd,flock_err,n_neighbors,"
-    "qp_status,qp_active,qp_iters,min_h,e_io,mu_io,mu_i,mutilde_x,mutilde_y,etilde_x,etilde_y,graddiff_x,graddiff_y";
+    "qp_status,qp_active,qp_iters,min_h,e_io,mu_io,mu_i,mutilde_x,mutilde_y,etilde_x,etilde_y,graddiff_x,graddiff_y,"
+    "v_residual";
 inline constexpr const char* kEdgesCsvHeader = "step,t,i,j,mu_ij,d_ij,h_ij,gamma_ij,lf_ij,lg_a_ij,lg_w_ij,active";
 
 class TraceRecorder {

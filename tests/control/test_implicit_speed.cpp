@@ -2,7 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <limits>
+#include <random>
 
 #include "control/kinematic_fixture.hpp"
 
@@ -14,6 +16,29 @@ SpeedSweep affine(const Eigen::MatrixXd& M, const Eigen::VectorXd& b) {
     const Eigen::VectorXd x = b + M * Eigen::Map<const Eigen::VectorXd>(in.data(), static_cast<Eigen::Index>(in.size()));
     for (std::size_t i = 0; i < out.size(); ++i) out[i] = x(static_cast<Eigen::Index>(i));
   };
+}
+
+// Sparse rows of a dense map, keeping the structural entries of `adj` (i's neighbours) even when 0.
+AffineSpeedRows rows_of(const Eigen::MatrixXd& M, const Eigen::VectorXd& b, const std::vector<std::vector<int>>& adj) {
+  AffineSpeedRows r;
+  r.offsets.push_back(0);
+  for (Eigen::Index i = 0; i < b.size(); ++i) {
+    r.b.push_back(b(i));
+    for (int j : adj[static_cast<std::size_t>(i)]) {
+      r.cols.push_back(j);
+      r.coef.push_back(M(i, j));
+    }
+    r.offsets.push_back(static_cast<int>(r.cols.size()));
+  }
+  return r;
+}
+
+std::vector<std::vector<int>> complete(int n) {
+  std::vector<std::vector<int>> adj(static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j)
+      if (i != j) adj[static_cast<std::size_t>(i)].push_back(j);
+  return adj;
 }
 
 TEST(ImplicitSpeed, ConvergesToTheFixedPointOfAContraction) {
@@ -159,10 +184,131 @@ TEST_P(CutOffGroup, SingularWithoutLeaderRegularWithLeader) {
   std::vector<double> direct(4, 0.0);
   ASSERT_TRUE(solve_affine_direct(s_led, direct));
   for (std::size_t i = 0; i < 4; ++i) EXPECT_NEAR(w[i], direct[i], 1e-10);
+
+  // The sparse direct solver on the same rows: the cut-off group is flagged leaderless and singular
+  // (Jacobi fallback, residual above tolerance); with the leader it is solved to the tolerance.
+  const AffineSpeedRows cut_rows = rows_of(s_cut.M, s_cut.b, complete(3));
+  std::vector<double> vc(3, 0.0);
+  const int no_anchor[] = {-1};
+  const DirectSolveResult rc = solve_affine_rows_direct(cut_rows, no_anchor, DirectSolveOptions{}, vc);
+  EXPECT_EQ(rc.components, 1);
+  EXPECT_EQ(rc.leaderless_components, 1);
+  EXPECT_EQ(rc.singular_components, 1);
+  EXPECT_FALSE(rc.converged);
+  for (double x : vc) EXPECT_TRUE(std::isfinite(x));
+  const AffineSpeedRows led_rows = rows_of(s_led.M, s_led.b, complete(4));
+  std::vector<double> vl(4, 0.0);
+  const int leader[] = {0};
+  const DirectSolveResult rl = solve_affine_rows_direct(led_rows, leader, DirectSolveOptions{}, vl);
+  EXPECT_EQ(rl.leaderless_components, 0);
+  EXPECT_EQ(rl.singular_components, 0);
+  EXPECT_TRUE(rl.converged);
+  EXPECT_LE(rl.residual, 1e-12);
+  for (std::size_t i = 0; i < 4; ++i) EXPECT_NEAR(vl[i], w[i], 1e-11);
 }
 
 INSTANTIATE_TEST_SUITE_P(BothLaws, CutOffGroup,
                          ::testing::Values(test::FollowerLaw::kFree, test::FollowerLaw::kBased));
+
+// Seeded random sparse systems shaped like the flocking rows: a leader (row b only) and followers
+// whose coefficients over their neighbours sum to ±q in absolute value (Jacobi contracts at rate ≤ q).
+struct RandomRows {
+  AffineSpeedRows rows;
+  Eigen::MatrixXd M;
+  Eigen::VectorXd b;
+};
+
+RandomRows random_rows(std::mt19937_64& rng, int n, double q, bool positive = false) {
+  std::uniform_real_distribution<double> u(positive ? 0.0 : -1.0, 1.0);
+  std::vector<std::vector<int>> adj(static_cast<std::size_t>(n));
+  auto link = [&](int i, int j) {
+    if (i == j || std::find(adj[static_cast<std::size_t>(i)].begin(), adj[static_cast<std::size_t>(i)].end(), j) !=
+                      adj[static_cast<std::size_t>(i)].end())
+      return;
+    adj[static_cast<std::size_t>(i)].push_back(j);
+    adj[static_cast<std::size_t>(j)].push_back(i);
+  };
+  for (int i = 1; i < n; ++i) link(i, static_cast<int>(rng() % static_cast<unsigned>(i)));  // a random tree
+  for (int e = 0; e < n; ++e) link(static_cast<int>(rng() % n), static_cast<int>(rng() % n));
+  for (auto& a : adj) std::sort(a.begin(), a.end());
+  RandomRows r;
+  r.M = Eigen::MatrixXd::Zero(n, n);
+  r.b = Eigen::VectorXd(n);
+  for (int i = 0; i < n; ++i) {
+    r.b(i) = u(rng);
+    if (i == 0) continue;  // the leader
+    double sum = 0.0;
+    for (int j : adj[static_cast<std::size_t>(i)]) sum += std::abs(r.M(i, j) = u(rng));
+    for (int j : adj[static_cast<std::size_t>(i)]) r.M(i, j) *= q / sum;
+  }
+  r.rows = rows_of(r.M, r.b, adj);
+  return r;
+}
+
+TEST(ImplicitSpeedDirect, MatchesTheJacobiFixedPointWhereItConverges) {
+  std::mt19937_64 rng(11);
+  const int leader[] = {0};
+  for (int trial = 0; trial < 200; ++trial) {
+    const int n = 2 + static_cast<int>(rng() % 40);
+    const RandomRows r = random_rows(rng, n, 0.6);
+    std::vector<double> jac(static_cast<std::size_t>(n), 0.0), dir(static_cast<std::size_t>(n), 0.0);
+    const FixedPointResult fp = iterate_fixed_point(
+        jac, 1000, 1e-15, [&](std::span<const double> a, std::span<double> b) { sweep_affine_rows(r.rows, a, b); });
+    ASSERT_TRUE(fp.converged) << "trial " << trial;
+    const DirectSolveResult d = solve_affine_rows_direct(r.rows, leader, DirectSolveOptions{}, dir);
+    ASSERT_TRUE(d.converged) << "trial " << trial;
+    ASSERT_LE(d.residual, 1e-12) << "trial " << trial;
+    EXPECT_EQ(d.components, 1);
+    EXPECT_EQ(d.leaderless_components, 0);
+    EXPECT_EQ(d.singular_components, 0);
+    for (int i = 0; i < n; ++i) ASSERT_NEAR(dir[static_cast<std::size_t>(i)], jac[static_cast<std::size_t>(i)], 1e-12);
+    std::vector<double> res(static_cast<std::size_t>(n));
+    EXPECT_DOUBLE_EQ(affine_rows_residuals(r.rows, dir, res), d.residual);
+  }
+}
+
+// A weak contraction (positive weights summing to 0.97, like the near-stochastic flocking rows; Fig. 7
+// measured 0.86-0.90): 100 Jacobi sweeps stop short of 1e-12; the direct solve meets the tolerance.
+TEST(ImplicitSpeedDirect, ReachesTheToleranceWhereJacobiStopsAtItsCap) {
+  std::mt19937_64 rng(3);
+  const int leader[] = {0};
+  int jacobi_short = 0;
+  for (int trial = 0; trial < 50; ++trial) {
+    const RandomRows r = random_rows(rng, 20, 0.97, true);
+    std::vector<double> jac(20, 0.0), dir(20, 0.0), res(20);
+    const FixedPointResult fp = iterate_fixed_point(
+        jac, 100, 1e-12, [&](std::span<const double> a, std::span<double> b) { sweep_affine_rows(r.rows, a, b); });
+    if (!fp.converged && affine_rows_residuals(r.rows, jac, res) > 1e-12) ++jacobi_short;
+    const DirectSolveResult d = solve_affine_rows_direct(r.rows, leader, DirectSolveOptions{}, dir);
+    ASSERT_TRUE(d.converged) << "trial " << trial << " residual " << d.residual;
+  }
+  EXPECT_GT(jacobi_short, 25);
+}
+
+TEST(ImplicitSpeedDirect, ComponentsAreSolvedSeparatelyAndLeaderlessOnesFlagged) {
+  // Agents 0-1 (leader 0) and 2-3 (no leader, a regular 2x2 block): two components.
+  Eigen::MatrixXd M = Eigen::MatrixXd::Zero(4, 4);
+  M(1, 0) = 0.5;
+  M(2, 3) = 0.3;
+  M(3, 2) = -0.4;
+  const Eigen::VectorXd b = Eigen::Vector4d(1.0, 2.0, -1.0, 0.5);
+  const AffineSpeedRows rows = rows_of(M, b, {{1}, {0}, {3}, {2}});
+  std::vector<double> v(4, 0.0);
+  const int leader[] = {0};
+  const DirectSolveResult d = solve_affine_rows_direct(rows, leader, DirectSolveOptions{}, v);
+  EXPECT_EQ(d.components, 2);
+  EXPECT_EQ(d.leaderless_components, 1);
+  EXPECT_EQ(d.singular_components, 0);
+  EXPECT_TRUE(d.converged);
+  const Eigen::VectorXd exact = (Eigen::MatrixXd::Identity(4, 4) - M).lu().solve(b);
+  for (int i = 0; i < 4; ++i) EXPECT_NEAR(v[static_cast<std::size_t>(i)], exact(i), 1e-14);
+  // Malformed rows are refused with the sizes.
+  AffineSpeedRows bad = rows;
+  bad.cols[0] = 7;
+  EXPECT_THROW(solve_affine_rows_direct(bad, leader, DirectSolveOptions{}, v), std::invalid_argument);
+  std::vector<double> short_v(3, 0.0);
+  EXPECT_THROW(solve_affine_rows_direct(rows, leader, DirectSolveOptions{}, short_v), std::invalid_argument);
+}
 
 TEST(ImplicitSpeed, SweepValidatesIds) {
   std::vector<OwnMeasurement> selves(1);

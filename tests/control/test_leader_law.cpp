@@ -28,7 +28,7 @@ TEST(LeaderLaw, TurnsTowardGradientAndReversesWhenFacingAway) {
   EXPECT_GT(leader_law(s, DefaultLeaderGains()).omega, 0.0);
   s.theta = std::numbers::pi;  // facing −x: must turn clockwise
   EXPECT_LT(leader_law(s, DefaultLeaderGains()).omega, 0.0);
-  s.theta = -std::numbers::pi / 2;  // facing away: drives backwards (math.md: v < 0 is normal)
+  s.theta = -std::numbers::pi / 2;  // facing away: drives backwards (docs/math.md: v < 0 is normal)
   EXPECT_LT(leader_law(s, DefaultLeaderGains()).v, 0.0);
 }
 

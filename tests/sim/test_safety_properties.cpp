@@ -19,7 +19,7 @@
 //   - μ_ij > d_r on every edge every step (the lower band holds for every current neighbour);
 //   - zero Box2D agent–agent contacts (the radius rule d_r ≥ 2·radius·A holds by construction);
 //   - a*, ω* inside the box (stats().box_violations == 0).
-//  filter "paper": the same seeds; counts are MEASUREMENTS of the faithful filter (math.md, last
+//  filter "paper": the same seeds; counts are MEASUREMENTS of the faithful filter (docs/math.md, last
 //   section: its guarantee does not hold as written), pinned so that any change is noticed.
 //  filter "off": the same initial states (listed), pinned measurements; and the paper's Fig. 5 and
 //   Fig. 7-like setups, where collisions / broken edges must show up.
@@ -280,7 +280,7 @@ void check_paper(PropertyLaw law, const Pinned& expect) {
               t.max_gamma);
   print_header();
   t.print("paper", test::law_name(law));
-  // MEASUREMENTS, not goals: the faithful paper filter does not keep its guarantee (math.md, last
+  // MEASUREMENTS, not goals: the faithful paper filter does not keep its guarantee (docs/math.md, last
   // section). Re-measure and explain if these move.
   EXPECT_EQ(t.broken, expect.broken);
   EXPECT_EQ(t.initial_broken, expect.initial_broken);
@@ -306,7 +306,11 @@ TEST(SafetyProperties, PaperFilterMeasuredOrientationBased) {
 void check_off(PropertyLaw law, const Pinned& expect) {
   const auto t0 = std::chrono::steady_clock::now();
   Tally t;
-  for (int seed = 1; seed <= kSeedsPerLaw; ++seed) t.add(simulate(load_case_off(law, seed)));
+  for (int seed = 1; seed <= kSeedsPerLaw; ++seed) {
+    const Outcome o = simulate(load_case_off(law, seed));
+    if (o.aborted) std::printf("  seed %d aborted at step %ld: %s\n", seed, o.steps, o.abort_reason.c_str());
+    t.add(o);
+  }
   std::printf("off %s: %d runs in %.1f s\n", test::law_name(law), t.runs, seconds_since(t0));
   print_header();
   t.print("off", test::law_name(law));
@@ -319,13 +323,15 @@ void check_off(PropertyLaw law, const Pinned& expect) {
 }
 
 TEST(SafetyProperties, NoFilterMeasuredOrientationFree) {
-  // Measured: 49/50 broke an edge, 48/50 mu <= d_r, 41/50 contacts; 2 runs aborted (the unbounded
-  // orientation-free omega exceeded Box2D's pi/2 per step, World::step throws).
-  check_off(PropertyLaw::kOrientationFree, Pinned{49, 49, 48, 41, 0, 2});
+  // Measured: 49/50 broke an edge, 47/50 mu <= d_r, 40/50 contacts; 15 runs aborted (the unbounded
+  // orientation-free v and omega exceed Box2D's 2 m and pi/2 per step, World::step throws). With the
+  // implicit speeds solved exactly (residual ~1e-15) instead of by 100 capped Jacobi sweeps (whose
+  // residuals reached 0.4 m/s here and damped the speeds), 13 more runs abort: the law is that violent.
+  check_off(PropertyLaw::kOrientationFree, Pinned{49, 49, 47, 40, 0, 15});
 }
 TEST(SafetyProperties, NoFilterMeasuredOrientationBased) {
-  // Measured: every run broke an edge, reached mu <= d_r and collided.
-  check_off(PropertyLaw::kOrientationBased, Pinned{50, 50, 50, 50, 0, 0});
+  // Measured: every run broke an edge, reached mu <= d_r and collided; 1 run aborted (exact implicit speeds).
+  check_off(PropertyLaw::kOrientationBased, Pinned{50, 50, 50, 50, 0, 1});
 }
 
 // ---------------------------------------------------------------- the paper's Fig. 5 / Fig. 7 setups, filter off
@@ -405,7 +411,7 @@ TEST(SafetyProperties, DeterminismDefaultScenarioTraceHashIsPinned) {
   // Pinned on this machine's Release build (Box2D determinism style): a change in the physics, the
   // laws, the filter or the trace format moves it; re-pin deliberately, with the reason.
   // The default scenario runs the flockbox filter, which is under revision: expect to re-pin then.
-  EXPECT_EQ(ha, "b3c2c136e330bab6");
+  EXPECT_EQ(ha, "39af98bddbb625f2");
 }
 
 }  // namespace

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include "scenario/scenario_loader.hpp"
 #include "test_paths.hpp"
@@ -96,6 +97,30 @@ TEST(Simulation, RowOmegaIsThisStepsTurnRate) {
     force.step();
     ASSERT_EQ(force.data().agents[1].omega, w0) << "step " << k;
   }
+}
+
+// Filter off, the paper's Fig. 7 set-up: the implicit speeds are solved to implicit_tol on every
+// step. The Jacobi reference hit its 100-sweep cap on most steps there (contraction ~0.9).
+TEST(Simulation, ImplicitSpeedsMeetTheStatedResidual) {
+  json d = read_scenario_json((fbtest::source_dir() / "assets/scenarios/paper/fig7_connectivity_break.json").string());
+  const Scenario direct = load_scenario(d, "fig7");
+  ASSERT_EQ(direct.safety.filter, FilterKind::kOff);
+  ASSERT_EQ(direct.implicit_solver, ImplicitSolverChoice::kDirect);
+  Simulation sim(direct);
+  while (!sim.done()) {
+    sim.step();
+    ASSERT_LE(sim.data().fixed_point_residual, direct.implicit_tol) << "step " << sim.data().step;
+    for (const AgentData& a : sim.data().agents) ASSERT_LE(a.v_residual, direct.implicit_tol);
+  }
+  EXPECT_EQ(sim.stats().fixed_point_unconverged, 0);
+  EXPECT_LE(sim.stats().max_fixed_point_residual, direct.implicit_tol);
+
+  d["followers"]["implicit_solver"] = "jacobi";
+  Simulation jac(load_scenario(d, "fig7"));
+  while (!jac.done()) jac.step();
+  std::printf("fig7 Jacobi reference: %ld of %ld steps above implicit_tol, max residual %.3g\n",
+              jac.stats().fixed_point_unconverged, jac.stats().steps, jac.stats().max_fixed_point_residual);
+  EXPECT_GT(jac.stats().fixed_point_unconverged, jac.stats().steps / 2);
 }
 
 TEST(Simulation, LeaderApproachesTheSource) {
