@@ -1,6 +1,6 @@
 // The claims of the paper's Section sec:simulation (Figs. 3–8) as measured by flockbox on the scenario
 // files of assets/scenarios/paper/ (docs/paper-reproduction.md). Each test asserts the MEASURED truth:
-// where the paper's claim fails (the faithful CBF filter, math.md last section), the test asserts the
+// where the paper's claim fails (the faithful CBF filter, docs/math.md last section), the test asserts the
 // failure and says why. Runs in process (paper::simulate), sampling like the run folder's trace
 // (record_every), so the numbers equal those of `flockbox reproduce`'s REPORT.md.
 #include <gtest/gtest.h>
@@ -87,7 +87,7 @@ TEST(PaperFig6, FaithfulPaperFilterLeavesTheBand) {
   const PaperRun& r = run("fig6_collision_free_cbf");
   const auto& s = r.trace.scenario;
   ASSERT_EQ(s.safety.filter, FilterKind::kPaper);
-  // The paper claims d_r < μ_ij < r and h_ij > 0 at all times. Measured: it fails. math.md (last
+  // The paper claims d_r < μ_ij < r and h_ij > 0 at all times. Measured: it fails. docs/math.md (last
   // section): Lg_i h_ij and α(h_ij) vanish with D_ij at μ → d_r while Lf_i h_ij does not; the free γ_ij
   // (~1/h) absorbs a fixed share of the deficit, so h reaches 0 in finite time.
   EXPECT_LT(r.m.min_mu, s.safety.d_r);
@@ -155,7 +155,7 @@ TEST(PaperFig8, FaithfulPaperFilterBreaksInitialEdges) {
   const auto& s = r.trace.scenario;
   ASSERT_EQ(s.safety.filter, FilterKind::kPaper);
   // The paper claims no edge breaks. Measured: initial edges break and the graph disconnects, at the
-  // upper band edge μ → r where Lg_i h_ij and α(h_ij) vanish (math.md, last section). The edge
+  // upper band edge μ → r where Lg_i h_ij and α(h_ij) vanish (docs/math.md, last section). The edge
   // disappears from the graph at μ = r, so h is only recorded while it is still > 0.
   EXPECT_GT(r.m.initial_edges_broken, 0);
   EXPECT_FALSE(r.m.always_connected);

@@ -1,5 +1,5 @@
 // filter: "paper" — rows as built, box and γ ≥ 0, defined degenerate behaviours, and the measured
-// (pinned) rate at which the faithful filter lets h cross zero in discrete time (math.md).
+// (pinned) rate at which the faithful filter lets h cross zero in discrete time (docs/math.md).
 #include "safety/paper_filter.hpp"
 
 #include <gtest/gtest.h>

@@ -1,4 +1,4 @@
-// eq:CBF_hij and its Lie derivatives against central finite differences (math.md).
+// eq:CBF_hij and its Lie derivatives against central finite differences (docs/math.md).
 #include "safety/zcbf.hpp"
 
 #include <gtest/gtest.h>
@@ -103,7 +103,7 @@ TEST(Zcbf, ClosedFormsAsInMathMd) {
 }
 
 TEST(Zcbf, InputTermsVanishLikeDAtBandEdgesButDriftDoesNot) {
-  // math.md: Lg and α(h) carry D; Lf → D′(μ)(∂μ/∂p_i · v o_i)(e^{−P_ij} + e^{−P_ji}) ≠ 0.
+  // docs/math.md: Lg and α(h) carry D; Lf → D′(μ)(∂μ/∂p_i · v o_i)(e^{−P_ij} + e^{−P_ji}) ≠ 0.
   const Field f{Mat2::Identity(), Vec2::Zero()};
   const ZcbfParams prm{1.5, 0.3, 0.2};
   for (const double edge : {prm.d_r, prm.r}) {

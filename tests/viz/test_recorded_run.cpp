@@ -1,0 +1,69 @@
+// load_recorded_run: the trace read back is the simulated data, bit for bit (shortest round-trip
+// numbers), and a folder that is not a complete run is refused with its name.
+#include "viz/recorded_run.hpp"
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+#include "viz_fixture.hpp"
+
+namespace fs = std::filesystem;
+using namespace flockbox;
+
+TEST(RecordedRun, ReadsBackExactlyWhatWasSimulated) {
+  const fbtest::RecordedFixture f = fbtest::recorded_default("recorded_run");
+  const viz::RecordedRun run = viz::load_recorded_run(f.dir);
+  EXPECT_EQ(run.scenario.name, "default");
+  ASSERT_EQ(run.steps.size(), f.live.size());
+  ASSERT_EQ(run.steps.size(), 7u);  // steps 0, 10, …, 50 and the last, 59
+  EXPECT_EQ(run.steps.back().step, 59);
+  for (size_t k = 0; k < run.steps.size(); ++k) {
+    const viz::RecordedStep& r = run.steps[k];
+    const SimData& d = f.live[k];
+    EXPECT_EQ(r.step, d.step);
+    EXPECT_EQ(r.t, d.t);
+    ASSERT_EQ(r.p.size(), d.agents.size());
+    for (size_t i = 0; i < d.agents.size(); ++i) {
+      const AgentData& a = d.agents[i];
+      EXPECT_EQ(r.p[i].x(), a.p.x());
+      EXPECT_EQ(r.p[i].y(), a.p.y());
+      EXPECT_EQ(r.theta[i], a.theta);
+      EXPECT_EQ(r.v[i], a.v);
+      EXPECT_EQ(r.a_cmd[i], a.a_cmd);
+      EXPECT_EQ(r.omega_cmd[i], a.omega_cmd);
+      EXPECT_EQ(r.min_h[i], a.min_h);
+      EXPECT_EQ(r.grad_diff[i].x(), a.grad_diff.x());
+    }
+    ASSERT_EQ(r.edges.size(), d.directed.size());
+    for (size_t e = 0; e < d.directed.size(); ++e) {
+      EXPECT_EQ(r.edges[e].i, d.directed[e].i);
+      EXPECT_EQ(r.edges[e].j, d.directed[e].j);
+      EXPECT_EQ(r.edges[e].mu, d.directed[e].mu);
+      EXPECT_EQ(r.edges[e].h, d.directed[e].h);
+      EXPECT_EQ(r.edges[e].active, d.directed[e].active);
+    }
+  }
+}
+
+TEST(RecordedRun, RefusesIncompleteFolders) {
+  const fs::path empty = fbtest::scratch_dir("recorded_run_empty");
+  try {
+    viz::load_recorded_run(empty);
+    FAIL() << "did not throw";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("is not a run folder"), std::string::npos) << e.what();
+  }
+  const fbtest::RecordedFixture f = fbtest::recorded_default("recorded_run_cut", 20, 10);
+  fs::remove(f.dir / "trace" / "edges.csv");
+  EXPECT_THROW(viz::load_recorded_run(f.dir), std::runtime_error);
+  // A trace whose rows are not a whole number of steps.
+  const fbtest::RecordedFixture g = fbtest::recorded_default("recorded_run_rows", 20, 10);
+  { std::ofstream(g.dir / "trace" / "agents.csv", std::ios::app) << "99,0.99,0,leader,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0\n"; }
+  try {
+    viz::load_recorded_run(g.dir);
+    FAIL() << "did not throw";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("not a multiple of n = 8"), std::string::npos) << e.what();
+  }
+}
