@@ -1,5 +1,5 @@
 include(GoogleTest)
-foreach(layer core io field graph control safety world render scenario sim viz app)
+foreach(layer core io field graph control safety world render scenario sim viz app repo)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${layer}/CMakeLists.txt)
     add_subdirectory(${layer})
   endif()

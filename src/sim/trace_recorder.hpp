@@ -13,6 +13,9 @@ namespace flockbox {
 
 class AtomicOutputFile;
 
+/// FNV-1a 64-bit offset basis (the published constant).
+inline constexpr std::uint64_t kFnvOffsetBasis = 14695981039346656037ull;
+
 inline constexpr const char* kAgentsCsvHeader =
     "step,t,agent,role,x,y,theta,v,omega,v_nom,omega_nom,a_nom,a_cmd,omega_cmd,flock_err,n_neighbors,"
     "qp_status,qp_active,qp_iters,min_h,e_io,mu_io,mu_i,mutilde_x,mutilde_y,etilde_x,etilde_y,graddiff_x,graddiff_y,"
@@ -31,7 +34,7 @@ class TraceRecorder {
   int leader_;
   std::unique_ptr<AtomicOutputFile> agents_, edges_;
   std::string buf_;
-  std::uint64_t hash_ = 1469598103934665603ull;
+  std::uint64_t hash_ = kFnvOffsetBasis;
   void flush(AtomicOutputFile& f);
 };
 

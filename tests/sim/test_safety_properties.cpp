@@ -411,7 +411,7 @@ TEST(SafetyProperties, DeterminismDefaultScenarioTraceHashIsPinned) {
   // Pinned on this machine's Release build (Box2D determinism style): a change in the physics, the
   // laws, the filter or the trace format moves it; re-pin deliberately, with the reason.
   // The default scenario runs the flockbox filter, which is under revision: expect to re-pin then.
-  EXPECT_EQ(ha, "39af98bddbb625f2");
+  EXPECT_EQ(ha, "a9acda57f72f723c");
 }
 
 }  // namespace
