@@ -50,8 +50,9 @@ void write_file_atomic(const std::filesystem::path& path, std::string_view conte
     out.write(content.data(), static_cast<std::streamsize>(content.size()));
     out.flush();
     if (!out) {
+      const std::string why = std::strerror(errno);
       std::remove(tmp.c_str());
-      throw std::runtime_error("write failed for '" + tmp.string() + "'");
+      throw std::runtime_error("write failed for '" + tmp.string() + "': " + why);
     }
   }
   fsync_path(tmp);
@@ -78,8 +79,9 @@ void AtomicOutputFile::commit() {
   const bool ok = static_cast<bool>(out_);
   out_.close();
   if (!ok) {
+    const std::string why = std::strerror(errno);
     std::remove(tmp_.c_str());
-    throw std::runtime_error("write failed for '" + tmp_.string() + "'");
+    throw std::runtime_error("write failed for '" + tmp_.string() + "': " + why);
   }
   fsync_path(tmp_);
   rename_or_throw(tmp_, path_);

@@ -6,7 +6,16 @@
 #include <fstream>
 #include <vector>
 
+#include <signal.h>
 #include <stdlib.h>
+#include <sys/mount.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstring>
+#include <sstream>
+#include <thread>
 
 #include "test_paths.hpp"
 
@@ -25,6 +34,48 @@ const char* kGood = R"({"name": "cli", "steps": 50,
   "agents": {"count": 3, "radius": 0.05, "initial": [[1, 0, 0], [2, 0, 0], [3, 0, 0]]},
   "followers": {"law": "orientation_based", "d_star": 1.0},
   "graph": {"type": "dynamic", "r": 10.0}, "safety": {"d_r": 0.5}})";
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// Entries of `dir` whose name contains ".tmp" (temporaries), recursively.
+std::vector<std::string> temporaries(const fs::path& dir) {
+  std::vector<std::string> out;
+  for (const auto& e : fs::recursive_directory_iterator(dir))
+    if (e.path().filename().string().find(".tmp") != std::string::npos) out.push_back(e.path().string());
+  return out;
+}
+
+int frame_count(const fs::path& dir) {
+  int n = 0;
+  for (const auto& e : fs::directory_iterator(dir / "frames")) n += e.path().extension() == ".png";
+  return n;
+}
+
+// A long run (filter off, 3 agents) in a forked child; returns its pid once its staging folder exists.
+pid_t start_long_run(const fs::path& scenario, const fs::path& out) {
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    ::_exit(run({"run", scenario.string(), "--out", out.string(), "--quiet", "--no-plots", "--steps", "50000000"}));
+  }
+  std::string prefix(1, '.');
+  prefix += out.filename().string() + ".tmp-" + std::to_string(pid) + "-";
+  const auto t0 = std::chrono::steady_clock::now();
+  while (std::chrono::steady_clock::now() - t0 < std::chrono::seconds(60)) {
+    for (const auto& e : fs::directory_iterator(out.parent_path()))
+      if (e.path().filename().string().rfind(prefix, 0) == 0 && fs::exists(e.path() / "trace")) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(200));  // well inside the run
+        return pid;
+      }
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  ::kill(pid, SIGKILL);
+  return -1;
+}
 
 }  // namespace
 
@@ -71,4 +122,117 @@ TEST(Cli, BadSizeAndUnwritableFolderAreClearErrors) {
   ::setenv("FLOCKBOX_FONT", "/no/such/font.ttf", 1);
   EXPECT_NE(run({"run", (dir / "s.json").string(), "--out", (dir / "f").string(), "--quiet"}), 0);
   ::unsetenv("FLOCKBOX_FONT");
+}
+
+// A re-run into a finished folder that is interrupted (SIGINT, SIGTERM) or killed (SIGKILL) leaves
+// the previous run exactly as it was; after SIGINT/SIGTERM no temporary is left, after SIGKILL the
+// next run removes it.
+TEST(Cli, KilledOrInterruptedReRunKeepsThePreviousRun) {
+  const auto dir = fbtest::scratch_dir("cli_kill");
+  std::ofstream(dir / "s.json") << kGood;
+  const auto out = dir / "out";
+  ASSERT_EQ(run({"run", (dir / "s.json").string(), "--out", out.string(), "--quiet", "--no-plots"}), 0);
+  const std::string summary = slurp(out / "summary.json"), trace = slurp(out / "trace" / "agents.csv");
+  const std::string resolved = slurp(out / "scenario.resolved.json");
+  for (const int sig : {SIGINT, SIGTERM, SIGKILL}) {
+    SCOPED_TRACE(strsignal(sig));
+    const pid_t pid = start_long_run(dir / "s.json", out);
+    ASSERT_GT(pid, 0) << "the re-run did not start";
+    ::kill(pid, sig);
+    int status = 0;
+    ::waitpid(pid, &status, 0);
+    if (sig == SIGKILL) {
+      EXPECT_TRUE(WIFSIGNALED(status));
+    } else {
+      ASSERT_TRUE(WIFEXITED(status));
+      EXPECT_EQ(WEXITSTATUS(status), 128 + sig);
+      EXPECT_EQ(temporaries(dir), std::vector<std::string>{});
+    }
+    EXPECT_EQ(slurp(out / "summary.json"), summary);
+    EXPECT_EQ(slurp(out / "trace" / "agents.csv"), trace);
+    EXPECT_EQ(slurp(out / "scenario.resolved.json"), resolved);
+  }
+  EXPECT_FALSE(temporaries(dir).empty()) << "SIGKILL leaves the staging folder";
+  ASSERT_EQ(run({"run", (dir / "s.json").string(), "--out", out.string(), "--quiet", "--no-plots"}), 0);
+  EXPECT_EQ(temporaries(dir), std::vector<std::string>{}) << "the next run removes a killed run's leftovers";
+  EXPECT_TRUE(fs::exists(out / "summary.json"));
+}
+
+// A full disk in the middle of a re-run: the run fails with a clear error, the previous run stays and
+// no temporary is left. Needs a small tmpfs, so root (CI runs as root).
+TEST(Cli, DiskFullReRunKeepsThePreviousRun) {
+  const auto dir = fbtest::scratch_dir("cli_full");
+  std::ofstream(dir / "s.json") << kGood;
+  const auto mnt = dir / "mnt";
+  fs::create_directories(mnt);
+  if (::mount("tmpfs", mnt.c_str(), "tmpfs", 0, "size=512k") != 0)
+    GTEST_SKIP() << "cannot mount a 512 KB tmpfs (needs root): " << std::strerror(errno);
+  struct Unmount {
+    fs::path p;
+    ~Unmount() { ::umount2(p.c_str(), MNT_DETACH); }
+  } unmount{mnt};
+  const auto out = mnt / "out";
+  ASSERT_EQ(run({"run", (dir / "s.json").string(), "--out", out.string(), "--quiet", "--no-plots"}), 0);
+  const std::string summary = slurp(out / "summary.json"), trace = slurp(out / "trace" / "agents.csv");
+  testing::internal::CaptureStderr();
+  const int code = run({"run", (dir / "s.json").string(), "--out", out.string(), "--quiet", "--no-plots", "--steps", "20000"});
+  const std::string err = testing::internal::GetCapturedStderr();
+  EXPECT_EQ(code, 1) << err;
+  EXPECT_NE(err.find("No space left on device"), std::string::npos) << err;
+  EXPECT_EQ(slurp(out / "summary.json"), summary);
+  EXPECT_EQ(slurp(out / "trace" / "agents.csv"), trace);
+  EXPECT_EQ(temporaries(mnt), std::vector<std::string>{});
+}
+
+TEST(Cli, FrameOptionsNeedFrames) {
+  const auto dir = fbtest::scratch_dir("cli_frames");
+  std::ofstream(dir / "s.json") << kGood;
+  for (const std::vector<std::string>& extra : {std::vector<std::string>{"--every", "10"}, {"--size", "64x64"}, {"--video"}}) {
+    SCOPED_TRACE(extra.front());
+    std::vector<std::string> args = {"run", (dir / "s.json").string(), "--out", (dir / "o").string(), "--quiet"};
+    args.insert(args.end(), extra.begin(), extra.end());
+    testing::internal::CaptureStderr();
+    EXPECT_EQ(run(args), 2);
+    const std::string err = testing::internal::GetCapturedStderr();
+    EXPECT_NE(err.find(extra.front() + " needs --frames"), std::string::npos) << err;
+    EXPECT_FALSE(fs::exists(dir / "o"));
+  }
+}
+
+// --every counts simulation steps in both `run` and `render`, whatever the recording interval; a
+// re-render replaces frames/ whole; render refuses a folder that is not a finished run.
+TEST(Cli, EveryMeansStepsInRunAndRenderAndRenderNeedsAFinishedRun) {
+  const auto dir = fbtest::scratch_dir("cli_every");
+  std::ofstream(dir / "s.json") << kGood;
+  const auto out = dir / "out";
+  ASSERT_EQ(run({"run", (dir / "s.json").string(), "--out", out.string(), "--quiet", "--frames", "--every", "10",
+                 "--size", "64x64", "--set", "record_every=5"}),
+            0);
+  const int live = frame_count(out);
+  EXPECT_EQ(live, 6);  // steps 0, 10, 20, 30, 40 and the last (49)
+  ASSERT_EQ(run({"render", out.string(), "--every", "10", "--size", "64x64"}), 0);
+  EXPECT_EQ(frame_count(out), live);
+  ASSERT_EQ(run({"render", out.string(), "--every", "25", "--size", "64x64"}), 0);
+  EXPECT_EQ(frame_count(out), 3) << "no stale frame of the earlier interval stays";  // 0, 25, 49
+
+  fs::create_directories(dir / "unfinished");
+  fs::copy(out / "scenario.resolved.json", dir / "unfinished" / "scenario.resolved.json");
+  fs::copy(out / "trace", dir / "unfinished" / "trace");
+  testing::internal::CaptureStderr();
+  EXPECT_EQ(run({"render", (dir / "unfinished").string()}), 2);
+  const std::string err = testing::internal::GetCapturedStderr();
+  EXPECT_NE(err.find("no summary.json"), std::string::npos) << err;
+  EXPECT_FALSE(fs::exists(dir / "unfinished" / "final.png"));
+}
+
+TEST(Cli, PlotsAndFinalPngGetAProgressLine) {
+  const auto dir = fbtest::scratch_dir("cli_plots");
+  std::ofstream(dir / "s.json") << kGood;
+  testing::internal::CaptureStderr();
+  testing::internal::CaptureStdout();
+  EXPECT_EQ(run({"run", (dir / "s.json").string(), "--out", (dir / "out").string()}), 0);
+  const std::string out = testing::internal::GetCapturedStdout();
+  const std::string err = testing::internal::GetCapturedStderr();
+  EXPECT_NE(err.find("cli: writing final.png and plots/ ... done in "), std::string::npos) << err;
+  EXPECT_TRUE(fs::exists(dir / "out" / "final.png"));
 }
