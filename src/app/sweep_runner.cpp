@@ -19,6 +19,8 @@
 
 #include "io/atomic_file.hpp"
 #include "scenario/scenario_error.hpp"
+#include "scenario/scenario_loader.hpp"
+#include "sim/interrupt.hpp"
 #include "sim/run.hpp"
 
 #ifdef FLOCKBOX_HAVE_MPI
@@ -49,6 +51,14 @@ bool read_text(const fs::path& p, std::string& out) {
   return true;
 }
 
+// Exit codes of a forked run (128 + signal: interrupted by SIGINT/SIGTERM from outside the sweep).
+constexpr int kExitScenario = 3, kExitCrash = 4, kExitUnknown = 5, kExitEnvironment = 6;
+
+// A full disk or quota reaches us as an exception whose text carries the OS reason.
+bool disk_full(const std::string& what) {
+  return what.find(std::strerror(ENOSPC)) != std::string::npos || what.find(std::strerror(EDQUOT)) != std::string::npos;
+}
+
 // The forked child: run the scenario, report errors through error.txt and the exit code.
 [[noreturn]] void child_main(const SweepSpec& spec, const SweepRun& run, const fs::path& dir, const SweepOptions& opts,
                              pid_t parent) {
@@ -65,12 +75,17 @@ bool read_text(const fs::path& p, std::string& out) {
     ro.progress = false;
     ro.source_label = spec.base_label + " [" + spec.cells[static_cast<std::size_t>(run.cell)].id + "]";
     run_scenario(cell_scenario(spec, spec.cells[static_cast<std::size_t>(run.cell)]), ro);
+  } catch (const Interrupted& e) {
+    code = e.exit_code(), error = std::string("environment: ") + e.what();
   } catch (const ScenarioError& e) {
-    code = 3, error = std::string("scenario error: ") + e.what();
+    code = kExitScenario, error = std::string("scenario error: ") + e.what();
+  } catch (const std::bad_alloc&) {
+    code = kExitEnvironment, error = "environment: out of memory";
   } catch (const std::exception& e) {
-    code = 4, error = std::string("error: ") + e.what();
+    const bool full = disk_full(e.what());
+    code = full ? kExitEnvironment : kExitCrash, error = std::string(full ? "environment: " : "error: ") + e.what();
   } catch (...) {
-    code = 5, error = "unknown exception";
+    code = kExitUnknown, error = "unknown exception";
   }
   if (code != 0) {
     try {
@@ -89,9 +104,9 @@ struct Child {
 
 Child spawn(const SweepSpec& spec, const SweepRun& run, const fs::path& out, const SweepOptions& opts) {
   const fs::path dir = out / run.folder;
-  fs::create_directories(dir);
-  fs::remove(dir / "error.txt");
-  fs::remove(dir / "summary.json");
+  // The sweep owns its run folders: a retried run starts from nothing (no stale error.txt/result.json).
+  fs::remove_all(dir);
+  fs::create_directories(dir.parent_path());
   std::cout.flush();
   std::cerr.flush();
   std::fflush(nullptr);
@@ -119,8 +134,10 @@ RunRecord finish(const SweepSpec& spec, const Child& c, int status, bool timed_o
   const fs::path dir = out / c.run.folder;
   r.wall_seconds = std::chrono::duration<double>(Clock::now() - c.start).count();
   std::string text;
+  const bool have_error = read_text(dir / "error.txt", text);
   if (timed_out) {
     r.error = "timeout: killed after " + duration(timeout);
+    r.failure = kFailureTimeout;
   } else if (WIFEXITED(status) && WEXITSTATUS(status) == 0) {
     if (read_text(dir / "summary.json", text)) {
       try {
@@ -132,12 +149,25 @@ RunRecord finish(const SweepSpec& spec, const Child& c, int status, bool timed_o
     } else {
       r.error = "run finished without summary.json";
     }
-  } else if (read_text(dir / "error.txt", text)) {
-    r.error = text;
+    if (!r.ok) r.failure = kFailureCrash;
+  } else if (WIFEXITED(status)) {
+    const int code = WEXITSTATUS(status);
+    r.failure = code == kExitScenario                       ? kFailureScenario
+                : code == kExitEnvironment || code >= 128 ? kFailureEnvironment
+                                                          : kFailureCrash;
+    r.error = have_error ? text
+              : code == kExitEnvironment ? "environment: the run failed and could not write error.txt (disk full?)"
+                                         : "exit code " + std::to_string(code);
   } else if (WIFSIGNALED(status)) {
-    r.error = "crashed: killed by signal " + std::to_string(WTERMSIG(status)) + " (" + strsignal(WTERMSIG(status)) + ")";
+    const int sig = WTERMSIG(status);
+    // Signals nobody in the run sends itself: the OOM killer, a user, the batch system.
+    const bool outside = sig == SIGKILL || sig == SIGTERM || sig == SIGINT || sig == SIGHUP;
+    r.failure = outside ? kFailureEnvironment : kFailureCrash;
+    r.error = std::string(outside ? "environment: killed by signal " : "crashed: killed by signal ") + std::to_string(sig) +
+              " (" + strsignal(sig) + ")" + (outside ? " from outside the sweep" : "");
   } else {
-    r.error = "exit code " + std::to_string(WEXITSTATUS(status));
+    r.failure = kFailureCrash;
+    r.error = "unknown wait status " + std::to_string(status);
   }
   if (r.error.size() > 2000) r.error.resize(2000);
   return r;
@@ -166,9 +196,11 @@ void write_result(const SweepSpec& spec, const RunRecord& r, const fs::path& out
 
 class Progress {
  public:
-  Progress(bool on, std::string name, long total, long skipped)
+  Progress(bool on, std::string name, long total, long skipped, long retried)
       : on_(on), name_(std::move(name)), total_(total), skipped_(skipped), start_(Clock::now()) {
     if (on_ && skipped_ > 0) std::cerr << "sweep " << name_ << ": " << skipped_ << " of " << total_ << " runs already done\n";
+    if (on_ && retried > 0)
+      std::cerr << "sweep " << name_ << ": retrying " << retried << " runs that failed for an environmental reason\n";
   }
   void done(const RunRecord& r) {
     ++executed_;
@@ -179,8 +211,9 @@ class Progress {
     const double eta = executed_ > 0 ? el / static_cast<double>(executed_) * static_cast<double>(remaining) : -1.0;
     std::cerr << "sweep " << name_ << ": " << skipped_ + executed_ << "/" << total_ << " done, " << failed_
               << " failed, ETA " << duration(eta) << "  [" << r.cell_id << " seed " << r.seed << ": "
-              << (r.ok ? "ok" : "FAILED: " + r.error.substr(0, 160)) << "]\n";
+              << (r.ok ? "ok" : "FAILED (" + r.failure + "): " + r.error.substr(0, 160)) << "]\n";
   }
+  long recorded() const { return skipped_ + executed_; }
 
  private:
   bool on_;
@@ -189,10 +222,12 @@ class Progress {
   Clock::time_point start_;
 };
 
-// Selected runs of this shard and those still to do.
+// Selected runs of this shard and those still to do: no result.json yet, or a failure of the
+// environment (disk full, killed from outside), which says nothing about the run and is retried.
 struct Selection {
   std::vector<SweepRun> selected;
   std::vector<SweepRun> todo;
+  long retried = 0;
 };
 Selection select(const SweepSpec& spec, const SweepOptions& opts, const fs::path& out) {
   Selection s;
@@ -201,14 +236,25 @@ Selection select(const SweepSpec& spec, const SweepOptions& opts, const fs::path
   for (const SweepRun& r : spec.runs) {
     if (r.index % n != i) continue;
     s.selected.push_back(r);
-    if (!fs::exists(out / r.folder / "result.json")) s.todo.push_back(r);
+    std::string text;
+    if (!read_text(out / r.folder / "result.json", text)) {
+      s.todo.push_back(r);
+      continue;
+    }
+    try {
+      const RunRecord rec = record_from_json(json::parse(text));
+      if (!rec.ok && rec.failure == kFailureEnvironment) s.todo.push_back(r), ++s.retried;
+    } catch (const std::exception&) {
+      s.todo.push_back(r);  // unreadable: run again
+    }
   }
   return s;
 }
 
-std::vector<RunRecord> collect(const SweepSpec& plan, const fs::path& out) {
+std::vector<RunRecord> collect(const SweepSpec& plan, const fs::path& out, int shard = 0, int shards = 1) {
   std::vector<RunRecord> records;
   for (const SweepRun& run : plan.runs) {
+    if (run.index % shards != shard) continue;
     std::string text;
     if (!read_text(out / run.folder / "result.json", text)) continue;
     try {
@@ -220,13 +266,22 @@ std::vector<RunRecord> collect(const SweepSpec& plan, const fs::path& out) {
   return records;  // plan order = cell, then seed
 }
 
-SweepReport write_outputs(const SweepSpec& plan, const fs::path& out) {
+// Without a shard: results.csv and aggregate.csv over every run on disk. With --shard i/N:
+// results.shard-i-of-N.csv with this shard's runs only, so that shards sharing one folder never
+// overwrite each other's table; --merge then writes results.csv and aggregate.csv.
+SweepReport write_outputs(const SweepSpec& plan, const fs::path& out, const std::string& shard = "") {
   SweepReport rep;
   rep.out = out;
   rep.total = static_cast<long>(plan.runs.size());
-  const auto records = collect(plan, out);
+  int i = 0, n = 1;
+  if (!shard.empty()) std::tie(i, n) = parse_shard(shard);
+  const auto records = collect(plan, out, i, n);
   rep.aggregates = aggregate_records(plan, records);
   for (const auto& r : records) rep.failed += !r.ok;
+  if (!shard.empty()) {
+    write_file_atomic(out / shard_results_name(shard), results_csv(plan, records));
+    return rep;
+  }
   write_file_atomic(out / "results.csv", results_csv(plan, records));
   write_file_atomic(out / "aggregate.csv", aggregate_csv(plan, rep.aggregates));
   return rep;
@@ -269,28 +324,26 @@ void check_options(const SweepOptions& opts) {
   if (!opts.shard.empty()) parse_shard(opts.shard);
 }
 
-SweepReport run_local(const SweepSpec& spec, const SweepOptions& opts) {
-  const fs::path& out = opts.out;
-  write_plan(spec, out);
-  const Selection sel = select(spec, opts, out);
-  const double timeout = effective_timeout(spec, opts);
-  Progress progress(opts.progress, spec.name, static_cast<long>(sel.selected.size()),
-                    static_cast<long>(sel.selected.size() - sel.todo.size()));
-  std::deque<SweepRun> pending(sel.todo.begin(), sel.todo.end());
-  std::map<pid_t, Child> active;
-  long executed = 0;
-  while (!pending.empty() || !active.empty()) {
-    while (!pending.empty() && static_cast<int>(active.size()) < opts.jobs) {
-      Child c = spawn(spec, pending.front(), out, opts);
-      pending.pop_front();
-      active.emplace(c.pid, c);
-    }
-    bool reaped = false;
-    for (auto it = active.begin(); it != active.end();) {
+// Up to `capacity` forked runs at a time in this process.
+class Pool {
+ public:
+  Pool(const SweepSpec& spec, const SweepOptions& opts, double timeout, int capacity)
+      : spec_(spec), opts_(opts), timeout_(timeout), capacity_(capacity) {}
+  ~Pool() { stop_all(); }
+  bool has_room() const { return static_cast<int>(active_.size()) < capacity_; }
+  bool empty() const { return active_.empty(); }
+  void start(const SweepRun& run) {
+    Child c = spawn(spec_, run, opts_.out, opts_);
+    active_.emplace(c.pid, c);
+  }
+  /// Finished (or timed-out) runs since the last call, each with its result.json written.
+  std::vector<RunRecord> reap() {
+    std::vector<RunRecord> done;
+    for (auto it = active_.begin(); it != active_.end();) {
       int status = 0;
       const pid_t w = ::waitpid(it->first, &status, WNOHANG);
       bool timed_out = false;
-      if (w == 0 && timeout > 0 && std::chrono::duration<double>(Clock::now() - it->second.start).count() > timeout) {
+      if (w == 0 && timeout_ > 0 && std::chrono::duration<double>(Clock::now() - it->second.start).count() > timeout_) {
         ::kill(it->first, SIGKILL);
         ::waitpid(it->first, &status, 0);
         timed_out = true;
@@ -300,16 +353,72 @@ SweepReport run_local(const SweepSpec& spec, const SweepOptions& opts) {
       } else if (w < 0) {
         throw std::runtime_error(std::string("sweep: waitpid: ") + std::strerror(errno));
       }
-      const RunRecord r = finish(spec, it->second, status, timed_out, timeout, out);
-      write_result(spec, r, out, it->second.run);
-      progress.done(r);
-      ++executed;
-      reaped = true;
-      it = active.erase(it);
+      const RunRecord r = finish(spec_, it->second, status, timed_out, timeout_, opts_.out);
+      write_result(spec_, r, opts_.out, it->second.run);
+      done.push_back(r);
+      it = active_.erase(it);
     }
-    if (!reaped) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    return done;
   }
-  SweepReport rep = write_outputs(spec, out);
+  /// Interrupted: SIGTERM every run (each stops at a step boundary and removes its temporaries),
+  /// SIGKILL after 5 s; nothing is recorded for them, so a resume runs them again.
+  void stop_all() {
+    for (const auto& [pid, c] : active_) ::kill(pid, SIGTERM);
+    const auto t0 = Clock::now();
+    while (!active_.empty()) {
+      for (auto it = active_.begin(); it != active_.end();) {
+        int status = 0;
+        if (::waitpid(it->first, &status, WNOHANG) == it->first) {
+          it = active_.erase(it);
+        } else {
+          if (Clock::now() - t0 > std::chrono::seconds(5)) ::kill(it->first, SIGKILL);
+          ++it;
+        }
+      }
+      if (!active_.empty()) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+  }
+  long active() const { return static_cast<long>(active_.size()); }
+
+ private:
+  const SweepSpec& spec_;
+  const SweepOptions& opts_;
+  double timeout_;
+  int capacity_;
+  std::map<pid_t, Child> active_;
+};
+
+[[noreturn]] void throw_interrupted(const std::string& name, int sig, long recorded, long total, long discarded) {
+  throw Interrupted(sig, "sweep " + name + " interrupted by " + signal_name(sig) + ": " + std::to_string(recorded) +
+                             " of " + std::to_string(total) + " runs recorded, " + std::to_string(discarded) +
+                             " in flight discarded; the same command resumes");
+}
+
+SweepReport run_local(const SweepSpec& spec, const SweepOptions& opts) {
+  const fs::path& out = opts.out;
+  write_plan(spec, out);
+  const Selection sel = select(spec, opts, out);
+  const double timeout = effective_timeout(spec, opts);
+  Progress progress(opts.progress, spec.name, static_cast<long>(sel.selected.size()),
+                    static_cast<long>(sel.selected.size() - sel.todo.size()), sel.retried);
+  std::deque<SweepRun> pending(sel.todo.begin(), sel.todo.end());
+  Pool pool(spec, opts, timeout, opts.jobs);
+  long executed = 0;
+  while (!pending.empty() || !pool.empty()) {
+    if (const int sig = interrupt_signal()) {
+      const long discarded = pool.active();
+      pool.stop_all();
+      throw_interrupted(spec.name, sig, progress.recorded(), static_cast<long>(sel.selected.size()), discarded);
+    }
+    while (!pending.empty() && pool.has_room()) {
+      pool.start(pending.front());
+      pending.pop_front();
+    }
+    const auto done = pool.reap();
+    for (const RunRecord& r : done) progress.done(r), ++executed;
+    if (done.empty()) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  SweepReport rep = write_outputs(spec, out, opts.shard);
   rep.selected = static_cast<long>(sel.selected.size());
   rep.skipped = static_cast<long>(sel.selected.size() - sel.todo.size());
   rep.executed = executed;
@@ -319,37 +428,54 @@ SweepReport run_local(const SweepSpec& spec, const SweepOptions& opts) {
 #ifdef FLOCKBOX_HAVE_MPI
 constexpr int kTagReady = 1, kTagResult = 2, kTagTask = 3, kTagStop = 4;
 
+// Rank 0 hands out runs and runs them too (one forked run at a time, like every worker), so that
+// `mpirun -np 2` has two processes working.
 SweepReport run_mpi_master(const SweepSpec& spec, const SweepOptions& opts, int size) {
   const fs::path& out = opts.out;
   const Selection sel = select(spec, opts, out);
   Progress progress(opts.progress, spec.name, static_cast<long>(sel.selected.size()),
-                    static_cast<long>(sel.selected.size() - sel.todo.size()));
+                    static_cast<long>(sel.selected.size() - sel.todo.size()), sel.retried);
+  Pool pool(spec, opts, effective_timeout(spec, opts), 1);
   std::size_t next = 0;
-  int workers = size - 1;
-  long executed = 0;
-  while (workers > 0) {
+  int workers = size - 1, sig = 0;
+  long executed = 0, discarded = 0;
+  while (workers > 0 || !pool.empty() || next < sel.todo.size()) {
+    if (!sig && (sig = interrupt_signal())) {
+      discarded = pool.active() + static_cast<long>(sel.todo.size() - next);
+      pool.stop_all();
+      next = sel.todo.size();  // nothing more is handed out; workers stop at their next request
+    }
+    bool busy = false;
+    if (pool.has_room() && next < sel.todo.size()) pool.start(sel.todo[next++]), busy = true;
+    for (const RunRecord& r : pool.reap()) progress.done(r), ++executed, busy = true;
+    int flag = 0;
     MPI_Status st;
-    MPI_Probe(MPI_ANY_SOURCE, MPI_ANY_TAG, MPI_COMM_WORLD, &st);
-    int len = 0;
-    MPI_Get_count(&st, MPI_CHAR, &len);
-    std::string buf(static_cast<std::size_t>(len), '\0');
-    MPI_Recv(buf.data(), len, MPI_CHAR, st.MPI_SOURCE, st.MPI_TAG, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
-    if (st.MPI_TAG == kTagResult) {
-      const RunRecord r = record_from_json(json::parse(buf));
-      write_result(spec, r, out, spec.runs[static_cast<std::size_t>(r.run)]);
-      progress.done(r);
-      ++executed;
+    MPI_Iprobe(MPI_ANY_SOURCE, MPI_ANY_TAG, MPI_COMM_WORLD, &flag, &st);
+    if (flag) {
+      busy = true;
+      int len = 0;
+      MPI_Get_count(&st, MPI_CHAR, &len);
+      std::string buf(static_cast<std::size_t>(len), '\0');
+      MPI_Recv(buf.data(), len, MPI_CHAR, st.MPI_SOURCE, st.MPI_TAG, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+      if (st.MPI_TAG == kTagResult) {
+        const RunRecord r = record_from_json(json::parse(buf));
+        write_result(spec, r, out, spec.runs[static_cast<std::size_t>(r.run)]);
+        progress.done(r);
+        ++executed;
+      }
+      if (next < sel.todo.size()) {
+        long idx = sel.todo[next++].index;
+        MPI_Send(&idx, 1, MPI_LONG, st.MPI_SOURCE, kTagTask, MPI_COMM_WORLD);
+      } else {
+        long none = -1;
+        MPI_Send(&none, 1, MPI_LONG, st.MPI_SOURCE, kTagStop, MPI_COMM_WORLD);
+        --workers;
+      }
     }
-    if (next < sel.todo.size()) {
-      long idx = sel.todo[next++].index;
-      MPI_Send(&idx, 1, MPI_LONG, st.MPI_SOURCE, kTagTask, MPI_COMM_WORLD);
-    } else {
-      long none = -1;
-      MPI_Send(&none, 1, MPI_LONG, st.MPI_SOURCE, kTagStop, MPI_COMM_WORLD);
-      --workers;
-    }
+    if (!busy) std::this_thread::sleep_for(std::chrono::milliseconds(2));
   }
-  SweepReport rep = write_outputs(spec, out);
+  if (sig) throw_interrupted(spec.name, sig, progress.recorded(), static_cast<long>(sel.selected.size()), discarded);
+  SweepReport rep = write_outputs(spec, out, opts.shard);
   rep.selected = static_cast<long>(sel.selected.size());
   rep.skipped = static_cast<long>(sel.selected.size() - sel.todo.size());
   rep.executed = executed;
@@ -394,8 +520,28 @@ std::pair<int, int> parse_shard(const std::string& shard) {
   return {i, n};
 }
 
+std::string shard_results_name(const std::string& shard) {
+  const auto [i, n] = parse_shard(shard);
+  return "results.shard-" + std::to_string(i) + "-of-" + std::to_string(n) + ".csv";
+}
+
+void validate_sweep_cells(const SweepSpec& spec) {
+  for (const SweepCell& cell : spec.cells) {
+    json doc = cell_scenario(spec, cell);
+    if (!spec.seeds.empty()) doc["seed"] = spec.seeds.front();
+    try {
+      validate_scenario(doc, spec.base_label + " [" + cell.id + "]");
+    } catch (const ScenarioError& e) {
+      throw ScenarioError("sweep " + spec.source + ": cell '" + cell.id + "' is not a valid scenario (nothing was run): " +
+                          e.what());
+    }
+  }
+}
+
 SweepReport run_sweep(const SweepSpec& spec, const SweepOptions& opts) {
   check_options(opts);
+  validate_sweep_cells(spec);
+  InterruptGuard interrupts;
 #ifdef FLOCKBOX_HAVE_MPI
   int initialized = 0;
   MPI_Initialized(&initialized);
@@ -460,9 +606,17 @@ int sweep_main(const SweepOptions& in) {
       const SweepReport rep = run_sweep(spec, opts);
       if (rank == 0 && opts.progress)
         std::cerr << "sweep " << spec.name << ": " << rep.selected << " runs (" << rep.skipped << " resumed, "
-                  << rep.executed << " run now, " << rep.failed << " failed) -> " << (opts.out / "results.csv").string()
-                  << ", " << (opts.out / "aggregate.csv").string() << "\n";
+                  << rep.executed << " run now, " << rep.failed << " failed) -> "
+                  << (opts.shard.empty() ? (opts.out / "results.csv").string() + ", " +
+                                               (opts.out / "aggregate.csv").string()
+                                         : (opts.out / shard_results_name(opts.shard)).string() +
+                                               " (after the last shard: flockbox sweep " + opts.out.string() +
+                                               " --merge)")
+                  << "\n";
     }
+  } catch (const Interrupted& e) {
+    if (rank == 0) std::cerr << "flockbox " << e.what() << "\n";
+    code = e.exit_code();
   } catch (const std::invalid_argument& e) {
     std::cerr << "flockbox sweep: error: " << e.what() << "\n";
     code = 2;

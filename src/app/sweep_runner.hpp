@@ -7,7 +7,8 @@
 // Output folder:
 //   sweep.json                      the plan (axes, seeds, cells), read by --merge
 //   runs/<cell folder>/<seed>/      run_scenario's folder (summary.json, ...) + result.json
-//   results.csv, aggregate.csv      written atomically after every session
+//   results.csv, aggregate.csv      written atomically after every session (a shard writes only
+//                                   results.shard-i-of-N.csv; --merge writes the two tables)
 #include <filesystem>
 #include <functional>
 #include <string>
@@ -43,9 +44,18 @@ struct SweepReport {
 
 /// Parses "i/N"; throws std::invalid_argument naming the value.
 std::pair<int, int> parse_shard(const std::string& shard);
+/// "results.shard-i-of-N.csv": a shard's own table (results.csv is written by --merge).
+std::string shard_results_name(const std::string& shard);
 
-/// Runs the selected runs of `spec` into `opts.out` (must be set), then writes the CSVs. Throws
-/// std::invalid_argument on bad options. Under MPI, call on every rank (rank 0 reports).
+/// Loads every cell's scenario (first seed); throws ScenarioError naming the cell and the key, so a
+/// typo in an axis key stops the sweep before its first run instead of failing every run.
+void validate_sweep_cells(const SweepSpec& spec);
+
+/// Validates every cell, runs the selected runs of `spec` into `opts.out` (must be set), then writes
+/// the CSVs (a shard: its own results.shard-i-of-N.csv only). Runs without a result.json and runs
+/// that failed for an environmental reason are run (again). Throws std::invalid_argument on bad
+/// options, ScenarioError for an invalid cell, Interrupted after SIGINT/SIGTERM (runs in flight are
+/// stopped and not recorded). Under MPI, call on every rank (rank 0 reports).
 SweepReport run_sweep(const SweepSpec& spec, const SweepOptions& opts);
 
 /// Rebuilds results.csv and aggregate.csv from <out>/sweep.json and <out>/runs/**/result.json.
@@ -55,7 +65,8 @@ SweepReport merge_sweep(const std::filesystem::path& out);
 std::vector<CellAggregate> load_sweep_aggregates(const std::filesystem::path& out);
 
 /// `flockbox sweep`: returns 0 when every selected run has a result (failed runs included),
-/// 1 on a runtime error, 2 on bad input (spec or options), with one line on stderr.
+/// 1 on a runtime error, 2 on bad input (spec, options or an invalid cell), 128 + signal when
+/// interrupted, with one line on stderr.
 int sweep_main(const SweepOptions& opts);
 
 }  // namespace flockbox

@@ -93,6 +93,7 @@ json record_to_json(const RunRecord& r, const SweepSpec& spec) {
             {"status", r.ok ? "ok" : "failed"},
             {"error", r.error},
             {"wall_seconds", r.wall_seconds}};
+  if (!r.ok) j["failure"] = r.failure;
   if (r.ok)
     j["metrics"] = {{"reached", r.reached},
                     {"time_to_source", num_json(r.time_to_source)},
@@ -120,6 +121,7 @@ RunRecord record_from_json(const json& j) {
     for (const auto& v : j.at("axis_values")) r.axis_values.push_back(v);
     r.ok = j.at("status").get<std::string>() == "ok";
     r.error = j.value("error", "");
+    r.failure = r.ok ? std::string() : j.value("failure", std::string(kFailureCrash));
     r.wall_seconds = j.value("wall_seconds", 0.0);
   } catch (const json::exception& e) {
     throw std::runtime_error(std::string("result.json: malformed record: ") + e.what());
@@ -201,7 +203,7 @@ void col(std::string& out, const std::string& field) {
 std::string results_csv(const SweepSpec& spec, const std::vector<RunRecord>& records) {
   std::string out = "run,cell";
   for (const auto& a : spec.axes) col(out, csv_field(a.name));
-  out.append(",seed,status,error,success,reached,time_to_source,collided,agent_agent_contacts,agent_obstacle_contacts,"
+  out.append(",seed,status,failure,error,success,reached,time_to_source,collided,agent_agent_contacts,agent_obstacle_contacts,"
              "stayed_connected,deadlock,final_distance,min_surface_gap,min_h,steps\n");
   for (const RunRecord& r : records) {
     out.append(fmt(r.run));
@@ -210,6 +212,7 @@ std::string results_csv(const SweepSpec& spec, const std::vector<RunRecord>& rec
       col(out, csv_field(k < r.axis_values.size() ? format_axis_value(r.axis_values[k]) : std::string()));
     col(out, std::to_string(r.seed));
     col(out, r.ok ? "ok" : "failed");
+    col(out, r.ok ? std::string() : csv_field(r.failure));
     col(out, csv_field(r.error));
     if (r.ok) {
       for (long v : {static_cast<long>(r.success), static_cast<long>(r.reached)}) col(out, fmt(v));

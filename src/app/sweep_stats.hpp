@@ -31,6 +31,8 @@ struct RunRecord {
   std::vector<nlohmann::json> axis_values;
   bool ok = false;
   std::string error;  ///< failed runs: scenario error, exit code or signal
+  /// Failed runs: why, as one of the kFailure* kinds; environment failures are retried on resume.
+  std::string failure;
   double wall_seconds = 0.0;  ///< not in results.csv (not reproducible)
   // Metrics from summary.json.
   bool reached = false;    ///< leader.reached_source
@@ -46,6 +48,12 @@ struct RunRecord {
   long steps = 0;
   bool success = false;    ///< reached && !collided && connected
 };
+
+/// Failure kinds of RunRecord::failure.
+inline constexpr const char* kFailureScenario = "scenario";        ///< the cell's scenario was refused at load
+inline constexpr const char* kFailureCrash = "crash";              ///< a signal such as SIGSEGV, or an exception
+inline constexpr const char* kFailureTimeout = "timeout";          ///< killed by the sweep after its timeout
+inline constexpr const char* kFailureEnvironment = "environment";  ///< disk full, out of memory, killed from outside
 
 /// Metrics from a run's summary.json (missing keys keep their defaults).
 void fill_metrics(RunRecord& r, const nlohmann::json& summary);

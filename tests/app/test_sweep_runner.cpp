@@ -1,12 +1,17 @@
 #include "flockbox_source_dir.hpp"
 #include "app/sweep_runner.hpp"
 
+#include "scenario/scenario_error.hpp"
+#include "sim/interrupt.hpp"
+
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cstring>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -118,46 +123,138 @@ TEST(SweepRunner, KilledSweepResumesToIdenticalResults) {
   ASSERT_EQ(agg.size(), 2u);
   EXPECT_EQ(agg[0].n, 3);
 
-  // Shards 0/2 and 1/2 into one folder give the same table.
+  // Shards 0/2 and 1/2 into one folder: each writes its own table (never results.csv, which a
+  // concurrent shard would overwrite); --merge gives the same results.csv.
   const fs::path sharded = temp_dir("shard");
   SweepOptions s0 = quiet(sharded), s1 = quiet(sharded);
   s0.shard = "0/2";
   s1.shard = "1/2";
   EXPECT_EQ(run_sweep(spec, s0).executed, 3);
   EXPECT_EQ(run_sweep(spec, s1).executed, 3);
+  EXPECT_FALSE(fs::exists(sharded / "results.csv"));
+  EXPECT_FALSE(fs::exists(sharded / "aggregate.csv"));
+  auto lines = [](const std::string& t) { return std::count(t.begin(), t.end(), '\n'); };
+  for (const char* f : {"results.shard-0-of-2.csv", "results.shard-1-of-2.csv"})
+    EXPECT_EQ(lines(slurp(sharded / f)), 4) << f;  // header + its own 3 rows
+  EXPECT_EQ(run_sweep(spec, s1).executed, 0);      // a resumed shard rewrites only its own table
+  EXPECT_EQ(lines(slurp(sharded / "results.shard-1-of-2.csv")), 4);
+  EXPECT_FALSE(fs::exists(sharded / "results.csv"));
+  merge_sweep(sharded);
   EXPECT_EQ(slurp(sharded / "results.csv"), reference);
   fs::remove_all(full);
   fs::remove_all(cut);
   fs::remove_all(sharded);
 }
 
-TEST(SweepRunner, InvalidCellCrashAndTimeoutAreRecordedAsFailed) {
-  ojson j = tiny_sweep();
-  j["axes"] = {{"safety.d_r", {0.5, 2.0}}};  // d_r = 2 >= d* = 1 is invalid at load
-  j["seeds"] = {1, 2};
-  const SweepSpec spec = parse_sweep_spec(j, "tiny.json");
+// A typo in an axis key (or any invalid axis value) is refused before the first run, with one
+// line naming the cell and the key; nothing is written.
+TEST(SweepRunner, InvalidCellsAreRefusedBeforeAnyRun) {
+  for (const auto& [key, value] : {std::pair<std::string, ojson>{"safety.filtr", ojson::array({"off", "paper"})},
+                                   std::pair<std::string, ojson>{"safety.d_r", ojson::array({0.5, 2.0})}}) {
+    SCOPED_TRACE(key);
+    ojson j = tiny_sweep();
+    j["axes"] = {{key, value}};
+    const SweepSpec spec = parse_sweep_spec(j, "tiny.json");
+    const fs::path out = temp_dir("invalid");
+    try {
+      run_sweep(spec, quiet(out));
+      ADD_FAILURE() << "accepted";
+    } catch (const ScenarioError& e) {
+      const std::string what = e.what();
+      EXPECT_NE(what.find(key.substr(key.find('.') + 1)), std::string::npos) << what;
+      EXPECT_NE(what.find("cell '"), std::string::npos) << what;
+      EXPECT_EQ(what.find('\n'), std::string::npos) << what;
+    }
+    EXPECT_FALSE(fs::exists(out)) << "nothing may be written";
+    const fs::path dir = temp_dir("invalid_main");
+    fs::create_directories(dir);
+    std::ofstream(dir / "s.json") << j.dump();
+    SweepOptions o;
+    o.spec = (dir / "s.json").string();
+    o.out = dir / "out";
+    o.progress = false;
+    o.use_mpi = false;
+    EXPECT_EQ(sweep_main(o), 2);
+    EXPECT_FALSE(fs::exists(dir / "out"));
+    fs::remove_all(dir);
+  }
+}
+
+// Every failed run records why; a resume retries the environmental failures (disk full, killed
+// from outside) and keeps the others.
+TEST(SweepRunner, FailureKindsAreRecordedAndEnvironmentalFailuresRetried) {
+  const SweepSpec spec = parse_sweep_spec(tiny_sweep(), "tiny.json");
+  ASSERT_EQ(spec.runs.size(), 6u);
   const fs::path out = temp_dir("fail");
   SweepOptions o = quiet(out, 2);
   o.timeout = 1.5;
   o.before_run = [](const SweepRun& r) {
-    if (r.index == 1) std::abort();                                                    // crash
-    if (r.index == 0) std::this_thread::sleep_for(std::chrono::seconds(30));           // hang
+    if (r.index == 0) std::this_thread::sleep_for(std::chrono::seconds(30));  // hang
+    if (r.index == 1) std::abort();                                           // crash
+    if (r.index == 2) ::raise(SIGKILL);                                       // as the OOM killer would
+    if (r.index == 3) throw std::runtime_error(std::string("write failed for 'x': ") + std::strerror(ENOSPC));
   };
   const SweepReport rep = run_sweep(spec, o);
-  EXPECT_EQ(rep.executed, 4);
+  EXPECT_EQ(rep.executed, 6);
   EXPECT_EQ(rep.failed, 4);
   auto result = [&](int i) { return nlohmann::json::parse(slurp(out / spec.runs[i].folder / "result.json")); };
-  EXPECT_EQ(result(0)["status"], "failed");
+  EXPECT_EQ(result(0)["failure"], "timeout") << result(0);
   EXPECT_NE(result(0)["error"].get<std::string>().find("timeout"), std::string::npos) << result(0);
+  EXPECT_EQ(result(1)["failure"], "crash") << result(1);
   EXPECT_NE(result(1)["error"].get<std::string>().find("signal 6"), std::string::npos) << result(1);
-  for (int i : {2, 3}) {
-    EXPECT_EQ(result(i)["status"], "failed");
-    EXPECT_NE(result(i)["error"].get<std::string>().find("d_r"), std::string::npos) << result(i);
-    EXPECT_EQ(result(i)["axes"]["safety.d_r"], 2.0);
-  }
-  const std::string agg = slurp(out / "aggregate.csv");
-  EXPECT_NE(agg.find("d_r=2.0,2.0,2,0,2,"), std::string::npos) << agg;  // n=2, ok=0, failed=2
+  EXPECT_EQ(result(2)["failure"], "environment") << result(2);
+  EXPECT_NE(result(2)["error"].get<std::string>().find("signal 9"), std::string::npos) << result(2);
+  EXPECT_EQ(result(3)["failure"], "environment") << result(3);
+  for (int i : {4, 5}) EXPECT_EQ(result(i)["status"], "ok");
+  EXPECT_NE(slurp(out / "results.csv").find(",failed,environment,"), std::string::npos);
+
+  o.before_run = nullptr;  // the environment is fine again
+  const SweepReport resumed = run_sweep(spec, o);
+  EXPECT_EQ(resumed.executed, 2);
+  EXPECT_EQ(resumed.failed, 2);
+  for (int i : {2, 3}) EXPECT_EQ(result(i)["status"], "ok") << result(i);
+  EXPECT_EQ(result(0)["failure"], "timeout");
+  EXPECT_EQ(result(1)["failure"], "crash");
   fs::remove_all(out);
+}
+
+// SIGINT to a sweep: runs in flight stop and are not recorded, no temporary is left, exit 130, and
+// the same command resumes to the uninterrupted results.
+TEST(SweepRunner, InterruptedSweepStopsCleanlyAndResumes) {
+  const SweepSpec spec = parse_sweep_spec(tiny_sweep(), "tiny.json");
+  const fs::path full = temp_dir("int_full"), cut = temp_dir("int_cut");
+  run_sweep(spec, quiet(full, 2));
+  const pid_t pid = ::fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    SweepOptions o = quiet(cut, 2);
+    o.before_run = [](const SweepRun&) { std::this_thread::sleep_for(std::chrono::milliseconds(300)); };
+    try {
+      run_sweep(spec, o);
+    } catch (const Interrupted& e) {
+      ::_exit(e.exit_code());
+    } catch (...) {
+      ::_exit(1);
+    }
+    ::_exit(0);
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  while (count_results(spec, cut) == 0 && std::chrono::steady_clock::now() - t0 < std::chrono::seconds(30))
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  ::kill(pid, SIGINT);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 130);
+  const int done = count_results(spec, cut);
+  EXPECT_GE(done, 1);
+  EXPECT_LT(done, 6);
+  for (const auto& e : fs::recursive_directory_iterator(cut))
+    EXPECT_EQ(e.path().string().find(".tmp"), std::string::npos) << e.path();
+  EXPECT_EQ(run_sweep(spec, quiet(cut, 2)).executed, 6 - done);
+  EXPECT_EQ(slurp(cut / "results.csv"), slurp(full / "results.csv"));
+  fs::remove_all(full);
+  fs::remove_all(cut);
 }
 
 TEST(SweepRunner, SweepMainExitCodesAndOptions) {
@@ -226,9 +323,22 @@ TEST(SweepRunner, MpiMasterWorkerMatchesLocal) {
   o.spec = spec_file;
   o.out = mpi_out;
   o.progress = false;
+  // Each run leaves a mark naming the rank that ran it: rank 0 must work too, not only dispatch.
+  const fs::path marks = dir / "marks";
+  fs::create_directories(marks);
+  o.before_run = [marks](const SweepRun& r) {
+    std::ofstream(marks / ("rank" + std::string(std::getenv("OMPI_COMM_WORLD_RANK")) + "_run" + std::to_string(r.index)));
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));  // give every rank a share
+  };
   const int code = sweep_main(o);  // MPI_Init .. MPI_Finalize inside
   ASSERT_EQ(code, 0);
   if (std::atoi(rank) != 0) return;
+  int by_rank0 = 0, by_others = 0;
+  for (const auto& e : fs::directory_iterator(marks))
+    (e.path().filename().string().rfind("rank0_", 0) == 0 ? by_rank0 : by_others)++;
+  EXPECT_EQ(by_rank0 + by_others, 6);
+  EXPECT_GT(by_rank0, 0) << "rank 0 only dispatched";
+  EXPECT_GT(by_others, 0);
   const SweepSpec spec = parse_sweep_spec(tiny_sweep(), "tiny.json");
   const fs::path local = dir / "local";
   run_sweep(spec, quiet(local, 2));

@@ -64,7 +64,7 @@ TEST(Aggregate, RatesCisAndMedians) {
     r.cell_id = plan.cells[run.cell].id;
     r.axis_values = plan.cells[run.cell].values;
     r.ok = !(run.cell == 1 && run.seed == 3);
-    if (!r.ok) r.error = "scenario error: bad, \"quoted\"";
+    if (!r.ok) r.error = "scenario error: bad, \"quoted\"", r.failure = kFailureScenario;
     r.reached = run.seed != 2;
     r.time_to_source = r.reached ? 10.0 * static_cast<double>(run.seed) : std::nan("");
     r.collided = run.cell == 1;
@@ -91,12 +91,12 @@ TEST(Aggregate, RatesCisAndMedians) {
 
   const std::string csv = results_csv(plan, recs);
   EXPECT_EQ(csv.substr(0, csv.find('\n')),
-            "run,cell,filter,seed,status,error,success,reached,time_to_source,collided,agent_agent_contacts,"
+            "run,cell,filter,seed,status,failure,error,success,reached,time_to_source,collided,agent_agent_contacts,"
             "agent_obstacle_contacts,stayed_connected,deadlock,final_distance,min_surface_gap,min_h,steps");
-  EXPECT_NE(csv.find("5,filter=paper,paper,3,failed,\"scenario error: bad, \"\"quoted\"\"\",,,,,,,,,,,,\n"),
+  EXPECT_NE(csv.find("5,filter=paper,paper,3,failed,scenario,\"scenario error: bad, \"\"quoted\"\"\",,,,,,,,,,,,\n"),
             std::string::npos)
       << csv;
-  EXPECT_NE(csv.find("0,filter=off,off,1,ok,,1,1,10,0,0,0,1,0,,,,0\n"), std::string::npos) << csv;
+  EXPECT_NE(csv.find("0,filter=off,off,1,ok,,,1,1,10,0,0,0,1,0,,,,0\n"), std::string::npos) << csv;
   const std::string acsv = aggregate_csv(plan, agg);
   EXPECT_NE(acsv.find("filter=off,off,3,3,0,2,"), std::string::npos) << acsv;
 
