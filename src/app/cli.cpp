@@ -51,6 +51,12 @@ int run_cli(int argc, char** argv) {
   sweep_cmd->add_option("--shard", sweep.shard, "run only shard i/N (Slurm job arrays)");
   sweep_cmd->add_flag("--merge", sweep.merge, "rebuild results.csv/aggregate.csv from <out>/runs");
 
+  ListCommand list;
+  auto* list_cmd = app.add_subcommand("list", "list the shipped scenarios, paper figures, sweeps and families");
+  list_cmd->add_option("--assets", list.assets, "assets folder (default ./assets, else the source tree's)");
+  KeysCommand keys;
+  auto* keys_cmd = app.add_subcommand("keys", "every scenario key with its type, default and rule (from the loader)");
+  keys_cmd->add_option("filter", keys.filter, "only keys containing this, e.g. safety");
 
   try {
     app.parse(argc, argv);
@@ -62,6 +68,8 @@ int run_cli(int argc, char** argv) {
     if (*render_cmd) return render_command(render);
     if (*repro_cmd) return reproduce_command(repro);
     if (*sweep_cmd) return sweep_command(sweep, argc, argv);
+    if (*list_cmd) return list_command(list);
+    if (*keys_cmd) return keys_command(keys);
   } catch (const ScenarioError& e) {
     std::cerr << "flockbox: error: " << e.what() << "\n";
     return 2;

@@ -39,7 +39,16 @@ struct SweepCommand {
   bool merge = false;
 };
 
+struct ListCommand {
+  std::string assets;  ///< "" = ./assets if it exists, else the source tree's assets/
+};
+struct KeysCommand {
+  std::string filter;  ///< keep keys containing this
+};
+
 int run_command(const RunCommand& cmd);
+int list_command(const ListCommand& cmd);
+int keys_command(const KeysCommand& cmd);
 int render_command(const RenderCommand& cmd);
 int reproduce_command(const ReproduceCommand& cmd);
 int sweep_command(const SweepCommand& cmd, int argc, char** argv);

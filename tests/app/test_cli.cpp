@@ -236,3 +236,18 @@ TEST(Cli, PlotsAndFinalPngGetAProgressLine) {
   EXPECT_NE(err.find("cli: writing final.png and plots/ ... done in "), std::string::npos) << err;
   EXPECT_TRUE(fs::exists(dir / "out" / "final.png"));
 }
+
+TEST(Cli, ListAndKeysShowWhatIsShipped) {
+  testing::internal::CaptureStdout();
+  EXPECT_EQ(run({"list", "--assets", (fbtest::source_dir() / "assets").string()}), 0);
+  const std::string list = testing::internal::GetCapturedStdout();
+  for (const char* what : {"default.json", "fig3", "fig8_connectivity_preserved.json", "clutter_default.json",
+                           "A leader seeks the source"})
+    EXPECT_NE(list.find(what), std::string::npos) << what << "\n" << list;
+  testing::internal::CaptureStdout();
+  EXPECT_EQ(run({"keys", "safety"}), 0);
+  const std::string keys = testing::internal::GetCapturedStdout();
+  EXPECT_NE(keys.find("safety.filter"), std::string::npos) << keys;
+  EXPECT_NE(keys.find("must be one of \"off\", \"paper\", \"flockbox\""), std::string::npos) << keys;
+  EXPECT_EQ(run({"list", "--assets", "/no/such/assets"}), 2);
+}
