@@ -251,3 +251,14 @@ TEST(Cli, ListAndKeysShowWhatIsShipped) {
   EXPECT_NE(keys.find("must be one of \"off\", \"paper\", \"flockbox\""), std::string::npos) << keys;
   EXPECT_EQ(run({"list", "--assets", "/no/such/assets"}), 2);
 }
+
+TEST(Cli, RunHelpSaysWhichOptionsNeedFrames) {
+  testing::internal::CaptureStdout();
+  run({"run", "--help"});
+  const std::string help = testing::internal::GetCapturedStdout();
+  for (const char* opt : {"--every", "--size", "--video"}) {
+    const auto at = help.find(std::string(opt) + " ");
+    ASSERT_NE(at, std::string::npos) << opt << "\n" << help;
+    EXPECT_NE(help.substr(at, help.find('\n', at) - at).find("with --frames"), std::string::npos) << opt;
+  }
+}
