@@ -53,6 +53,9 @@ struct FrameData {
   std::string panel;                        ///< panel tag drawn top left, e.g. "(a)"; empty → none
   std::vector<LegendEntry> legend;          ///< empty → automatic entries for what is drawn
   std::optional<Rect> camera;               ///< world rect to fit; unset → frame_extent (all data, not the field)
+  /// Preferred top-left corners (px) of the legend and the scale bar, tried first (e.g. the previous
+  /// frame's, so the overlays of a video stand still until data move under them).
+  std::optional<Vec2> legend_hint, scale_bar_hint;
 };
 
 struct FrameStyle {
@@ -100,12 +103,15 @@ struct FrameLayout {
   double scale_bar_m = 0.0;       ///< length of the scale bar, m
 };
 
-/// The world rect auto-fit uses: agents, trails, initial positions, obstacles, source (+ radii, 5 % pad).
+/// The world rect auto-fit uses: agents, trails, initial positions, obstacles, source (+ radii, 2.5 % pad).
 Rect frame_extent(const FrameData& frame, const FrameStyle& style = DefaultFrameStyle());
 /// Throws std::invalid_argument when per-agent arrays do not match positions.size().
 FrameLayout layout_frame(const FrameData& frame, int width, int height, const FrameStyle& style = DefaultFrameStyle());
 /// Layers: "field", "obstacles", "trails", "edges", "agents" (world), then "header", "legend",
 /// "scale_bar" (screen; the panel tag, time and title are in "header"). Throws like layout_frame.
 Scene build_frame_scene(const FrameData& frame, int width, int height, const FrameStyle& style = DefaultFrameStyle());
+/// Same with a layout computed before (layout_frame of the same frame, size and style).
+Scene build_frame_scene(const FrameData& frame, const FrameLayout& layout, int width, int height,
+                        const FrameStyle& style = DefaultFrameStyle());
 
 }  // namespace flockbox::render
