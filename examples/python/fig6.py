@@ -13,10 +13,8 @@ for filt in ("paper", "flockbox"):
     sc = flockbox.load_scenario("assets/scenarios/paper/fig6_collision_free_cbf.json",
                                 overrides={"safety.filter": filt})
     sim = flockbox.Simulation(sc)
-    min_mu = float("inf")
     while not sim.done:
-        sim.step(k=10)
-        min_mu = min(min_mu, sim.mu.min())
+        sim.step(k=100)
     s = sim.summary()
     print(f"{filt:8s} min mu {s['graph']['min_mu']:.3f} (d_r 0.5)  contacts {s['contacts']['agent_agent']}  "
           f"initial edges broken {s['graph']['initial_edges_broken']}  "

@@ -26,11 +26,11 @@ nlohmann::json read_json_file(const fs::path& p) {
   return nlohmann::json::parse(in);
 }
 
-py::dict run(const std::string& scenario, const fs::path& out, std::optional<unsigned long long> seed,
+py::dict run(const fs::path& scenario, const fs::path& out, std::optional<unsigned long long> seed,
              std::optional<long> steps, std::optional<py::dict> overrides, bool frames, int every,
              std::pair<int, int> size, bool video, bool trace, bool plots, bool quiet) {
   RunCommand cmd;
-  cmd.scenario = scenario;
+  cmd.scenario = scenario.string();
   cmd.out = out.string();
   cmd.seed = seed;
   cmd.steps = steps;
@@ -158,13 +158,8 @@ scenario: scenario.resolved.json as a dict; summary: summary.json as a dict (Non
           if (size.first < 16 || size.second < 16 || size.first > 8192 || size.second > 8192)
             throw py::value_error("render: size (" + std::to_string(size.first) + ", " + std::to_string(size.second) +
                                   "): width and height must be in [16, 8192]");
-          SimHandle& h = handle_of(sim);
-          render::Image img;
-          {
-            py::gil_scoped_release nogil;
-            img = h.render(size.first, size.second, title);
-          }
-          return to_array(img);
+          // The GIL stays held: one OSMesa context per size is shared by all simulations.
+          return to_array(handle_of(sim).render(size.first, size.second, title));
         },
         py::arg("sim"), py::kw_only(), py::arg("size") = std::pair<int, int>{800, 800}, py::arg("title") = "", R"doc(
 The frame ``flockbox run --frames`` draws for the simulation's last step (OSMesa): agents at their

@@ -10,7 +10,7 @@ nlohmann::json to_json(py::handle o, const std::string& where) {
   if (o.is_none()) return nullptr;
   if (py::isinstance<py::bool_>(o)) return o.cast<bool>();
   if (py::isinstance<py::int_>(o)) {
-    if (py::int_(o) < py::int_(0)) return o.cast<long long>();
+    if (o.attr("__lt__")(0).cast<bool>()) return o.cast<long long>();
     return o.cast<unsigned long long>();
   }
   if (py::isinstance<py::float_>(o)) return o.cast<double>();
@@ -45,12 +45,12 @@ py::object from_json(const nlohmann::json& j) {
     case nlohmann::json::value_t::array: {
       py::list l;
       for (const auto& x : j) l.append(from_json(x));
-      return std::move(l);
+      return l;
     }
     case nlohmann::json::value_t::object: {
       py::dict d;
       for (const auto& [k, v] : j.items()) d[py::str(k)] = from_json(v);
-      return std::move(d);
+      return d;
     }
     default: return py::none();
   }

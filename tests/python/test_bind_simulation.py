@@ -111,6 +111,7 @@ def charge_scenario(filter_name):
         "field": {"type": "quadratic", "eigenvalues": [1.0, 1.0], "center": [20, 20]},
         "agents": {"count": 3, "leader": 0, "radius": 0.1,
                    "initial": [[0, 0, 0], [1.5, 0, math.pi], [0, 1.5, -math.pi / 2]]},
+        "followers": {"law": "orientation_based", "d_star": 1.0, "k_fv": 0.1, "k_fomega": 0.2},
         "graph": {"type": "dynamic", "r": 10.0},
         "safety": {"filter": filter_name, "d_r": 0.5, "a_min": -2.0, "a_max": 2.0,
                    "omega_min": -3.0, "omega_max": 3.0},
