@@ -96,10 +96,8 @@ void FrameMaker::fit_camera(const std::vector<RecordedStep>& steps) {
   camera_ = render::Rect{lo - pad, hi + pad};
 }
 
-void FrameMaker::build_grid(const render::Rect& rect) const {
-  if (grid_ && grid_->rect.min == rect.min && grid_->rect.max == rect.max) return;
-  grid_.reset();
-  if (!opt_.heatmap) return;
+std::optional<render::FieldGrid> FrameMaker::sample_field(const render::Rect& rect) const {
+  if (!opt_.heatmap) return std::nullopt;
   render::FieldGrid g;
   g.rect = rect;
   g.nx = g.ny = 160;
@@ -109,7 +107,12 @@ void FrameMaker::build_grid(const render::Rect& rect) const {
       const Vec2 p(rect.min.x() + (x + 0.5) * rect.width() / g.nx, rect.min.y() + (y + 0.5) * rect.height() / g.ny);
       g.values[static_cast<size_t>(y * g.nx + x)] = static_cast<float>(field_->value(p));
     }
-  grid_ = std::move(g);
+  return g;
+}
+
+const std::optional<render::FieldGrid>& FrameMaker::grid_for(const render::Rect& rect, std::optional<render::FieldGrid>& cache) const {
+  if (!cache || !(cache->rect.min == rect.min && cache->rect.max == rect.max)) cache = sample_field(rect);
+  return cache;
 }
 
 void FrameMaker::push(const RecordedStep& step) {
@@ -168,6 +171,7 @@ render::FrameData FrameMaker::frame(const RecordedStep& step, const std::string&
     box(a.xmin, a.ymax, a.xmax, a.ymax + w);
   }
   f.source = field_->source();
+  f.field = grid_for(camera_, camera_grid_);  // image() resamples it over the fitted view
   f.time = step.t;
   f.title = title.empty() ? s_.name : title;
   f.camera = camera_;
@@ -202,8 +206,7 @@ render::Image FrameMaker::image(const RecordedStep& step, render::Renderer& rend
   if (layout.legend) legend_hint_ = layout.legend->min;
   if (layout.scale_bar) scale_bar_hint_ = layout.scale_bar->min;
   // The heat map covers exactly what the canvas shows (the fitted view), sampled once per view.
-  build_grid(layout.view.world);
-  if (grid_) f.field = grid_;
+  f.field = grid_for(layout.view.world, view_grid_);
   return renderer.render(render::build_frame_scene(f, layout, w, h, style));  // the field does not move the layout
 }
 

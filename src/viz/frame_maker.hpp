@@ -63,9 +63,11 @@ class FrameMaker {
   std::vector<std::vector<Vec2>> trails_;  // (n x k)
   std::vector<Vec2> initial_;
   render::Rect camera_;
-  mutable std::optional<render::FieldGrid> grid_;  // cache: the heat map of the last view drawn
+  // Heat maps (caches): over the camera rect (frame()) and over the last fitted view drawn (image()).
+  mutable std::optional<render::FieldGrid> camera_grid_, view_grid_;
   mutable std::optional<Vec2> legend_hint_, scale_bar_hint_;  // last frame's overlay corners (px)
-  void build_grid(const render::Rect& rect) const;
+  std::optional<render::FieldGrid> sample_field(const render::Rect& rect) const;  // none with the heat map off
+  const std::optional<render::FieldGrid>& grid_for(const render::Rect& rect, std::optional<render::FieldGrid>& cache) const;
 };
 
 }  // namespace flockbox::viz

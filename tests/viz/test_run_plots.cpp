@@ -44,7 +44,7 @@ TEST(RunPlots, PanelsCarryTheRecordedSeries) {
       if (std::isnan(s.ys[k])) continue;
       bool found = false;
       for (const auto& e : run.steps[k].edges) {
-        std::string label = "(";
+        std::string label = "edge (";
         label += std::to_string(e.i);
         label += ',';
         label += std::to_string(e.j);
