@@ -151,8 +151,8 @@ scenario: scenario.resolved.json as a dict; summary: summary.json as a dict (Non
         "(S, n, 2) m")
       .def("__repr__", [](const RunData& r) {
         return "<flockbox.RunData '" + r.dir.string() + "' S=" + std::to_string(r.recorded) + " n=" + std::to_string(r.n) + ">"; });
-  m.def("read_run", &read_run, py::arg("dir"), "Read a run folder (flockbox run / flockbox.run / a Simulation's trace_dir "
-        "with scenario.resolved.json) into NumPy arrays: a RunData.");
+  m.def("read_run", &read_run, py::arg("dir"), "Read a run folder (flockbox run, flockbox.run or a Simulation's trace_dir) "
+        "into NumPy arrays: a RunData.");
 
   m.def("render", [](py::handle sim, std::pair<int, int> size, const std::string& title) {
           if (size.first < 16 || size.second < 16 || size.first > 8192 || size.second > 8192)

@@ -69,8 +69,9 @@ Every property returns a fresh array (float64 unless stated).)doc")
            }),
            py::arg("scenario"), py::kw_only(), py::arg("trace_dir") = py::none(), py::arg("trails") = true, R"doc(
 scenario: a Scenario from load_scenario().
-trace_dir: if given, trace/agents.csv and trace/edges.csv are written there, the same rows as
-  ``flockbox run`` (finish them with finish_trace()).
+trace_dir: if given, a run folder as ``flockbox run`` writes it: scenario.resolved.json, the same
+  trace rows (trace/agents.csv, trace/edges.csv) and, from finish_trace(), summary.json; read_run()
+  and ``flockbox render`` read it.
 trails: keep each step's positions for render()'s trails (memory n x steps).)doc")
       .def("step", &step, py::arg("k") = 1, py::kw_only(), py::arg("nominal") = py::none(),
            py::arg("controller") = py::none(), R"doc(
@@ -148,8 +149,8 @@ and (n,) int32; compare with nominal_commands / nominal_accel to see what the fi
       .def("summary", [](PySimulation& s) { return from_json(s.handle->summary()); },
            "summary.json of the run so far (docs/outputs.md); trace_hash is '' until finish_trace().")
       .def("finish_trace", [](PySimulation& s) { return s.handle->finish_trace(); },
-           "Write the last row if needed, move the trace files into place; returns the trace hash "
-           "(16 hex digits, summary.json's trace_hash for the same scenario and seed).")
+           "Write the last row if needed, move the trace files into place, write summary.json; returns the "
+           "trace hash (16 hex digits, the trace_hash `flockbox run` gives for the same scenario and seed).")
       .def("__repr__", [](const PySimulation& s) {
         return "<flockbox.Simulation '" + s.scenario.model->name + "' step " + std::to_string(s.handle->steps_done()) + ">"; });
 }

@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "field/signal_field.hpp"
+#include "io/atomic_file.hpp"
 #include "render/renderer.hpp"
 #include "scenario/scenario_loader.hpp"
 #include "sim/summary.hpp"
@@ -19,7 +20,13 @@ namespace flockbox::python {
 
 SimHandle::SimHandle(const Scenario& scenario, std::optional<std::filesystem::path> trace_dir, bool trails)
     : sim_(std::make_unique<Simulation>(scenario)), trails_(trails) {
-  if (trace_dir) rec_ = std::make_unique<TraceRecorder>(*trace_dir, scenario.leader);
+  if (trace_dir) {  // a run folder, as run_scenario() writes it: summary.json comes last, in finish_trace()
+    run_dir_ = *trace_dir;
+    std::filesystem::create_directories(run_dir_);
+    std::filesystem::remove(run_dir_ / "summary.json");
+    write_file_atomic(run_dir_ / "scenario.resolved.json", scenario.json.dump(2) + "\n");
+    rec_ = std::make_unique<TraceRecorder>(run_dir_, scenario.leader);
+  }
   if (trails_) {
     viz::FrameOptions fo;
     viz::read_render_options(sim_->scenario(), fo);
@@ -137,6 +144,7 @@ std::string SimHandle::finish_trace() {
   std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(rec_->finish()));
   rec_.reset();
   trace_hash_ = hex;
+  write_file_atomic(run_dir_ / "summary.json", summary().dump(2) + "\n");
   return trace_hash_;
 }
 

@@ -27,7 +27,8 @@ namespace flockbox::python {
 
 class SimHandle {
  public:
-  /// trace_dir: write trace/agents.csv and trace/edges.csv there (the rows `flockbox run` writes).
+  /// trace_dir: make it a run folder as `flockbox run` does: scenario.resolved.json now, the trace rows
+  /// (trace/agents.csv, trace/edges.csv) while stepping, summary.json in finish_trace().
   /// trails: keep every step's positions for render() (n x steps memory).
   SimHandle(const Scenario& scenario, std::optional<std::filesystem::path> trace_dir, bool trails);
   ~SimHandle();
@@ -58,8 +59,8 @@ class SimHandle {
 
   /// summary.json of the run so far (trace_hash once finish_trace() ran, else "").
   nlohmann::json summary();
-  /// Records the last step if the trace has not, renames the trace files into place and returns the
-  /// trace hash as 16 hex digits (summary.json's trace_hash). Throws without a trace.
+  /// Records the last step if the trace has not, renames the trace files into place, writes
+  /// summary.json and returns the trace hash as 16 hex digits (its trace_hash). Throws without a trace.
   std::string finish_trace();
   bool has_trace() const { return rec_ != nullptr || !trace_hash_.empty(); }
 
@@ -68,6 +69,7 @@ class SimHandle {
 
  private:
   std::unique_ptr<Simulation> sim_;
+  std::filesystem::path run_dir_;
   std::unique_ptr<TraceRecorder> rec_;
   long last_recorded_ = -1;
   std::string trace_hash_;

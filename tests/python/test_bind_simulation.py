@@ -59,8 +59,12 @@ def test_python_stepping_gives_the_clis_trace_hash(tmp_path):
     assert h == cli_summary["trace_hash"]
     for f in ("agents.csv", "edges.csv"):
         assert (tmp_path / "py" / "trace" / f).read_bytes() == (cli_dir / "trace" / f).read_bytes()
-    # summary() is summary.json, up to the timing fields.
+    # summary() is summary.json, up to the timing fields; the folder is a run folder.
     assert without_timing(sim.summary()) == without_timing(cli_summary)
+    py_summary = json.loads((tmp_path / "py" / "summary.json").read_text())
+    assert without_timing(py_summary) == without_timing(cli_summary)
+    assert (tmp_path / "py" / "scenario.resolved.json").read_bytes() == (cli_dir / "scenario.resolved.json").read_bytes()
+    assert flockbox.read_run(tmp_path / "py").recorded_steps == flockbox.read_run(cli_dir).recorded_steps
 
 
 def test_a_controller_returning_the_laws_commands_changes_nothing(tmp_path):
@@ -155,7 +159,9 @@ def test_step_releases_the_gil():
 
     def watch():  # reads step_index while the main thread is inside one step(k=...) call
         while not stop.is_set():
-            seen.append(sim.step_index)
+            v = sim.step_index
+            if not seen or seen[-1] != v:
+                seen.append(v)
 
     t = threading.Thread(target=watch)
     t.start()
