@@ -7,6 +7,7 @@
 #include <iostream>
 
 #include "app/commands.hpp"
+#include "app/eval_runner.hpp"
 #include "scenario/scenario_error.hpp"
 
 namespace flockbox {
@@ -24,9 +25,9 @@ int run_cli(int argc, char** argv) {
   run_cmd->add_option("--steps", run.steps, "override the number of steps");
   run_cmd->add_option("--set", run.overrides, "override a key: --set safety.filter=paper (repeatable)");
   run_cmd->add_flag("--frames", run.frames, "write frames/frame_NNNNNN.png while simulating");
-  run_cmd->add_option("--every", run.frame_every, "frame interval in steps (default: ~200 frames per run)");
-  run_cmd->add_option("--size", run.size, "frame size WxH (default 800x800)");
-  run_cmd->add_flag("--video", run.video, "also encode movie.mp4 with ffmpeg if it is installed");
+  run_cmd->add_option("--every", run.frame_every, "with --frames: a frame every K simulation steps (default ~200 frames)");
+  run_cmd->add_option("--size", run.size, "with --frames: frame size WxH (default 800x800)");
+  run_cmd->add_flag("--video", run.video, "with --frames: also encode movie.mp4 with ffmpeg if it is installed");
   run_cmd->add_flag("--no-trace", run.no_trace, "skip trace/*.csv");
   run_cmd->add_flag("--no-plots", run.no_plots, "skip final.png and plots/");
   run_cmd->add_flag("--quiet", run.quiet, "no progress and no summary");
@@ -34,7 +35,7 @@ int run_cli(int argc, char** argv) {
   RenderCommand render;
   auto* render_cmd = app.add_subcommand("render", "re-render frames and plots from a recorded run folder");
   render_cmd->add_option("run_dir", render.run_dir, "run folder written by `flockbox run`")->required();
-  render_cmd->add_option("--every", render.frame_every, "frame interval in recorded rows");
+  render_cmd->add_option("--every", render.frame_every, "a frame every K simulation steps, as in `run` (default ~200 frames)");
   render_cmd->add_option("--size", render.size, "frame size WxH");
   render_cmd->add_flag("--no-frames", render.no_frames, "plots and final.png only");
 
@@ -51,6 +52,26 @@ int run_cli(int argc, char** argv) {
   sweep_cmd->add_option("--shard", sweep.shard, "run only shard i/N (Slurm job arrays)");
   sweep_cmd->add_flag("--merge", sweep.merge, "rebuild results.csv/aggregate.csv from <out>/runs");
 
+  EvalOptions eval;
+  std::string eval_out;
+  bool eval_no_plots = false;
+  auto* eval_cmd = app.add_subcommand("eval", "score the mission on scenario families x seeds x filters (docs/mission.md)");
+  eval_cmd->add_option("families", eval.families, "family JSON (assets/families/...) or, with --merge, the output folder");
+  eval_cmd->add_option("--filters", eval.filters, "comma list of safety.filter names (default: the file's)");
+  eval_cmd->add_option("--seeds", eval.seeds, "seeds, e.g. 1-50 or 1,4,9 (default: the file's)");
+  eval_cmd->add_option("--jobs", eval.jobs, "local parallel runs");
+  eval_cmd->add_option("--out", eval_out, "output folder (default renders/eval/<name>)");
+  eval_cmd->add_option("--shard", eval.shard, "run only shard i/N (then --merge)");
+  eval_cmd->add_option("--timeout", eval.timeout, "seconds per run before it is killed and recorded as failed");
+  eval_cmd->add_flag("--merge", eval.merge, "rebuild the tables from <out>/runs");
+  eval_cmd->add_flag("--no-plots", eval_no_plots, "skip plots/");
+
+  ListCommand list;
+  auto* list_cmd = app.add_subcommand("list", "list the shipped scenarios, paper figures, sweeps and families");
+  list_cmd->add_option("--assets", list.assets, "assets folder (default ./assets, else the source tree's)");
+  KeysCommand keys;
+  auto* keys_cmd = app.add_subcommand("keys", "every scenario key with its type, default and rule (from the loader)");
+  keys_cmd->add_option("filter", keys.filter, "only keys containing this, e.g. safety");
 
   try {
     app.parse(argc, argv);
@@ -62,6 +83,13 @@ int run_cli(int argc, char** argv) {
     if (*render_cmd) return render_command(render);
     if (*repro_cmd) return reproduce_command(repro);
     if (*sweep_cmd) return sweep_command(sweep, argc, argv);
+    if (*eval_cmd) {
+      eval.out = eval_out;
+      eval.plots = !eval_no_plots;
+      return eval_main(eval);
+    }
+    if (*list_cmd) return list_command(list);
+    if (*keys_cmd) return keys_command(keys);
   } catch (const ScenarioError& e) {
     std::cerr << "flockbox: error: " << e.what() << "\n";
     return 2;

@@ -1,19 +1,60 @@
+#include <unistd.h>
+
+#include <algorithm>
 #include <cstdlib>
+#include <fstream>
+#include <functional>
+#include <sstream>
+#include <vector>
+#include <filesystem>
 #include <iostream>
 
+#include "flockbox_source_dir.hpp"
 #include "app/commands.hpp"
+#include "app/scenario_keys.hpp"
 #include "app/sweep_plots.hpp"
 #include "app/sweep_runner.hpp"
 #include "app/visual_outputs.hpp"
+#include "sim/run.hpp"
 
 namespace flockbox {
 
 int render_command(const RenderCommand& cmd) {
+  namespace fs = std::filesystem;
   RenderFolderOptions o;
   o.frames = !cmd.no_frames;
   o.frame_every = cmd.frame_every;
-  o.size = parse_size(cmd.size);
-  render_run_folder(cmd.run_dir, o);
+  try {
+    o.size = parse_size(cmd.size);
+    if (cmd.frame_every < 0) throw std::invalid_argument("--every " + std::to_string(cmd.frame_every) + ": must be >= 1");
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "flockbox render: error: " << e.what() << "\n";
+    return 2;
+  }
+  const fs::path dir = cmd.run_dir;
+  if (const std::string note = recover_run_folder(dir); !note.empty()) std::cerr << "note: " << note << "\n";
+  if (!is_finished_run_folder(dir)) {
+    std::cerr << "flockbox render: error: '" << dir.string()
+              << "' is not a finished run folder (no summary.json): `flockbox run` writes one\n";
+    return 2;
+  }
+  // New frames go into an empty frames/: the old ones (maybe at another interval or size) are moved
+  // aside and removed once the new set is complete, or put back if rendering fails.
+  const fs::path frames = dir / "frames", old_frames = dir / (".frames.old-" + std::to_string(::getpid()));
+  std::error_code ec;
+  fs::remove_all(old_frames, ec);
+  const bool had_frames = o.frames && fs::exists(frames, ec);
+  if (had_frames) fs::rename(frames, old_frames);
+  try {
+    render_run_folder(dir, o);
+  } catch (...) {
+    if (had_frames) {
+      fs::remove_all(frames, ec);
+      fs::rename(old_frames, frames, ec);
+    }
+    throw;
+  }
+  if (had_frames) fs::remove_all(old_frames, ec);
   std::cout << "rendered " << cmd.run_dir << (o.frames ? " (frames/, " : " (") << "final.png, plots/)\n";
   return 0;
 }
@@ -37,6 +78,93 @@ int sweep_command(const SweepCommand& c, int, char**) {
     for (const auto& f : write_sweep_plots(o.out)) std::cerr << "wrote " << (o.out / "plots" / f).string() << "\n";
   }
   return rc;
+}
+
+namespace {
+
+// The first sentence-ish of a description, cut at a word boundary for one terminal line.
+std::string one_line(std::string d, std::size_t width = 96) {
+  for (auto& c : d)
+    if (c == '\n') c = ' ';
+  if (d.size() <= width) return d;
+  const auto cut = d.rfind(' ', width - 3);
+  return d.substr(0, cut == std::string::npos ? width - 3 : cut) + "...";
+}
+
+std::string description_of(const std::filesystem::path& file) {
+  try {
+    std::ifstream in(file);
+    const nlohmann::json j = nlohmann::json::parse(in);
+    return j.is_object() ? j.value("description", std::string()) : std::string();
+  } catch (const std::exception&) {
+    return "(unreadable: not valid JSON)";
+  }
+}
+
+// *.json below `dir`, sorted; paths as given (relative to the working directory when it is).
+std::vector<std::filesystem::path> json_files(const std::filesystem::path& dir, bool recursive) {
+  namespace fs = std::filesystem;
+  std::vector<fs::path> out;
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) return out;
+  auto take = [&](const fs::directory_entry& e) {
+    if (e.is_regular_file() && e.path().extension() == ".json") out.push_back(e.path());
+  };
+  if (recursive)
+    for (const auto& e : fs::recursive_directory_iterator(dir, ec)) take(e);
+  else
+    for (const auto& e : fs::directory_iterator(dir, ec)) take(e);
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+void list_section(std::ostream& o, const std::string& title, const std::vector<std::filesystem::path>& files,
+                  const std::function<std::string(const std::filesystem::path&)>& name) {
+  o << title << "\n";
+  if (files.empty()) o << "  (none)\n";
+  std::size_t w = 0;
+  for (const auto& f : files) w = std::max(w, name(f).size());
+  for (const auto& f : files) {
+    std::string n = name(f);
+    n.resize(w, ' ');
+    o << "  " << n << "  " << one_line(description_of(f)) << "\n";
+  }
+}
+
+}  // namespace
+
+int list_command(const ListCommand& cmd) {
+  namespace fs = std::filesystem;
+  fs::path assets = cmd.assets;
+  if (assets.empty()) assets = fs::is_directory("assets") ? fs::path("assets") : fs::path(FLOCKBOX_SOURCE_DIR) / "assets";
+  if (!fs::is_directory(assets / "scenarios")) {
+    std::cerr << "flockbox list: error: --assets '" << assets.string() << "': no scenarios/ folder in it\n";
+    return 2;
+  }
+  std::vector<fs::path> scenarios, figures;
+  for (const auto& f : json_files(assets / "scenarios", true))
+    (f.parent_path().filename() == "paper" ? figures : scenarios).push_back(f);
+  std::ostringstream o;
+  const auto path = [](const fs::path& f) { return f.string(); };
+  list_section(o, "scenarios (flockbox run FILE):", scenarios, path);
+  // Paper figures: assets/scenarios/paper/figN_*.json, run together by `flockbox reproduce`.
+  list_section(o, "paper figures (flockbox reproduce [--only figN], or flockbox run FILE):", figures,
+               [](const fs::path& f) {
+                 const std::string stem = f.stem().string();
+                 return stem.substr(0, stem.find('_')) + "  " + f.string();
+               });
+  list_section(o, "sweeps (flockbox sweep FILE):", json_files(assets / "sweeps", false), path);
+  if (fs::is_directory(assets / "families"))
+    list_section(o, "scenario families (" + (assets / "families").string() + "):", json_files(assets / "families", true),
+                 path);
+  o << "scenario keys: flockbox keys [FILTER]\n";
+  std::cout << o.str();
+  return 0;
+}
+
+int keys_command(const KeysCommand& cmd) {
+  std::cout << format_scenario_keys(scenario_keys(), cmd.filter);
+  return 0;
 }
 
 }  // namespace flockbox

@@ -7,7 +7,8 @@
 // Output folder:
 //   sweep.json                      the plan (axes, seeds, cells), read by --merge
 //   runs/<cell folder>/<seed>/      run_scenario's folder (summary.json, ...) + result.json
-//   results.csv, aggregate.csv      written atomically after every session
+//   results.csv, aggregate.csv      written atomically after every session (a shard writes only
+//                                   results.shard-i-of-N.csv; --merge writes the two tables)
 #include <filesystem>
 #include <functional>
 #include <string>
@@ -29,6 +30,10 @@ struct SweepOptions {
   bool use_mpi = true;            ///< MPI master/worker when built with MPI and launched with size > 1
   /// Test hook, called in the forked child before the run (e.g. to crash on purpose).
   std::function<void(const SweepRun&)> before_run;
+  /// When set, writes the tables from the records (plan order) instead of results.csv/aggregate.csv
+  /// (`flockbox eval`'s results.csv, scorecard.csv, scorecard.md).
+  std::function<void(const SweepSpec& plan, const std::vector<RunRecord>& records, const std::filesystem::path& out)>
+      write_tables;
 };
 
 struct SweepReport {
@@ -43,19 +48,38 @@ struct SweepReport {
 
 /// Parses "i/N"; throws std::invalid_argument naming the value.
 std::pair<int, int> parse_shard(const std::string& shard);
+/// "results.shard-i-of-N.csv": a shard's own table (results.csv is written by --merge).
+std::string shard_results_name(const std::string& shard);
 
-/// Runs the selected runs of `spec` into `opts.out` (must be set), then writes the CSVs. Throws
-/// std::invalid_argument on bad options. Under MPI, call on every rank (rank 0 reports).
+/// Loads every cell's scenario (first seed); throws ScenarioError naming the cell and the key, so a
+/// typo in an axis key stops the sweep before its first run instead of failing every run.
+void validate_sweep_cells(const SweepSpec& spec);
+
+/// Validates every cell, runs the selected runs of `spec` into `opts.out` (must be set), then writes
+/// the CSVs (a shard: its own results.shard-i-of-N.csv only). Runs without a result.json and runs
+/// that failed for an environmental reason are run (again). Throws std::invalid_argument on bad
+/// options, ScenarioError for an invalid cell, Interrupted after SIGINT/SIGTERM (runs in flight are
+/// stopped and not recorded). Under MPI, call on every rank (rank 0 reports).
 SweepReport run_sweep(const SweepSpec& spec, const SweepOptions& opts);
 
-/// Rebuilds results.csv and aggregate.csv from <out>/sweep.json and <out>/runs/**/result.json.
-SweepReport merge_sweep(const std::filesystem::path& out);
+/// Rebuilds results.csv and aggregate.csv (or `write_tables`' files) from <out>/sweep.json and
+/// <out>/runs/**/result.json.
+SweepReport merge_sweep(const std::filesystem::path& out, const SweepOptions& opts = {});
+
+/// The recorded runs of a sweep folder, in plan order.
+std::vector<RunRecord> load_sweep_records(const std::filesystem::path& out);
+
+/// What `flockbox sweep` and `flockbox eval` share around their work: MPI initialisation when
+/// launched by mpirun (unless `merge`), std::invalid_argument / ScenarioError → one line and 2, other
+/// errors → 1, MPI_Abort on failure. `body(rank)` does the work. Returns the exit code.
+int sweep_session(const std::string& command, bool use_mpi, const std::function<void(int rank)>& body);
 
 /// Per-cell aggregates of a sweep folder (for plots), from its result.json files.
 std::vector<CellAggregate> load_sweep_aggregates(const std::filesystem::path& out);
 
 /// `flockbox sweep`: returns 0 when every selected run has a result (failed runs included),
-/// 1 on a runtime error, 2 on bad input (spec or options), with one line on stderr.
+/// 1 on a runtime error, 2 on bad input (spec, options or an invalid cell), 128 + signal when
+/// interrupted, with one line on stderr.
 int sweep_main(const SweepOptions& opts);
 
 }  // namespace flockbox

@@ -20,12 +20,24 @@ struct RunStats {
   long steps_disconnected = 0;
   bool stayed_connected = true;
   long steps_mu_below_dr = 0;         ///< steps with any edge μ ≤ d_r
+  // Band exits, every filter mode (sim/band_exits.hpp). Events count each departure once.
+  long initial_edges = 0;             ///< edges at t = 0
+  long band_exits_lower = 0, band_exits_upper = 0;                  ///< events, all edges
+  long initial_band_exits_lower = 0, initial_band_exits_upper = 0;  ///< events, initial edges
+  long initial_edges_exited_lower = 0, initial_edges_exited_upper = 0;  ///< distinct initial edges
+  long edges_lost_other = 0;          ///< edges gone while μ < r (line of sight blocked)
+  // Mission (sim/mission.hpp): the leader's distance to the source deadlock_time before the end.
+  double leader_distance_window_start = -1.0;
   // Safety.
   double min_h = 1e300;
   long steps_h_nonpositive = 0;
   double max_gamma = 0.0;
   long degenerate_speed = 0, band_edge = 0, coincident = 0, nan_input = 0, dt_guard_scaled = 0, infeasible = 0,
        band_conflict = 0, tentative_edge_steps = 0, no_neighbor_followers = 0, fixed_point_unconverged = 0;
+  // Implicit speeds (filter off): residual max_i |b_i + Σ c v − v_i|, steps with a component cut off
+  // from the leader, steps with a singular I − C there (speeds not unique; Jacobi fallback).
+  double max_fixed_point_residual = 0.0;
+  long implicit_leaderless_steps = 0, implicit_singular_steps = 0;
   long box_violations = 0;            ///< commands outside U_adm (must stay 0)
   std::vector<float> qp_time_us;      ///< sampled per-agent filter times
   // Deadlock (issue: obstacle clutter).
