@@ -161,6 +161,7 @@ int eval_main(const EvalOptions& in) {
   so.shard = opts.shard;
   so.merge = opts.merge;
   so.progress = opts.progress;
+  so.command = "eval";
   so.timeout = opts.timeout;
   std::vector<ScorecardRow> rows;
   std::string name;

@@ -169,7 +169,7 @@ class Progress {
  public:
   Progress(bool on, std::string name, long total, long skipped)
       : on_(on), name_(std::move(name)), total_(total), skipped_(skipped), start_(Clock::now()) {
-    if (on_ && skipped_ > 0) std::cerr << "sweep " << name_ << ": " << skipped_ << " of " << total_ << " runs already done\n";
+    if (on_ && skipped_ > 0) std::cerr << name_ << ": " << skipped_ << " of " << total_ << " runs already done\n";
   }
   void done(const RunRecord& r) {
     ++executed_;
@@ -178,7 +178,7 @@ class Progress {
     const double el = std::chrono::duration<double>(Clock::now() - start_).count();
     const long remaining = total_ - skipped_ - executed_;
     const double eta = executed_ > 0 ? el / static_cast<double>(executed_) * static_cast<double>(remaining) : -1.0;
-    std::cerr << "sweep " << name_ << ": " << skipped_ + executed_ << "/" << total_ << " done, " << failed_
+    std::cerr << name_ << ": " << skipped_ + executed_ << "/" << total_ << " done, " << failed_
               << " failed, ETA " << duration(eta) << "  [" << r.cell_id << " seed " << r.seed << ": "
               << (r.ok ? "ok" : "FAILED: " + r.error.substr(0, 160)) << "]\n";
   }
@@ -279,7 +279,7 @@ SweepReport run_local(const SweepSpec& spec, const SweepOptions& opts) {
   write_plan(spec, out);
   const Selection sel = select(spec, opts, out);
   const double timeout = effective_timeout(spec, opts);
-  Progress progress(opts.progress, spec.name, static_cast<long>(sel.selected.size()),
+  Progress progress(opts.progress, opts.command + " " + spec.name, static_cast<long>(sel.selected.size()),
                     static_cast<long>(sel.selected.size() - sel.todo.size()));
   std::deque<SweepRun> pending(sel.todo.begin(), sel.todo.end());
   std::map<pid_t, Child> active;
@@ -327,7 +327,7 @@ constexpr int kTagReady = 1, kTagResult = 2, kTagTask = 3, kTagStop = 4;
 SweepReport run_mpi_master(const SweepSpec& spec, const SweepOptions& opts, int size) {
   const fs::path& out = opts.out;
   const Selection sel = select(spec, opts, out);
-  Progress progress(opts.progress, spec.name, static_cast<long>(sel.selected.size()),
+  Progress progress(opts.progress, opts.command + " " + spec.name, static_cast<long>(sel.selected.size()),
                     static_cast<long>(sel.selected.size() - sel.todo.size()));
   std::size_t next = 0;
   int workers = size - 1;

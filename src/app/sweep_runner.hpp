@@ -25,6 +25,7 @@ struct SweepOptions {
   std::string shard;              ///< "i/N" (0 <= i < N): only runs with index % N == i; empty = all
   bool merge = false;             ///< only rebuild results.csv / aggregate.csv from <out>/runs
   bool progress = true;           ///< progress lines on stderr (done/total, failures, ETA)
+  std::string command = "sweep";  ///< the progress lines' first word ("eval" for flockbox eval)
   double timeout = -1.0;          ///< s per run; < 0 = the spec's "timeout" (0 = none)
   bool use_mpi = true;            ///< MPI master/worker when built with MPI and launched with size > 1
   /// Test hook, called in the forked child before the run (e.g. to crash on purpose).
