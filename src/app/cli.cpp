@@ -66,6 +66,12 @@ int run_cli(int argc, char** argv) {
   eval_cmd->add_flag("--merge", eval.merge, "rebuild the tables from <out>/runs");
   eval_cmd->add_flag("--no-plots", eval_no_plots, "skip plots/");
 
+  ListCommand list;
+  auto* list_cmd = app.add_subcommand("list", "list the shipped scenarios, paper figures, sweeps and families");
+  list_cmd->add_option("--assets", list.assets, "assets folder (default ./assets, else the source tree's)");
+  KeysCommand keys;
+  auto* keys_cmd = app.add_subcommand("keys", "every scenario key with its type, default and rule (from the loader)");
+  keys_cmd->add_option("filter", keys.filter, "only keys containing this, e.g. safety");
 
   try {
     app.parse(argc, argv);
@@ -82,6 +88,8 @@ int run_cli(int argc, char** argv) {
       eval.plots = !eval_no_plots;
       return eval_main(eval);
     }
+    if (*list_cmd) return list_command(list);
+    if (*keys_cmd) return keys_command(keys);
   } catch (const ScenarioError& e) {
     std::cerr << "flockbox: error: " << e.what() << "\n";
     return 2;

@@ -79,7 +79,7 @@ std::vector<LegendEntry> auto_legend(const FrameData& f, const FrameStyle& st) {
   const std::size_t n = f.positions.size();
   if (!f.obstacle_polygons.empty() || !f.obstacle_circles.empty()) out.push_back({"obstacle", st.obstacle, LegendSymbol::Disc});
   if (st.show_edges && !f.edges.empty()) {
-    out.push_back({"edge", st.edge, LegendSymbol::Line, !crowded(f, st)});
+    out.push_back({"edge", st.edge, LegendSymbol::Line, !crowded(f, st)});  // build_frame_scene updates `dashed` as drawn
     if (std::any_of(f.edges.begin(), f.edges.end(), [](const FrameEdge& e) { return e.active; }))
       out.push_back({"CBF active", st.active_edge, LegendSymbol::Line});
   }
@@ -104,6 +104,11 @@ class Occupancy {
     if (!std::isfinite(c.x()) || !std::isfinite(c.y()) || !std::isfinite(r)) return;
     const int i0 = clampi(std::floor((c.x() - r) / kCell), cw_), i1 = clampi(std::floor((c.x() + r) / kCell), cw_);
     const int j0 = clampi(std::floor((c.y() - r) / kCell), ch_), j1 = clampi(std::floor((c.y() + r) / kCell), ch_);
+    if (r <= kCell) {  // small marks (trails, thin lines): the bounding cells, no distance test
+      for (int j = j0; j <= j1; ++j)
+        for (int i = i0; i <= i1; ++i) cells_[static_cast<std::size_t>(j) * cw_ + i] = 1;
+      return;
+    }
     for (int j = j0; j <= j1; ++j)
       for (int i = i0; i <= i1; ++i) {
         const double dx = std::max({kCell * i - c.x(), 0.0, c.x() - kCell * (i + 1)});
@@ -111,11 +116,22 @@ class Occupancy {
         if (dx * dx + dy * dy <= r * r) cells_[static_cast<std::size_t>(j) * cw_ + i] = 1;
       }
   }
-  void segment(const Vec2& a, const Vec2& b, double hw) {
+  void segment(const Vec2& a, const Vec2& b, double hw, bool skip_start = false) {
     const double len = (b - a).norm();
     if (!std::isfinite(len)) return;
     const int steps = std::min(100000, static_cast<int>(std::ceil(len / kCell)));
-    for (int k = 0; k <= steps; ++k) disc(a + (b - a) * (steps ? static_cast<double>(k) / steps : 0.0), hw);
+    for (int k = skip_start ? 1 : 0; k <= steps; ++k) disc(a + (b - a) * (steps ? static_cast<double>(k) / steps : 0.0), hw);
+  }
+  /// A polyline in pixels, decimated to about one mark per cell (a 500-step trail moves a few px).
+  void polyline(const std::vector<Vec2>& px, double hw) {
+    if (px.empty()) return;
+    Vec2 last = px.front();
+    disc(last, hw);
+    for (std::size_t k = 1; k < px.size(); ++k) {
+      if ((px[k] - last).squaredNorm() < kCell * kCell && k + 1 < px.size()) continue;
+      segment(last, px[k], hw, true);
+      last = px[k];
+    }
   }
   void polygon(const std::vector<Vec2>& p) {
     if (p.size() < 3) return;
@@ -167,9 +183,14 @@ void mark_data(Occupancy& occ, const FrameData& f, const FrameStyle& st, const V
     occ.polygon(px);
   }
   for (const auto& c : f.obstacle_circles) occ.disc(v.to_pixels(c.center), c.radius * s + aa);
-  if (st.show_trails)
-    for (const auto& t : f.trails)
-      for (std::size_t k = 0; k + 1 < t.size(); ++k) occ.segment(v.to_pixels(t[k]), v.to_pixels(t[k + 1]), 0.5 * st.trail_px + aa);
+  if (st.show_trails) {
+    std::vector<Vec2> px;
+    for (const auto& t : f.trails) {
+      px.clear();
+      for (const Vec2& q : t) px.push_back(v.to_pixels(q));
+      occ.polyline(px, 0.5 * st.trail_px + aa);
+    }
+  }
   if (st.show_edges)
     for (const FrameEdge& e : f.edges)
       occ.segment(v.to_pixels(f.positions[static_cast<std::size_t>(e.i)]), v.to_pixels(f.positions[static_cast<std::size_t>(e.j)]),
@@ -196,7 +217,7 @@ Rect grown(const Rect& r, double d) { return Rect{r.min - Vec2(d, d), r.max + Ve
 // 3 BL), then along the borders, then anywhere (8 px steps). Free: no data cell within 3 px and no
 // overlap with `avoid`.
 std::optional<Rect> find_free(const Occupancy& occ, const Rect& area, double w, double h, const std::vector<int>& corners,
-                              const std::vector<Rect>& avoid) {
+                              const std::vector<Rect>& avoid, const std::optional<Vec2>& hint) {
   const double inset = 6.0;
   const double x0 = std::round(area.min.x() + inset), x1 = std::round(area.max.x() - inset - w);
   const double y0 = std::round(area.min.y() + inset), y1 = std::round(area.max.y() - inset - h);
@@ -208,6 +229,8 @@ std::optional<Rect> find_free(const Occupancy& occ, const Rect& area, double w, 
       if (overlaps(grown(r, 4.0), a)) return false;
     return true;
   };
+  if (hint && hint->x() >= x0 && hint->x() <= x1 && hint->y() >= y0 && hint->y() <= y1 && ok(hint->x(), hint->y()))
+    return box_at(hint->x(), hint->y(), w, h);
   for (const int c : corners) {
     const double x = (c == 0 || c == 2) ? x1 : x0, y = c < 2 ? y0 : y1;
     if (ok(x, y)) return box_at(x, y, w, h);
@@ -255,7 +278,7 @@ Rect frame_extent(const FrameData& f, const FrameStyle& s) {
   if (pts.empty() && f.field) return f.field->rect;
   double rmax = f.radii.empty() ? s.default_radius : *std::max_element(f.radii.begin(), f.radii.end());
   Rect r = bounding_rect(pts, rmax);
-  const double pad = 0.05 * std::max(r.width(), r.height());
+  const double pad = 0.025 * std::max(r.width(), r.height());
   r.min -= Vec2(pad, pad);
   r.max += Vec2(pad, pad);
   return r;
@@ -284,7 +307,7 @@ FrameLayout layout_frame(const FrameData& f, int width, int height, const FrameS
       if (right > 0.0) {
         L.legend = box_at(std::round(width - right + 4.0), L.data.min.y() + 6.0, ls.w, ls.h);
       } else {
-        L.legend = find_free(occ, L.data, ls.w, ls.h, {0, 1, 2, 3}, {});
+        L.legend = find_free(occ, L.data, ls.w, ls.h, {0, 1, 2, 3}, {}, f.legend_hint);
         if (!L.legend) { right = ls.w + 12.0; continue; }
       }
       avoid.push_back(*L.legend);
@@ -296,7 +319,7 @@ FrameLayout layout_frame(const FrameData& f, int width, int height, const FrameS
       if (bottom > 0.0) {
         L.scale_bar = box_at(6.0, std::round(height - bottom + 2.0), w, m.sb_h);
       } else {
-        L.scale_bar = find_free(occ, L.data, w, m.sb_h, {3, 2, 1, 0}, avoid);
+        L.scale_bar = find_free(occ, L.data, w, m.sb_h, {3, 2, 1, 0}, avoid, f.scale_bar_hint);
         if (!L.scale_bar) { bottom = m.sb_h + 4.0; continue; }
       }
     }
@@ -308,7 +331,11 @@ FrameLayout layout_frame(const FrameData& f, int width, int height, const FrameS
 }
 
 Scene build_frame_scene(const FrameData& f, int width, int height, const FrameStyle& st) {
-  const FrameLayout L = layout_frame(f, width, height, st);
+  return build_frame_scene(f, layout_frame(f, width, height, st), width, height, st);
+}
+
+Scene build_frame_scene(const FrameData& f, const FrameLayout& L, int width, int height, const FrameStyle& st) {
+  validate(f);
   const Metrics m(st);
   const std::size_t n = f.positions.size();
   Scene sc;
@@ -364,9 +391,26 @@ Scene build_frame_scene(const FrameData& f, int width, int height, const FrameSt
           l.items.push_back(Polyline{f.trails[i], LineStyle{is_leader(f, i) ? st.leader_trail : faded(st.trail), st.trail_px}});
   }
 
+  bool solid_edges = crowded(f, st);
   if (st.show_edges && !f.edges.empty()) {
     Layer& l = world_layer("edges");
-    const bool crowd = crowded(f, st);
+    // Ink density of the plain edges: how many edge widths cover the flock's bounding box on average.
+    // Dense graphs (a complete graph of 60 agents has 1770 edges) get an alpha that keeps the bundle
+    // a translucent haze (about 35 % cover) instead of a solid blot.
+    double ink = 0.0;
+    Vec2 lo = L.view.to_pixels(f.positions[0]), hi = lo;
+    for (const Vec2& p : f.positions) {
+      lo = lo.cwiseMin(L.view.to_pixels(p));
+      hi = hi.cwiseMax(L.view.to_pixels(p));
+    }
+    for (const FrameEdge& e : f.edges)
+      if (!e.active) ink += (f.positions[static_cast<std::size_t>(e.i)] - f.positions[static_cast<std::size_t>(e.j)]).norm() * px_per_m * st.edge_px;
+    const double density = ink / std::max(1.0, (hi - lo).prod());
+    const bool crowd = solid_edges = crowded(f, st) || density > 1.0;
+    double edge_alpha = st.edge.a * fade;
+    if (density > 1.0) edge_alpha = std::min(edge_alpha, 255.0 * (1.0 - std::pow(0.65, 1.0 / density)));
+    Color edge_color = st.edge;
+    edge_color.a = static_cast<std::uint8_t>(std::clamp(std::lround(edge_alpha), 4L, 255L));
     for (int pass = 0; pass < 2; ++pass)  // active (highlighted) edges above the others
       for (const FrameEdge& e : f.edges) {
         if (e.active != (pass == 1)) continue;
@@ -374,7 +418,7 @@ Scene build_frame_scene(const FrameData& f, int width, int height, const FrameSt
         if (e.active)
           l.items.push_back(Segment{a, b, LineStyle{st.active_edge, st.active_edge_px}});
         else if (crowd)
-          l.items.push_back(Segment{a, b, LineStyle{faded(st.edge), static_cast<float>(st.edge_px * fade)}});
+          l.items.push_back(Segment{a, b, LineStyle{edge_color, static_cast<float>(st.edge_px * fade)}});
         else
           l.items.push_back(Segment{a, b, LineStyle{st.edge, st.edge_px, true, 5.0f, 4.0f}});
       }
@@ -439,7 +483,10 @@ Scene build_frame_scene(const FrameData& f, int width, int height, const FrameSt
                             st.text, HAlign::Center, VAlign::Bottom});
   }
 
-  const std::vector<LegendEntry> legend = f.legend.empty() ? auto_legend(f, st) : f.legend;
+  std::vector<LegendEntry> legend = f.legend.empty() ? auto_legend(f, st) : f.legend;
+  if (f.legend.empty())
+    for (LegendEntry& e : legend)
+      if (e.label == "edge") e.dashed = !solid_edges;  // as drawn
   if (L.legend) {
     Layer& lg = sc.add_layer("legend", Space::Screen);
     const Rect& b = *L.legend;

@@ -196,10 +196,15 @@ render::Image FrameMaker::image(const RecordedStep& step, render::Renderer& rend
                                                   : (longest > 0 ? 0.08 * camera_.width() / longest : 1.0);
   const int w = width > 0 ? width : opt_.width, h = height > 0 ? height : opt_.height;
   render::FrameData f = frame(step, title);
+  f.legend_hint = legend_hint_;  // a video's overlays stay put while they cover no data
+  f.scale_bar_hint = scale_bar_hint_;
+  const render::FrameLayout layout = render::layout_frame(f, w, h, style);
+  if (layout.legend) legend_hint_ = layout.legend->min;
+  if (layout.scale_bar) scale_bar_hint_ = layout.scale_bar->min;
   // The heat map covers exactly what the canvas shows (the fitted view), sampled once per view.
-  build_grid(render::layout_frame(f, w, h, style).view.world);
+  build_grid(layout.view.world);
   if (grid_) f.field = grid_;
-  return renderer.render(render::build_frame_scene(f, w, h, style));
+  return renderer.render(render::build_frame_scene(f, layout, w, h, style));  // the field does not move the layout
 }
 
 void FrameMaker::write(const RecordedStep& step, const std::filesystem::path& path, render::Renderer& renderer,
