@@ -18,3 +18,12 @@ endif()
 add_test(NAME Eval.MissionQuickCli
          COMMAND sh -c "rm -rf '${PROJECT_BINARY_DIR}/eval_quick_ctest' && '$<TARGET_FILE:flockbox>' eval '${PROJECT_SOURCE_DIR}/assets/families/mission_quick.json' --jobs 2 --out '${PROJECT_BINARY_DIR}/eval_quick_ctest'")
 set_tests_properties(Eval.MissionQuickCli PROPERTIES LABELS "app;eval" TIMEOUT 300 PASS_REGULAR_EXPRESSION "\\| all \\| flockbox \\|")
+
+# `flockbox eval` under a real mpirun (2 ranks): the same results.csv as the local run, byte for byte.
+if(MPI_CXX_FOUND AND FLOCKBOX_MPIRUN)
+  set(_eval_dir "${PROJECT_BINARY_DIR}/eval_mpi_ctest")
+  add_test(NAME Eval.MpiTwoRanksMatchesLocal
+           COMMAND sh -c "rm -rf '${_eval_dir}' && '$<TARGET_FILE:flockbox>' eval '${PROJECT_SOURCE_DIR}/assets/families/mission_quick.json' --no-plots --out '${_eval_dir}/local' > /dev/null && '${FLOCKBOX_MPIRUN}' --allow-run-as-root --oversubscribe -np 2 '$<TARGET_FILE:flockbox>' eval '${PROJECT_SOURCE_DIR}/assets/families/mission_quick.json' --no-plots --out '${_eval_dir}/mpi' > /dev/null && cmp '${_eval_dir}/local/results.csv' '${_eval_dir}/mpi/results.csv'")
+  set_tests_properties(Eval.MpiTwoRanksMatchesLocal PROPERTIES LABELS "app;eval;mpi" TIMEOUT 600
+    ENVIRONMENT "OMPI_MCA_rmaps_base_oversubscribe=1")
+endif()
