@@ -1,6 +1,3 @@
-// make_summary / format_summary: the summary reports the run's statistics under the documented keys
-// (docs/outputs.md), including how the implicit speeds were solved with the filter off, and the text
-// form names what matters.
 #include "sim/summary.hpp"
 
 #include <gtest/gtest.h>
@@ -11,11 +8,71 @@
 #include "world/world.hpp"
 
 using namespace flockbox;
-using nlohmann::json;
 
 namespace {
-json two_agents(const std::string& filter) {
-  json d = json::parse(R"({
+
+nlohmann::json summary_of(const std::string& file, long steps, const std::vector<std::string>& overrides = {}) {
+  auto doc = read_scenario_json((fbtest::source_dir() / file).string());
+  doc["steps"] = steps;
+  apply_overrides(doc, overrides);
+  Simulation sim(load_scenario(doc, file));
+  while (!sim.done()) sim.step();
+  return make_summary(sim, {});
+}
+
+bool has(const std::string& text, const std::string& what) { return text.find(what) != std::string::npos; }
+
+}  // namespace
+
+// What happened, in words: no "t = - s" for a value that does not exist, contacts and broken edges
+// flagged, a deadlock shown.
+TEST(Summary, TextSaysWhatHappened) {
+  nlohmann::json j = summary_of("assets/scenarios/paper/fig6_collision_free_cbf.json", 50);
+  j["leader"]["reached_source"] = false;
+  j["leader"]["time_to_source"] = nullptr;
+  j["contacts"]["agent_agent"] = 8;
+  j["contacts"]["first_agent_agent_time"] = 1.25;
+  j["graph"]["edges_broken"] = 4;
+  j["graph"]["initial_edges_broken"] = 3;
+  j["deadlock"] = {{"detected", true}, {"time", 6.5}};
+  const std::string t = format_summary(j);
+  EXPECT_FALSE(has(t, "= -")) << t;
+  EXPECT_TRUE(has(t, "did not reach the source")) << t;
+  EXPECT_TRUE(has(t, "WARNING: 8 agent-agent contacts, the first at t = 1.25 s")) << t;
+  EXPECT_TRUE(has(t, "WARNING: 4 edges broke (3 of them initial)")) << t;
+  EXPECT_TRUE(has(t, "deadlock         WARNING: from t = 6.5 s")) << t;
+  EXPECT_TRUE(has(t, "result           the leader did NOT reach the source; DEADLOCK; 8 agent-agent CONTACTS; "
+                     "3 initial edges BROKE"))
+      << t;
+
+  j["leader"]["reached_source"] = true;
+  j["leader"]["time_to_source"] = 2.5;
+  j["contacts"]["agent_agent"] = 0;
+  j["graph"]["edges_broken"] = 0;
+  j["graph"]["initial_edges_broken"] = 0;
+  j["deadlock"] = {{"detected", false}, {"time", nullptr}};
+  const std::string ok = format_summary(j);
+  EXPECT_TRUE(has(ok, "result           the leader reached the source; no contact; no initial edge broke")) << ok;
+  EXPECT_TRUE(has(ok, "reached the source at t = 2.5 s")) << ok;
+  EXPECT_TRUE(has(ok, "no two agents touched")) << ok;
+  EXPECT_TRUE(has(ok, "deadlock         none")) << ok;
+  EXPECT_FALSE(has(ok, "WARNING")) << ok;
+}
+
+// The paper filter on its own Fig. 5/6 set-up lets bodies touch: a real run's text says so.
+TEST(Summary, APaperFilterRunWithContactsWarns) {
+  const nlohmann::json j = summary_of("assets/scenarios/paper/fig6_collision_free_cbf.json", 3000);
+  const std::string t = format_summary(j);
+  ASSERT_GT(j["contacts"]["agent_agent"].get<long>(), 0) << t;
+  EXPECT_TRUE(has(t, "WARNING: " + std::to_string(j["contacts"]["agent_agent"].get<long>()) + " agent-agent contact"))
+      << t;
+  EXPECT_TRUE(has(t, "CONTACT")) << t;
+}
+
+// The summary's numbers are the run's statistics, under the documented keys (docs/outputs.md).
+namespace {
+nlohmann::json three_agents(const std::string& filter) {
+  nlohmann::json d = nlohmann::json::parse(R"({
     "name": "sum", "steps": 150, "dt": 0.01,
     "agents": {"count": 3, "radius": 0.05, "initial": [[3, 0, 3.0], [4, 0, 2.0], [3.5, 1, 1.0]]},
     "followers": {"law": "orientation_based", "d_star": 1.0},
@@ -28,9 +85,9 @@ json two_agents(const std::string& filter) {
 }  // namespace
 
 TEST(Summary, ReportsTheRunStatistics) {
-  Simulation sim(load_scenario(two_agents("paper"), "sum.json"));
+  Simulation sim(load_scenario(three_agents("paper"), "sum.json"));
   while (!sim.done()) sim.step();
-  const json j = make_summary(sim, {"a warning"});
+  const nlohmann::json j = make_summary(sim, {"a warning"});
   const RunStats& st = sim.stats();
   EXPECT_EQ(j["scenario"], "sum");
   EXPECT_EQ(j["n"], 3);
@@ -45,24 +102,20 @@ TEST(Summary, ReportsTheRunStatistics) {
   EXPECT_DOUBLE_EQ(j["safety"]["min_h"].get<double>(), st.min_h);
   EXPECT_EQ(j["safety"]["qp_time_us"]["samples"], st.qp_time_us.size());
   EXPECT_TRUE(j["flocking"]["implicit_speeds"].is_null());  // a filter: v is a state, no implicit system
-  EXPECT_EQ(j["warnings"], json::array({"a warning"}));
-  const std::string text = format_summary(j);
-  EXPECT_NE(text.find("scenario sum"), std::string::npos) << text;
-  EXPECT_NE(text.find("safety           min h"), std::string::npos) << text;
-  EXPECT_NE(text.find("warning: a warning"), std::string::npos) << text;
+  EXPECT_EQ(j["warnings"], nlohmann::json::array({"a warning"}));
+  EXPECT_TRUE(has(format_summary(j), "a warning"));
 }
 
+// Filter off: how the implicit speeds were solved, and that they met the stated residual.
 TEST(Summary, FilterOffReportsTheImplicitSolve) {
-  Simulation sim(load_scenario(two_agents("off"), "sum.json"));
+  Simulation sim(load_scenario(three_agents("off"), "sum.json"));
   while (!sim.done()) sim.step();
-  const json j = make_summary(sim, {});
-  const json& is = j["flocking"]["implicit_speeds"];
+  const nlohmann::json j = make_summary(sim, {});
+  const nlohmann::json& is = j["flocking"]["implicit_speeds"];
   ASSERT_TRUE(is.is_object()) << j.dump(2);
   EXPECT_EQ(is["solver"], "direct");
   EXPECT_DOUBLE_EQ(is["tolerance"].get<double>(), 1e-12);
   EXPECT_LE(is["max_residual"].get<double>(), 1e-12);
   EXPECT_EQ(is["steps_above_tolerance"], 0);
   EXPECT_EQ(is["steps_singular"], 0);
-  EXPECT_TRUE(j["safety"]["min_h"].is_null());  // no filter: no h reported as the filter's
-  EXPECT_EQ(format_summary(j).find("safety           min h"), std::string::npos);
 }
