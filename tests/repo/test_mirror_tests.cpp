@@ -1,4 +1,5 @@
-// "Tests mirror sources": every src/<layer>/<source>.cpp has tests/<layer>/test_<source>.cpp, or a
+// "Tests mirror sources": every src/<layer>/<source>.cpp has tests/<layer>/test_<source>.cpp (.py for
+// the Python layer), or a
 // row in the allow-list table of docs/ARCHITECTURE.md naming the test that covers it instead. Fails
 // when a source without a mirror test appears that the table does not list, when a row is stale
 // (the source is gone or now has its mirror test), or when a row names a test file that does not exist.
@@ -59,7 +60,8 @@ TEST(Repository, EverySourceHasAMirrorTestOrADocumentedCover) {
     if (!std::regex_match(f, m, source_re)) continue;
     sources.insert(f);
     const fs::path mirror = root / "tests" / m[1].str() / ("test_" + m[2].str() + ".cpp");
-    const bool mirrored = fs::exists(mirror);
+    // The Python layer's tests are pytest files: tests/python/test_<source>.py.
+    const bool mirrored = fs::exists(mirror) || fs::exists(fs::path(mirror).replace_extension(".py"));
     const auto row = rows.find(f);
     if (!mirrored) unmirrored.push_back(f);
     if (!mirrored && row == rows.end())
