@@ -5,6 +5,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -74,7 +75,8 @@ bool disk_full(const std::string& what) {
     ro.write_trace = spec.keep_traces;
     ro.progress = false;
     ro.source_label = spec.base_label + " [" + spec.cells[static_cast<std::size_t>(run.cell)].id + "]";
-    run_scenario(cell_scenario(spec, spec.cells[static_cast<std::size_t>(run.cell)]), ro);
+    run_scenario(spec.scenario_of ? spec.scenario_of(run) : cell_scenario(spec, spec.cells[static_cast<std::size_t>(run.cell)]),
+                 ro);
   } catch (const Interrupted& e) {
     code = e.exit_code(), error = std::string("environment: ") + e.what();
   } catch (const ScenarioError& e) {
@@ -266,10 +268,11 @@ std::vector<RunRecord> collect(const SweepSpec& plan, const fs::path& out, int s
   return records;  // plan order = cell, then seed
 }
 
-// Without a shard: results.csv and aggregate.csv over every run on disk. With --shard i/N:
-// results.shard-i-of-N.csv with this shard's runs only, so that shards sharing one folder never
-// overwrite each other's table; --merge then writes results.csv and aggregate.csv.
-SweepReport write_outputs(const SweepSpec& plan, const fs::path& out, const std::string& shard = "") {
+// Without a shard: results.csv and aggregate.csv (or opts.write_tables' files) over every run on
+// disk. With --shard i/N: results.shard-i-of-N.csv with this shard's runs only, so that shards
+// sharing one folder never overwrite each other's tables; --merge then writes the tables.
+SweepReport write_outputs(const SweepSpec& plan, const fs::path& out, const SweepOptions& opts) {
+  const std::string& shard = opts.shard;
   SweepReport rep;
   rep.out = out;
   rep.total = static_cast<long>(plan.runs.size());
@@ -280,6 +283,10 @@ SweepReport write_outputs(const SweepSpec& plan, const fs::path& out, const std:
   for (const auto& r : records) rep.failed += !r.ok;
   if (!shard.empty()) {
     write_file_atomic(out / shard_results_name(shard), results_csv(plan, records));
+    return rep;
+  }
+  if (opts.write_tables) {
+    opts.write_tables(plan, records, out);
     return rep;
   }
   write_file_atomic(out / "results.csv", results_csv(plan, records));
@@ -418,7 +425,7 @@ SweepReport run_local(const SweepSpec& spec, const SweepOptions& opts) {
     for (const RunRecord& r : done) progress.done(r), ++executed;
     if (done.empty()) std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
-  SweepReport rep = write_outputs(spec, out, opts.shard);
+  SweepReport rep = write_outputs(spec, out, opts);
   rep.selected = static_cast<long>(sel.selected.size());
   rep.skipped = static_cast<long>(sel.selected.size() - sel.todo.size());
   rep.executed = executed;
@@ -475,7 +482,7 @@ SweepReport run_mpi_master(const SweepSpec& spec, const SweepOptions& opts, int 
     if (!busy) std::this_thread::sleep_for(std::chrono::milliseconds(2));
   }
   if (sig) throw_interrupted(spec.name, sig, progress.recorded(), static_cast<long>(sel.selected.size()), discarded);
-  SweepReport rep = write_outputs(spec, out, opts.shard);
+  SweepReport rep = write_outputs(spec, out, opts);
   rep.selected = static_cast<long>(sel.selected.size());
   rep.skipped = static_cast<long>(sel.selected.size() - sel.todo.size());
   rep.executed = executed;
@@ -527,8 +534,16 @@ std::string shard_results_name(const std::string& shard) {
 
 void validate_sweep_cells(const SweepSpec& spec) {
   for (const SweepCell& cell : spec.cells) {
-    json doc = cell_scenario(spec, cell);
-    if (!spec.seeds.empty()) doc["seed"] = spec.seeds.front();
+    json doc;
+    if (spec.scenario_of) {  // generated per run (`flockbox eval`): the cell's first run
+      const auto first = std::find_if(spec.runs.begin(), spec.runs.end(), [&](const SweepRun& r) { return r.cell == cell.index; });
+      if (first == spec.runs.end()) continue;
+      doc = spec.scenario_of(*first);
+      doc["seed"] = first->seed;
+    } else {
+      doc = cell_scenario(spec, cell);
+      if (!spec.seeds.empty()) doc["seed"] = spec.seeds.front();
+    }
     try {
       validate_scenario(doc, spec.base_label + " [" + cell.id + "]");
     } catch (const ScenarioError& e) {
@@ -563,24 +578,27 @@ SweepReport run_sweep(const SweepSpec& spec, const SweepOptions& opts) {
   return run_local(spec, opts);
 }
 
-SweepReport merge_sweep(const fs::path& out) {
+SweepReport merge_sweep(const fs::path& out, const SweepOptions& opts) {
   const SweepSpec plan = read_plan(out);
-  SweepReport rep = write_outputs(plan, out);
+  SweepOptions all = opts;
+  all.shard.clear();  // a merge writes the whole tables
+  SweepReport rep = write_outputs(plan, out, all);
   rep.selected = rep.total;
   return rep;
 }
+
+std::vector<RunRecord> load_sweep_records(const fs::path& out) { return collect(read_plan(out), out); }
 
 std::vector<CellAggregate> load_sweep_aggregates(const fs::path& out) {
   const SweepSpec plan = read_plan(out);
   return aggregate_records(plan, collect(plan, out));
 }
 
-int sweep_main(const SweepOptions& in) {
-  SweepOptions opts = in;
+int sweep_session(const std::string& command, bool use_mpi, const std::function<void(int rank)>& body) {
   bool we_initialized_mpi = false;
   int rank = 0;
 #ifdef FLOCKBOX_HAVE_MPI
-  if (opts.use_mpi && !opts.merge && launched_by_mpirun()) {
+  if (use_mpi && launched_by_mpirun()) {
     int initialized = 0;
     MPI_Initialized(&initialized);
     if (!initialized) {
@@ -590,12 +608,40 @@ int sweep_main(const SweepOptions& in) {
     MPI_Comm_rank(MPI_COMM_WORLD, &rank);
   }
 #endif
+  (void)use_mpi;
   int code = 0;
   try {
+    body(rank);
+  } catch (const Interrupted& e) {
+    if (rank == 0) std::cerr << "flockbox " << command << ": " << e.what() << "\n";
+    code = e.exit_code();
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "flockbox " << command << ": error: " << e.what() << "\n";
+    code = 2;
+  } catch (const ScenarioError& e) {
+    std::cerr << "flockbox " << command << ": error: " << e.what() << "\n";
+    code = 2;
+  } catch (const std::exception& e) {
+    std::cerr << "flockbox " << command << ": error: " << e.what() << "\n";
+    code = 1;
+  }
+#ifdef FLOCKBOX_HAVE_MPI
+  if (we_initialized_mpi) {
+    if (code != 0) MPI_Abort(MPI_COMM_WORLD, code);  // a bad spec on one rank stops every rank
+    MPI_Finalize();
+  }
+#endif
+  (void)we_initialized_mpi;
+  return code;
+}
+
+int sweep_main(const SweepOptions& in) {
+  SweepOptions opts = in;
+  return sweep_session("sweep", opts.use_mpi && !opts.merge, [&](int rank) {
     if (opts.merge) {
       const fs::path out = !opts.out.empty() ? opts.out : fs::path(opts.spec);
       if (out.empty()) throw std::invalid_argument("sweep --merge: key 'out' is empty: give the sweep output folder");
-      const SweepReport rep = merge_sweep(out);
+      const SweepReport rep = merge_sweep(out, opts);
       if (opts.progress)
         std::cerr << "sweep: merged " << rep.total << " planned runs in " << out.string() << " (" << rep.failed
                   << " failed)\n";
@@ -614,27 +660,7 @@ int sweep_main(const SweepOptions& in) {
                                                " --merge)")
                   << "\n";
     }
-  } catch (const Interrupted& e) {
-    if (rank == 0) std::cerr << "flockbox " << e.what() << "\n";
-    code = e.exit_code();
-  } catch (const std::invalid_argument& e) {
-    std::cerr << "flockbox sweep: error: " << e.what() << "\n";
-    code = 2;
-  } catch (const ScenarioError& e) {
-    std::cerr << "flockbox sweep: error: " << e.what() << "\n";
-    code = 2;
-  } catch (const std::exception& e) {
-    std::cerr << "flockbox sweep: error: " << e.what() << "\n";
-    code = 1;
-  }
-#ifdef FLOCKBOX_HAVE_MPI
-  if (we_initialized_mpi) {
-    if (code != 0) MPI_Abort(MPI_COMM_WORLD, code);  // a bad spec on one rank stops every rank
-    MPI_Finalize();
-  }
-#endif
-  (void)we_initialized_mpi;
-  return code;
+  });
 }
 
 }  // namespace flockbox

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "sim/mission.hpp"
 #include "sim/obstacle_stage.hpp"
 #include "sim/simulation.hpp"
 #include "world/world.hpp"
@@ -49,6 +50,14 @@ nlohmann::json make_summary(const Simulation& sim, const std::vector<std::string
                 {"steps_mu_below_d_r", st.steps_mu_below_dr},
                 {"edges_broken", st.edges_broken},
                 {"initial_edges_broken", st.initial_edges_broken},
+                {"initial_edges", st.initial_edges},
+                {"band_exits", {{"lower", st.band_exits_lower},
+                                {"upper", st.band_exits_upper},
+                                {"initial_lower", st.initial_band_exits_lower},
+                                {"initial_upper", st.initial_band_exits_upper},
+                                {"initial_edges_exited_lower", st.initial_edges_exited_lower},
+                                {"initial_edges_exited_upper", st.initial_edges_exited_upper},
+                                {"lost_line_of_sight", st.edges_lost_other}}},
                 {"edges_appeared", st.edges_appeared},
                 {"stayed_connected", st.stayed_connected},
                 {"steps_disconnected", st.steps_disconnected}};
@@ -83,6 +92,7 @@ nlohmann::json make_summary(const Simulation& sim, const std::vector<std::string
                                 {"refiltered_steps", o->refiltered},
                                 {"margin_violated_steps", o->violated},
                                 {"min_slack", finite_or_null(o->min_slack)}};
+  j["mission"] = mission_json(evaluate_mission(sim, leader_alone_time_to_source(s)));
   j["deadlock"] = {{"detected", st.deadlock}, {"time", st.deadlock ? nlohmann::json(st.deadlock_time) : nlohmann::json()}};
   j["wall_seconds"] = st.wall_seconds;
   j["steps_per_second"] = st.wall_seconds > 0 ? static_cast<double>(st.steps) / st.wall_seconds : 0.0;
@@ -167,6 +177,19 @@ std::string format_summary(const nlohmann::json& j) {
   if (obstacle_contacts > 0)
     o << "; WARNING: " << plural(obstacle_contacts, "agent-obstacle contact", "agent-obstacle contacts");
   o << "\n";
+  if (const json& m = at("/mission"); m.is_object()) {
+    const auto yes = [&](const char* k) { return m.contains(k) && m[k].is_boolean() && m[k].get<bool>(); };
+    o << "  mission          " << (yes("success") ? "SUCCESS" : "FAILED") << " (reached " << (yes("reached") ? "yes" : "no")
+      << ", flocked " << (yes("flocked") ? "yes" : "no") << ", collision-free " << (yes("collision_free") ? "yes" : "no")
+      << ", connected " << (yes("connected") ? "yes" : "no") << ")";
+    if (m.contains("time_ratio") && m["time_ratio"].is_number()) o << ", time ratio " << num(m["time_ratio"]);
+    o << "\n";
+  }
+  if (const json& be = at("/graph/band_exits"); be.is_object()) {
+    o << "  band exits       lower " << be.value("lower", 0L) << ", upper " << be.value("upper", 0L)
+      << " (initial edges: lower " << be.value("initial_edges_exited_lower", 0L) << ", upper "
+      << be.value("initial_edges_exited_upper", 0L) << " of " << count("/graph/initial_edges") << ")\n";
+  }
   if (deadlock)
     o << "  deadlock         WARNING: from t = " << num(at("/deadlock/time"))
       << " s every agent stayed nearly still away from the source\n";
