@@ -153,10 +153,10 @@ nlohmann::json run_scenario(const nlohmann::json& scenario_doc, const RunOptions
   // Frames/plots first: summary.json is the last file, the mark of a finished run.
   if (options.on_finished) {
     const auto f0 = std::chrono::steady_clock::now();
-    const std::string what = options.finishing_label.empty() ? std::string("final outputs") : options.finishing_label;
-    if (options.progress) std::cerr << scenario.name << ": writing " << what << " ..." << std::flush;
+    const bool say = options.progress && !options.finishing_label.empty();  // nothing to write, nothing to say
+    if (say) std::cerr << scenario.name << ": writing " << options.finishing_label << " ..." << std::flush;
     options.on_finished(sim, out);
-    if (options.progress) {
+    if (say) {
       char took[32];
       std::snprintf(took, sizeof took, "%.1f s", std::chrono::duration<double>(std::chrono::steady_clock::now() - f0).count());
       std::cerr << " done in " << took << "\n";
