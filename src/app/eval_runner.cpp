@@ -121,9 +121,9 @@ std::vector<std::string> write_eval_plots(const fs::path& out, const std::vector
       lo.dashed = hi.dashed = true;
       lo.width = hi.width = 1.0f;
       for (const auto& r : rows) {
-        if (r.family == "all" || r.filter != filt || r.ok == 0) continue;
+        if (r.family == "all" || r.filter != filt || r.runs == 0) continue;
         const double x = x_of(r.family);
-        const double ok = static_cast<double>(r.ok);
+        const double ok = static_cast<double>(r.runs);
         double y = 0.0;
         if (which == 0) {
           y = static_cast<double>(r.success) / ok;
@@ -132,8 +132,7 @@ std::vector<std::string> write_eval_plots(const fs::path& out, const std::vector
           hi.xs.push_back(x);
           hi.ys.push_back(r.success_ci.hi);
         } else if (which == 1) {
-          const long bad = r.ok - std::min(r.collision_free, r.connected);
-          y = std::min(1.0, static_cast<double>(bad) / ok);
+          y = static_cast<double>(r.violated) / ok;
         } else {
           y = r.median_time_ratio;
         }
@@ -189,13 +188,8 @@ int eval_main(const EvalOptions& in) {
         opts.seeds.empty() ? set.seeds : parse_seed_list(opts.seeds, "eval: key '--seeds'");
     // Every filter must be one the loader accepts, on every family (nothing is written before this).
     for (const auto& filt : filters)
-      for (const auto& fam : set.families) {
-        try {
-          (void)load_scenario(eval_scenario(fam, seeds.front(), filt), "eval");
-        } catch (const ScenarioError& e) {
-          throw ScenarioError(std::string("eval --filters ") + filt + " (family " + fam.name + "): " + e.what());
-        }
-      }
+      for (const auto& fam : set.families)
+        (void)load_scenario(eval_scenario(fam, seeds.front(), filt), "--filters " + filt + ", family " + fam.name);
     const SweepSpec spec = eval_plan(set, filters, seeds);
     name = spec.name;
     so.out = !opts.out.empty() ? opts.out : fs::path("renders") / "eval" / spec.name;

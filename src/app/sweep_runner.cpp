@@ -5,7 +5,6 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -268,9 +267,9 @@ std::vector<RunRecord> collect(const SweepSpec& plan, const fs::path& out, int s
   return records;  // plan order = cell, then seed
 }
 
-// Without a shard: results.csv and aggregate.csv (or opts.write_tables' files) over every run on
-// disk. With --shard i/N: results.shard-i-of-N.csv with this shard's runs only, so that shards
-// sharing one folder never overwrite each other's tables; --merge then writes the tables.
+// Without a shard: results.csv and aggregate.csv over every run on disk. With --shard i/N:
+// results.shard-i-of-N.csv with this shard's runs only, so that shards sharing one folder never
+// overwrite each other's table; --merge then writes results.csv and aggregate.csv.
 SweepReport write_outputs(const SweepSpec& plan, const fs::path& out, const SweepOptions& opts) {
   const std::string& shard = opts.shard;
   SweepReport rep;
@@ -281,12 +280,12 @@ SweepReport write_outputs(const SweepSpec& plan, const fs::path& out, const Swee
   const auto records = collect(plan, out, i, n);
   rep.aggregates = aggregate_records(plan, records);
   for (const auto& r : records) rep.failed += !r.ok;
-  if (!shard.empty()) {
-    write_file_atomic(out / shard_results_name(shard), results_csv(plan, records));
+  if (opts.write_tables && shard.empty()) {
+    opts.write_tables(plan, records, out);
     return rep;
   }
-  if (opts.write_tables) {
-    opts.write_tables(plan, records, out);
+  if (!shard.empty()) {
+    write_file_atomic(out / shard_results_name(shard), results_csv(plan, records));
     return rep;
   }
   write_file_atomic(out / "results.csv", results_csv(plan, records));
@@ -533,17 +532,16 @@ std::string shard_results_name(const std::string& shard) {
 }
 
 void validate_sweep_cells(const SweepSpec& spec) {
-  for (const SweepCell& cell : spec.cells) {
-    json doc;
-    if (spec.scenario_of) {  // generated per run (`flockbox eval`): the cell's first run
-      const auto first = std::find_if(spec.runs.begin(), spec.runs.end(), [&](const SweepRun& r) { return r.cell == cell.index; });
-      if (first == spec.runs.end()) continue;
-      doc = spec.scenario_of(*first);
-      doc["seed"] = first->seed;
-    } else {
-      doc = cell_scenario(spec, cell);
-      if (!spec.seeds.empty()) doc["seed"] = spec.seeds.front();
+  if (spec.scenario_of) {  // generated scenarios (flockbox eval): check every run's document
+    for (const SweepRun& run : spec.runs) {
+      const SweepCell& cell = spec.cells[static_cast<std::size_t>(run.cell)];
+      validate_scenario(spec.scenario_of(run), spec.base_label + " [" + cell.id + "]");
     }
+    return;
+  }
+  for (const SweepCell& cell : spec.cells) {
+    json doc = cell_scenario(spec, cell);
+    if (!spec.seeds.empty()) doc["seed"] = spec.seeds.front();
     try {
       validate_scenario(doc, spec.base_label + " [" + cell.id + "]");
     } catch (const ScenarioError& e) {
@@ -580,19 +578,19 @@ SweepReport run_sweep(const SweepSpec& spec, const SweepOptions& opts) {
 
 SweepReport merge_sweep(const fs::path& out, const SweepOptions& opts) {
   const SweepSpec plan = read_plan(out);
-  SweepOptions all = opts;
-  all.shard.clear();  // a merge writes the whole tables
-  SweepReport rep = write_outputs(plan, out, all);
+  SweepOptions merged = opts;
+  merged.shard.clear();
+  SweepReport rep = write_outputs(plan, out, merged);
   rep.selected = rep.total;
   return rep;
 }
-
-std::vector<RunRecord> load_sweep_records(const fs::path& out) { return collect(read_plan(out), out); }
 
 std::vector<CellAggregate> load_sweep_aggregates(const fs::path& out) {
   const SweepSpec plan = read_plan(out);
   return aggregate_records(plan, collect(plan, out));
 }
+
+std::vector<RunRecord> load_sweep_records(const fs::path& out) { return collect(read_plan(out), out); }
 
 int sweep_session(const std::string& command, bool use_mpi, const std::function<void(int rank)>& body) {
   bool we_initialized_mpi = false;
@@ -613,7 +611,7 @@ int sweep_session(const std::string& command, bool use_mpi, const std::function<
   try {
     body(rank);
   } catch (const Interrupted& e) {
-    if (rank == 0) std::cerr << "flockbox " << command << ": " << e.what() << "\n";
+    if (rank == 0) std::cerr << "flockbox " << e.what() << "\n";
     code = e.exit_code();
   } catch (const std::invalid_argument& e) {
     std::cerr << "flockbox " << command << ": error: " << e.what() << "\n";
