@@ -37,6 +37,7 @@ file(CONFIGURE OUTPUT ${PROJECT_BINARY_DIR}/generated/flockbox_source_dir.hpp
 include_directories(${PROJECT_BINARY_DIR}/generated)
 
 include(cmake/flockbox_helpers.cmake)
+include(cmake/sanitizers.cmake)  # FLOCKBOX_SANITIZE / FLOCKBOX_FUZZ: flags for every target below
 
 add_subdirectory(src)
 
@@ -45,4 +46,9 @@ if(BUILD_TESTING)
   enable_testing()
   add_subdirectory(tests)
 endif()
-add_subdirectory(bench)
+if(NOT FLOCKBOX_SANITIZE)
+  add_subdirectory(bench)
+endif()
+if(FLOCKBOX_FUZZ)
+  add_subdirectory(fuzz)
+endif()

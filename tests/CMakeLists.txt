@@ -4,3 +4,6 @@ foreach(layer core io field graph control safety world render scenario sim viz a
     add_subdirectory(${layer})
   endif()
 endforeach()
+
+# The ASan + UBSan build of this suite and the fuzzers, as tests of the main build (cmake/sanitizers.cmake).
+flockbox_sanitizer_tests()

@@ -52,10 +52,27 @@ int run_cli(int argc, char** argv) {
   sweep_cmd->add_flag("--merge", sweep.merge, "rebuild results.csv/aggregate.csv from <out>/runs");
 
 
+  // Name what was typed: CLI11 alone answers an unknown subcommand with "Run with --help".
+  if (argc >= 2 && argv[1][0] != '-') {
+    const std::string sub = argv[1];
+    bool known = false;
+    for (const auto* c : app.get_subcommands({})) known = known || c->check_name(sub);
+    if (!known) {
+      std::cerr << "flockbox: error: unknown subcommand '" << sub
+                << "': expected one of run, render, reproduce, sweep (flockbox --help lists them)\n";
+      return 2;
+    }
+  }
   try {
     app.parse(argc, argv);
+  } catch (const CLI::Success& e) {
+    return app.exit(e);  // --help, --version
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    std::string what = e.what();
+    for (char& c : what)
+      if (c == '\n') c = ' ';
+    std::cerr << "flockbox: error: " << what << " (flockbox --help lists the options)\n";
+    return 2;
   }
   try {
     if (*run_cmd) return run_command(run);

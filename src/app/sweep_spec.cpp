@@ -1,10 +1,13 @@
 #include "app/sweep_spec.hpp"
 
-#include <fstream>
+#include <algorithm>
+#include <limits>
 #include <map>
 #include <set>
 #include <stdexcept>
 
+#include "scenario/json_input.hpp"
+#include "scenario/json_reader.hpp"
 #include "scenario/scenario_error.hpp"
 #include "scenario/scenario_loader.hpp"
 
@@ -72,11 +75,33 @@ std::string sanitize(const std::string& id) {
   return out;
 }
 
+// Counted before anything is expanded: 10 axes x 10 values is 1e10 cells, refused at once.
+std::size_t count_cells(const SweepSpec& s) {
+  std::size_t total = 1;
+  for (const auto& a : s.axes) {
+    if (a.values.empty()) return 0;
+    if (total > kMaxSweepCells / a.values.size()) {
+      total = kMaxSweepCells + 1;
+      break;
+    }
+    total *= a.values.size();
+  }
+  const std::string src = s.source.empty() ? "<sweep>" : s.source;
+  if (total > kMaxSweepCells)
+    throw std::invalid_argument("sweep " + src + ": key 'axes' = " + std::to_string(s.axes.size()) +
+                                " axes: more than " + std::to_string(kMaxSweepCells) +
+                                " cells (the product of the axis lengths; stated limit)");
+  if (total * std::max<std::size_t>(1, s.seeds.size()) > kMaxSweepRuns)
+    throw std::invalid_argument("sweep " + src + ": key 'seeds' = " + std::to_string(s.seeds.size()) + " seeds x " +
+                                std::to_string(total) + " cells: more than " + std::to_string(kMaxSweepRuns) +
+                                " runs (stated limit)");
+  return total;
+}
+
 void expand(SweepSpec& s) {
   s.cells.clear();
   s.runs.clear();
-  std::size_t total = 1;
-  for (const auto& a : s.axes) total *= a.values.size();
+  const std::size_t total = count_cells(s);
   std::set<std::string> folders;
   for (std::size_t c = 0; c < total; ++c) {
     SweepCell cell;
@@ -135,7 +160,7 @@ SweepSpec parse_sweep_spec(const ordered_json& doc, const std::string& source) {
   const std::filesystem::path spec_path(source);
   if (doc.contains("name") && !doc["name"].is_string()) bad(source, "name", short_dump(json(doc["name"])), "must be a string");
   s.name = doc.contains("name") ? doc["name"].get<std::string>() : spec_path.stem().string();
-  if (s.name.empty() || s.name.find('/') != std::string::npos) bad(source, "name", s.name, "must be non-empty without '/'");
+  if (!is_safe_name(s.name)) bad(source, "name", "\"" + s.name + "\"", kNameRule);
   if (doc.contains("description")) {
     if (!doc["description"].is_string()) bad(source, "description", short_dump(json(doc["description"])), "must be a string");
     s.description = doc["description"].get<std::string>();
@@ -172,9 +197,10 @@ SweepSpec parse_sweep_spec(const ordered_json& doc, const std::string& source) {
   }
   for (const char* k : {"steps", "horizon"})
     if (doc.contains(k)) {
-      if (!doc[k].is_number_integer() || doc[k].get<long>() < 1) bad(source, k, short_dump(json(doc[k])), "must be an integer >= 1");
+      const auto steps = integer_in_range(json(doc[k]), 1, 100000000);
+      if (!doc[k].is_number_integer() || !steps) bad(source, k, short_dump(json(doc[k])), "must be an integer in [1, 1e8]");
       if (s.steps > 0) bad(source, k, short_dump(json(doc[k])), "give either 'steps' or 'horizon', not both");
-      s.steps = doc[k].get<long>();
+      s.steps = *steps;
     }
   if (doc.contains("timeout")) {
     if (!doc["timeout"].is_number() || !(doc["timeout"].get<double>() >= 0.0))
@@ -243,8 +269,8 @@ SweepSpec parse_sweep_spec(const ordered_json& doc, const std::string& source) {
   } else if (doc["seeds"].is_array()) {
     std::set<std::uint64_t> seen;
     for (const auto& v : doc["seeds"]) {
-      if (!v.is_number_integer() || v.get<long long>() < 0)
-        bad(source, "seeds", short_dump(json(doc["seeds"])), "seeds must be non-negative integers");
+      if (!v.is_number_unsigned() && !(v.is_number_integer() && v.get<long long>() >= 0))
+        bad(source, "seeds", short_dump(json(doc["seeds"])), "seeds must be integers in [0, 2^64 - 1]");
       if (!seen.insert(v.get<std::uint64_t>()).second) bad(source, "seeds", short_dump(json(doc["seeds"])), "seeds must be distinct");
       s.seeds.push_back(v.get<std::uint64_t>());
     }
@@ -257,17 +283,22 @@ SweepSpec parse_sweep_spec(const ordered_json& doc, const std::string& source) {
     if (!o.contains("count") || !o["count"].is_number_integer() || o["count"].get<long long>() < 1 ||
         o["count"].get<long long>() > 1000000)
       bad(source, "seeds.count", o.contains("count") ? short_dump(json(o["count"])) : "(missing)", "must be an integer in [1, 1e6]");
-    long long start = 1;
+    std::uint64_t start = 1;
+    const std::uint64_t count = o["count"].get<std::uint64_t>();
     if (o.contains("start")) {
-      if (!o["start"].is_number_integer() || o["start"].get<long long>() < 0)
-        bad(source, "seeds.start", short_dump(json(o["start"])), "must be an integer >= 0");
-      start = o["start"].get<long long>();
+      const ordered_json& st = o["start"];
+      if (!st.is_number_unsigned() && !(st.is_number_integer() && st.get<long long>() >= 0))
+        bad(source, "seeds.start", short_dump(json(st)), "must be an integer in [0, 2^64 - 1]");
+      start = st.get<std::uint64_t>();
+      if (start > std::numeric_limits<std::uint64_t>::max() - (count - 1))
+        bad(source, "seeds.start", short_dump(json(st)), "start + count - 1 must be <= 2^64 - 1");
     }
-    for (long long k = 0; k < o["count"].get<long long>(); ++k) s.seeds.push_back(static_cast<std::uint64_t>(start + k));
+    for (std::uint64_t k = 0; k < count; ++k) s.seeds.push_back(start + k);
   } else {
     bad(source, "seeds", short_dump(json(doc["seeds"])), "must be [seeds...] or {\"count\": N, \"start\": S}");
   }
 
+  (void)count_cells(s);  // refuse an impossible plan before validating or expanding anything
   // The base must be a valid scenario before anything runs.
   json check = s.base;
   if (s.steps > 0) check["steps"] = s.steps;
@@ -282,13 +313,11 @@ SweepSpec parse_sweep_spec(const ordered_json& doc, const std::string& source) {
 }
 
 SweepSpec load_sweep_spec(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw std::invalid_argument("sweep " + path + ": cannot open the sweep spec");
   ordered_json doc;
   try {
-    doc = ordered_json::parse(in);
-  } catch (const ordered_json::parse_error& e) {
-    throw std::invalid_argument("sweep " + path + ": JSON syntax error: " + e.what());
+    doc = parse_ordered_json_bounded(read_json_file_text(path, "sweep spec"), path);
+  } catch (const ScenarioError& e) {
+    throw std::invalid_argument(std::string("sweep ") + e.what());
   }
   return parse_sweep_spec(doc, path);
 }

@@ -11,6 +11,10 @@
 
 namespace flockbox {
 
+/// Stated limits (docs/sweeps.md): checked on the axis lengths before any cell is expanded.
+inline constexpr std::size_t kMaxSweepCells = 100000;
+inline constexpr std::size_t kMaxSweepRuns = 1000000;
+
 struct SweepAxis {
   std::string key;                    ///< dotted key in the scenario, e.g. "safety.filter"
   std::string name;                   ///< short column name (last key part unless ambiguous)

@@ -1,15 +1,24 @@
 #include "app/visual_outputs.hpp"
 
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cerrno>
 #include <cstdio>
 #include <cstdlib>
 #include <iostream>
 #include <memory>
+#include <string>
+#include <vector>
 
 #include "render/renderer.hpp"
 #include "sim/simulation.hpp"
 #include "viz/frame_maker.hpp"
 #include "viz/recorded_run.hpp"
 #include "viz/run_plots.hpp"
+
+extern char** environ;  // POSIX: the environment handed to ffmpeg
 
 namespace flockbox {
 namespace {
@@ -29,21 +38,36 @@ render::RendererDef renderer_def(std::pair<int, int> size) {
   return rd;
 }
 
-bool have_ffmpeg() { return std::system("command -v ffmpeg >/dev/null 2>&1") == 0; }
+// Runs a program found on PATH with an argument vector: no shell ever sees a path, so a run folder
+// named "x';touch INJECTED;'" stays a file name. Returns the exit status, or -1 when the program
+// could not be started (ENOENT: not installed); 128 + signal when it was killed.
+int spawn_and_wait(const std::vector<std::string>& args) {
+  std::vector<char*> argv;
+  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  pid_t pid = 0;
+  const int rc = posix_spawnp(&pid, argv[0], nullptr, nullptr, argv.data(), environ);
+  if (rc != 0) return -1;
+  int status = 0;
+  while (waitpid(pid, &status, 0) < 0)
+    if (errno != EINTR) return -1;
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+}
 
 }  // namespace
 
 void encode_video(const std::filesystem::path& run_dir) {
-  if (!have_ffmpeg()) {
+  // Absolute paths: a folder named "-x" must not read as an ffmpeg option.
+  const auto dir = std::filesystem::absolute(run_dir);
+  const auto tmp = dir / "movie.mp4.tmp.mp4";
+  const int rc = spawn_and_wait({"ffmpeg", "-y", "-loglevel", "error", "-framerate", "30", "-i",
+                                 (dir / "frames" / "frame_%06d.png").string(), "-pix_fmt", "yuv420p", "-vf",
+                                 "pad=ceil(iw/2)*2:ceil(ih/2)*2", tmp.string()});
+  if (rc == 0) {
+    std::filesystem::rename(tmp, dir / "movie.mp4");
+  } else if (rc == -1) {
     std::cerr << "note: --video needs ffmpeg (apt-get install ffmpeg); frames are in " << (run_dir / "frames").string()
               << "\n";
-    return;
-  }
-  const auto tmp = run_dir / "movie.mp4.tmp.mp4";
-  const std::string cmd = "ffmpeg -y -loglevel error -framerate 30 -i '" + (run_dir / "frames").string() +
-                          "/frame_%06d.png' -pix_fmt yuv420p -vf 'pad=ceil(iw/2)*2:ceil(ih/2)*2' '" + tmp.string() + "'";
-  if (std::system(cmd.c_str()) == 0) {
-    std::filesystem::rename(tmp, run_dir / "movie.mp4");
   } else {
     std::filesystem::remove(tmp);
     std::cerr << "note: ffmpeg failed; no movie.mp4 written (the run itself is fine)\n";

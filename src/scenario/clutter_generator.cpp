@@ -12,6 +12,8 @@
 #include <utility>
 
 #include "core/random.hpp"
+#include "scenario/input_limits.hpp"
+#include "scenario/json_reader.hpp"
 
 namespace flockbox {
 namespace {
@@ -184,10 +186,22 @@ void validate_region(const ClutterRegion& r) {
     const std::string axis = i == 0 ? "x" : "y";
     require(std::isfinite(r.min[i]) && std::isfinite(r.max[i]), "region.min/max." + axis, r.min[i],
             "must be finite");
+    // Checked before any cell index is computed: a bound of 9.2e18 would overflow the spatial hash's int.
+    require(std::abs(r.min[i]) <= kWorldExtent, "region.min." + axis, r.min[i],
+            "must lie in the world extent |x|, |y| <= " + num(kWorldExtent) + " m");
+    require(std::abs(r.max[i]) <= kWorldExtent, "region.max." + axis, r.max[i],
+            "must lie in the world extent |x|, |y| <= " + num(kWorldExtent) + " m");
     require(r.max[i] > r.min[i], "region.max." + axis, r.max[i], "must be > region.min." + axis + " = " + num(r.min[i]));
   }
 }
 double region_area(const ClutterRegion& r) { return (r.max - r.min).prod(); }
+
+// A generator stops with an error instead of filling memory: 2000 m x 2000 m of 1 mm discs is 1e12.
+void check_count(std::size_t placed) {
+  if (static_cast<long>(placed) > kMaxObstacles)
+    bad("density", std::to_string(placed) + " obstacles",
+        "more than " + std::to_string(kMaxObstacles) + " obstacles (stated input limit): shrink the region or grow the sizes");
+}
 
 std::string density_message(const char* what, double achieved, double requested, long attempts, std::size_t n) {
   char buf[200];
@@ -260,38 +274,48 @@ void validate_keep_out(std::span<const KeepOut> keep_out) {
   }
 }
 
+void validate_sizes(double lo, double hi, const std::string& lo_key, const std::string& hi_key) {
+  require(lo >= kMinLength, lo_key, lo, "must be >= " + num(kMinLength) + " m");
+  require(hi >= lo && hi <= kWorldExtent, hi_key, hi,
+          "must be in [" + lo_key + " = " + num(lo) + ", " + num(kWorldExtent) + "] m");
+}
+void validate_attempts(long attempts) {
+  require(attempts >= 1 && attempts <= kMaxAttempts, "max_attempts", static_cast<double>(attempts),
+          "must be in [1, " + std::to_string(kMaxAttempts) + "]");
+}
+
 void validate(const UniformClutterDef& d) {
   validate_region(d.region);
   require(d.density >= 0.0 && d.density < 0.9, "density", d.density, "must be in [0, 0.9)");
   require(d.box_fraction >= 0.0 && d.box_fraction <= 1.0, "box_fraction", d.box_fraction, "must be in [0, 1]");
-  require(d.radius_min > 0.0, "radius_min", d.radius_min, "must be > 0");
-  require(d.radius_max >= d.radius_min && std::isfinite(d.radius_max), "radius_max", d.radius_max,
-          "must be finite and >= radius_min = " + num(d.radius_min));
-  require(d.half_extent_min > 0.0, "half_extent_min", d.half_extent_min, "must be > 0");
-  require(d.half_extent_max >= d.half_extent_min && std::isfinite(d.half_extent_max), "half_extent_max",
-          d.half_extent_max, "must be finite and >= half_extent_min = " + num(d.half_extent_min));
-  require(d.min_gap >= 0.0 && std::isfinite(d.min_gap), "min_gap", d.min_gap, "must be finite and >= 0");
-  require(d.max_attempts >= 1, "max_attempts", static_cast<double>(d.max_attempts), "must be >= 1");
+  validate_sizes(d.radius_min, d.radius_max, "radius_min", "radius_max");
+  validate_sizes(d.half_extent_min, d.half_extent_max, "half_extent_min", "half_extent_max");
+  require(d.min_gap >= 0.0 && d.min_gap <= kWorldExtent, "min_gap", d.min_gap, "must be in [0, " + num(kWorldExtent) + "] m");
+  validate_attempts(d.max_attempts);
 }
 
 void validate(const ForestClutterDef& d) {
   validate_region(d.region);
   require(d.density >= 0.0 && d.density < 0.9, "density", d.density, "must be in [0, 0.9)");
-  require(d.radius_min > 0.0, "radius_min", d.radius_min, "must be > 0");
-  require(d.radius_max >= d.radius_min && std::isfinite(d.radius_max), "radius_max", d.radius_max,
-          "must be finite and >= radius_min = " + num(d.radius_min));
-  require(d.min_gap >= 0.0 && std::isfinite(d.min_gap), "min_gap", d.min_gap, "must be finite and >= 0");
-  require(d.max_attempts >= 1, "max_attempts", static_cast<double>(d.max_attempts), "must be >= 1");
+  validate_sizes(d.radius_min, d.radius_max, "radius_min", "radius_max");
+  require(d.min_gap >= 0.0 && d.min_gap <= kWorldExtent, "min_gap", d.min_gap, "must be in [0, " + num(kWorldExtent) + "] m");
+  validate_attempts(d.max_attempts);
 }
 
 void validate(const CorridorClutterDef& d) {
   validate_region(d.region);
-  require(d.thickness > 0.0 && std::isfinite(d.thickness), "thickness", d.thickness, "must be finite and > 0");
-  require(d.max_attempts >= 1, "max_attempts", static_cast<double>(d.max_attempts), "must be >= 1");
+  require(d.thickness >= kMinLength && d.thickness <= kWorldExtent, "thickness", d.thickness,
+          "must be in [" + num(kMinLength) + ", " + num(kWorldExtent) + "] m");
+  validate_attempts(d.max_attempts);
+  require(d.walls.size() <= 1000, "walls", static_cast<double>(d.walls.size()), "at most 1000 walls");
   for (std::size_t i = 0; i < d.walls.size(); ++i) {
     const ClutterWall& w = d.walls[i];
     const std::string key = "walls[" + std::to_string(i) + "]";
     require(w.from.allFinite() && w.to.allFinite(), key + ".from/to", w.from.x(), "must be finite");
+    require(w.from.cwiseAbs().maxCoeff() <= kWorldExtent && w.to.cwiseAbs().maxCoeff() <= kWorldExtent, key + ".from/to",
+            w.from.cwiseAbs().maxCoeff() > kWorldExtent ? w.from.x() : w.to.x(),
+            "must lie in the world extent |x|, |y| <= " + num(kWorldExtent) + " m");
+    require(w.gaps.size() <= 1000, key + ".gaps", static_cast<double>(w.gaps.size()), "at most 1000 gaps per wall");
     require((w.to - w.from).norm() > 0.0, key + ".to", w.to.x(), "must differ from " + key + ".from");
     for (std::size_t g = 0; g < w.gaps.size(); ++g) {
       const std::string gk = key + ".gaps[" + std::to_string(g) + "]";
@@ -299,7 +323,7 @@ void validate(const CorridorClutterDef& d) {
       require(w.gaps[g].width > 0.0 && std::isfinite(w.gaps[g].width), gk + ".width", w.gaps[g].width,
               "must be finite and > 0");
     }
-    require(w.random_gaps >= 0, key + ".random_gaps", w.random_gaps, "must be >= 0");
+    require(w.random_gaps >= 0 && w.random_gaps <= 1000, key + ".random_gaps", w.random_gaps, "must be in [0, 1000]");
     require(w.random_gap_width_min > 0.0, key + ".random_gap_width_min", w.random_gap_width_min, "must be > 0");
     require(w.random_gap_width_max >= w.random_gap_width_min && std::isfinite(w.random_gap_width_max),
             key + ".random_gap_width_max", w.random_gap_width_max,
@@ -356,6 +380,7 @@ ClutterResult generate_uniform_clutter(const UniformClutterDef& d, std::span<con
     if (!clear_of_keep_out(o, keep_out) || !placed.clear(o, d.min_gap)) continue;
     placed.add(o);
     placed_area += obstacle_area(o);
+    check_count(placed.items().size());
   }
   ClutterResult res;
   res.obstacles = std::move(placed.items());
@@ -398,6 +423,7 @@ ClutterResult generate_forest(const ForestClutterDef& d, std::span<const KeepOut
     failures = 0;
     placed.add(o);
     placed_area += obstacle_area(o);
+    check_count(placed.items().size());
   }
   ClutterResult res;
   res.obstacles = std::move(placed.items());
@@ -506,13 +532,17 @@ class Keys {
     const json* v = get(key);
     if (!v) return def;
     if (!v->is_number()) bad(name(key), v->dump(), "must be a number");
+    if (!(std::abs(v->get<double>()) <= kFloat32Max)) bad(name(key), v->dump(), "must be within Box2D's float32 range |x| <= 3.4e38");
     return v->get<double>();
   }
-  long integer(const std::string& key, long def) {
+  // Range-checked on the JSON value: 4294967298 never wraps to a small int.
+  long integer(const std::string& key, long def, long lo, long hi) {
     const json* v = get(key);
     if (!v) return def;
     if (!v->is_number_integer()) bad(name(key), v->dump(), "must be an integer");
-    return v->get<long>();
+    const auto x = integer_in_range(*v, lo, hi);
+    if (!x) bad(name(key), v->dump(), "must be an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+    return *x;
   }
   bool boolean(const std::string& key, bool def) {
     const json* v = get(key);
@@ -525,7 +555,10 @@ class Keys {
     if (!v) return def;
     if (!v->is_array() || v->size() != 2 || !(*v)[0].is_number() || !(*v)[1].is_number())
       bad(name(key), v->dump(), "must be [x, y] in metres");
-    return {(*v)[0].get<double>(), (*v)[1].get<double>()};
+    const Vec2 p((*v)[0].get<double>(), (*v)[1].get<double>());
+    if (!(p.cwiseAbs().maxCoeff() <= kWorldExtent))
+      bad(name(key), v->dump(), "must lie in the world extent |x|, |y| <= " + num(kWorldExtent) + " m");
+    return p;
   }
   ClutterRegion region(const ClutterRegion& def) {
     const json* v = get("region");
@@ -565,7 +598,7 @@ UniformClutterDef parse_uniform(Keys& k) {
   d.half_extent_min = k.number("half_extent_min", d.half_extent_min);
   d.half_extent_max = k.number("half_extent_max", d.half_extent_max);
   d.min_gap = k.number("min_gap", d.min_gap);
-  d.max_attempts = k.integer("max_attempts", d.max_attempts);
+  d.max_attempts = k.integer("max_attempts", d.max_attempts, 1, kMaxAttempts);
   return d;
 }
 ForestClutterDef parse_forest(Keys& k) {
@@ -576,14 +609,14 @@ ForestClutterDef parse_forest(Keys& k) {
   d.radius_min = k.number("radius_min", d.radius_min);
   d.radius_max = k.number("radius_max", d.radius_max);
   d.min_gap = k.number("min_gap", d.min_gap);
-  d.max_attempts = k.integer("max_attempts", d.max_attempts);
+  d.max_attempts = k.integer("max_attempts", d.max_attempts, 1, kMaxAttempts);
   return d;
 }
 CorridorClutterDef parse_corridor(Keys& k) {
   CorridorClutterDef d = DefaultCorridorClutterDef();
   d.region = k.region(d.region);
   d.thickness = k.number("thickness", d.thickness);
-  d.max_attempts = k.integer("max_attempts", d.max_attempts);
+  d.max_attempts = k.integer("max_attempts", d.max_attempts, 1, kMaxAttempts);
   if (const json* walls = k.get("walls")) {
     if (!walls->is_array()) bad(k.name("walls"), walls->dump(), "must be an array of walls");
     d.walls.clear();
@@ -592,7 +625,7 @@ CorridorClutterDef parse_corridor(Keys& k) {
       ClutterWall cw;
       cw.from = w.vec2("from", cw.from);
       cw.to = w.vec2("to", cw.to);
-      cw.random_gaps = static_cast<int>(w.integer("random_gaps", cw.random_gaps));
+      cw.random_gaps = static_cast<int>(w.integer("random_gaps", cw.random_gaps, 0, 1000));
       cw.random_gap_width_min = w.number("random_gap_width_min", cw.random_gap_width_min);
       cw.random_gap_width_max = w.number("random_gap_width_max", cw.random_gap_width_max);
       if (const json* gaps = w.get("gaps")) {

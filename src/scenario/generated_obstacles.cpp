@@ -3,8 +3,9 @@
 //
 // Runs before resolve_initial_conditions (which checks listed and random starts against the final
 // obstacle list). Each generator's outcome is written back into the resolved document as a "report"
-// object inside its own spec (s.json["world"]["clutter"] / ["map"]); "report" keys are ignored on input,
-// so a resolved document (scenario.resolved.json) reloads to the same obstacles.
+// object inside its own spec (s.json["world"]["clutter"] / ["map"]), for the reader of
+// scenario.resolved.json, and as a typed ObstacleReport in s.obstacle_reports, which the warnings
+// use. "report" keys are ignored on input, so a resolved document reloads to the same obstacles.
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -16,6 +17,7 @@
 #include "scenario/clutter_generator.hpp"
 #include "scenario/field_factory.hpp"
 #include "scenario/initial_conditions.hpp"
+#include "scenario/input_limits.hpp"
 #include "scenario/json_reader.hpp"
 #include "scenario/occupancy_map.hpp"
 #include "scenario/scenario_error.hpp"
@@ -160,7 +162,8 @@ void add_clutter(Scenario& s, const json& spec, json& resolved) {
                        " < safety.obstacle_margin = " + fmt(q.obstacle_margin) +
                        ": a random start may begin inside the obstacle margin";
     }
-    out["report"] = rep;
+    s.obstacle_reports.push_back({ik, r.obstacles.size(), rep["met"].get<bool>(), rep["message"].get<std::string>()});
+    out["report"] = rep;  // recorded in scenario.resolved.json for the reader; ignored on input
     out_items.push_back(out);
   }
   resolved = spec.is_array() ? out_items : out_items[0];
@@ -219,6 +222,7 @@ void add_maps(Scenario& s, const json& spec, json& resolved) {
     msg << ik << ": " << polys.obstacles.size() << " convex pieces from " << polys.dark_pixels
         << " dark pixels (dark area " << fmt(polys.dark_area) << " m^2, piece area " << fmt(polys.piece_area)
         << " m^2, cleanup " << fmt(polys.cleanup_area) << " m^2)";
+    s.obstacle_reports.push_back({ik, polys.obstacles.size(), true, msg.str()});
     out["report"] = {{"obstacles", polys.obstacles.size()}, {"dark_pixels", polys.dark_pixels},
                      {"dark_area", polys.dark_area},        {"piece_area", polys.piece_area},
                      {"cleanup_area", polys.cleanup_area},  {"met", true},
@@ -247,6 +251,10 @@ void add_generated_obstacles(Scenario& s, const nlohmann::json& clutter_spec) {
     add_maps(s, (*world)["map"], resolved);
     (*world)["map"] = resolved;
   }
+  if (static_cast<long>(s.obstacles.size()) > kMaxObstacles)
+    throw ScenarioError(s.source_file + ": key 'world' = " + std::to_string(s.obstacles.size()) +
+                        " obstacles (listed and generated): at most " + std::to_string(kMaxObstacles) +
+                        " (stated input limit)");
 }
 
 }  // namespace flockbox

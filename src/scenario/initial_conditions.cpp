@@ -7,6 +7,7 @@
 
 #include "core/random.hpp"
 #include "scenario/field_factory.hpp"
+#include "scenario/input_limits.hpp"
 #include "scenario/scenario_error.hpp"
 
 namespace flockbox {
@@ -188,6 +189,19 @@ void resolve_initial_conditions(Scenario& s) {
                                 fmt(s.safety.d_r) + "; the CBF needs every initial edge inside d_r < mu < r (h > 0)");
         }
     }
+  }
+  // The leader's first eq:SS command (v = k_v <o, grad J>, omega = -k_omega <o, grad J^perp>) must fit in one
+  // Box2D step with room to spare: a start far from the source would otherwise be refused by
+  // World::step after the run began.
+  {
+    const double g = field->gradient(s.initial[s.leader].p).norm();
+    const double move = s.k_v * g * s.dt, turn = s.k_omega * g * s.dt;
+    if (!(move <= 0.5 * kBox2dMaxTranslation && turn <= 0.5 * kBox2dMaxRotation))
+      throw ScenarioError(file + ": key 'agents.initial[" + std::to_string(s.leader) + "]' = [" +
+                          fmt(s.initial[s.leader].p.x()) + ", " + fmt(s.initial[s.leader].p.y()) +
+                          "]: the leader starts too far from the source for dt = " + fmt(s.dt) + ": |grad J| = " +
+                          fmt(g) + " gives k_v*|grad J|*dt = " + fmt(move) + " m and k_omega*|grad J|*dt = " + fmt(turn) +
+                          " rad in the first step; each must be <= half of Box2D's per-step cap (1 m, pi/4 rad)");
   }
   if (s.safety.require_collision_free) {
     const double need = 2.0 * s.radius * field->curvature_upper();

@@ -1,6 +1,7 @@
 #include "scenario/json_reader.hpp"
 
 #include <cmath>
+#include <sstream>
 
 namespace flockbox {
 
@@ -44,7 +45,18 @@ double JsonReader::number(const std::string& key, double def) {
   if (!v.is_number()) fail(key, v, "must be a number");
   const double x = v.get<double>();
   if (!std::isfinite(x)) fail(key, v, "must be finite");
+  if (std::abs(x) > kFloat32Max) fail(key, v, "must be within Box2D's float32 range |x| <= 3.4e38");
   resolved_[key] = v;
+  return x;
+}
+
+double JsonReader::number_in(const std::string& key, double def, double lo, double hi, const std::string& unit) {
+  const double x = number(key, def);
+  if (!(x >= lo && x <= hi)) {
+    std::ostringstream rule;
+    rule << "must be in [" << lo << ", " << hi << "]" << (unit.empty() ? "" : " " + unit);
+    fail(key, (*obj_)[key], rule.str());
+  }
   return x;
 }
 
@@ -53,17 +65,55 @@ double JsonReader::number_required(const std::string& key) {
   return number(key, 0.0);
 }
 
-long JsonReader::integer(const std::string& key, long def) {
+std::optional<long> integer_in_range(const nlohmann::json& v, long lo, long hi) {
+  if (v.is_number_unsigned()) {
+    const auto u = v.get<std::uint64_t>();
+    if (hi < 0 || u > static_cast<std::uint64_t>(hi) || (lo > 0 && u < static_cast<std::uint64_t>(lo))) return std::nullopt;
+    return static_cast<long>(u);
+  }
+  if (v.is_number_integer()) {
+    const auto i = v.get<std::int64_t>();
+    if (i < lo || i > hi) return std::nullopt;
+    return static_cast<long>(i);
+  }
+  if (v.is_number_float()) {
+    const double x = v.get<double>();
+    // Compared as doubles first: a cast of 9.2e18 to long is undefined behaviour.
+    if (!std::isfinite(x) || std::floor(x) != x || x < static_cast<double>(lo) || x > static_cast<double>(hi))
+      return std::nullopt;
+    return static_cast<long>(x);
+  }
+  return std::nullopt;
+}
+
+long JsonReader::integer(const std::string& key, long def, long lo, long hi) {
   used_.insert(key);
   if (!has(key)) {
     resolved_[key] = def;
     return def;
   }
   const auto& v = (*obj_)[key];
-  if (!v.is_number_integer() && !(v.is_number() && std::floor(v.get<double>()) == v.get<double>()))
-    fail(key, v, "must be an integer");
+  const bool integral = v.is_number_integer() || (v.is_number_float() && std::isfinite(v.get<double>()) &&
+                                                  std::floor(v.get<double>()) == v.get<double>());
+  if (!integral) fail(key, v, "must be an integer");
+  const auto x = integer_in_range(v, lo, hi);
+  if (!x) fail(key, v, "must be an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
   resolved_[key] = v;
-  return v.is_number_integer() ? v.get<long>() : static_cast<long>(v.get<double>());
+  return *x;
+}
+
+std::uint64_t JsonReader::seed(const std::string& key, std::uint64_t def) {
+  used_.insert(key);
+  if (!has(key)) {
+    resolved_[key] = def;
+    return def;
+  }
+  const auto& v = (*obj_)[key];
+  if (v.is_number_unsigned() || (v.is_number_integer() && v.get<std::int64_t>() >= 0)) {
+    resolved_[key] = v;
+    return v.get<std::uint64_t>();
+  }
+  fail(key, v, "must be an integer in [0, 18446744073709551615] (2^64 - 1)");
 }
 
 bool JsonReader::boolean(const std::string& key, bool def) {

@@ -1,6 +1,7 @@
 #pragma once
 // Typed, path-tracking access to one JSON object. Every key read is remembered; finish() rejects
 // the rest, so a typo never passes silently. Defaults are written back into `resolved()`.
+#include <cstdint>
 #include <functional>
 #include <optional>
 #include <set>
@@ -18,9 +19,15 @@ class JsonReader {
   /// `obj` must be an object; `path` is its dotted key ("" for the root); `file` names the source.
   JsonReader(const nlohmann::json& obj, std::string path, std::string file);
 
+  /// A finite number inside Box2D's float32 range (|x| <= 3.4e38); tighter ranges are the caller's.
   double number(const std::string& key, double def);
   double number_required(const std::string& key);
-  long integer(const std::string& key, long def);
+  /// A number in [lo, hi] ("must be in [lo, hi] <unit>" otherwise).
+  double number_in(const std::string& key, double def, double lo, double hi, const std::string& unit = "");
+  /// An integer in [lo, hi], checked on the JSON value before any conversion (4294967298 never wraps).
+  long integer(const std::string& key, long def, long lo, long hi);
+  /// A seed: an integer in [0, 2^64 - 1].
+  std::uint64_t seed(const std::string& key, std::uint64_t def);
   bool boolean(const std::string& key, bool def);
   std::string string(const std::string& key, const std::string& def);
   /// One of `choices`.
@@ -51,5 +58,11 @@ class JsonReader {
 
 /// Renders a JSON value short enough for a one-line message.
 std::string short_json(const nlohmann::json& v);
+
+/// Largest magnitude Box2D can hold (float32); every scenario number is checked against it.
+inline constexpr double kFloat32Max = 3.4028234663852886e38;
+
+/// `v` as an integer in [lo, hi], or nullopt when it is not an integral number in that range.
+std::optional<long> integer_in_range(const nlohmann::json& v, long lo, long hi);
 
 }  // namespace flockbox

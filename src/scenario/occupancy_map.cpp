@@ -17,6 +17,9 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "scenario/input_limits.hpp"
+#include "scenario/json_reader.hpp"
+
 namespace flockbox {
 namespace {
 
@@ -299,7 +302,14 @@ OccupancyMapDef DefaultOccupancyMapDef() { return {}; }
 void validate(const OccupancyMapDef& d) {
   if (!(d.metres_per_pixel > 0.0) || !std::isfinite(d.metres_per_pixel))
     bad("map.metres_per_pixel", num(d.metres_per_pixel), "must be finite and > 0");
+  if (!(d.metres_per_pixel >= 1e-4 && d.metres_per_pixel <= 10.0))
+    bad("map.metres_per_pixel", num(d.metres_per_pixel), "must be in [1e-4, 10] m/px");
   if (!d.origin.allFinite()) bad("map.origin", num(d.origin.x()) + ", " + num(d.origin.y()), "must be finite");
+  if (!(d.origin.cwiseAbs().maxCoeff() <= kWorldExtent))
+    bad("map.origin", num(d.origin.x()) + ", " + num(d.origin.y()),
+        "must lie in the world extent |x|, |y| <= " + num(kWorldExtent) + " m");
+  if (!(d.simplify_tolerance <= kWorldExtent))
+    bad("map.simplify_tolerance", num(d.simplify_tolerance), "must be <= " + num(kWorldExtent) + " m");
   if (d.threshold < 1 || d.threshold > 255) bad("map.threshold", std::to_string(d.threshold), "must be in [1, 255]");
   if (!(d.simplify_tolerance >= 0.0) || !std::isfinite(d.simplify_tolerance))
     bad("map.simplify_tolerance", num(d.simplify_tolerance), "must be finite and >= 0");
@@ -312,6 +322,11 @@ OccupancyGrid load_occupancy_png(const std::string& path, int threshold, bool in
   img.version = PNG_IMAGE_VERSION;
   if (!png_image_begin_read_from_file(&img, path.c_str()))
     bad("map.path", "\"" + path + "\"", std::string("cannot read PNG: ") + img.message);
+  if (static_cast<std::uint64_t>(img.width) * img.height > 4096ull * 4096ull) {
+    const std::string size = std::to_string(img.width) + "x" + std::to_string(img.height);
+    png_image_free(&img);
+    bad("map.path", "\"" + path + "\"", "a " + size + " image: at most 4096x4096 pixels are read");
+  }
   img.format = PNG_FORMAT_GA;
   std::vector<png_byte> buf(PNG_IMAGE_SIZE(img));
   if (!png_image_finish_read(&img, nullptr, buf.data(), 0, nullptr)) {
@@ -464,8 +479,8 @@ OccupancyMapDef occupancy_map_def_from_json(const nlohmann::json& spec, const st
         bad("map.origin", v.dump(), "must be [x, y] in metres");
       d.origin = {v[0].get<double>(), v[1].get<double>()};
     } else if (k == "threshold") {
-      if (!v.is_number_integer()) bad("map.threshold", v.dump(), "must be an integer");
-      d.threshold = v.get<int>();
+      if (!v.is_number_integer() || !integer_in_range(v, 1, 255)) bad("map.threshold", v.dump(), "must be an integer in [1, 255]");
+      d.threshold = static_cast<int>(*integer_in_range(v, 1, 255));
     } else if (k == "invert") {
       if (!v.is_boolean()) bad("map.invert", v.dump(), "must be true or false");
       d.invert = v.get<bool>();

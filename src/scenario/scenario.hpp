@@ -67,6 +67,27 @@ struct SafetySpec {
   double sensing_range = 2.0;     ///< m, obstacle sensing range
 };
 
+/// "render": how frames look. Read by viz; validated at load with every other section.
+struct RenderSpec {
+  bool heatmap = true;
+  bool contours = true;
+  bool gradient_arrows = true;
+  double gradient_scale = 0.0;     ///< m per unit gradient; 0 = auto (longest arrow ≈ 8 % of the view)
+  int trail_steps = 100000;        ///< recorded steps kept in trails
+  bool camera = false;             ///< false = fit the view
+  Vec2 camera_min = Vec2::Zero();  ///< m
+  Vec2 camera_max = Vec2::Zero();  ///< m
+};
+
+/// What one obstacle generator (a "world.clutter" layer or a "world.map") achieved. Typed, so the
+/// loader's warnings never read its own output document back.
+struct ObstacleReport {
+  std::string key;           ///< "world.clutter[1]"
+  std::size_t obstacles = 0;
+  bool met = true;           ///< false: the target was not reached (a warning, not an error)
+  std::string message;       ///< one line
+};
+
 struct Scenario {
   std::string name;
   std::string description;
@@ -109,6 +130,9 @@ struct Scenario {
 
   ArenaDef arena;
   std::vector<ObstacleDef> obstacles;
+  std::vector<ObstacleReport> obstacle_reports;  ///< one per clutter layer and map
+
+  RenderSpec render;
 
   double noise_std = 0.0;    ///< gradient measurement noise (signal/m), beyond the paper
   std::uint64_t noise_seed = 7;

@@ -1,5 +1,6 @@
 #include "scenario/scenario_loader.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <numbers>
@@ -9,6 +10,8 @@
 #include "io/atomic_file.hpp"
 #include "scenario/field_factory.hpp"
 #include "scenario/initial_conditions.hpp"
+#include "scenario/input_limits.hpp"
+#include "scenario/json_input.hpp"
 #include "scenario/json_reader.hpp"
 
 namespace flockbox {
@@ -20,27 +23,47 @@ std::string fmt(double x) {
   return s.str();
 }
 
+Vec2 vec2_of(const nlohmann::json& v, JsonReader& r, const std::string& key) {
+  if (!v.is_array() || v.size() != 2 || !v[0].is_number() || !v[1].is_number())
+    r.fail(key, v, "must be [x, y] numbers");
+  const Vec2 out(v[0].get<double>(), v[1].get<double>());
+  if (!out.allFinite() || out.cwiseAbs().maxCoeff() > kFloat32Max)
+    r.fail(key, v, "must be finite, within Box2D's float32 range |x| <= 3.4e38");
+  return out;
+}
+
 Vec2 read_vec2(JsonReader& r, const std::string& key, const Vec2& def) {
   const auto* v = r.raw(key);
   if (!v) {
     r.resolved()[key] = {def.x(), def.y()};
     return def;
   }
-  if (!v->is_array() || v->size() != 2 || !(*v)[0].is_number() || !(*v)[1].is_number())
-    r.fail(key, *v, "must be [x, y] numbers");
-  Vec2 out((*v)[0].get<double>(), (*v)[1].get<double>());
-  if (!out.allFinite()) r.fail(key, *v, "must be finite");
-  return out;
+  return vec2_of(*v, r, key);
 }
 
-Vec2 vec2_of(const nlohmann::json& v, JsonReader& r, const std::string& key) {
-  if (!v.is_array() || v.size() != 2 || !v[0].is_number() || !v[1].is_number())
-    r.fail(key, v, "must be [x, y] numbers");
-  return {v[0].get<double>(), v[1].get<double>()};
-}
-
+// Gains, ranges and tolerances: > 0 and no larger than the stated input limit.
 void positive(JsonReader& r, const std::string& key, double x) {
   if (!(x > 0)) r.fail(key, x, "must be > 0");
+  if (!(x <= kMaxMagnitude)) r.fail(key, x, "must be <= " + fmt(kMaxMagnitude) + " (stated input limit)");
+}
+
+// The stated limits (scenario/input_limits.hpp), named in the message so a user can look them up.
+void within_extent(JsonReader& r, const std::string& key, const nlohmann::json& value, const Vec2& p) {
+  if (!(p.cwiseAbs().maxCoeff() <= kWorldExtent))
+    r.fail(key, value, "must lie in the world extent |x|, |y| <= " + fmt(kWorldExtent) + " m (Box2D float32 precision)");
+}
+Vec2 read_point(JsonReader& r, const std::string& key, const Vec2& def) {
+  const Vec2 p = read_vec2(r, key, def);
+  within_extent(r, key, r.resolved()[key], p);
+  return p;
+}
+void magnitude(JsonReader& r, const std::string& key, double x, double limit = kMaxMagnitude) {
+  if (!(std::abs(x) <= limit)) r.fail(key, x, "must have |value| <= " + fmt(limit) + " (stated input limit)");
+}
+void length(JsonReader& r, const std::string& key, double x) {
+  if (!(x > 0)) r.fail(key, x, "must be > 0");
+  if (!(x >= kMinLength && x <= kWorldExtent))
+    r.fail(key, x, "must be in [" + fmt(kMinLength) + ", " + fmt(kWorldExtent) + "] m");
 }
 
 FieldSpec read_field(JsonReader& root) {
@@ -51,7 +74,7 @@ FieldSpec read_field(JsonReader& root) {
     return f;
   }
   f.type = o->choice("type", "quadratic", {"quadratic", "log_cosh"});
-  f.center = read_vec2(*o, "center", Vec2::Zero());
+  f.center = read_point(*o, "center", Vec2::Zero());
   const bool has_h = o->has("H");
   const bool has_axes = o->has("eigenvalues");
   if (has_h && has_axes) o->fail_rule("field: give either 'H' or 'eigenvalues' (+ 'rotation_deg'), not both");
@@ -64,6 +87,7 @@ FieldSpec read_field(JsonReader& root) {
       for (int j = 0; j < 2; ++j) {
         if (!(*h)[i][j].is_number()) o->fail("H", *h, "entries must be numbers");
         f.H(i, j) = (*h)[i][j].get<double>();
+        if (!(std::abs(f.H(i, j)) <= kMaxMagnitude)) o->fail("H", *h, "entries must have |h| <= " + fmt(kMaxMagnitude));
       }
     if (std::abs(f.H(0, 1) - f.H(1, 0)) > 1e-12 * (1 + f.H.norm())) o->fail("H", *h, "must be symmetric");
     Eigen::SelfAdjointEigenSolver<Mat2> es(f.H);
@@ -78,23 +102,27 @@ FieldSpec read_field(JsonReader& root) {
       l1 = ev.x();
       l2 = ev.y();
       if (!(l1 > 0 && l2 > 0)) o->fail("eigenvalues", *e, "must both be > 0 (strong concavity)");
+      if (!(l1 <= kMaxMagnitude && l2 <= kMaxMagnitude)) o->fail("eigenvalues", *e, "must both be <= " + fmt(kMaxMagnitude));
     }
-    const double rot = o->number("rotation_deg", 0.0) * std::numbers::pi / 180.0;
+    const double rot = o->number_in("rotation_deg", 0.0, -360.0, 360.0, "deg") * std::numbers::pi / 180.0;
     Eigen::Matrix2d R;
     R << std::cos(rot), -std::sin(rot), std::sin(rot), std::cos(rot);
     f.H = R * Eigen::Vector2d(l1, l2).asDiagonal() * R.transpose();
     f.H(0, 1) = f.H(1, 0) = 0.5 * (f.H(0, 1) + f.H(1, 0));
   }
   if (f.type == "log_cosh") {
-    f.beta = o->number("beta", 0.5);
-    if (f.beta < 0) o->fail("beta", f.beta, "must be >= 0");
+    f.beta = o->number_in("beta", 0.5, 0.0, kMaxMagnitude);
     if (const auto* t = o->raw("terms")) {
-      if (!t->is_array()) o->fail("terms", *t, "must be an array of {\"w\": [x, y], \"s\": scale}");
-      for (const auto& term : *t) {
+      if (!t->is_array() || t->size() > 64) o->fail("terms", *t, "must be an array of at most 64 {\"w\": [x, y], \"s\": scale}");
+      for (std::size_t k = 0; k < t->size(); ++k) {
+        const auto& term = (*t)[k];
+        const std::string tk = "terms[" + std::to_string(k) + "]";
         if (!term.is_object() || !term.contains("w") || !term.contains("s") || term.size() != 2)
-          o->fail("terms", term, "each term must be exactly {\"w\": [x, y], \"s\": scale}");
-        FieldSpec::Term tt{vec2_of(term["w"], *o, "terms.w"), term["s"].get<double>()};
-        if (!(tt.s > 0)) o->fail("terms.s", term["s"], "must be > 0");
+          o->fail(tk, term, "each term must be exactly {\"w\": [x, y], \"s\": scale}");
+        if (!term["s"].is_number()) o->fail(tk + ".s", term["s"], "must be a number");
+        FieldSpec::Term tt{vec2_of(term["w"], *o, tk + ".w"), term["s"].get<double>()};
+        if (!(tt.w.cwiseAbs().maxCoeff() <= kMaxMagnitude)) o->fail(tk + ".w", term["w"], "must have |w| <= " + fmt(kMaxMagnitude));
+        if (!(tt.s > 0 && tt.s <= kMaxMagnitude)) o->fail(tk + ".s", term["s"], "must be in (0, " + fmt(kMaxMagnitude) + "]");
         f.terms.push_back(tt);
       }
     } else {
@@ -111,6 +139,31 @@ FieldSpec read_field(JsonReader& root) {
   return f;
 }
 
+// "render": validated here with every other section (a typo fails at load, not after the trace).
+RenderSpec read_render(JsonReader& o, JsonReader& root) {
+  RenderSpec r;
+  r.heatmap = o.boolean("heatmap", r.heatmap);
+  r.contours = o.boolean("contours", r.contours);
+  r.gradient_arrows = o.boolean("gradient_arrows", r.gradient_arrows);
+  r.gradient_scale = o.number_in("gradient_scale", r.gradient_scale, 0.0, kMaxMagnitude, "m per unit gradient (0 = auto)");
+  r.trail_steps = static_cast<int>(o.integer("trail_steps", r.trail_steps, 0, 100000000));
+  if (const auto* cam = o.raw("camera")) {
+    if (!cam->is_array() || cam->size() != 4 ||
+        !std::all_of(cam->begin(), cam->end(), [](const nlohmann::json& x) { return x.is_number(); }))
+      o.fail("camera", *cam, "must be [xmin, ymin, xmax, ymax] numbers (m)");
+    r.camera_min = Vec2((*cam)[0].get<double>(), (*cam)[1].get<double>());
+    r.camera_max = Vec2((*cam)[2].get<double>(), (*cam)[3].get<double>());
+    within_extent(o, "camera", *cam, r.camera_min);
+    within_extent(o, "camera", *cam, r.camera_max);
+    if (!(r.camera_max.x() > r.camera_min.x() && r.camera_max.y() > r.camera_min.y()))
+      o.fail("camera", *cam, "needs xmax > xmin and ymax > ymin");
+    r.camera = true;
+  }
+  o.finish();
+  root.resolved()["render"] = o.resolved();
+  return r;
+}
+
 ObstacleDef read_obstacle(const nlohmann::json& j, JsonReader& parent, size_t index) {
   const std::string key = "obstacles[" + std::to_string(index) + "]";
   if (!j.is_object()) parent.fail(key, j, "must be an object");
@@ -119,22 +172,26 @@ ObstacleDef read_obstacle(const nlohmann::json& j, JsonReader& parent, size_t in
   const std::string type = o.choice("type", "circle", {"circle", "box", "polygon"});
   if (type == "circle") {
     d.kind = ObstacleDef::Kind::kCircle;
-    d.center = read_vec2(o, "center", Vec2::Zero());
+    d.center = read_point(o, "center", Vec2::Zero());
     d.radius = o.number_required("radius");
-    positive(o, "radius", d.radius);
+    length(o, "radius", d.radius);
   } else if (type == "box") {
     d.kind = ObstacleDef::Kind::kBox;
-    d.center = read_vec2(o, "center", Vec2::Zero());
+    d.center = read_point(o, "center", Vec2::Zero());
     d.half_extents = read_vec2(o, "half_extents", Vec2(0.5, 0.5));
-    if (!(d.half_extents.x() > 0 && d.half_extents.y() > 0))
-      o.fail("half_extents", {d.half_extents.x(), d.half_extents.y()}, "must both be > 0");
-    d.angle = o.number("angle_deg", 0.0) * std::numbers::pi / 180.0;
+    if (!(d.half_extents.minCoeff() >= kMinLength && d.half_extents.maxCoeff() <= kWorldExtent))
+      o.fail("half_extents", {d.half_extents.x(), d.half_extents.y()},
+             "must both be in [" + fmt(kMinLength) + ", " + fmt(kWorldExtent) + "] m");
+    d.angle = o.number_in("angle_deg", 0.0, -360.0, 360.0, "deg") * std::numbers::pi / 180.0;
   } else {
     d.kind = ObstacleDef::Kind::kPolygon;
     const auto* v = o.raw("vertices");
     if (!v || !v->is_array() || v->size() < 3 || v->size() > 8)
       o.fail("vertices", v ? *v : nlohmann::json(), "must be 3 to 8 [x, y] points of a convex polygon (Box2D limit 8)");
-    for (const auto& p : *v) d.vertices.push_back(vec2_of(p, o, "vertices"));
+    for (const auto& p : *v) {
+      d.vertices.push_back(vec2_of(p, o, "vertices"));
+      within_extent(o, "vertices", p, d.vertices.back());
+    }
     // Convex and counter-clockwise (clockwise input is reversed).
     double area2 = 0;
     const size_t m = d.vertices.size();
@@ -159,14 +216,18 @@ ObstacleDef read_obstacle(const nlohmann::json& j, JsonReader& parent, size_t in
 
 }  // namespace
 
+bool is_safe_name(const std::string& name) {
+  if (name.empty() || name.size() > 64 || name.front() == '.' || name.front() == '-') return false;
+  return std::all_of(name.begin(), name.end(), [](char c) {
+    return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_' || c == '.' || c == '-';
+  });
+}
+
 nlohmann::json read_scenario_json(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw ScenarioError(path + ": cannot open the scenario file");
-  try {
-    return nlohmann::json::parse(in, nullptr, true, /*ignore_comments=*/false);
-  } catch (const nlohmann::json::parse_error& e) {
-    throw ScenarioError(path + ": JSON syntax error: " + std::string(e.what()));
-  }
+  nlohmann::json doc = parse_json_bounded(read_json_file_text(path, "scenario file"), path);
+  if (!doc.is_object())
+    throw ScenarioError(path + ": key '<root>' = " + short_json(doc) + ": a scenario must be a JSON object {...}");
+  return doc;
 }
 
 void set_dotted(nlohmann::json& doc, const std::string& dotted_key, const nlohmann::json& value) {
@@ -195,8 +256,9 @@ void apply_overrides(nlohmann::json& doc, const std::vector<std::string>& assign
     const std::string val = a.substr(eq + 1);
     nlohmann::json v;
     try {
-      v = nlohmann::json::parse(val);
-    } catch (const nlohmann::json::parse_error&) {
+      v = parse_json_bounded(val, "--set " + key);
+    } catch (const ScenarioError&) {
+      if (!val.empty() && (val.front() == '{' || val.front() == '[')) throw;  // meant as JSON: say why not
       v = val;  // bare words are strings: --set safety.filter=paper
     }
     set_dotted(doc, key, v);
@@ -208,17 +270,13 @@ Scenario load_scenario(const nlohmann::json& doc, const std::string& source) {
   s.source_file = source;
   JsonReader root(doc, "", source);
   s.name = root.string("name", "scenario");
-  if (s.name.empty() || s.name.find('/') != std::string::npos) root.fail("name", s.name, "must be a non-empty name without '/'");
+  if (!is_safe_name(s.name)) root.fail("name", s.name, kNameRule);
   s.description = root.string("description", "");
-  const long seed = root.integer("seed", 1);
-  if (seed < 0) root.fail("seed", seed, "must be >= 0");
-  s.seed = static_cast<std::uint64_t>(seed);
+  s.seed = root.seed("seed", 1);
   s.dt = root.number("dt", 0.01);
   if (!(s.dt > 0 && s.dt <= 0.1)) root.fail("dt", s.dt, "must be in (0, 0.1] s");
-  s.steps = root.integer("steps", 2000);
-  if (s.steps < 1 || s.steps > 100000000) root.fail("steps", s.steps, "must be in [1, 1e8]");
-  s.record_every = static_cast<int>(root.integer("record_every", 1));
-  if (s.record_every < 1) root.fail("record_every", s.record_every, "must be >= 1");
+  s.steps = root.integer("steps", 2000, 1, 100000000);
+  s.record_every = static_cast<int>(root.integer("record_every", 1, 1, 100000000));
 
   s.field = read_field(root);
 
@@ -226,15 +284,18 @@ Scenario load_scenario(const nlohmann::json& doc, const std::string& source) {
   {
     auto o = root.object("agents");
     if (!o) root.fail_rule("key 'agents' is required");
-    s.n = static_cast<int>(o->integer("count", 5));
-    if (s.n < 2 || s.n > 100000) o->fail("count", s.n, "must be in [2, 100000] (n >= 2: a leader and at least one follower)");
-    s.leader = static_cast<int>(o->integer("leader", 0));
-    if (s.leader < 0 || s.leader >= s.n)
-      o->fail("leader", s.leader, "must be an agent index in [0, " + std::to_string(s.n - 1) + "] (exactly one leader)");
+    if (const auto* c = o->raw("count"); c && !integer_in_range(*c, 2, kMaxAgents))
+      o->fail("count", *c, "must be an integer in [2, " + std::to_string(kMaxAgents) +
+                               "] (n >= 2: a leader and at least one follower)");
+    s.n = static_cast<int>(o->integer("count", 5, 2, kMaxAgents));
+    if (const auto* l = o->raw("leader"); l && !integer_in_range(*l, 0, s.n - 1))
+      o->fail("leader", *l, "must be an agent index in [0, " + std::to_string(s.n - 1) + "] (exactly one leader)");
+    s.leader = static_cast<int>(o->integer("leader", 0, 0, s.n - 1));
     s.radius = o->number("radius", 0.05);
-    positive(*o, "radius", s.radius);
+    length(*o, "radius", s.radius);
     s.density = o->number("density", 1.0);
     positive(*o, "density", s.density);
+    magnitude(*o, "density", s.density);
     const auto* init = o->raw("initial");
     auto rnd = o->object("random");
     if (init && rnd) o->fail_rule("agents: give either 'initial' or 'random', not both");
@@ -247,30 +308,41 @@ Scenario load_scenario(const nlohmann::json& doc, const std::string& source) {
         if (!a.is_array() || a.size() < 3 || a.size() > 4)
           o->fail("initial[" + std::to_string(i) + "]", a, "must be [x, y, theta_rad] or [x, y, theta_rad, v]");
         InitialAgentState st;
+        const std::string ik = "initial[" + std::to_string(i) + "]";
         for (const auto& x : a)
           if (!x.is_number() || !std::isfinite(x.get<double>()))
-            o->fail("initial[" + std::to_string(i) + "]", a, "entries must be finite numbers");
+            o->fail(ik, a, "entries must be finite numbers");
         st.p = Vec2(a[0].get<double>(), a[1].get<double>());
         st.theta = a[2].get<double>();
         st.v = a.size() == 4 ? a[3].get<double>() : 0.0;
+        within_extent(*o, ik, a, st.p);
+        if (!(std::abs(st.theta) <= kMaxAngle)) o->fail(ik, a, "theta must have |theta| <= " + fmt(kMaxAngle) + " rad");
+        if (!(std::abs(st.v) * s.dt <= 0.5 * kBox2dMaxTranslation))
+          o->fail(ik, a, "|v|*dt must be <= " + fmt(0.5 * kBox2dMaxTranslation) +
+                             " m (half of Box2D's per-step cap b2_maxTranslation = 2 m)");
         s.initial.push_back(st);
       }
     } else {
       s.random_init.enabled = true;
       const auto* reg = rnd->raw("region");
-      if (!reg || !reg->is_array() || reg->size() != 4)
-        rnd->fail("region", reg ? *reg : nlohmann::json(), "must be [xmin, ymin, xmax, ymax] (m)");
+      if (!reg || !reg->is_array() || reg->size() != 4 ||
+          !std::all_of(reg->begin(), reg->end(), [](const nlohmann::json& x) { return x.is_number(); }))
+        rnd->fail("region", reg ? *reg : nlohmann::json(), "must be [xmin, ymin, xmax, ymax] numbers (m)");
       s.random_init.xmin = (*reg)[0].get<double>();
       s.random_init.ymin = (*reg)[1].get<double>();
       s.random_init.xmax = (*reg)[2].get<double>();
       s.random_init.ymax = (*reg)[3].get<double>();
+      within_extent(*rnd, "region", *reg, Vec2(s.random_init.xmin, s.random_init.ymin));
+      within_extent(*rnd, "region", *reg, Vec2(s.random_init.xmax, s.random_init.ymax));
       if (!(s.random_init.xmax > s.random_init.xmin && s.random_init.ymax > s.random_init.ymin))
         rnd->fail("region", *reg, "needs xmax > xmin and ymax > ymin");
-      s.random_init.min_gap = rnd->number("min_gap", 0.1);
-      if (s.random_init.min_gap < 0) rnd->fail("min_gap", s.random_init.min_gap, "must be >= 0");
+      s.random_init.min_gap = rnd->number_in("min_gap", 0.1, 0.0, kWorldExtent, "m");
       s.random_init.max_speed = rnd->number("max_speed", 0.0);
       if (s.random_init.max_speed < 0) rnd->fail("max_speed", s.random_init.max_speed, "must be >= 0");
-      s.random_init.max_attempts = static_cast<int>(rnd->integer("max_attempts", 200000));
+      if (!(s.random_init.max_speed * s.dt <= 0.5 * kBox2dMaxTranslation))
+        rnd->fail("max_speed", s.random_init.max_speed,
+                  "max_speed*dt must be <= " + fmt(0.5 * kBox2dMaxTranslation) + " m (half of Box2D's per-step cap)");
+      s.random_init.max_attempts = static_cast<int>(rnd->integer("max_attempts", 200000, 1, kMaxAttempts));
       rnd->finish();
       o->resolved()["random"] = rnd->resolved();
     }
@@ -310,9 +382,8 @@ Scenario load_scenario(const nlohmann::json& doc, const std::string& source) {
       positive(*o, "k_fomega", s.k_fomega);
       if (o->has("K_f") || o->has("d_o")) o->fail_rule("followers: K_f/d_o belong to law \"orientation_free\"");
     }
-    s.implicit_max_iters = static_cast<int>(o->integer("implicit_max_iters", 100));
-    s.implicit_tol = o->number("implicit_tol", 1e-12);
-    if (s.implicit_max_iters < 1) o->fail("implicit_max_iters", s.implicit_max_iters, "must be >= 1");
+    s.implicit_max_iters = static_cast<int>(o->integer("implicit_max_iters", 100, 1, 1000000));
+    s.implicit_tol = o->number_in("implicit_tol", 1e-12, 0.0, 1.0);
     o->finish();
     root.resolved()["followers"] = o->resolved();
   }
@@ -365,6 +436,11 @@ Scenario load_scenario(const nlohmann::json& doc, const std::string& source) {
         o->fail("braking", q.braking, "must be in [0, min(-a_min, a_max)] = [0, " + fmt(std::min(-q.a_min, q.a_max)) + "]");
       if (q.margin < 0) o->fail("margin", q.margin, "must be >= 0");
       positive(*o, "sensing_range", q.sensing_range);
+      for (const auto& [key, x] : {std::pair<const char*, double>{"d_r", q.d_r}, {"gamma_ref", q.gamma_ref},
+                                   {"a_min", q.a_min}, {"a_max", q.a_max}, {"omega_min", q.omega_min},
+                                   {"omega_max", q.omega_max}, {"gamma_max", q.gamma_max}, {"margin", q.margin},
+                                   {"obstacle_margin", q.obstacle_margin}})
+        magnitude(*o, key, x);
       o->finish();
       root.resolved()["safety"] = o->resolved();
     }
@@ -389,7 +465,7 @@ Scenario load_scenario(const nlohmann::json& doc, const std::string& source) {
                                                                                   : ActuationMode::kVelocity;
       s.k_a = o->number("k_a", s.k_a);
       positive(*o, "k_a", s.k_a);
-      s.friction = o->number("friction", s.friction);
+      s.friction = o->number_in("friction", s.friction, 0.0, 1000.0);
       s.restitution = o->number("restitution", s.restitution);
       s.torque_gain = o->number("torque_gain", s.torque_gain);
       if (s.friction < 0) o->fail("friction", s.friction, "must be >= 0");
@@ -407,19 +483,25 @@ Scenario load_scenario(const nlohmann::json& doc, const std::string& source) {
     if (o) {
       if (auto a = o->object("arena")) {
         s.arena.enabled = true;
-        s.arena.xmin = a->number_required("xmin");
-        s.arena.ymin = a->number_required("ymin");
-        s.arena.xmax = a->number_required("xmax");
-        s.arena.ymax = a->number_required("ymax");
+        for (const char* k : {"xmin", "ymin", "xmax", "ymax"})
+          if (!a->has(k)) a->fail_rule("key '" + a->key_path(k) + "' is required");
+        const auto extent = [&](const char* k) { return a->number_in(k, 0.0, -kWorldExtent, kWorldExtent, "m (the world extent)"); };
+        s.arena.xmin = extent("xmin");
+        s.arena.ymin = extent("ymin");
+        s.arena.xmax = extent("xmax");
+        s.arena.ymax = extent("ymax");
         s.arena.wall_thickness = a->number("wall_thickness", 0.2);
+        length(*a, "wall_thickness", s.arena.wall_thickness);
         if (!(s.arena.xmax > s.arena.xmin && s.arena.ymax > s.arena.ymin))
           a->fail("xmax", s.arena.xmax, "arena needs xmax > xmin and ymax > ymin");
-        positive(*a, "wall_thickness", s.arena.wall_thickness);
         a->finish();
         o->resolved()["arena"] = a->resolved();
       }
       if (const auto* obs = o->raw("obstacles")) {
         if (!obs->is_array()) o->fail("obstacles", *obs, "must be an array");
+        if (static_cast<long>(obs->size()) > kMaxObstacles)
+          o->fail("obstacles", "[" + std::to_string(obs->size()) + " entries]",
+                  "at most " + std::to_string(kMaxObstacles) + " obstacles (stated input limit)");
         for (size_t i = 0; i < obs->size(); ++i) s.obstacles.push_back(read_obstacle((*obs)[i], *o, i));
       }
       if (const auto* c = o->raw("clutter")) clutter_spec = *c;
@@ -431,11 +513,8 @@ Scenario load_scenario(const nlohmann::json& doc, const std::string& source) {
 
   // --- sensing and metrics ---
   if (auto o = root.object("sensing")) {
-    s.noise_std = o->number("noise_std", 0.0);
-    if (s.noise_std < 0) o->fail("noise_std", s.noise_std, "must be >= 0");
-    const long ns = o->integer("noise_seed", 7);
-    if (ns < 0) o->fail("noise_seed", ns, "must be >= 0");
-    s.noise_seed = static_cast<std::uint64_t>(ns);
+    s.noise_std = o->number_in("noise_std", 0.0, 0.0, kMaxMagnitude);
+    s.noise_seed = o->seed("noise_seed", 7);
     o->finish();
     root.resolved()["sensing"] = o->resolved();
   }
@@ -449,10 +528,7 @@ Scenario load_scenario(const nlohmann::json& doc, const std::string& source) {
     o->finish();
     root.resolved()["metrics"] = o->resolved();
   }
-  // Rendering options are read by the renderer front end (viz); validated there.
-  if (const auto* rnd = root.raw("render")) {
-    if (!rnd->is_object()) root.fail("render", *rnd, "must be an object");
-  }
+  if (auto o = root.object("render")) s.render = read_render(*o, root);
   root.finish();
   s.json = root.resolved();
 
@@ -465,12 +541,8 @@ Scenario load_scenario(const nlohmann::json& doc, const std::string& source) {
 std::vector<std::string> scenario_warnings(const Scenario& s) {
   std::vector<std::string> w;
   // Clutter layers and maps that could not meet their target (the generator says so instead of hanging).
-  if (const auto world = s.json.find("world"); world != s.json.end() && world->is_object())
-    for (const char* key : {"clutter", "map"})
-      if (const auto it = world->find(key); it != world->end())
-        for (const auto& item : it->is_array() ? *it : nlohmann::json::array({*it}))
-          if (item.is_object() && item.contains("report") && !item["report"].value("met", true))
-            w.push_back(item["report"].value("message", std::string("world.") + key + ": target not met"));
+  for (const ObstacleReport& r : s.obstacle_reports)
+    if (!r.met) w.push_back(r.message);
   const auto field = make_field(s.field);
   const double A = field->curvature_upper();
   const double need = 2.0 * s.radius * A;

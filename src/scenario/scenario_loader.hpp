@@ -13,7 +13,13 @@
 
 namespace flockbox {
 
-/// Parses a JSON file; a syntax error becomes a ScenarioError with line and column.
+/// Scenario and sweep names name folders (renders/<name>) and reach ffmpeg's command line: 1 to 64
+/// characters from [A-Za-z0-9_.-], not starting with '.' or '-'.
+bool is_safe_name(const std::string& name);
+inline constexpr const char* kNameRule =
+    "must be 1 to 64 characters from [A-Za-z0-9_.-], not starting with '.' or '-' (it names the run folder)";
+
+/// Parses a JSON file (bounded: scenario/json_input.hpp); a syntax error becomes a ScenarioError with line and column.
 nlohmann::json read_scenario_json(const std::string& path);
 
 /// Applies `key.sub=value` overrides (value parsed as JSON, else taken as a string).

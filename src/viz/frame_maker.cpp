@@ -6,27 +6,17 @@
 
 #include "field/signal_field.hpp"
 #include "scenario/field_factory.hpp"
-#include "scenario/json_reader.hpp"
 
 namespace flockbox::viz {
 
 void read_render_options(const Scenario& s, FrameOptions& opt) {
-  if (!s.json.contains("render")) return;
-  JsonReader r(s.json["render"], "render", s.source_file);
-  opt.heatmap = r.boolean("heatmap", opt.heatmap);
-  opt.contours = r.boolean("contours", opt.contours);
-  opt.gradient_arrows = r.boolean("gradient_arrows", opt.gradient_arrows);
-  opt.gradient_scale = r.number("gradient_scale", opt.gradient_scale);
-  opt.trail_steps = static_cast<int>(r.integer("trail_steps", opt.trail_steps));
-  if (opt.trail_steps < 0) r.fail("trail_steps", opt.trail_steps, "must be >= 0");
-  if (const auto* cam = r.raw("camera")) {
-    if (!cam->is_array() || cam->size() != 4) r.fail("camera", *cam, "must be [xmin, ymin, xmax, ymax] (m)");
-    render::Rect rect{Vec2((*cam)[0].get<double>(), (*cam)[1].get<double>()),
-                      Vec2((*cam)[2].get<double>(), (*cam)[3].get<double>())};
-    if (!(rect.width() > 0 && rect.height() > 0)) r.fail("camera", *cam, "needs xmax > xmin and ymax > ymin");
-    opt.camera = rect;
-  }
-  r.finish();
+  const RenderSpec& r = s.render;  // validated by the loader
+  opt.heatmap = r.heatmap;
+  opt.contours = r.contours;
+  opt.gradient_arrows = r.gradient_arrows;
+  opt.gradient_scale = r.gradient_scale;
+  opt.trail_steps = r.trail_steps;
+  if (r.camera) opt.camera = render::Rect{r.camera_min, r.camera_max};
 }
 
 RecordedStep step_of(const SimData& d) {

@@ -32,7 +32,7 @@ struct FrameOptions {
   int trail_steps = 100000;             ///< recorded steps kept in trails
 };
 
-/// Reads the scenario's "render" block into `opt` (unknown keys → ScenarioError).
+/// Copies the scenario's "render" block (RenderSpec, validated at load) into `opt`.
 void read_render_options(const Scenario& s, FrameOptions& opt);
 
 /// The recorded form of one live step (so live frames and re-rendered frames share one path).

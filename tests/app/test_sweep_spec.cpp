@@ -166,5 +166,63 @@ TEST(SweepSpec, FormatAxisValue) {
   EXPECT_EQ(format_axis_value(nlohmann::json::parse(R"({"type":"forest"})")), "{\"type\":\"forest\"}");
 }
 
+TEST(SweepSpec, ImpossiblePlansAreRefusedBeforeExpanding) {
+  // 10 axes x 10 values = 1e10 cells: planned forever (30 MB/s) before; refused on the counts now.
+  ojson axes = ojson::array();
+  for (int a = 0; a < 10; ++a) {
+    ojson values = ojson::array();
+    for (int v = 0; v < 10; ++v) values.push_back(v + 1);
+    std::string key = "x";
+    key += std::to_string(a);
+    axes.push_back({{"key", key}, {"values", values}});
+  }
+  const std::string m = error_of(spec_with(axes));
+  EXPECT_NE(m.find("key 'axes'"), std::string::npos) << m;
+  EXPECT_NE(m.find("more than 100000 cells"), std::string::npos) << m;
+  // Cells times seeds are bounded too.
+  ojson few;
+  few["agents.radius"] = {0.05, 0.06};
+  ojson spec = spec_with(few);
+  spec["seeds"] = {{"count", 1000000}};
+  EXPECT_NE(error_of(spec).find("runs"), std::string::npos) << error_of(spec);
+}
+
+TEST(SweepSpec, NamesSeedsAndStepsAreCheckedWithoutWrapping) {
+  ojson ok_axes;
+  ok_axes["safety.filter"] = {"off"};
+  ojson s = spec_with(ok_axes);
+  s["name"] = "x';touch INJECTED;'";
+  EXPECT_NE(error_of(s).find("[A-Za-z0-9_.-]"), std::string::npos) << error_of(s);
+  s = spec_with(ok_axes);
+  s["seeds"] = {9223372036854775808ull, 1};  // was refused as negative
+  EXPECT_EQ(parse_sweep_spec(s, "t.json").seeds.front(), 9223372036854775808ull);
+  s["seeds"] = {{"count", 3}, {"start", 18446744073709551614ull}};
+  EXPECT_NE(error_of(s).find("seeds.start"), std::string::npos) << error_of(s);
+  s = spec_with(ok_axes);
+  s["steps"] = 18446744073709551615ull;
+  EXPECT_NE(error_of(s).find("key 'steps'"), std::string::npos) << error_of(s);
+}
+
+TEST(SweepSpec, SpecFilesAreReadUnderTheInputBounds) {
+  const auto dir = std::filesystem::temp_directory_path() / ("flockbox_spec_bounds_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  auto message = [](const std::string& path) {
+    try {
+      (void)load_sweep_spec(path);
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(message(dir.string()).find("is a directory"), std::string::npos) << message(dir.string());
+  std::ofstream(dir / "dup.json") << R"({"name": "a", "seeds": [1], "seeds": [2], "base": {}})";
+  EXPECT_NE(message((dir / "dup.json").string()).find("'seeds' appears twice"), std::string::npos);
+  std::string deep;
+  for (int i = 0; i < 200000; ++i) deep += "{\"a\": ";
+  std::ofstream(dir / "deep.json") << "{\"base\": " << deep;
+  EXPECT_NE(message((dir / "deep.json").string()).find("nested deeper"), std::string::npos);
+  std::filesystem::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace flockbox

@@ -268,5 +268,35 @@ TEST(GeneratedObstacles, ClutterSweepCellsLoadForEverySeed) {
   }
 }
 
+TEST(GeneratedObstacles, WarningsComeFromTheTypedReportNotTheDocument) {
+  json doc = base_doc();
+  doc["world"]["clutter"]["density"] = 0.85;
+  doc["world"]["clutter"]["max_attempts"] = 3000;
+  Scenario s = load_scenario(doc, "case.json");
+  ASSERT_EQ(s.obstacle_reports.size(), 1u);
+  EXPECT_EQ(s.obstacle_reports[0].key, "world.clutter");
+  EXPECT_FALSE(s.obstacle_reports[0].met);
+  EXPECT_EQ(s.obstacle_reports[0].obstacles, s.obstacles.size());
+  // The resolved document is output only: erasing its report changes no warning.
+  s.json["world"]["clutter"].erase("report");
+  const auto w = scenario_warnings(s);
+  ASSERT_FALSE(w.empty());
+  EXPECT_EQ(w[0], s.obstacle_reports[0].message);
+  EXPECT_NE(w[0].find("world.clutter"), std::string::npos) << w[0];
+}
+
+TEST(GeneratedObstacles, HugeRegionBoundsAreRefusedBeforeAnyCellIndex) {
+  json doc = base_doc();
+  // 9.2e18 overflowed the spatial hash's int (UBSan) and placed 20 000 useless obstacles.
+  doc["world"]["clutter"]["region"] = {{"min", {-9.2e18, -1}}, {"max", {9.2e18, 5}}};
+  expect_error(doc, {"world.clutter.region", "world extent"});
+  doc = base_doc();
+  doc["world"]["clutter"]["max_attempts"] = 4294967298ull;
+  expect_error(doc, {"world.clutter.max_attempts", "4294967298"});
+  doc = base_doc();
+  doc["world"]["clutter"]["radius_min"] = 1e-300;
+  expect_error(doc, {"world.clutter.radius_min", ">= 0.001"});
+}
+
 }  // namespace
 }  // namespace flockbox

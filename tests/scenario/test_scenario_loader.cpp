@@ -167,3 +167,171 @@ TEST(ScenarioLoader, ShippedScenariosLoad) {
   }
   EXPECT_GE(count, 1);
 }
+
+// ---- bad input: every case names the key, the value and the rule (issues: security, robustness) ----
+
+TEST(ScenarioLoader, NameIsRestrictedToASafeCharacterSet) {
+  json d = minimal();
+  d["name"] = "x';touch INJECTED;'";
+  expect_error(d, {"'name'", "[A-Za-z0-9_.-]"});
+  for (const char* bad : {"", "a/b", "..", "-rf", "a b", "$(id)"}) {
+    d["name"] = bad;
+    SCOPED_TRACE(bad);
+    expect_error(d, {"'name'", "1 to 64 characters"});
+  }
+  d["name"] = std::string(65, 'a');
+  expect_error(d, {"'name'"});
+  d["name"] = "fig3_orientation-free.v2";
+  EXPECT_EQ(error_of(d), "");
+}
+
+TEST(ScenarioLoader, IntegersAreRangeCheckedBeforeAnyCast) {
+  json d = minimal();
+  d["agents"]["count"] = 4294967298ull;  // wrapped to 2 in a 32-bit int before the check
+  expect_error(d, {"agents.count", "4294967298", "[2, 100000]"});
+  d = minimal();
+  d["steps"] = 9.2e18;
+  expect_error(d, {"steps", "[1, 100000000]"});
+  d = minimal();
+  d["record_every"] = -1;
+  expect_error(d, {"record_every"});
+  d = minimal();
+  d["agents"]["leader"] = 4294967296ull;
+  expect_error(d, {"agents.leader", "4294967296"});
+  d = minimal();
+  d["agents"]["count"] = 3.5;
+  expect_error(d, {"agents.count", "integer"});
+}
+
+TEST(ScenarioLoader, SeedsUseTheFullUnsignedRange) {
+  json d = minimal();
+  d["seed"] = 9223372036854775808ull;  // was reported as a negative seed
+  EXPECT_EQ(load_scenario(d, "case.json").seed, 9223372036854775808ull);
+  d["seed"] = 18446744073709551615ull;
+  EXPECT_EQ(load_scenario(d, "case.json").seed, 18446744073709551615ull);
+  d["seed"] = -1;
+  expect_error(d, {"seed", "-1", "[0, 18446744073709551615]"});
+  d = minimal();
+  d["sensing"] = {{"noise_seed", -3}};
+  expect_error(d, {"sensing.noise_seed", "-3"});
+}
+
+TEST(ScenarioLoader, NumbersThatWouldAbortBox2DAreRefusedNamingTheKey) {
+  json d = minimal();
+  d["agents"]["density"] = 1e308;  // Box2D: m_I > 0
+  expect_error(d, {"agents.density", "1e+308"});
+  d = minimal();
+  d["agents"]["initial"][0] = {1, 0, 1e308};  // b2IsValid(angle)
+  expect_error(d, {"agents.initial[0]", "theta"});
+  d = minimal();
+  d["agents"]["initial"][1] = {1e308, 0, 0};  // position.IsValid()
+  expect_error(d, {"agents.initial[1]", "world extent"});
+  d = minimal();
+  d["agents"]["initial"][2] = {3, 0, 0, 1e30};
+  expect_error(d, {"agents.initial[2]", "b2_maxTranslation"});
+  d = minimal();
+  d["world"] = {{"arena", {{"xmin", -1e39}, {"ymin", -5}, {"xmax", 5}, {"ymax", 5}}}};  // a NaN in the graph before
+  expect_error(d, {"world.arena.xmin", "-1e+39", "float32"});
+  d["world"]["arena"]["xmin"] = -1e20;
+  expect_error(d, {"world.arena.xmin", "world extent"});
+  d = minimal();
+  d["field"] = {{"center", {1e308, 1e308}}};
+  expect_error(d, {"field.center", "float32"});
+  d = minimal();
+  d["field"] = {{"center", {2000, 0}}};
+  expect_error(d, {"field.center", "world extent"});
+  d = minimal();
+  d["actuation"] = {{"k_a", 1e308}};
+  expect_error(d, {"actuation.k_a", "float32"});
+  d = minimal();
+  d["actuation"] = {{"k_a", 1e30}};
+  expect_error(d, {"actuation.k_a", "1e+06"});
+  d = minimal();
+  d["safety"]["a_max"] = 1e300;  // named WorldDef.max_force_accel before
+  expect_error(d, {"safety.a_max"});
+  d = minimal();
+  d["safety"]["a_max"] = 1e20;
+  expect_error(d, {"safety.a_max", "1e+06"});
+  d = minimal();
+  d["world"] = {{"obstacles", {{{"type", "circle"}, {"center", {0, 5}}, {"radius", 1e300}}}}};
+  expect_error(d, {"world.obstacles[0].radius"});
+}
+
+TEST(ScenarioLoader, AStartTooFarFromTheSourceIsRefusedAtLoadNotMidRun) {
+  json d = minimal();
+  d["agents"]["initial"] = json::parse("[[990, 0, 0], [991, 0, 0], [992, 0, 0]]");
+  d["graph"]["r"] = 10.0;
+  expect_error(d, {"agents.initial[0]", "too far from the source", "Box2D"});
+  d["dt"] = 0.001;  // k_v |grad J| dt = 0.3 * 1980 * 0.001 = 0.59 m and k_omega |grad J| dt = 0.2 rad: fit
+  d["leader"] = {{"k_omega", 0.1}};
+  EXPECT_EQ(error_of(d), "");
+}
+
+TEST(ScenarioLoader, WrongTypesAreNamedNotLibraryErrors) {
+  json d = minimal();
+  d["render"] = {{"camera", {"a", "b", "c", "d"}}};
+  expect_error(d, {"render.camera", "numbers"});
+  d = minimal();
+  d["field"] = {{"type", "log_cosh"}, {"terms", {{{"w", {1, 0}}, {"s", "big"}}}}};
+  expect_error(d, {"field.terms[0].s", "\"big\"", "number"});
+  d = minimal();
+  d["agents"].erase("initial");
+  d["agents"]["random"] = {{"region", {"-5", "-5", "5", "5"}}};
+  expect_error(d, {"agents.random.region", "numbers"});
+  for (const char* m : {"json.exception", "type_error"}) EXPECT_EQ(error_of(d).find(m), std::string::npos);
+}
+
+TEST(ScenarioLoader, RenderIsValidatedAtLoad) {
+  json d = minimal();
+  d["render"] = {{"heatmapp", false}};  // passed with --no-plots, failed after the trace otherwise
+  expect_error(d, {"render.heatmapp", "unknown key"});
+  d["render"] = {{"trail_steps", -1}};
+  expect_error(d, {"render.trail_steps"});
+  d["render"] = {{"camera", {0, 0, -1, 1}}};
+  expect_error(d, {"render.camera", "xmax > xmin"});
+  d["render"] = {{"heatmap", false}, {"camera", {-2, -2, 2, 2}}, {"trail_steps", 7}};
+  const Scenario s = load_scenario(d, "case.json");
+  EXPECT_FALSE(s.render.heatmap);
+  EXPECT_TRUE(s.render.camera);
+  EXPECT_EQ(s.render.camera_max, Vec2(2, 2));
+  EXPECT_EQ(s.render.trail_steps, 7);
+  EXPECT_TRUE(s.json["render"].contains("contours"));  // defaults recorded
+}
+
+TEST(ScenarioLoader, FilesThatAreNotScenarioObjectsAreNamed) {
+  const auto dir = fbtest::scratch_dir("loader_files");
+  auto message = [](const std::string& path) {
+    try {
+      (void)read_scenario_json(path);
+    } catch (const ScenarioError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  for (const char* text : {"1", "\"x\"", "[]", "null"}) {
+    std::ofstream(dir / "t.json") << text;
+    const std::string msg = message((dir / "t.json").string());
+    EXPECT_NE(msg.find("must be a JSON object"), std::string::npos) << text << ": " << msg;
+  }
+  EXPECT_NE(message(dir.string()).find("is a directory"), std::string::npos);
+  std::ofstream(dir / "dup.json") << R"({"name": "a", "name": "b"})";
+  EXPECT_NE(message((dir / "dup.json").string()).find("'name' appears twice"), std::string::npos);
+  std::ofstream(dir / "big.json") << R"({"agents": {"density": 1e400}})";
+  EXPECT_NE(message((dir / "big.json").string()).find("agents.density"), std::string::npos);
+}
+
+TEST(ScenarioLoader, OverridesAreParsedUnderTheSameBounds) {
+  json d = minimal();
+  std::string deep = "[";
+  for (int i = 0; i < 100; ++i) deep += "[";
+  EXPECT_THROW(apply_overrides(d, {"render.camera=" + deep}), ScenarioError);
+  apply_overrides(d, {"safety.filter=paper"});
+  EXPECT_EQ(d["safety"]["filter"], "paper");
+}
+
+TEST(ScenarioLoader, ObstacleCountsAreBounded) {
+  json d = minimal();
+  d["world"] = {{"obstacles", json::array()}};
+  d["world"]["obstacles"].get_ref<json::array_t&>().resize(100001);  // counted before any entry is read
+  expect_error(d, {"world.obstacles", "100000"});
+}
