@@ -11,6 +11,7 @@ PACKAGES=(
   libosmesa6-dev libpng-dev libfreetype-dev fonts-dejavu-core
   libopenmpi-dev openmpi-bin
   pybind11-dev python3-dev python3-numpy python3-pytest
+  clang libclang-rt-14-dev
 )
 missing=()
 for p in "${PACKAGES[@]}"; do
