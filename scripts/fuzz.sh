@@ -12,7 +12,7 @@ launcher=()
 command -v ccache >/dev/null 2>&1 && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
 
 cmake -S "$src" -B "$bin" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1" \
-  -DCMAKE_CXX_COMPILER="$cxx" -DBUILD_TESTING=OFF -DFLOCKBOX_FUZZ=ON "${launcher[@]}" >/dev/null
+  -DCMAKE_CXX_COMPILER="$cxx" -DBUILD_TESTING=OFF -DFLOCKBOX_FUZZ=ON -DFLOCKBOX_PYTHON=OFF "${launcher[@]}" >/dev/null
 cmake --build "$bin" -j"$jobs" --target fuzz_scenario_loader fuzz_sweep_spec
 
 export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1"
