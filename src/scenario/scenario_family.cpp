@@ -4,6 +4,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <numbers>
 #include <set>
 #include <sstream>
@@ -245,7 +246,8 @@ std::vector<std::uint64_t> parse_seeds(const json& v, const std::string& file) {
   if (v.is_array()) {
     std::set<std::uint64_t> seen;
     for (const auto& e : v) {
-      if (!e.is_number_integer() || e.get<long long>() < 0) bad("seeds must be non-negative integers");
+      if (!e.is_number_unsigned() && !(e.is_number_integer() && e.get<long long>() >= 0))
+        bad("seeds must be integers in [0, 2^64 - 1]");
       if (!seen.insert(e.get<std::uint64_t>()).second) bad("seeds must be distinct");
       out.push_back(e.get<std::uint64_t>());
     }
@@ -257,10 +259,13 @@ std::vector<std::uint64_t> parse_seeds(const json& v, const std::string& file) {
       bad("count must be an integer in [1, 100000]");
     std::uint64_t start = 1;
     if (v.contains("start")) {
-      if (!v["start"].is_number_integer() || v["start"].get<long long>() < 0) bad("start must be an integer >= 0");
+      if (!v["start"].is_number_unsigned() && !(v["start"].is_number_integer() && v["start"].get<long long>() >= 0))
+        bad("start must be an integer in [0, 2^64 - 1]");
       start = v["start"].get<std::uint64_t>();
     }
-    for (std::uint64_t k = 0; k < v["count"].get<std::uint64_t>(); ++k) out.push_back(start + k);
+    const std::uint64_t count = v["count"].get<std::uint64_t>();
+    if (start > std::numeric_limits<std::uint64_t>::max() - (count - 1)) bad("start + count - 1 must be <= 2^64 - 1");
+    for (std::uint64_t k = 0; k < count; ++k) out.push_back(start + k);
   } else {
     bad("must be [seeds...] or {\"count\": N, \"start\": S}");
   }
@@ -414,7 +419,7 @@ FamilySet parse_families(const nlohmann::ordered_json& odoc, const std::string& 
   FamilySet set;
   set.source = file;
   set.name = top.string("name", std::filesystem::path(file).stem().string());
-  if (set.name.empty() || set.name.find('/') != std::string::npos) top.fail("name", set.name, "must be non-empty without '/'");
+  if (!is_safe_name(set.name)) top.fail("name", set.name, kNameRule);
   set.description = top.string("description", "");
   set.seeds = top.has("seeds") ? parse_seeds(top.at("seeds"), file) : std::vector<std::uint64_t>{1, 2, 3, 4, 5};
   set.filters = {"off", "paper", "flockbox"};

@@ -4,6 +4,7 @@
 
 #include "field/signal_field.hpp"
 #include "scenario/field_factory.hpp"
+#include "scenario/json_input.hpp"
 #include "scenario/scenario_error.hpp"
 #include "scenario/scenario_loader.hpp"
 #include "test_paths.hpp"
@@ -30,6 +31,13 @@ ordered_json one_family(const ordered_json& family) {
 }
 
 bool has(const std::string& s, const std::string& what) { return s.find(what) != std::string::npos; }
+
+// The shipped quick family file as a document, to vary its top-level keys.
+ordered_json quick_doc_for_seeds() {
+  return parse_ordered_json_bounded(
+      read_json_file_text((fbtest::source_dir() / "assets/families/mission_quick.json").string(), "family file"),
+      "fam.json");
+}
 
 }  // namespace
 
@@ -149,4 +157,15 @@ TEST(ScenarioFamily, SeedLists) {
   EXPECT_EQ(parse_seed_list("1-3,7", "--seeds"), (std::vector<std::uint64_t>{1, 2, 3, 7}));
   EXPECT_EQ(parse_seed_list("5", "--seeds"), (std::vector<std::uint64_t>{5}));
   for (const char* bad : {"", "3-1", "a", "1,,2", "1-2,2", "-4"}) EXPECT_THROW(parse_seed_list(bad, "--seeds"), ScenarioError) << bad;
+}
+
+TEST(ScenarioFamily, SeedsAndNamesAreCheckedWithoutWrapping) {
+  ordered_json doc = quick_doc_for_seeds();
+  doc["seeds"] = {9223372036854775808ull};  // read as a negative long long before
+  EXPECT_EQ(parse_families(doc, "fam.json").seeds.front(), 9223372036854775808ull);
+  doc["seeds"] = {{"count", 3}, {"start", 18446744073709551614ull}};
+  EXPECT_TRUE(has(error_of(doc), "2^64 - 1")) << error_of(doc);
+  doc["seeds"] = {1};
+  doc["name"] = "x';touch INJECTED;'";
+  EXPECT_TRUE(has(error_of(doc), "[A-Za-z0-9_.-]")) << error_of(doc);
 }
