@@ -50,11 +50,11 @@ TEST(VisualOutputs, RenderFolderRedrawsFromTheTrace) {
   run_scenario(short_default(), o);  // trace only
   EXPECT_FALSE(fs::exists(out / "final.png"));
   RenderFolderOptions r;
-  r.frame_every = 2;
+  r.frame_every = 10;  // steps
   r.size = {64, 48};
   r.plots = false;
   render_run_folder(out, r);
-  EXPECT_EQ(count_pngs(out / "frames"), 4);  // 7 recorded rows (0, 5, …, 25, 29): rows 0, 2, 4, 6
+  EXPECT_EQ(count_pngs(out / "frames"), 4);  // rows at steps 0, 5, …, 25, 29: frames at 0, 10, 20 and the last
   const render::Image fin = render::read_png((out / "final.png").string());
   EXPECT_EQ(fin.width, 64);
   EXPECT_EQ(fin.height, 48);

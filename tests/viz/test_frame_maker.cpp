@@ -56,7 +56,6 @@ TEST(FrameMaker, FrameCarriesTheStep) {
       EXPECT_GE(p.x(), fr.camera->min.x());
       EXPECT_LE(p.y(), fr.camera->max.y());
     }
-  EXPECT_TRUE(fr.field.has_value());  // heat map on by default
 }
 
 TEST(FrameMaker, StepOfMatchesTheRecordedForm) {

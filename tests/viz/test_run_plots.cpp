@@ -39,12 +39,12 @@ TEST(RunPlots, PanelsCarryTheRecordedSeries) {
   EXPECT_TRUE(has_hline(mu, run.scenario.safety.d_r, "d_r"));
   EXPECT_TRUE(has_hline(mu, run.scenario.r, "r"));
   ASSERT_FALSE(mu.series.empty());
-  for (const auto& s : mu.series)  // per-edge series: the μ of that edge, NaN where it is absent
+  for (const auto& s : mu.series)  // per-edge series 'edge (i,j)': the μ of that edge, NaN where it is absent
     for (size_t k = 0; k < steps; ++k) {
       if (std::isnan(s.ys[k])) continue;
       bool found = false;
       for (const auto& e : run.steps[k].edges) {
-        std::string label = "(";
+        std::string label = "edge (";
         label += std::to_string(e.i);
         label += ',';
         label += std::to_string(e.j);
