@@ -8,6 +8,7 @@
 #include <numeric>
 #include <string>
 
+#include <Eigen/Dense>
 #include <Eigen/SparseCore>
 #include <Eigen/SparseLU>
 
@@ -113,6 +114,8 @@ void check_rows(const AffineSpeedRows& rows, std::size_t v_size) {
                                   std::to_string(n) + ")");
 }
 
+constexpr Eigen::Index kDenseComponentMax = 128;  // unknowns; measured crossover on the bench scenes
+
 int find_root(std::vector<int>& parent, int i) {
   while (parent[static_cast<std::size_t>(i)] != i) {
     parent[static_cast<std::size_t>(i)] = parent[static_cast<std::size_t>(parent[static_cast<std::size_t>(i)])];
@@ -196,20 +199,31 @@ DirectSolveResult solve_affine_rows_direct(const AffineSpeedRows& rows, std::spa
     if (!anchored) ++res.leaderless_components;
     Eigen::SparseMatrix<double> A(m, m);
     A.setFromTriplets(trip.begin(), trip.end());  // duplicates are summed
-    Eigen::SparseLU<Eigen::SparseMatrix<double>, Eigen::COLAMDOrdering<int>> lu;
-    lu.compute(A);
-    bool ok = lu.info() == Eigen::Success;
     Eigen::VectorXd x;
-    if (ok) {
+    bool ok = true;
+    // Small components: dense partial-pivoting LU (SparseLU's ordering and supernodes cost more than
+    // the whole factorisation below a few hundred unknowns); large ones: SparseLU with COLAMD.
+    auto solve_with = [&](auto& lu) {
       x = lu.solve(b);
-      ok = lu.info() == Eigen::Success && x.allFinite();
+      ok = x.allFinite();
+      if (ok) {
+        const Eigen::VectorXd r = b - A * x;
+        if (r.cwiseAbs().maxCoeff() > options.tol) x += lu.solve(r);  // one step of iterative refinement
+      }
+    };
+    if (m <= kDenseComponentMax) {
+      const Eigen::MatrixXd dense(A);
+      Eigen::PartialPivLU<Eigen::MatrixXd> lu(dense);
+      solve_with(lu);
+    } else {
+      Eigen::SparseLU<Eigen::SparseMatrix<double>, Eigen::COLAMDOrdering<int>> lu;
+      lu.compute(A);
+      ok = lu.info() == Eigen::Success;
+      if (ok) solve_with(lu);
     }
-    if (ok) {
-      const Eigen::VectorXd r = b - A * x;
-      if (r.cwiseAbs().maxCoeff() > options.tol) x += lu.solve(r);  // one step of iterative refinement
-      // ‖x‖ ≤ ‖A⁻¹‖‖b‖: a solution far larger than b means I − C is (numerically) singular.
-      ok = x.allFinite() && x.cwiseAbs().maxCoeff() * options.singular_tol <= std::max(b.cwiseAbs().maxCoeff(), 1e-300);
-    }
+    // ‖x‖ ≤ ‖A⁻¹‖‖b‖: a solution far larger than b means I − C is (numerically) singular.
+    ok = ok && x.allFinite() &&
+         x.cwiseAbs().maxCoeff() * options.singular_tol <= std::max(b.cwiseAbs().maxCoeff(), 1e-300);
     if (!ok) {
       ++res.singular_components;
       for (int i : c) singular_agent[static_cast<std::size_t>(i)] = 1;

@@ -267,6 +267,24 @@ TEST(ImplicitSpeedDirect, MatchesTheJacobiFixedPointWhereItConverges) {
   }
 }
 
+// Components above the dense threshold go through SparseLU: same answer as the converged Jacobi.
+TEST(ImplicitSpeedDirect, LargeComponentsMatchJacobiToo) {
+  std::mt19937_64 rng(5);
+  const int leader[] = {0};
+  for (int trial = 0; trial < 5; ++trial) {
+    const int n = 300 + static_cast<int>(rng() % 500);
+    const RandomRows r = random_rows(rng, n, 0.6);
+    std::vector<double> jac(static_cast<std::size_t>(n), 0.0), dir(static_cast<std::size_t>(n), 0.0);
+    const FixedPointResult fp = iterate_fixed_point(
+        jac, 2000, 1e-15, [&](std::span<const double> a, std::span<double> b) { sweep_affine_rows(r.rows, a, b); });
+    ASSERT_TRUE(fp.converged);
+    const DirectSolveResult d = solve_affine_rows_direct(r.rows, leader, DirectSolveOptions{}, dir);
+    ASSERT_TRUE(d.converged) << d.residual;
+    EXPECT_EQ(d.singular_components, 0);
+    for (int i = 0; i < n; ++i) ASSERT_NEAR(dir[static_cast<std::size_t>(i)], jac[static_cast<std::size_t>(i)], 1e-12);
+  }
+}
+
 // A weak contraction (positive weights summing to 0.97, like the near-stochastic flocking rows; Fig. 7
 // measured 0.86-0.90): 100 Jacobi sweeps stop short of 1e-12; the direct solve meets the tolerance.
 TEST(ImplicitSpeedDirect, ReachesTheToleranceWhereJacobiStopsAtItsCap) {
