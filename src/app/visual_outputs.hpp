@@ -20,7 +20,7 @@ void attach_visual_outputs(RunOptions& opt, const VisualOptions& vis);
 
 struct RenderFolderOptions {
   bool frames = true;
-  int frame_every = 0;           ///< recorded rows between frames; 0 = about 200 frames
+  int frame_every = 0;           ///< simulation steps between frames, as in `run`; 0 = about 200 frames
   std::pair<int, int> size{800, 800};
   bool plots = true;
 };
