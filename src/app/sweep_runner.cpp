@@ -199,9 +199,9 @@ class Progress {
  public:
   Progress(bool on, std::string name, long total, long skipped, long retried)
       : on_(on), name_(std::move(name)), total_(total), skipped_(skipped), start_(Clock::now()) {
-    if (on_ && skipped_ > 0) std::cerr << "sweep " << name_ << ": " << skipped_ << " of " << total_ << " runs already done\n";
+    if (on_ && skipped_ > 0) std::cerr << name_ << ": " << skipped_ << " of " << total_ << " runs already done\n";
     if (on_ && retried > 0)
-      std::cerr << "sweep " << name_ << ": retrying " << retried << " runs that failed for an environmental reason\n";
+      std::cerr << name_ << ": retrying " << retried << " runs that failed for an environmental reason\n";
   }
   void done(const RunRecord& r) {
     ++executed_;
@@ -210,7 +210,7 @@ class Progress {
     const double el = std::chrono::duration<double>(Clock::now() - start_).count();
     const long remaining = total_ - skipped_ - executed_;
     const double eta = executed_ > 0 ? el / static_cast<double>(executed_) * static_cast<double>(remaining) : -1.0;
-    std::cerr << "sweep " << name_ << ": " << skipped_ + executed_ << "/" << total_ << " done, " << failed_
+    std::cerr << name_ << ": " << skipped_ + executed_ << "/" << total_ << " done, " << failed_
               << " failed, ETA " << duration(eta) << "  [" << r.cell_id << " seed " << r.seed << ": "
               << (r.ok ? "ok" : "FAILED (" + r.failure + "): " + r.error.substr(0, 160)) << "]\n";
   }
@@ -405,7 +405,7 @@ SweepReport run_local(const SweepSpec& spec, const SweepOptions& opts) {
   write_plan(spec, out);
   const Selection sel = select(spec, opts, out);
   const double timeout = effective_timeout(spec, opts);
-  Progress progress(opts.progress, spec.name, static_cast<long>(sel.selected.size()),
+  Progress progress(opts.progress, opts.command + " " + spec.name, static_cast<long>(sel.selected.size()),
                     static_cast<long>(sel.selected.size() - sel.todo.size()), sel.retried);
   std::deque<SweepRun> pending(sel.todo.begin(), sel.todo.end());
   Pool pool(spec, opts, timeout, opts.jobs);
@@ -439,7 +439,7 @@ constexpr int kTagReady = 1, kTagResult = 2, kTagTask = 3, kTagStop = 4;
 SweepReport run_mpi_master(const SweepSpec& spec, const SweepOptions& opts, int size) {
   const fs::path& out = opts.out;
   const Selection sel = select(spec, opts, out);
-  Progress progress(opts.progress, spec.name, static_cast<long>(sel.selected.size()),
+  Progress progress(opts.progress, opts.command + " " + spec.name, static_cast<long>(sel.selected.size()),
                     static_cast<long>(sel.selected.size() - sel.todo.size()), sel.retried);
   Pool pool(spec, opts, effective_timeout(spec, opts), 1);
   std::size_t next = 0;
