@@ -39,7 +39,7 @@ py::dict run(const fs::path& scenario, const fs::path& out, std::optional<unsign
       cmd.overrides.push_back(std::string(py::str(kv.first)) + "=" + to_json(kv.second, py::str(kv.first)).dump());
   cmd.frames = frames;
   cmd.frame_every = every;
-  cmd.size = std::to_string(size.first) + "x" + std::to_string(size.second);
+  if (frames) cmd.size = std::to_string(size.first) + "x" + std::to_string(size.second);  // the CLI refuses --size without --frames
   cmd.video = video;
   cmd.no_trace = !trace;
   cmd.no_plots = !plots;
