@@ -5,6 +5,7 @@
 #include "scenario/scenario_loader.hpp"
 #include "sim/simulation.hpp"
 #include "test_paths.hpp"
+#include "world/world.hpp"
 
 using namespace flockbox;
 
@@ -66,4 +67,55 @@ TEST(Summary, APaperFilterRunWithContactsWarns) {
   EXPECT_TRUE(has(t, "WARNING: " + std::to_string(j["contacts"]["agent_agent"].get<long>()) + " agent-agent contact"))
       << t;
   EXPECT_TRUE(has(t, "CONTACT")) << t;
+}
+
+// The summary's numbers are the run's statistics, under the documented keys (docs/outputs.md).
+namespace {
+nlohmann::json three_agents(const std::string& filter) {
+  nlohmann::json d = nlohmann::json::parse(R"({
+    "name": "sum", "steps": 150, "dt": 0.01,
+    "agents": {"count": 3, "radius": 0.05, "initial": [[3, 0, 3.0], [4, 0, 2.0], [3.5, 1, 1.0]]},
+    "followers": {"law": "orientation_based", "d_star": 1.0},
+    "graph": {"type": "dynamic", "r": 10.0},
+    "safety": {"filter": "off", "d_r": 0.5}
+  })");
+  d["safety"]["filter"] = filter;
+  return d;
+}
+}  // namespace
+
+TEST(Summary, ReportsTheRunStatistics) {
+  Simulation sim(load_scenario(three_agents("paper"), "sum.json"));
+  while (!sim.done()) sim.step();
+  const nlohmann::json j = make_summary(sim, {"a warning"});
+  const RunStats& st = sim.stats();
+  EXPECT_EQ(j["scenario"], "sum");
+  EXPECT_EQ(j["n"], 3);
+  EXPECT_EQ(j["steps"], 150);
+  EXPECT_DOUBLE_EQ(j["t_final"].get<double>(), 1.5);
+  EXPECT_EQ(j["filter"], "paper");
+  EXPECT_DOUBLE_EQ(j["leader"]["final_distance_to_source"].get<double>(), st.leader_final_distance);
+  EXPECT_DOUBLE_EQ(j["flocking"]["max_error"].get<double>(), st.max_flock_error);
+  EXPECT_DOUBLE_EQ(j["graph"]["min_mu"].get<double>(), st.min_mu);
+  EXPECT_EQ(j["graph"]["initial_edges_broken"], st.initial_edges_broken);
+  EXPECT_EQ(j["contacts"]["agent_agent"], sim.world().contacts().agent_agent_begins);
+  EXPECT_DOUBLE_EQ(j["safety"]["min_h"].get<double>(), st.min_h);
+  EXPECT_EQ(j["safety"]["qp_time_us"]["samples"], st.qp_time_us.size());
+  EXPECT_TRUE(j["flocking"]["implicit_speeds"].is_null());  // a filter: v is a state, no implicit system
+  EXPECT_EQ(j["warnings"], nlohmann::json::array({"a warning"}));
+  EXPECT_TRUE(has(format_summary(j), "a warning"));
+}
+
+// Filter off: how the implicit speeds were solved, and that they met the stated residual.
+TEST(Summary, FilterOffReportsTheImplicitSolve) {
+  Simulation sim(load_scenario(three_agents("off"), "sum.json"));
+  while (!sim.done()) sim.step();
+  const nlohmann::json j = make_summary(sim, {});
+  const nlohmann::json& is = j["flocking"]["implicit_speeds"];
+  ASSERT_TRUE(is.is_object()) << j.dump(2);
+  EXPECT_EQ(is["solver"], "direct");
+  EXPECT_DOUBLE_EQ(is["tolerance"].get<double>(), 1e-12);
+  EXPECT_LE(is["max_residual"].get<double>(), 1e-12);
+  EXPECT_EQ(is["steps_above_tolerance"], 0);
+  EXPECT_EQ(is["steps_singular"], 0);
 }
