@@ -3,16 +3,22 @@
 #include <pybind11/stl.h>
 #include <pybind11/stl/filesystem.h>
 
+#include <cstdlib>
 #include <fstream>
+#include <functional>
+#include <iostream>
 #include <map>
+#include <sstream>
 
 #include "app/commands.hpp"
+#include "app/eval_runner.hpp"
 #include "io/csv.hpp"
 #include "python/arrays.hpp"
 #include "python/bindings.hpp"
 #include "python/py_json.hpp"
 #include "python/sim_handle.hpp"
 #include "render/png_writer.hpp"
+#include "scenario/scenario_error.hpp"
 
 namespace py = pybind11;
 namespace fs = std::filesystem;
@@ -26,9 +32,36 @@ nlohmann::json read_json_file(const fs::path& p) {
   return nlohmann::json::parse(in);
 }
 
+// Calls a CLI entry point without the GIL, its std::cerr captured. The commands report bad input as
+// one line "flockbox <command>: error: ..." and exit code 2: that line (without the prefix) becomes
+// a ScenarioError; other non-zero codes a RuntimeError. Output is shown unless quiet.
+void call_cli(const std::string& command, bool quiet, const std::function<int()>& f) {
+  std::ostringstream err;
+  int code = 0;
+  {
+    py::gil_scoped_release nogil;
+    struct Restore {
+      std::streambuf* old;
+      ~Restore() { std::cerr.rdbuf(old); }
+    } restore{std::cerr.rdbuf(err.rdbuf())};
+    code = f();
+  }
+  const std::string text = err.str();
+  if (!quiet && !text.empty()) py::print(text, py::arg("end") = "", py::arg("file") = py::module_::import("sys").attr("stderr"));
+  if (code == 0) return;
+  const std::string prefix = "flockbox " + command + ": error: ";
+  std::string line = text.substr(0, text.find('\n'));
+  if (const auto at = text.find(prefix); at != std::string::npos) {
+    line = text.substr(at + prefix.size());
+    line = line.substr(0, line.find('\n'));
+  }
+  if (code == 2) throw ScenarioError(line);
+  throw std::runtime_error("flockbox " + command + " failed (exit " + std::to_string(code) + "): " + line);
+}
+
 py::dict run(const fs::path& scenario, const fs::path& out, std::optional<unsigned long long> seed,
              std::optional<long> steps, std::optional<py::dict> overrides, bool frames, int every,
-             std::pair<int, int> size, bool video, bool trace, bool plots, bool quiet) {
+             std::optional<std::pair<int, int>> size, bool video, bool trace, bool plots, bool quiet) {
   RunCommand cmd;
   cmd.scenario = scenario.string();
   cmd.out = out.string();
@@ -39,16 +72,58 @@ py::dict run(const fs::path& scenario, const fs::path& out, std::optional<unsign
       cmd.overrides.push_back(std::string(py::str(kv.first)) + "=" + to_json(kv.second, py::str(kv.first)).dump());
   cmd.frames = frames;
   cmd.frame_every = every;
-  cmd.size = std::to_string(size.first) + "x" + std::to_string(size.second);
+  if (size) cmd.size = std::to_string(size->first) + "x" + std::to_string(size->second);
   cmd.video = video;
   cmd.no_trace = !trace;
   cmd.no_plots = !plots;
   cmd.quiet = quiet;
-  {
-    py::gil_scoped_release nogil;
-    run_command(cmd);
-  }
+  call_cli("run", quiet, [&] { return run_command(cmd); });
   return from_json(read_json_file(out / "summary.json"));
+}
+
+// "a,b" from None, a str or a sequence.
+std::string comma_list(py::handle o) {
+  if (o.is_none()) return "";
+  if (py::isinstance<py::str>(o)) return o.cast<std::string>();
+  std::string r;
+  for (auto x : o) {
+    if (!r.empty()) r += ',';
+    r += std::string(py::str(x));
+  }
+  return r;
+}
+
+// A CSV table as a list of row dicts; cells that parse as numbers become floats.
+py::list csv_records(const fs::path& path) {
+  const CsvTable t = read_csv(path.string());
+  py::list rows;
+  for (const auto& row : t.rows) {
+    py::dict d;
+    for (size_t c = 0; c < t.header.size() && c < row.size(); ++c) {
+      char* end = nullptr;
+      const double x = std::strtod(row[c].c_str(), &end);
+      if (!row[c].empty() && end && *end == '\0') d[py::str(t.header[c])] = x;
+      else d[py::str(t.header[c])] = row[c];
+    }
+    rows.append(d);
+  }
+  return rows;
+}
+
+// `flockbox eval`.
+py::list eval(const fs::path& families, const fs::path& out, py::object filters, py::object seeds, int jobs,
+              std::optional<double> timeout, bool plots, bool quiet) {
+  EvalOptions o;
+  o.families = families.string();
+  o.out = out;
+  o.filters = comma_list(filters);
+  o.seeds = comma_list(seeds);
+  o.jobs = jobs;
+  o.timeout = timeout ? *timeout : -1.0;
+  o.plots = plots;
+  o.progress = !quiet;
+  call_cli("eval", quiet, [&] { return eval_main(o); });
+  return csv_records(out / "scorecard.csv");
 }
 
 struct RunData {
@@ -119,15 +194,26 @@ void save_png(py::array_t<std::uint8_t, py::array::c_style | py::array::forcecas
 void bind_run(py::module_& m) {
   m.def("run", &run, py::arg("scenario"), py::kw_only(), py::arg("out"), py::arg("seed") = py::none(),
         py::arg("steps") = py::none(), py::arg("overrides") = py::none(), py::arg("frames") = false,
-        py::arg("every") = 0, py::arg("size") = std::pair<int, int>{800, 800}, py::arg("video") = false,
+        py::arg("every") = 0, py::arg("size") = py::none(), py::arg("video") = false,
         py::arg("trace") = true, py::arg("plots") = true, py::arg("quiet") = true, R"doc(
 ``flockbox run`` from Python (the same C++ entry point): simulate the scenario file and write the run
 folder `out` (scenario.resolved.json, trace/, frames/, final.png, plots/, summary.json).
 
-seed, steps, overrides ({"dotted.key": value}) as --seed, --steps, --set; frames, every, size (W, H),
-video as --frames, --every, --size, --video; trace=False / plots=False as --no-trace / --no-plots;
+seed, steps, overrides ({"dotted.key": value}) as --seed, --steps, --set; frames, every, size (W, H)
+(default 800 x 800), video as --frames, --every, --size, --video (these three need frames=True); trace=False / plots=False as --no-trace / --no-plots;
 quiet=False prints progress and the summary. Returns summary.json as a dict. A bad scenario raises
 ScenarioError before anything is written.)doc");
+
+  m.def("eval", &eval, py::arg("families"), py::kw_only(), py::arg("out"), py::arg("filters") = py::none(),
+        py::arg("seeds") = py::none(), py::arg("jobs") = 1, py::arg("timeout") = py::none(), py::arg("plots") = true,
+        py::arg("quiet") = true, R"doc(
+``flockbox eval`` from Python (the same C++ entry point): score the mission on every family x seed x
+filter of a family file (assets/families/, docs/mission.md) and write the output folder `out`
+(results.csv, scorecard.csv, scorecard.md, plots/, runs/; resumable).
+
+filters: e.g. ["paper", "flockbox"] or "paper,flockbox" (default: the file's); seeds: e.g. [1, 4, 9]
+or "1-50" (default: the file's); jobs: parallel runs (forked); timeout: s per run. Returns the rows of
+scorecard.csv as dicts (numbers as floats). Bad input raises ScenarioError with the CLI's line.)doc");
 
   py::class_<RunData>(m, "RunData", R"doc(
 A run folder read back (read_run). S recorded steps, n agents, R edge rows.

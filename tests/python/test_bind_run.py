@@ -1,4 +1,5 @@
 """flockbox.run / read_run (src/python/bind_run.cpp)."""
+import csv
 import json
 
 import numpy as np
@@ -22,8 +23,11 @@ def test_run_rejects_a_bad_scenario_and_writes_nothing(tmp_path):
     with pytest.raises(flockbox.ScenarioError, match="d_r"):
         flockbox.run(DEFAULT, out=tmp_path / "bad", overrides={"safety.d_r": -1})
     assert not (tmp_path / "bad").exists()
-    with pytest.raises(ValueError, match="size"):
-        flockbox.run(DEFAULT, out=tmp_path / "bad", size=(4, 4))
+    with pytest.raises(flockbox.ScenarioError, match="--size '4x4': width and height must be in"):
+        flockbox.run(DEFAULT, out=tmp_path / "bad", frames=True, size=(4, 4))
+    with pytest.raises(flockbox.ScenarioError, match="--size needs --frames"):
+        flockbox.run(DEFAULT, out=tmp_path / "bad", size=(400, 400))
+    assert not (tmp_path / "bad").exists()
 
 
 def test_read_run_loads_the_folder(tmp_path):
@@ -42,3 +46,29 @@ def test_read_run_loads_the_folder(tmp_path):
     assert np.array_equal(r.positions[:, :, 1], r.agents["y"])
     with pytest.raises(RuntimeError):
         flockbox.read_run(tmp_path / "nothing")
+
+
+FAMILIES = DEFAULT.parents[1] / "families" / "mission_quick.json"
+
+
+def test_eval_mirrors_the_cli(tmp_path):
+    rows = flockbox.eval(FAMILIES, out=tmp_path / "py", filters=["flockbox"], seeds=[1], plots=False)
+    cli("eval", FAMILIES, "--filters", "flockbox", "--seeds", "1", "--no-plots", "--out", tmp_path / "cli")
+    with open(tmp_path / "cli" / "scorecard.csv", newline="") as f:
+        cli_rows = list(csv.DictReader(f))
+    assert len(rows) == len(cli_rows) > 0
+    for a, b in zip(rows, cli_rows):
+        assert a["family"] == b["family"] and a["filter"] == "flockbox"
+        for k in a:
+            if k != "steps_per_second":
+                assert str(a[k]) == b[k] or a[k] == float(b[k]), k
+    assert (tmp_path / "py" / "results.csv").read_text() == (tmp_path / "cli" / "results.csv").read_text()
+
+
+def test_eval_bad_input_is_the_clis_line(tmp_path):
+    with pytest.raises(flockbox.ScenarioError) as e:
+        flockbox.eval(FAMILIES, out=tmp_path / "py", filters="magic", seeds=[1])
+    p = cli("eval", FAMILIES, "--filters", "magic", "--seeds", "1", "--out", tmp_path / "cli", check=False)
+    assert p.returncode == 2
+    assert p.stderr.splitlines()[0] == f"flockbox eval: error: {e.value}"
+    assert "magic" in str(e.value)

@@ -149,12 +149,23 @@ def run(
     overrides: Mapping[str, Any] | None = None,
     frames: bool = False,
     every: int = 0,
-    size: tuple[int, int] = (800, 800),
+    size: tuple[int, int] | None = None,
     video: bool = False,
     trace: bool = True,
     plots: bool = True,
     quiet: bool = True,
 ) -> dict[str, Any]: ...
+def eval(
+    families: str | PathLike[str],
+    *,
+    out: str | PathLike[str],
+    filters: str | Sequence[str] | None = None,
+    seeds: str | Sequence[int] | None = None,
+    jobs: int = 1,
+    timeout: float | None = None,
+    plots: bool = True,
+    quiet: bool = True,
+) -> list[dict[str, float | str]]: ...
 def render(sim: Simulation, *, size: tuple[int, int] = (800, 800), title: str = "") -> npt.NDArray[np.uint8]: ...  # (H, W, 3)
 def read_png(path: str | PathLike[str]) -> npt.NDArray[np.uint8]: ...  # (H, W, 4)
 def save_png(image: npt.ArrayLike, path: str | PathLike[str]) -> None: ...
