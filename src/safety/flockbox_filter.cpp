@@ -6,6 +6,7 @@
 #include <numbers>
 #include <sstream>
 #include <stdexcept>
+#include <utility>
 
 #include "safety/zcbf.hpp"
 
@@ -94,10 +95,10 @@ double lower_h(const SafetyParams& p, const Pair& P, const Vec2& e, double* qa_o
 }
 
 /// Virtual-point certificate of one agent: y − 2·conv(0, D·disk(n, ρ)) inside ‖·‖ ≤ R (convex: two ends).
-bool vp_valid(const Vec2& y, const Vec2& n, double rho, double D, double R) {
-  if (!(y.norm() <= R + kSigmaTol)) return false;
+bool vp_valid(const Vec2& y, const Vec2& n, double rho, double D, double R, double tol) {
+  if (!(y.norm() <= R + tol)) return false;
   if (D == 0.0) return true;
-  return (y - 2.0 * D * n).norm() + 2.0 * D * rho <= R + kSigmaTol;
+  return (y - 2.0 * D * n).norm() + 2.0 * D * rho <= R + tol;
 }
 
 /// Largest s ≥ 0 with α1 s dt + α2 (s²/(2b) + s dt) ≤ K (α1, α2, K ≥ 0); +inf if α1 = α2 = 0.
@@ -209,249 +210,289 @@ double FlockboxFilter::arc_support(const Vec2& c, double theta, double dtheta) {
   return arc_support_fast(c, heading(theta), heading(theta + dtheta), dtheta);
 }
 
-FilterResult FlockboxFilter::filter(const LocalView& view, double v_nom, double omega_nom,
-                                    FlockboxFilterState& state) const {
-  FilterResult res;
-  const auto& self = view.self;
-  const double v = self.v;
-  constexpr double omega_zero = 0.0;  // in the box (constructor)
-  bool finite = self.grad.allFinite() && self.hess.allFinite() && std::isfinite(v) && std::isfinite(v_nom) &&
-                std::isfinite(omega_nom) && std::isfinite(self.theta);
-  for (const auto& nb : view.neighbors) {
-    finite = finite && nb.grad.allFinite() && nb.hess.allFinite() && std::isfinite(nb.v) && nb.rel_pos.allFinite() &&
-             std::isfinite(nb.theta);
+namespace {
+
+// One call of the filter, split along the numbered steps of docs/safety.md §flockbox ("The filter,
+// step by step"). Every step reads the shared data of the call and writes the rows / the result.
+class FilterCall {
+ public:
+  FilterCall(const FlockboxFilter& f, const LocalView& view, double v_nom, double omega_nom, FlockboxFilterState& state)
+      : f_(f), p_(f.params()), view_(view), v_nom_(v_nom), omega_nom_(omega_nom), state_(state),
+        me_{view.self.grad, view.self.hess, view.self.v, view.self.theta} {}
+
+  FilterResult run() {
+    if (!step1_inputs_finite()) return std::move(res_);
+    step2_edge_rows();
+    return step5_choose_command();
   }
-  if (!finite) {
-    res.nan_input = true;
-    res.status = QpStatus::kInvalidInput;
-    res.a = brake_accel(v);
-    res.omega = omega_zero;
-    return res;
-  }
-  if (std::abs(v) < p_.hold_speed) res.degenerate_speed = 1;
 
-  const double L = p_.lipschitz;
-  const double delta = p_.band_margin;
-  const double R = p_.r - delta;
-  const double c_i = commitment(v);
-  const bool directional = p_.directional;
-  const ZcbfParams zp{p_.r, p_.d_r, p_.epsilon};
-  const Model md_affine{true, 0.0, 0.0};
-  const Model md_curv{false, 0.5 * (L + p_.curvature_lower), 0.5 * (L - p_.curvature_lower)};
-  const Kin me{self.grad, self.hess, v, self.theta};
-
-  // Adopted edges that left the view cannot be protected any more: forget them, and count.
-  for (int id : state.adopted) {
-    const bool present = std::any_of(view.neighbors.begin(), view.neighbors.end(),
-                                     [id](const NeighborMessage& nb) { return nb.id == id; });
-    if (!present) ++res.adopted_lost;
-  }
-  std::vector<int> adopted_next;
-  adopted_next.reserve(view.neighbors.size());
-  std::vector<FlockboxEdgeMemory> mem_next;
-  if (directional) mem_next.reserve(view.neighbors.size());
-
-  const std::size_t N = view.neighbors.size();
-  std::vector<EdgeRows> rows(N);
-  res.neighbors.resize(N);
-  res.min_h = view.neighbors.empty() ? 0.0 : std::numeric_limits<double>::infinity();
-  for (std::size_t j = 0; j < N; ++j) {
-    const NeighborMessage& nb = view.neighbors[j];
-    NeighborSafetyTerms& n = res.neighbors[j];
-    EdgeRows& w = rows[j];
-    const ZcbfTerms t = inter_agent_zcbf(self, nb, zp);  // reporting only
-    n.id = nb.id;
-    n.h = t.h;
-    n.lf = t.Lf;
-    n.lg_a = t.Lg_a;
-    n.lg_w = t.Lg_omega;
-    n.zcbf_flag = t.flag;
-    if (t.flag & (kZcbfCoincident | kZcbfMuZero)) ++res.coincident;
-    res.min_h = std::min(res.min_h, t.h);
-
-    // Direction-agnostic surpluses from shared data only: μ (‖a − b‖ = ‖b − a‖ bitwise) and the speeds.
-    const double mu = (nb.grad - self.grad).norm();
-    const double csum = c_i + commitment(nb.v);
-    n.mu = mu;
-    n.sigma_lo = (mu - p_.d_r - delta) - L * csum;
-    n.sigma_up = (p_.r - delta - mu) - L * csum;
-    const bool was = std::binary_search(state.adopted.begin(), state.adopted.end(), nb.id);
-    // Agnostic row g(v') ≤ c_i + σ/(2L). The filter drives σ to exactly 0, so round-off leaves σ ≈ −1e-17:
-    // |σ| ≤ kSigmaTol counts as 0 (braking stays feasible); δ absorbs the accumulated round-off.
-    auto agnostic_cap = [&](double sigma) {
-      double K = c_i + sigma / (2.0 * L);
-      if (sigma < -kSigmaTol) ++res.band_edge;
-      else if (K < 0.0) K = 0.0;
-      return speed_cap(K);
-    };
-
-    if (!directional) {
-      n.adopted = was || !state.initialized || n.sigma_up >= 0.0;
-      const double sigma = n.adopted ? std::min(n.sigma_lo, n.sigma_up) : n.sigma_lo;
-      w.sym_cap = agnostic_cap(sigma);
-    } else {
-      const FlockboxEdgeMemory* old = nullptr;
-      {
-        auto it = std::lower_bound(state.edges.begin(), state.edges.end(), nb.id,
-                                   [](const FlockboxEdgeMemory& m, int id) { return m.id < id; });
-        if (it != state.edges.end() && it->id == nb.id) old = &*it;
-      }
-      const Kin other{nb.grad, nb.hess, nb.v, nb.theta};
-      const bool self_a = !canon_less(other, me);
-      Pair P;
-      P.a = self_a ? &me : &other;
-      P.b = self_a ? &other : &me;
-      P.x = P.b->g - P.a->g;
-      P.ca = commitment(P.a->v);
-      P.cb = commitment(P.b->v);
-      const bool mismatch = p_.affine_gradient && !hess_equal(P.a->M, P.b->M);
-      if (mismatch) ++res.hessian_mismatch;
-      P.md = (p_.affine_gradient && !mismatch) ? md_affine : md_curv;
-      w.md = P.md;
-      if (!P.md.affine) n.cert |= kCertCurvatureModel;
-
-      // Lower band: the shared half-plane normal e (canonical orientation). Prefer the fresh x/‖x‖;
-      // else rotate the kept normal toward it as far as the certificate stays valid (bisection).
-      // The memory holds e in the agent's own frame (the canonical order can change from step to step);
-      // the two agents' copies are exact negations, so both recover the same canonical e_s.
-      const Vec2 e_kept = old ? (self_a ? old->e_lo : Vec2(-old->e_lo)) : Vec2(1.0, 0.0);
-      const double mu_c = P.x.norm();
-      const Vec2 e_fresh = mu_c > 0.0 ? Vec2(P.x / mu_c) : e_kept;
-      Vec2 e = e_fresh;
-      double h = lower_h(p_, P, e);
-      if (old && !(h >= -kSigmaTol)) {
-        const double h_s = lower_h(p_, P, e_kept);
-        if (h_s >= -kSigmaTol) {
-          const double phi_s = std::atan2(e_kept.y(), e_kept.x());
-          const double dphi = wrap_angle(std::atan2(e_fresh.y(), e_fresh.x()) - phi_s);
-          double lo = 0.0, hi = 1.0;
-          for (int k = 0; k < kRotateIters; ++k) {
-            const double mid = 0.5 * (lo + hi);
-            if (lower_h(p_, P, heading(phi_s + mid * dphi)) >= -kSigmaTol) lo = mid;
-            else hi = mid;
-          }
-          e = lo == 0.0 ? e_kept : heading(phi_s + lo * dphi);
-        } else if (h_s > h) {
-          e = e_kept;
-        }
-        if (e != e_fresh) n.cert |= kCertLowerKept;
-      }
-      double qa = 0.0, qb = 0.0;
-      h = lower_h(p_, P, e, &qa, &qb);
-      const double q_self = self_a ? qa : qb;
-      n.h_dir = h;
-      w.e_own = self_a ? e : Vec2(-e);
-      w.ce = alpha_vec(P.md, self.hess, w.e_own);
-      w.spread = spread(P.md, self.hess);
-      if (h >= -kSigmaTol) {
-        w.K_lo = q_self + 0.5 * std::max(h, 0.0);
-      } else {  // invariant broken (assumptions violated): no approach at all, separation allowed
-        ++res.band_edge;
-        w.K_lo = std::max(0.0, q_self + 0.5 * h);
-      }
-
-      // Upper band: virtual points. Fresh anchoring (shared check, two splits u): y_a = x + u, ŷ_b = x − u.
-      const Vec2 na = centre(P.md, P.a->M, backup_dir(P.a->v, P.a->theta));
-      const Vec2 nbv = centre(P.md, P.b->M, backup_dir(P.b->v, P.b->theta));
-      const Vec2 splits[2] = {Vec2::Zero(), Vec2(P.ca * na + P.cb * nbv)};
-      int fresh = -1;
-      for (int k = 0; k < 2 && fresh < 0; ++k) {
-        const Vec2& u = splits[k];
-        if (vp_valid(P.x + u, na, P.md.rho, P.ca, R) && vp_valid(u - P.x, nbv, P.md.rho, P.cb, R)) fresh = k;
-      }
-      const std::uint8_t up_prev = old ? old->up : 0;
-      FlockboxEdgeMemory m;
-      m.id = nb.id;
-      m.e_lo = w.e_own;
-      bool anchor = false;
-      Vec2 u_anchor = Vec2::Zero();
-      if (fresh >= 0) {
-        m.up = 1;
-        anchor = true;
-        u_anchor = splits[fresh];
-      } else if (up_prev == 1) {
-        m.up = 1;
-        n.cert |= kCertUpperTracked;
-      } else if (up_prev == 2 || n.sigma_up >= 0.0) {
-        m.up = 2;
-      } else if (!state.initialized) {  // initial edge outside [., r − δ]: assumption 5 broken
-        m.up = 1;
-        anchor = true;
-      } else {
-        m.up = 0;
-      }
-      if (m.up == 1) {
-        if (anchor) {
-          m.y_anchor = self_a ? Vec2(P.x + u_anchor) : Vec2(u_anchor - P.x);
-          m.g_anchor = self.grad;
-        } else {
-          m.y_anchor = old->y_anchor;
-          m.g_anchor = old->g_anchor;
-        }
-        w.y_own = m.y_anchor - 2.0 * (self.grad - m.g_anchor);
-        n.vp_slack = R - w.y_own.norm();
-        if (n.vp_slack < -kSigmaTol) ++res.band_edge;
-      } else if (m.up == 2) {
-        n.cert |= kCertUpperAgnostic;
-        w.sym_cap = agnostic_cap(n.sigma_up);
-      }
-      w.up = m.up;
-      n.adopted = m.up != 0;
-      mem_next.push_back(m);
-    }
-    if (n.adopted) adopted_next.insert(std::lower_bound(adopted_next.begin(), adopted_next.end(), nb.id), nb.id);
-    else ++res.tentative;
-  }
-  state.adopted = std::move(adopted_next);
-  if (directional) {
-    std::sort(mem_next.begin(), mem_next.end(),
-              [](const FlockboxEdgeMemory& x, const FlockboxEdgeMemory& y) { return x.id < y.id; });
-  }
-  state.edges = std::move(mem_next);
-  state.initialized = true;
-
-  // Rows as intervals v' ∈ [−cap_neg, cap_pos] for a fixed ω; the admissible a closest to a_nom.
-  const double a_nom = p_.k_a * (v_nom - v);
-  const double cap_f = speed_cap(formation_cap());
-  const Vec2 o0 = heading(self.theta);
+ private:
   struct Choice {
     bool ok = false;
     double a = 0.0, omega = 0.0, cost = kInf, lo = 0.0, hi = 0.0, cap_pos = kInf, cap_neg = kInf;
     int bind_pos = -1, bind_neg = -1;
   };
-  auto evaluate = [&](double omega, bool fill) {
-    Choice c;
-    c.omega = omega;
-    c.cap_pos = c.cap_neg = cap_f;
-    const double dth = omega * p_.dt;
-    const double th1 = self.theta + dth;
-    const Vec2 o1 = heading(th1);
+
+  // Step 1 (defined behaviours): non-finite input → brake with ω = 0.
+  bool step1_inputs_finite() {
+    const auto& self = view_.self;
+    bool finite = self.grad.allFinite() && self.hess.allFinite() && std::isfinite(self.v) && std::isfinite(v_nom_) &&
+                  std::isfinite(omega_nom_) && std::isfinite(self.theta);
+    for (const auto& nb : view_.neighbors) {
+      finite = finite && nb.grad.allFinite() && nb.hess.allFinite() && std::isfinite(nb.v) && nb.rel_pos.allFinite() &&
+               std::isfinite(nb.theta);
+    }
+    if (!finite) {
+      res_.nan_input = true;
+      res_.status = QpStatus::kInvalidInput;
+      res_.a = f_.brake_accel(self.v);
+      res_.omega = 0.0;
+      return false;
+    }
+    if (std::abs(self.v) < p_.hold_speed) res_.degenerate_speed = 1;
+    return true;
+  }
+
+  // Step 2: one row set per current neighbour (agnostic rows, or steps 3–4), and the edge memory.
+  void step2_edge_rows() {
+    for (int id : state_.adopted) {  // adopted edges that left the view cannot be protected any more
+      const bool present = std::any_of(view_.neighbors.begin(), view_.neighbors.end(),
+                                       [id](const NeighborMessage& nb) { return nb.id == id; });
+      if (!present) ++res_.adopted_lost;
+    }
+    const std::size_t N = view_.neighbors.size();
+    std::vector<int> adopted_next;
+    adopted_next.reserve(N);
+    std::vector<FlockboxEdgeMemory> mem_next;
+    if (p_.directional) mem_next.reserve(N);
+    rows_.assign(N, EdgeRows{});
+    res_.neighbors.resize(N);
+    res_.min_h = view_.neighbors.empty() ? 0.0 : kInf;
+    const ZcbfParams zp{p_.r, p_.d_r, p_.epsilon};
+    for (std::size_t j = 0; j < N; ++j) {
+      const NeighborMessage& nb = view_.neighbors[j];
+      NeighborSafetyTerms& n = res_.neighbors[j];
+      const ZcbfTerms t = inter_agent_zcbf(view_.self, nb, zp);  // reporting only
+      n.id = nb.id;
+      n.h = t.h;
+      n.lf = t.Lf;
+      n.lg_a = t.Lg_a;
+      n.lg_w = t.Lg_omega;
+      n.zcbf_flag = t.flag;
+      if (t.flag & (kZcbfCoincident | kZcbfMuZero)) ++res_.coincident;
+      res_.min_h = std::min(res_.min_h, t.h);
+      // Direction-agnostic surpluses from shared data only: μ (‖a − b‖ = ‖b − a‖ bitwise) and the speeds.
+      const double mu = (nb.grad - view_.self.grad).norm();
+      const double csum = f_.commitment(view_.self.v) + f_.commitment(nb.v);
+      n.mu = mu;
+      n.sigma_lo = (mu - p_.d_r - p_.band_margin) - p_.lipschitz * csum;
+      n.sigma_up = (p_.r - p_.band_margin - mu) - p_.lipschitz * csum;
+      const bool was = std::binary_search(state_.adopted.begin(), state_.adopted.end(), nb.id);
+      if (!p_.directional) {
+        n.adopted = was || !state_.initialized || n.sigma_up >= 0.0;
+        rows_[j].sym_cap = agnostic_cap(n.adopted ? std::min(n.sigma_lo, n.sigma_up) : n.sigma_lo);
+      } else {
+        const Pair P = pair_with(nb);
+        const FlockboxEdgeMemory* old = memory_of(nb.id);
+        FlockboxEdgeMemory m;
+        m.id = nb.id;
+        step3_lower_band(P, old, n, rows_[j]);
+        m.e_lo = rows_[j].e_own;
+        step4_upper_band(P, old, n, rows_[j], m);
+        mem_next.push_back(m);
+      }
+      if (n.adopted) adopted_next.insert(std::lower_bound(adopted_next.begin(), adopted_next.end(), nb.id), nb.id);
+      else ++res_.tentative;
+    }
+    state_.adopted = std::move(adopted_next);
+    std::sort(mem_next.begin(), mem_next.end(),
+              [](const FlockboxEdgeMemory& x, const FlockboxEdgeMemory& y) { return x.id < y.id; });
+    state_.edges = std::move(mem_next);
+    state_.initialized = true;
+  }
+
+  // Agnostic row g(v') ≤ c_i + σ/(2L). The filter drives σ to exactly 0, so round-off leaves σ slightly
+  // negative: σ ∈ [−tol, 0) counts as 0 (braking stays feasible); δ absorbs the accumulated round-off.
+  double agnostic_cap(double sigma) {
+    const double c_i = f_.commitment(view_.self.v);
+    if (sigma < -tol()) {
+      ++res_.band_edge;
+      return f_.speed_cap(c_i + sigma / (2.0 * p_.lipschitz));
+    }
+    return f_.speed_cap(c_i + std::max(sigma, 0.0) / (2.0 * p_.lipschitz));
+  }
+
+  double tol() const { return std::max(kSigmaTol, p_.roundoff_tol); }
+
+  // The virtual-point disk radius of the rows: R, or ‖y‖ when round-off (≤ tol) put y just outside
+  // (then ‖y‖ must not grow: the lower band's h' ≥ h in that regime, mirrored).
+  double upper_radius(const Vec2& y) const {
+    const double R = p_.r - p_.band_margin;
+    const double ny = y.norm();
+    return ny > R && ny <= R + tol() ? ny : R;
+  }
+
+  const FlockboxEdgeMemory* memory_of(int id) const {
+    auto it = std::lower_bound(state_.edges.begin(), state_.edges.end(), id,
+                               [](const FlockboxEdgeMemory& m, int k) { return m.id < k; });
+    return it != state_.edges.end() && it->id == id ? &*it : nullptr;
+  }
+
+  // Bitwise agreement: the pair in canonical order, with its displacement model (assumption 7).
+  Pair pair_with(const NeighborMessage& nb) {
+    other_ = Kin{nb.grad, nb.hess, nb.v, nb.theta};
+    self_a_ = !canon_less(other_, me_);
+    Pair P;
+    P.a = self_a_ ? &me_ : &other_;
+    P.b = self_a_ ? &other_ : &me_;
+    P.x = P.b->g - P.a->g;
+    P.ca = f_.commitment(P.a->v);
+    P.cb = f_.commitment(P.b->v);
+    const double L = p_.lipschitz;
+    const bool mismatch = p_.affine_gradient && !hess_equal(P.a->M, P.b->M);
+    if (mismatch) ++res_.hessian_mismatch;
+    P.md = (p_.affine_gradient && !mismatch) ? Model{true, 0.0, 0.0}
+                                             : Model{false, 0.5 * (L + p_.curvature_lower), 0.5 * (L - p_.curvature_lower)};
+    return P;
+  }
+
+  // Step 3 (lower band, "a shared half-plane"): the choice of e and the own budget K_i = Q_i + max(h, 0)/2.
+  void step3_lower_band(const Pair& P, const FlockboxEdgeMemory* old, NeighborSafetyTerms& n, EdgeRows& w) {
+    w.md = P.md;
+    if (!P.md.affine) n.cert |= kCertCurvatureModel;
+    // Prefer the fresh x/‖x‖; else rotate the kept normal toward it as far as the certificate stays valid
+    // (bisection). The memory holds e in the agent's own frame (the canonical order can change from step to
+    // step); the two agents' copies are exact negations, so both recover the same canonical e.
+    const double tl = tol();
+    const Vec2 e_kept = old ? (self_a_ ? old->e_lo : Vec2(-old->e_lo)) : Vec2(1.0, 0.0);
+    const double mu_c = P.x.norm();
+    const Vec2 e_fresh = mu_c > 0.0 ? Vec2(P.x / mu_c) : e_kept;
+    Vec2 e = e_fresh;
+    double h = lower_h(p_, P, e);
+    if (old && !(h >= -tl)) {
+      const double h_s = lower_h(p_, P, e_kept);
+      if (h_s >= -tl) {
+        const double phi_s = std::atan2(e_kept.y(), e_kept.x());
+        const double dphi = wrap_angle(std::atan2(e_fresh.y(), e_fresh.x()) - phi_s);
+        double lo = 0.0, hi = 1.0;
+        for (int k = 0; k < kRotateIters; ++k) {
+          const double mid = 0.5 * (lo + hi);
+          if (lower_h(p_, P, heading(phi_s + mid * dphi)) >= -tl) lo = mid;
+          else hi = mid;
+        }
+        e = lo == 0.0 ? e_kept : heading(phi_s + lo * dphi);
+      } else if (h_s > h) {
+        e = e_kept;
+      }
+      if (e != e_fresh) n.cert |= kCertLowerKept;
+    }
+    double qa = 0.0, qb = 0.0;
+    h = lower_h(p_, P, e, &qa, &qb);
+    const double q_self = self_a_ ? qa : qb;
+    n.h_dir = h;
+    w.e_own = self_a_ ? e : Vec2(-e);
+    w.ce = alpha_vec(P.md, view_.self.hess, w.e_own);
+    w.spread = spread(P.md, view_.self.hess);
+    if (h >= -tl) {
+      w.K_lo = q_self + 0.5 * std::max(h, 0.0);
+    } else {  // invariant broken (assumptions violated): no approach at all, separation allowed
+      ++res_.band_edge;
+      w.K_lo = std::max(0.0, q_self + 0.5 * h);
+    }
+  }
+
+  // Step 4 (upper band, "virtual points"): fresh anchoring (shared test, two splits u: y_a = x + u,
+  // ŷ_b = x − u), else the tracked point, else the agnostic row; adoption.
+  void step4_upper_band(const Pair& P, const FlockboxEdgeMemory* old, NeighborSafetyTerms& n, EdgeRows& w,
+                        FlockboxEdgeMemory& m) {
+    const double R = p_.r - p_.band_margin;
+    const Vec2 na = centre(P.md, P.a->M, backup_dir(P.a->v, P.a->theta));
+    const Vec2 nbv = centre(P.md, P.b->M, backup_dir(P.b->v, P.b->theta));
+    const Vec2 splits[2] = {Vec2::Zero(), Vec2(P.ca * na + P.cb * nbv)};
+    int fresh = -1;
+    for (int k = 0; k < 2 && fresh < 0; ++k) {
+      const Vec2& u = splits[k];
+      // Strict (double round-off only): a fresh anchor must satisfy C_i itself, not within the allowance.
+      if (vp_valid(P.x + u, na, P.md.rho, P.ca, R, kSigmaTol) && vp_valid(u - P.x, nbv, P.md.rho, P.cb, R, kSigmaTol))
+        fresh = k;
+    }
+    const std::uint8_t up_prev = old ? old->up : 0;
+    bool anchor = false;
+    Vec2 u_anchor = Vec2::Zero();
+    if (fresh >= 0) {
+      m.up = 1;
+      anchor = true;
+      u_anchor = splits[fresh];
+    } else if (up_prev == 1) {
+      m.up = 1;
+      n.cert |= kCertUpperTracked;
+    } else if (up_prev == 2 || n.sigma_up >= 0.0) {
+      m.up = 2;
+    } else if (!state_.initialized) {  // initial edge outside [., r − δ]: assumption 5 broken
+      m.up = 1;
+      anchor = true;
+    } else {
+      m.up = 0;
+    }
+    if (m.up == 1) {
+      if (anchor) {
+        m.y_anchor = self_a_ ? Vec2(P.x + u_anchor) : Vec2(u_anchor - P.x);
+        m.g_anchor = view_.self.grad;
+      } else {
+        m.y_anchor = old->y_anchor;
+        m.g_anchor = old->g_anchor;
+      }
+      w.y_own = m.y_anchor - 2.0 * (view_.self.grad - m.g_anchor);
+      n.vp_slack = R - w.y_own.norm();
+      if (n.vp_slack < -tol()) ++res_.band_edge;
+    } else if (m.up == 2) {
+      n.cert |= kCertUpperAgnostic;
+      w.sym_cap = agnostic_cap(n.sigma_up);
+    }
+    w.up = m.up;
+    n.adopted = m.up != 0;
+  }
+
+  // One edge's caps on v' > 0 and on −v' (v' < 0) at the turn θ → θ' = θ + ω dt ("Exactness": every row
+  // is an interval in v' once ω is fixed).
+  void edge_caps_at_turn(const EdgeRows& w, double dth, const Vec2& o0, const Vec2& o1, double cap[2]) const {
+    cap[0] = cap[1] = w.sym_cap;
+    if (!p_.directional) return;
     const bool wide = !(std::abs(dth) < std::numbers::pi);
     const double chord = 2.0 * std::abs(std::sin(0.5 * dth));  // conv(arc of headings) ⊂ disk(o(θ'), chord)
-    for (std::size_t j = 0; j < N; ++j) {
-      const EdgeRows& w = rows[j];
-      double cap[2] = {w.sym_cap, w.sym_cap};  // [v' > 0, v' < 0]
-      if (directional) {
-        for (int s = 0; s < 2; ++s) {
-          const double sg = s == 0 ? 1.0 : -1.0;
-          const Vec2 u1 = s == 0 ? o1 : Vec2(-o1);
-          // Lower: this step's approach (any heading on the arc θ → θ', any length ≤ |v'| dt) + new Q.
-          const double ab = alpha(w.md, self.hess, w.e_own, u1);
-          const Vec2 cs = sg * w.ce;
-          const double arc = wide ? cs.norm() : arc_support_fast(cs, o0, o1, dth);
-          const double as = dth == 0.0 ? ab : std::max(ab, arc + w.md.rho);
-          cap[s] = std::min(cap[s], lower_cap(std::max(0.0, as), std::max(0.0, ab), w.K_lo, p_.brake, p_.dt));
-          if (w.up == 1) {
-            // Upper: y − 2(step set + new backup set) inside the disk; the turn widens the step disk.
-            const double rho = w.md.rho + chord * w.spread;
-            const double T = disk_reach(w.y_own, centre(w.md, self.hess, u1), rho, R);
-            cap[s] = std::min(cap[s], speed_cap(T));
-          }
-        }
+    const Mat2& M = view_.self.hess;
+    for (int s = 0; s < 2; ++s) {
+      const double sg = s == 0 ? 1.0 : -1.0;
+      const Vec2 u1 = s == 0 ? o1 : Vec2(-o1);
+      // Lower: this step's approach (any heading on the arc θ → θ', any length ≤ |v'| dt) + new Q.
+      const double ab = alpha(w.md, M, w.e_own, u1);
+      const Vec2 cs = sg * w.ce;
+      const double arc = wide ? cs.norm() : arc_support_fast(cs, o0, o1, dth);
+      const double as = dth == 0.0 ? ab : std::max(ab, arc + w.md.rho);
+      cap[s] = std::min(cap[s], lower_cap(std::max(0.0, as), std::max(0.0, ab), w.K_lo, p_.brake, p_.dt));
+      if (w.up == 1) {
+        // Upper: y − 2(step set + new backup set) inside the disk; the turn widens the step disk.
+        const double rho = w.md.rho + chord * w.spread;
+        const double T = FlockboxFilter::disk_reach(w.y_own, centre(w.md, M, u1), rho, upper_radius(w.y_own));
+        cap[s] = std::min(cap[s], f_.speed_cap(T));
       }
+    }
+  }
+
+  // All rows at one turn rate: the interval v' ∈ [−cap_neg, cap_pos] ∩ box and the admissible a closest to a_nom.
+  Choice rows_at_turn(double omega, bool fill) {
+    Choice c;
+    c.omega = omega;
+    c.cap_pos = c.cap_neg = f_.speed_cap(f_.formation_cap());
+    const double dth = omega * p_.dt;
+    const Vec2 o0 = heading(view_.self.theta);
+    const Vec2 o1 = heading(view_.self.theta + dth);
+    for (std::size_t j = 0; j < rows_.size(); ++j) {
+      double cap[2];
+      edge_caps_at_turn(rows_[j], dth, o0, o1, cap);
       if (fill) {
-        res.neighbors[j].cap_pos = cap[0];
-        res.neighbors[j].cap_neg = cap[1];
+        res_.neighbors[j].cap_pos = cap[0];
+        res_.neighbors[j].cap_neg = cap[1];
       }
       if (cap[0] < c.cap_pos) {
         c.cap_pos = cap[0];
@@ -462,64 +503,95 @@ FilterResult FlockboxFilter::filter(const LocalView& view, double v_nom, double 
         c.bind_neg = static_cast<int>(j);
       }
     }
+    const double v = view_.self.v;
     c.lo = std::max(p_.a_min, (-c.cap_neg - v) / p_.dt);
     c.hi = std::min(p_.a_max, (c.cap_pos - v) / p_.dt);
     if (c.cap_pos < 0.0 || c.cap_neg < 0.0 || c.lo > c.hi) return c;
     c.ok = true;
+    const double a_nom = p_.k_a * (v_nom_ - v);
     c.a = std::clamp(a_nom, c.lo, c.hi);
-    c.cost = (c.a - a_nom) * (c.a - a_nom) + (omega - omega_nom) * (omega - omega_nom);
+    c.cost = (c.a - a_nom) * (c.a - a_nom) + (omega - omega_nom_) * (omega - omega_nom_);
     return c;
-  };
+  }
 
-  const double omega_c = std::clamp(omega_nom, p_.omega_min, p_.omega_max);
-  Choice best = evaluate(omega_c, false);
-  // An edge row (the only ω-dependent rows) clipped a_nom: another ω may do better.
-  const bool edge_clipped = best.ok && ((a_nom > best.hi && best.hi < p_.a_max && best.bind_pos >= 0) ||
-                                        (a_nom < best.lo && best.lo > p_.a_min && best.bind_neg >= 0));
-  if (directional && omega_c != 0.0 && (!best.ok || edge_clipped)) {
-    // The turn enters the rows through θ' = θ + ω dt: try gentler turns down to ω = 0 (for which
-    // braking is always admissible) and keep the cheapest ½‖u − u_nom‖².
-    for (int k = 3; k >= 0; --k) {
-      const Choice c = evaluate(omega_c * (0.25 * k), false);
+  // Step 5 ("The QP"): ω = clamp(ω_nom) first; if an edge row clips a_nom (or nothing is admissible), the
+  // steering search over [ω_min, ω_max] and the gentler turns {¾, ½, ¼, 0}·ω; the least ‖u − u_nom‖² wins.
+  FilterResult step5_choose_command() {
+    const double a_nom = p_.k_a * (v_nom_ - view_.self.v);
+    const double omega_c = std::clamp(omega_nom_, p_.omega_min, p_.omega_max);
+    Choice best = rows_at_turn(omega_c, false);
+    const bool edge_clipped = best.ok && ((a_nom > best.hi && best.hi < p_.a_max && best.bind_pos >= 0) ||
+                                          (a_nom < best.lo && best.lo > p_.a_min && best.bind_neg >= 0));
+    auto consider = [&](double omega) {
+      const Choice c = rows_at_turn(omega, false);
       if (c.ok && (!best.ok || c.cost < best.cost)) best = c;
+    };
+    if (p_.directional && p_.steer_search && (!best.ok || edge_clipped)) {
+      // The rows hold for any ω of the box (θ' enters them exactly): a grid keeps the certificate.
+      const int M = std::max(2, p_.steer_candidates);
+      for (int k = 0; k < M; ++k) consider(p_.omega_min + (p_.omega_max - p_.omega_min) * (static_cast<double>(k) / (M - 1)));
     }
+    if (p_.directional && omega_c != 0.0 && (!best.ok || edge_clipped)) {
+      for (int k = 3; k >= 0; --k) consider(omega_c * (0.25 * k));  // ω = 0 always contains braking
+    }
+    if (!best.ok) return step6_brake();
+    best = rows_at_turn(best.omega, true);
+    res_.a = best.a;
+    res_.omega = best.omega;
+    res_.omega_changed = best.omega != omega_c;
+    report_binding(best, a_nom);
+    return std::move(res_);
   }
-  if (!best.ok) {
-    // Only when an invariant was already violated (assumptions broken) or by round-off at σ ≈ 0:
-    // brake, which is the best available choice for every row at once.
-    evaluate(omega_zero, true);
-    res.infeasible = true;
-    res.status = QpStatus::kInfeasible;
-    res.a = brake_accel(v);
-    res.omega = omega_zero;
-    return res;
-  }
-  best = evaluate(best.omega, true);
-  res.a = best.a;
-  res.omega = best.omega;
-  res.omega_changed = best.omega != omega_c;
-  const double v1 = v + res.a * p_.dt;
-  const bool pos_side = v1 > 0.0 || (v1 == 0.0 && v_nom >= 0.0);
-  for (auto& n : res.neighbors) n.v_cap = pos_side ? n.cap_pos : n.cap_neg;
 
-  const bool clip_hi = a_nom > best.hi && best.hi < p_.a_max;
-  const bool clip_lo = a_nom < best.lo && best.lo > p_.a_min;
-  if (clip_hi || clip_lo) {
-    res.active_rows = 1;
-    const int binding = clip_hi ? best.bind_pos : best.bind_neg;
-    if (binding >= 0) {
-      const double tight = clip_hi ? best.cap_pos : best.cap_neg;
-      res.active_rows = 0;
-      for (auto& n : res.neighbors) {
-        const double cap = clip_hi ? n.cap_pos : n.cap_neg;
-        n.active = cap <= tight * (1.0 + 1e-12) + 1e-15;
-        res.active_rows += n.active ? 1 : 0;
-      }
-      // Lemma lemma:equil: the band, not the input box, holds the agent at v ≈ 0 against its nominal.
-      res.band_conflict = tight <= p_.hold_speed && std::abs(v_nom) > p_.hold_speed;
-    }
+  // Step 6 ("Feasibility"): reached only when an invariant was already violated (assumptions broken):
+  // brake with ω = 0, the best available choice for every row at once.
+  FilterResult step6_brake() {
+    rows_at_turn(0.0, true);
+    res_.infeasible = true;
+    res_.status = QpStatus::kInfeasible;
+    res_.a = f_.brake_accel(view_.self.v);
+    res_.omega = 0.0;
+    return std::move(res_);
   }
-  return res;
+
+  // Diagnostics: the binding rows, and Lemma lemma:equil's conflict (a band row holds the agent at v ≈ 0).
+  void report_binding(const Choice& best, double a_nom) {
+    const double v1 = view_.self.v + res_.a * p_.dt;
+    const bool pos_side = v1 > 0.0 || (v1 == 0.0 && v_nom_ >= 0.0);
+    for (auto& n : res_.neighbors) n.v_cap = pos_side ? n.cap_pos : n.cap_neg;
+    const bool clip_hi = a_nom > best.hi && best.hi < p_.a_max;
+    const bool clip_lo = a_nom < best.lo && best.lo > p_.a_min;
+    if (!clip_hi && !clip_lo) return;
+    res_.active_rows = 1;
+    const int binding = clip_hi ? best.bind_pos : best.bind_neg;
+    if (binding < 0) return;
+    const double tight = clip_hi ? best.cap_pos : best.cap_neg;
+    res_.active_rows = 0;
+    for (auto& n : res_.neighbors) {
+      const double cap = clip_hi ? n.cap_pos : n.cap_neg;
+      n.active = cap <= tight * (1.0 + 1e-12) + 1e-15;
+      res_.active_rows += n.active ? 1 : 0;
+    }
+    res_.band_conflict = tight <= p_.hold_speed && std::abs(v_nom_) > p_.hold_speed;
+  }
+
+  const FlockboxFilter& f_;
+  const SafetyParams& p_;
+  const LocalView& view_;
+  const double v_nom_, omega_nom_;
+  FlockboxFilterState& state_;
+  const Kin me_;
+  Kin other_{};
+  bool self_a_ = true;
+  std::vector<EdgeRows> rows_;
+  FilterResult res_;
+};
+
+}  // namespace
+
+FilterResult FlockboxFilter::filter(const LocalView& view, double v_nom, double omega_nom,
+                                    FlockboxFilterState& state) const {
+  return FilterCall(*this, view, v_nom, omega_nom, state).run();
 }
 
 }  // namespace flockbox

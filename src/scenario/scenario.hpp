@@ -65,6 +65,14 @@ struct SafetySpec {
   bool obstacles = false;    ///< add agent–obstacle ZCBF rows (beyond the paper)
   double obstacle_margin = 0.05;  ///< m
   double sensing_range = 2.0;     ///< m, obstacle sensing range
+  /// flockbox-mode liveness additions (docs/safety.md §Liveness), each on by default; ignored by other filters.
+  struct Liveness {
+    bool band_restoring = true;   ///< followers' nominal pulls edges back from the band ends
+    bool leader_pacing = true;    ///< the leader's nominal speed waits for its neighbours
+    bool deadlock_escape = true;  ///< stuck agents perturb their nominal (right-hand turn)
+    bool steer_search = true;     ///< the filter searches the turn rate over [ω_min, ω_max]
+    bool exact_turn_rate = true;  ///< force mode: the body's angular velocity is set to the commanded ω
+  } liveness;
 };
 
 struct Scenario {

@@ -355,6 +355,16 @@ Scenario load_scenario(const nlohmann::json& doc, const std::string& source) {
       q.obstacles = o->boolean("obstacles", q.obstacles);
       q.obstacle_margin = o->number("obstacle_margin", q.obstacle_margin);
       q.sensing_range = o->number("sensing_range", q.sensing_range);
+      if (auto lv = o->object("liveness")) {
+        auto& l = q.liveness;
+        l.band_restoring = lv->boolean("band_restoring", l.band_restoring);
+        l.leader_pacing = lv->boolean("leader_pacing", l.leader_pacing);
+        l.deadlock_escape = lv->boolean("deadlock_escape", l.deadlock_escape);
+        l.steer_search = lv->boolean("steer_search", l.steer_search);
+        l.exact_turn_rate = lv->boolean("exact_turn_rate", l.exact_turn_rate);
+        lv->finish();
+        o->resolved()["liveness"] = lv->resolved();
+      }
       positive(*o, "epsilon", q.epsilon);
       positive(*o, "alpha_gain", q.alpha_gain);
       if (q.gamma_ref < 0) o->fail("gamma_ref", q.gamma_ref, "must be >= 0");

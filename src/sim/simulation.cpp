@@ -6,6 +6,7 @@
 
 #include "control/implicit_speed.hpp"
 #include "control/leader_law.hpp"
+#include "control/liveness_nominal.hpp"
 #include "control/orientation_based_law.hpp"
 #include "control/orientation_free_law.hpp"
 #include "field/gradient_sensor.hpp"
@@ -21,6 +22,26 @@
 #include "world/world.hpp"
 
 namespace flockbox {
+namespace {
+// flockbox mode's nominal additions, or null when all are off.
+std::unique_ptr<LivenessExtension> make_liveness_extension(const Scenario& s, const SafetyParams& p) {
+  const auto& q = s.safety.liveness;
+  if (!q.band_restoring && !q.leader_pacing && !q.deadlock_escape) return nullptr;
+  LivenessOptions o = DefaultLivenessOptionsDef();
+  o.band_restoring = q.band_restoring;
+  o.leader_pacing = q.leader_pacing;
+  o.deadlock_escape = q.deadlock_escape;
+  return std::make_unique<LivenessExtension>(o, LivenessBand{p.r, p.d_r, p.band_margin, p.dt}, s.n);
+}
+
+void copy_liveness_counters(const LivenessCounters& c, RunStats& st) {
+  st.deadlocks_detected = c.deadlocks_detected;
+  st.deadlocks_resolved = c.deadlocks_resolved;
+  st.escape_steps = c.escape_steps;
+  st.restore_steps = c.restore_steps;
+  st.paced_steps = c.paced_steps;
+}
+}  // namespace
 
 struct Simulation::Impl {
   std::unique_ptr<SignalField> field;
@@ -44,6 +65,7 @@ struct Simulation::Impl {
   std::vector<FlockboxFilterState> flockbox_state;  // (n)
   std::vector<FilterResult> filtered;               // (n)
   std::unique_ptr<ObstacleStage> obstacles;         // safety.obstacles with a filter on
+  std::unique_ptr<LivenessExtension> liveness;      // flockbox mode: the nominal's liveness additions
   ZcbfParams zcbf;
   long qp_sample_stride = 1;
   long qp_sample_counter = 0;
@@ -61,6 +83,7 @@ Simulation::Simulation(const Scenario& scenario) : scenario_(scenario), impl_(st
   wd.restitution = s.restitution;
   wd.torque_gain = s.torque_gain;
   wd.max_force_accel = std::max({10.0, -s.safety.a_min * 1.01, s.safety.a_max * 1.01});
+  wd.exact_turn_rate = s.safety.filter == FilterKind::kFlockbox && s.safety.liveness.exact_turn_rate;
   std::vector<AgentBodyDef> bodies;
   for (const auto& st : s.initial) {
     AgentBodyDef b = DefaultAgentBodyDef();
@@ -83,7 +106,10 @@ Simulation::Simulation(const Scenario& scenario) : scenario_(scenario), impl_(st
   try {
     if (s.safety.filter == FilterKind::kPaper)
       m.paper = std::make_unique<PaperFilter>(p, s.safety.qp == QpBackendChoice::kCgal ? QpBackend::kCgal : QpBackend::kFast);
-    if (s.safety.filter == FilterKind::kFlockbox) m.flockbox = std::make_unique<FlockboxFilter>(p);
+    if (s.safety.filter == FilterKind::kFlockbox) {
+      m.flockbox = std::make_unique<FlockboxFilter>(p);
+      m.liveness = make_liveness_extension(s, p);
+    }
     if (ObstacleStage::wanted(s)) m.obstacles = std::make_unique<ObstacleStage>(s);
   } catch (const std::invalid_argument& e) {
     throw ScenarioError(s.source_file + ": safety: " + e.what());
@@ -257,6 +283,10 @@ void Simulation::nominal() {
     }
   } else {
     for (int i = 0; i < s.n; ++i) m.nominal[i] = law(i, LocalView{m.selves[i], m.msgs[i]});
+    if (m.liveness) {
+      for (int i = 0; i < s.n; ++i) m.nominal[i] = m.liveness->apply(i, LocalView{m.selves[i], m.msgs[i]}, m.nominal[i]);
+      copy_liveness_counters(m.liveness->counters(), stats_);
+    }
     data_.fixed_point_iters = 0;
     data_.fixed_point_residual = 0.0;
   }
@@ -317,6 +347,7 @@ void Simulation::filter() {
       stats_.infeasible += fr.infeasible ? 1 : 0;
       stats_.band_conflict += fr.band_conflict ? 1 : 0;
       stats_.tentative_edge_steps += fr.tentative;
+      stats_.steer_changed += fr.omega_changed ? 1 : 0;
       if (a.a_cmd < s.safety.a_min - 1e-12 || a.a_cmd > s.safety.a_max + 1e-12 ||
           a.omega_cmd < s.safety.omega_min - 1e-12 || a.omega_cmd > s.safety.omega_max + 1e-12)
         ++stats_.box_violations;

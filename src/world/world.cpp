@@ -195,6 +195,12 @@ void World::command_force(int i, double a, double omega_target, double dt) {
   b->ApplyForceToCenter(to_b2(m * acc * heading(theta)), true);
   impl_->pending_accel[static_cast<std::size_t>(i)] = acc;
 
+  if (d.exact_turn_rate) {
+    // An ideal rate loop: the heading after the step is exactly θ + ω dt, as the flockbox filter's
+    // step model assumes (a torque lag would turn the body along a different arc than certified).
+    b->SetAngularVelocity(static_cast<float>(omega_target));
+    return;
+  }
   const double alpha = std::clamp((omega_target - b->GetAngularVelocity()) / dt * std::min(1.0, d.torque_gain * dt),
                                   -d.max_angular_accel, d.max_angular_accel);
   b->ApplyTorque(static_cast<float>(inertia * alpha), true);

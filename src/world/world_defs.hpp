@@ -60,6 +60,7 @@ struct WorldDef {
   double torque_gain = 100.0;     ///< 1/s, > 0, force mode ω tracking; k·dt ≥ 1 is deadbeat (typ 10–1000)
   double max_force_accel = 10.0;  ///< m/s², > 0, |a| is clamped to this in force mode (typ 1–20)
   double max_angular_accel = 1000.0;  ///< rad/s², > 0, |τ/I| is clamped to this in force mode
+  bool exact_turn_rate = false;   ///< force mode: set the angular velocity to ω_target (no torque lag)
 };
 WorldDef DefaultWorldDef();
 

@@ -1,0 +1,145 @@
+#include "control/liveness_nominal.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+
+namespace flockbox {
+
+LivenessOptions DefaultLivenessOptionsDef() { return LivenessOptions{}; }
+
+void validate(const LivenessOptions& o) {
+  std::ostringstream os;
+  auto need = [&](bool ok, const char* name, double value, const char* rule) {
+    if (!ok) os << name << "=" << value << " " << rule << "; ";
+  };
+  need(o.zone > 0.0 && o.zone < 0.5, "zone", o.zone, "must be in (0, 0.5)");
+  need(o.restore_gain >= 0.0 && std::isfinite(o.restore_gain), "restore_gain", o.restore_gain, "must be >= 0");
+  need(o.leader_priority >= 1.0 && std::isfinite(o.leader_priority), "leader_priority", o.leader_priority, "must be >= 1");
+  need(o.lookahead > 0.0 && std::isfinite(o.lookahead), "lookahead", o.lookahead, "must be > 0");
+  need(o.pace_gain > 0.0 && std::isfinite(o.pace_gain), "pace_gain", o.pace_gain, "must be > 0");
+  need(o.pace_margin >= 0.0 && o.pace_margin < 0.5, "pace_margin", o.pace_margin, "must be in [0, 0.5)");
+  need(o.want_speed > o.stuck_speed, "want_speed", o.want_speed, "must be > stuck_speed");
+  need(o.stuck_speed > 0.0, "stuck_speed", o.stuck_speed, "must be > 0");
+  need(o.detect_time > 0.0, "detect_time", o.detect_time, "must be > 0");
+  need(o.escape_time > 0.0, "escape_time", o.escape_time, "must be > 0");
+  need(o.escape_turn >= 0.0 && std::isfinite(o.escape_turn), "escape_turn", o.escape_turn, "must be >= 0");
+  need(o.resolve_time > 0.0, "resolve_time", o.resolve_time, "must be > 0");
+  if (!os.str().empty()) throw std::invalid_argument("liveness: " + os.str());
+}
+
+double smoothstep01(double s) {
+  if (!(s > 0.0)) return 0.0;
+  if (s >= 1.0) return 1.0;
+  return s * s * (3.0 - 2.0 * s);
+}
+
+namespace {
+
+// Desired ∇J-velocity of agent i from its edges near the band ends (zero in the band's interior).
+Vec2 band_restoring_rate(const LocalView& view, const LivenessOptions& opt, const LivenessBand& band) {
+  const double W = band.r - band.d_r;
+  const double width = opt.zone * W;
+  const double up_on = band.r - band.delta - width;
+  const double lo_on = band.d_r + band.delta + width;
+  const bool follower = !view.self.is_leader;
+  Vec2 rate = Vec2::Zero();
+  for (const NeighborMessage& nb : view.neighbors) {
+    const Vec2 x = nb.grad - view.self.grad;
+    const double mu = x.norm();
+    if (follower) {
+      const double pri = nb.is_leader ? opt.leader_priority : 1.0;
+      rate += opt.restore_gain * smoothstep01((mu - up_on) / width) * pri * x;
+    }
+    if (mu > 0.0) rate -= opt.restore_gain * smoothstep01((lo_on - mu) / width) * W * (x / mu);
+  }
+  return rate;
+}
+
+// The leader's speed cap: every edge's μ grows at most at k_p (μ_pace − μ) (neighbour's motion included).
+double leader_pace_cap(const LocalView& view, double v, const LivenessOptions& opt, const LivenessBand& band) {
+  const Vec2 u = v < 0.0 ? Vec2(-heading(view.self.theta)) : heading(view.self.theta);
+  const Vec2 gl = view.self.hess * u;  // ∇J_L-velocity per unit speed
+  const double mu_pace = band.r - band.delta - opt.pace_margin * (band.r - band.d_r);
+  double cap = std::numeric_limits<double>::infinity();
+  for (const NeighborMessage& nb : view.neighbors) {
+    const Vec2 x = nb.grad - view.self.grad;
+    const double mu = x.norm();
+    if (!(mu > 0.0)) continue;
+    const Vec2 xh = x / mu;
+    const double stretch = -xh.dot(gl);  // dμ/dt per unit leader speed
+    if (!(stretch > 0.0)) continue;
+    const double other = xh.dot(nb.hess * heading(nb.theta) * nb.v);  // dμ/dt from the neighbour's motion
+    cap = std::min(cap, std::max(0.0, (opt.pace_gain * (mu_pace - mu) - other) / stretch));
+  }
+  return cap;
+}
+
+}  // namespace
+
+NominalCommand liveness_nominal(const LocalView& view, const NominalCommand& base, const LivenessOptions& opt,
+                                const LivenessBand& band, LivenessAgentState& state, LivenessCounters& counters) {
+  NominalCommand c = base;
+  if (base.invalid_input) return c;
+  const OwnMeasurement& s = view.self;
+  if (opt.band_restoring && !view.neighbors.empty()) {
+    const Vec2 rate = band_restoring_rate(view, opt, band);
+    const double det = s.hess.determinant();
+    if (rate.squaredNorm() > 0.0 && std::abs(det) > 1e-14 * s.hess.squaredNorm()) {
+      const Vec2 q = s.hess.inverse() * rate;  // Δ∇J_i = ∇²J_i Δp_i
+      if (q.allFinite()) {
+        c.v += heading(s.theta).dot(q);
+        c.omega += -heading_perp_cw(s.theta).dot(q) / opt.lookahead;
+        ++counters.restore_steps;
+      }
+    }
+  }
+  if (opt.leader_pacing && s.is_leader && c.v != 0.0) {
+    const double cap = leader_pace_cap(view, c.v, opt, band);
+    if (std::abs(c.v) > cap) {
+      c.v = std::copysign(cap, c.v);
+      ++counters.paced_steps;
+    }
+  }
+  if (opt.deadlock_escape) {
+    const bool want = std::abs(c.v) >= opt.want_speed;
+    const bool stuck = std::abs(s.v) <= opt.stuck_speed;
+    if (state.pending) {
+      state.moving = stuck ? 0.0 : state.moving + band.dt;
+      if (state.moving >= opt.resolve_time || !want) {
+        state.pending = false;
+        ++counters.deadlocks_resolved;
+      }
+    }
+    state.blocked = (want && stuck && state.escape <= 0.0) ? state.blocked + band.dt : 0.0;
+    if (state.blocked >= opt.detect_time) {
+      ++counters.deadlocks_detected;
+      state.pending = true;
+      state.moving = 0.0;
+      state.blocked = 0.0;
+      state.escape = opt.escape_time;
+    }
+    if (state.escape > 0.0) {
+      state.escape -= band.dt;
+      c.omega = -opt.escape_turn;  // every agent turns right: a consistent perturbation
+      ++counters.escape_steps;
+    }
+  }
+  return c;
+}
+
+LivenessExtension::LivenessExtension(const LivenessOptions& options, const LivenessBand& band, int n)
+    : opt_(options), band_(band) {
+  validate(opt_);
+  if (n < 0) throw std::invalid_argument("LivenessExtension: n = " + std::to_string(n) + " < 0");
+  states_.resize(static_cast<std::size_t>(n));
+}
+
+NominalCommand LivenessExtension::apply(int agent, const LocalView& view, const NominalCommand& base) {
+  return liveness_nominal(view, base, opt_, band_, states_.at(static_cast<std::size_t>(agent)), counters_);
+}
+
+}  // namespace flockbox

@@ -1,0 +1,97 @@
+#pragma once
+// flockbox-mode extensions of the nominal laws (docs/safety.md §Liveness). They only change u_nom:
+// the flockbox filter certifies any nominal, so none of them can break the band; they make the
+// filtered motion live. Each is a named option (LivenessOptions), on by default in flockbox mode.
+//
+//   band_restoring   edge near the upper band, follower i: desired ∇J-velocity k_r w_up(μ) π_j x_ij
+//                    (x_ij = ∇J_j − ∇J_i, π_j = leader_priority for the leader's edge, else 1); edge near
+//                    the lower band, any agent: k_r w_lo(μ) (r − d_r) (−x_ij/μ). Planar velocity
+//                    q = (∇²J_i)⁻¹ Σ (Δ∇J_i = ∇²J_i Δp_i), mapped like the orientation-free law:
+//                    v += ⟨o, q⟩, ω += −⟨o⊥, q⟩/lookahead. w_up, w_lo are smoothsteps that are 0 outside
+//                    the outer `zone` fraction of the band, so in its interior the paper's law (and its
+//                    ė = −K_f e) is untouched.
+//   leader_pacing    the leader caps its nominal speed so that each edge's gradient distance grows at most
+//                    at k_p (μ_pace − μ) (μ_pace = r − δ − pace_margin (r − d_r)), using the neighbour's
+//                    broadcast (∇²J_j, θ_j, v_j) for its own ∇J-velocity: it waits for the followers.
+//   deadlock_escape  nominal speed ≥ want_speed while the measured speed stays ≤ stuck_speed for
+//                    detect_time: a deadlock (counted); for escape_time the agent adds a right-hand turn
+//                    bias escape_turn (rad/s, clockwise) and a right-hand sidestep to its nominal
+//                    (Wang–Ames–Egerstedt perturbation; consistent rule: all agents turn right).
+//                    Resolved (counted) when the speed then stays above stuck_speed for resolve_time or the
+//                    nominal no longer asks to move.
+#include <vector>
+
+#include "control/local_view.hpp"
+
+namespace flockbox {
+
+struct LivenessOptions {
+  bool band_restoring = true;
+  bool leader_pacing = true;
+  bool deadlock_escape = true;
+  // band_restoring
+  double zone = 0.25;            ///< fraction of r − d_r at each end of the band where the terms act (0, 0.5)
+  double restore_gain = 4.0;     ///< k_r (1/s)
+  double leader_priority = 2.0;  ///< π for a follower's edge to the leader (≥ 1)
+  double lookahead = 0.2;        ///< m: planar velocity q → ω = −⟨o⊥, q⟩/lookahead
+  // leader_pacing
+  double pace_gain = 2.0;        ///< k_p (1/s)
+  double pace_margin = 0.05;     ///< μ_pace = r − δ − pace_margin (r − d_r)
+  // deadlock_escape
+  double want_speed = 0.05;      ///< m/s
+  double stuck_speed = 0.02;     ///< m/s
+  double detect_time = 1.0;      ///< s
+  double escape_time = 1.5;      ///< s
+  double escape_turn = 1.0;      ///< rad/s (clockwise)
+  double resolve_time = 0.5;     ///< s
+};
+LivenessOptions DefaultLivenessOptionsDef();
+
+/// The band the filter keeps (for the zones) and the step.
+struct LivenessBand {
+  double r = 1.0, d_r = 0.2, delta = 0.0;  ///< gradient units
+  double dt = 0.01;                         ///< s
+};
+
+struct LivenessAgentState {
+  double blocked = 0.0;  ///< s with want and stuck
+  double escape = 0.0;   ///< s of escape left
+  double moving = 0.0;   ///< s moving since the last detection
+  bool pending = false;  ///< detected, not yet resolved
+};
+
+struct LivenessCounters {
+  long deadlocks_detected = 0;
+  long deadlocks_resolved = 0;
+  long escape_steps = 0;   ///< agent-steps with the escape bias on
+  long restore_steps = 0;  ///< agent-steps with a band_restoring term ≠ 0
+  long paced_steps = 0;    ///< leader steps with the pacing cap binding
+};
+
+/// Validates the options; throws std::invalid_argument naming the field and the value.
+void validate(const LivenessOptions& o);
+
+/// Extends one agent's nominal command (local data only: its view and its own memory).
+NominalCommand liveness_nominal(const LocalView& view, const NominalCommand& base, const LivenessOptions& opt,
+                                const LivenessBand& band, LivenessAgentState& state, LivenessCounters& counters);
+
+/// One flock's extension: options, band, per-agent memory and counters (the simulation's one hook).
+class LivenessExtension {
+ public:
+  /// Throws std::invalid_argument (validate) for bad options or n < 0.
+  LivenessExtension(const LivenessOptions& options, const LivenessBand& band, int n);
+  NominalCommand apply(int agent, const LocalView& view, const NominalCommand& base);
+  const LivenessCounters& counters() const { return counters_; }
+  const LivenessOptions& options() const { return opt_; }
+
+ private:
+  LivenessOptions opt_;
+  LivenessBand band_;
+  std::vector<LivenessAgentState> states_;
+  LivenessCounters counters_;
+};
+
+/// w(s) = 3s² − 2s³ on [0, 1], 0 below, 1 above.
+double smoothstep01(double s);
+
+}  // namespace flockbox
