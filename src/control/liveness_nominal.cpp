@@ -17,6 +17,7 @@ void validate(const LivenessOptions& o) {
     if (!ok) os << name << "=" << value << " " << rule << "; ";
   };
   need(o.zone > 0.0 && o.zone < 0.5, "zone", o.zone, "must be in (0, 0.5)");
+  need(o.zone_lower > 0.0 && o.zone_lower <= 1.0, "zone_lower", o.zone_lower, "must be in (0, 1]");
   need(o.restore_gain >= 0.0 && std::isfinite(o.restore_gain), "restore_gain", o.restore_gain, "must be >= 0");
   need(o.leader_priority >= 1.0 && std::isfinite(o.leader_priority), "leader_priority", o.leader_priority, "must be >= 1");
   need(o.lookahead > 0.0 && std::isfinite(o.lookahead), "lookahead", o.lookahead, "must be > 0");
@@ -43,8 +44,9 @@ namespace {
 Vec2 band_restoring_rate(const LocalView& view, const LivenessOptions& opt, const LivenessBand& band) {
   const double W = band.r - band.d_r;
   const double width = opt.zone * W;
+  const double width_lo = std::min(opt.zone_lower * band.d_r, 0.5 * W);
   const double up_on = band.r - band.delta - width;
-  const double lo_on = band.d_r + band.delta + width;
+  const double lo_on = band.d_r + band.delta + width_lo;
   const bool follower = !view.self.is_leader;
   Vec2 rate = Vec2::Zero();
   for (const NeighborMessage& nb : view.neighbors) {
@@ -54,7 +56,7 @@ Vec2 band_restoring_rate(const LocalView& view, const LivenessOptions& opt, cons
       const double pri = nb.is_leader ? opt.leader_priority : 1.0;
       rate += opt.restore_gain * smoothstep01((mu - up_on) / width) * pri * x;
     }
-    if (mu > 0.0) rate -= opt.restore_gain * smoothstep01((lo_on - mu) / width) * W * (x / mu);
+    if (mu > 0.0) rate -= opt.restore_gain * smoothstep01((lo_on - mu) / width_lo) * W * (x / mu);
   }
   return rate;
 }

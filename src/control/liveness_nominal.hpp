@@ -8,8 +8,8 @@
 //                    the lower band, any agent: k_r w_lo(μ) (r − d_r) (−x_ij/μ). Planar velocity
 //                    q = (∇²J_i)⁻¹ Σ (Δ∇J_i = ∇²J_i Δp_i), mapped like the orientation-free law:
 //                    v += ⟨o, q⟩, ω += −⟨o⊥, q⟩/lookahead. w_up, w_lo are smoothsteps that are 0 outside
-//                    the outer `zone` fraction of the band, so in its interior the paper's law (and its
-//                    ė = −K_f e) is untouched.
+//                    the outer `zone` fraction of the band (upper end) and beyond zone_lower·d_r from
+//                    d_r + δ (lower end), so in the interior the paper's law (and its ė = −K_f e) is untouched.
 //   leader_pacing    the leader caps its nominal speed so that each edge's gradient distance grows at most
 //                    at k_p (μ_pace − μ) (μ_pace = r − δ − pace_margin (r − d_r)), using the neighbour's
 //                    broadcast (∇²J_j, θ_j, v_j) for its own ∇J-velocity: it waits for the followers.
@@ -30,7 +30,8 @@ struct LivenessOptions {
   bool leader_pacing = true;
   bool deadlock_escape = true;
   // band_restoring
-  double zone = 0.25;            ///< fraction of r − d_r at each end of the band where the terms act (0, 0.5)
+  double zone = 0.25;            ///< upper end: the terms act in the outer zone·(r − d_r) of the band, (0, 0.5)
+  double zone_lower = 0.25;      ///< lower end: within zone_lower·d_r of d_r + δ (0, 1]: away from the flock's spacing
   double restore_gain = 4.0;     ///< k_r (1/s)
   double leader_priority = 2.0;  ///< π for a follower's edge to the leader (≥ 1)
   double lookahead = 0.2;        ///< m: planar velocity q → ω = −⟨o⊥, q⟩/lookahead

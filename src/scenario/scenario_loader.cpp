@@ -362,6 +362,7 @@ Scenario load_scenario(const nlohmann::json& doc, const std::string& source) {
         l.deadlock_escape = lv->boolean("deadlock_escape", l.deadlock_escape);
         l.steer_search = lv->boolean("steer_search", l.steer_search);
         l.exact_turn_rate = lv->boolean("exact_turn_rate", l.exact_turn_rate);
+        l.roundoff_allowance = lv->boolean("roundoff_allowance", l.roundoff_allowance);
         lv->finish();
         o->resolved()["liveness"] = lv->resolved();
       }

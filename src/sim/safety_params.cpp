@@ -31,7 +31,7 @@ SafetyParams safety_params_of(const Scenario& s, double lipschitz, double curvat
   p.band_margin = q.margin > 0 ? q.margin : 1e-3 * (s.r - q.d_r);
   // Box2D stores positions in float32: sliding along a margin, per-step rounding (~1e-7 m) random-walks
   // the certificates by ~1e-5 gradient units. Treated as 0 up to 10 % of δ (docs/safety.md §Floating point).
-  p.roundoff_tol = 0.1 * p.band_margin;
+  p.roundoff_tol = q.liveness.roundoff_allowance ? 0.1 * p.band_margin : 0.0;
   return p;
 }
 
