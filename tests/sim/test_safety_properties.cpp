@@ -403,7 +403,9 @@ TEST(SafetyProperties, DeterminismDefaultScenarioTraceHashIsPinned) {
   // Pinned on this machine's Release build (Box2D determinism style): a change in the physics, the
   // laws, the filter or the trace format moves it; re-pin deliberately, with the reason.
   // The default scenario runs the flockbox filter, which is under revision: expect to re-pin then.
-  EXPECT_EQ(ha, "450682bad86d1a5e");
+  // Re-pinned for the flockbox liveness additions (safety.liveness, docs/safety.md), all on by default;
+  // with every one of them off the old pin 450682bad86d1a5e is reproduced bit for bit.
+  EXPECT_EQ(ha, "f1668d34c46c3250");
 }
 
 }  // namespace

@@ -195,6 +195,33 @@ TEST(WorldForce, AccelerationIsClampedToMaxForceAccel) {
   EXPECT_NEAR(w.agent(0).v, -0.2, 1e-5);
 }
 
+// flockbox mode (WorldDef::exact_turn_rate): the heading after the step is θ + ω dt whatever the torque
+// gain, as the filter's step model assumes; the default (torque tracking) lags with k·dt < 1.
+TEST(WorldForce, ExactTurnRateGivesTheCommandedHeading) {
+  const double dt = 0.01;
+  Rng rng(21);
+  WorldDef d = world_def(ActuationMode::kForce);
+  d.torque_gain = 50.0;  // k·dt = 0.5: first-order lag without the option
+  d.exact_turn_rate = true;
+  WorldDef lag = d;
+  lag.exact_turn_rate = false;
+  World w = make_world(d, {agent_at({0, 0}, 0.0)});
+  World l = make_world(lag, {agent_at({0, 0}, 0.0)});
+  double worst = 0.0, worst_lag = 0.0;
+  for (int k = 0; k < 200; ++k) {
+    const double omega = rng.uniform(-3.0, 3.0), a = rng.uniform(-2.0, 2.0);
+    const double th = w.agent(0).theta, th_l = l.agent(0).theta;
+    w.command_force(0, a, omega, dt);
+    l.command_force(0, a, omega, dt);
+    w.step(dt);
+    l.step(dt);
+    worst = std::max(worst, std::abs(wrap_angle(w.agent(0).theta - (th + omega * dt))));
+    worst_lag = std::max(worst_lag, std::abs(wrap_angle(l.agent(0).theta - (th_l + omega * dt))));
+  }
+  EXPECT_LT(worst, 1e-6);      // float32 angle
+  EXPECT_GT(worst_lag, 1e-3);  // the cause of the force-mode certificate failures (docs/safety.md)
+}
+
 TEST(WorldForce, OmegaTracksTargetDeadbeatAndFirstOrder) {
   const double dt = 0.01, target = 1.7;
   WorldDef d = world_def(ActuationMode::kForce);
