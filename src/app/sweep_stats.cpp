@@ -78,6 +78,18 @@ void fill_metrics(RunRecord& r, const json& s) {
   r.steps = int_or(s, "/steps", 0);
   r.wall_seconds = num_or(s, "/wall_seconds", 0.0);
   r.success = r.reached && !r.collided && r.connected;
+  // The mission (sim/mission.hpp) is the one definition of success when the summary has it.
+  if (const json* m = at(s, "/mission"); m && m->is_object()) {
+    r.mission = *m;
+    r.success = bool_or(*m, "/success", false);
+    r.reached = bool_or(*m, "/reached", false);
+    r.mission["agent_agent_contacts"] = r.agent_agent_contacts;
+    r.mission["agent_obstacle_contacts"] = r.agent_obstacle_contacts;
+    r.mission["steps_mu_below_d_r"] = int_or(s, "/graph/steps_mu_below_d_r", 0);
+    r.mission["steps_disconnected"] = int_or(s, "/graph/steps_disconnected", 0);
+    r.mission["initial_edges"] = int_or(s, "/graph/initial_edges", 0);
+    if (const json* b = at(s, "/graph/band_exits")) r.mission["band_exits"] = *b;
+  }
 }
 
 json record_to_json(const RunRecord& r, const SweepSpec& spec) {
@@ -93,6 +105,7 @@ json record_to_json(const RunRecord& r, const SweepSpec& spec) {
             {"status", r.ok ? "ok" : "failed"},
             {"error", r.error},
             {"wall_seconds", r.wall_seconds}};
+  if (!r.ok) j["failure"] = r.failure;
   if (r.ok)
     j["metrics"] = {{"reached", r.reached},
                     {"time_to_source", num_json(r.time_to_source)},
@@ -106,6 +119,7 @@ json record_to_json(const RunRecord& r, const SweepSpec& spec) {
                     {"min_h", num_json(r.min_h)},
                     {"steps", r.steps},
                     {"success", r.success}};
+  if (r.ok && !r.mission.is_null()) j["mission"] = r.mission;
   return j;
 }
 
@@ -120,6 +134,7 @@ RunRecord record_from_json(const json& j) {
     for (const auto& v : j.at("axis_values")) r.axis_values.push_back(v);
     r.ok = j.at("status").get<std::string>() == "ok";
     r.error = j.value("error", "");
+    r.failure = r.ok ? std::string() : j.value("failure", std::string(kFailureCrash));
     r.wall_seconds = j.value("wall_seconds", 0.0);
   } catch (const json::exception& e) {
     throw std::runtime_error(std::string("result.json: malformed record: ") + e.what());
@@ -138,6 +153,7 @@ RunRecord record_from_json(const json& j) {
     r.min_h = num_or(m, "/min_h", std::nan(""));
     r.steps = int_or(m, "/steps", 0);
     r.success = bool_or(m, "/success", false);
+    if (j.contains("mission")) r.mission = j["mission"];
   }
   return r;
 }
@@ -201,7 +217,7 @@ void col(std::string& out, const std::string& field) {
 std::string results_csv(const SweepSpec& spec, const std::vector<RunRecord>& records) {
   std::string out = "run,cell";
   for (const auto& a : spec.axes) col(out, csv_field(a.name));
-  out.append(",seed,status,error,success,reached,time_to_source,collided,agent_agent_contacts,agent_obstacle_contacts,"
+  out.append(",seed,status,failure,error,success,reached,time_to_source,collided,agent_agent_contacts,agent_obstacle_contacts,"
              "stayed_connected,deadlock,final_distance,min_surface_gap,min_h,steps\n");
   for (const RunRecord& r : records) {
     out.append(fmt(r.run));
@@ -210,6 +226,7 @@ std::string results_csv(const SweepSpec& spec, const std::vector<RunRecord>& rec
       col(out, csv_field(k < r.axis_values.size() ? format_axis_value(r.axis_values[k]) : std::string()));
     col(out, std::to_string(r.seed));
     col(out, r.ok ? "ok" : "failed");
+    col(out, r.ok ? std::string() : csv_field(r.failure));
     col(out, csv_field(r.error));
     if (r.ok) {
       for (long v : {static_cast<long>(r.success), static_cast<long>(r.reached)}) col(out, fmt(v));

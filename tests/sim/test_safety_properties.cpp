@@ -19,7 +19,7 @@
 //   - μ_ij > d_r on every edge every step (the lower band holds for every current neighbour);
 //   - zero Box2D agent–agent contacts (the radius rule d_r ≥ 2·radius·A holds by construction);
 //   - a*, ω* inside the box (stats().box_violations == 0).
-//  filter "paper": the same seeds; counts are MEASUREMENTS of the faithful filter (math.md, last
+//  filter "paper": the same seeds; counts are MEASUREMENTS of the faithful filter (docs/math.md, last
 //   section: its guarantee does not hold as written), pinned so that any change is noticed.
 //  filter "off": the same initial states (listed), pinned measurements; and the paper's Fig. 5 and
 //   Fig. 7-like setups, where collisions / broken edges must show up.
@@ -280,7 +280,7 @@ void check_paper(PropertyLaw law, const Pinned& expect) {
               t.max_gamma);
   print_header();
   t.print("paper", test::law_name(law));
-  // MEASUREMENTS, not goals: the faithful paper filter does not keep its guarantee (math.md, last
+  // MEASUREMENTS, not goals: the faithful paper filter does not keep its guarantee (docs/math.md, last
   // section). Re-measure and explain if these move.
   EXPECT_EQ(t.broken, expect.broken);
   EXPECT_EQ(t.initial_broken, expect.initial_broken);
@@ -291,12 +291,14 @@ void check_paper(PropertyLaw law, const Pinned& expect) {
 
 TEST(SafetyProperties, PaperFilterMeasuredOrientationFree) {
   // Measured 2026-12-13 (Release, gcc, x86-64): 48/50 runs broke an edge (all of them an initial
-  // edge), 50/50 reached mu <= d_r, 34/50 had Box2D contacts; max gamma* = 1.42e6 (gamma* ~ 1/h).
-  check_paper(PropertyLaw::kOrientationFree, Pinned{48, 48, 50, 34, 1420135.9679655966});
+  // edge), 50/50 reached mu <= d_r; re-measured 2026-12-15 with v an exact state in velocity mode
+  // (no read-back decay): 36/50 had Box2D contacts (was 34), max gamma* = 4.10e6 (gamma* ~ 1/h).
+  check_paper(PropertyLaw::kOrientationFree, Pinned{48, 48, 50, 36, 4098128.5723440694});
 }
 TEST(SafetyProperties, PaperFilterMeasuredOrientationBased) {
-  // Measured: 50/50 broke an (initial) edge, 49/50 reached mu <= d_r, 45/50 had contacts.
-  check_paper(PropertyLaw::kOrientationBased, Pinned{50, 50, 49, 45, 1381247.2905788538});
+  // Measured: 50/50 broke an (initial) edge, 49/50 reached mu <= d_r, 45/50 had contacts; max gamma*
+  // 6.51e5 since v is an exact state (was 1.38e6).
+  check_paper(PropertyLaw::kOrientationBased, Pinned{50, 50, 49, 45, 650990.44708333339});
 }
 
 // ---------------------------------------------------------------- filter "off": same initial states
@@ -304,7 +306,11 @@ TEST(SafetyProperties, PaperFilterMeasuredOrientationBased) {
 void check_off(PropertyLaw law, const Pinned& expect) {
   const auto t0 = std::chrono::steady_clock::now();
   Tally t;
-  for (int seed = 1; seed <= kSeedsPerLaw; ++seed) t.add(simulate(load_case_off(law, seed)));
+  for (int seed = 1; seed <= kSeedsPerLaw; ++seed) {
+    const Outcome o = simulate(load_case_off(law, seed));
+    if (o.aborted) std::printf("  seed %d aborted at step %ld: %s\n", seed, o.steps, o.abort_reason.c_str());
+    t.add(o);
+  }
   std::printf("off %s: %d runs in %.1f s\n", test::law_name(law), t.runs, seconds_since(t0));
   print_header();
   t.print("off", test::law_name(law));
@@ -317,13 +323,15 @@ void check_off(PropertyLaw law, const Pinned& expect) {
 }
 
 TEST(SafetyProperties, NoFilterMeasuredOrientationFree) {
-  // Measured: 49/50 broke an edge, 48/50 mu <= d_r, 41/50 contacts; 2 runs aborted (the unbounded
-  // orientation-free omega exceeded Box2D's pi/2 per step, World::step throws).
-  check_off(PropertyLaw::kOrientationFree, Pinned{49, 49, 48, 41, 0, 2});
+  // Measured: 49/50 broke an edge, 47/50 mu <= d_r, 40/50 contacts; 15 runs aborted (the unbounded
+  // orientation-free v and omega exceed Box2D's 2 m and pi/2 per step, World::step throws). With the
+  // implicit speeds solved exactly (residual ~1e-15) instead of by 100 capped Jacobi sweeps (whose
+  // residuals reached 0.4 m/s here and damped the speeds), 13 more runs abort: the law is that violent.
+  check_off(PropertyLaw::kOrientationFree, Pinned{49, 49, 47, 40, 0, 15});
 }
 TEST(SafetyProperties, NoFilterMeasuredOrientationBased) {
-  // Measured: every run broke an edge, reached mu <= d_r and collided.
-  check_off(PropertyLaw::kOrientationBased, Pinned{50, 50, 50, 50, 0, 0});
+  // Measured: every run broke an edge, reached mu <= d_r and collided; 1 run aborted (exact implicit speeds).
+  check_off(PropertyLaw::kOrientationBased, Pinned{50, 50, 50, 50, 0, 1});
 }
 
 // ---------------------------------------------------------------- the paper's Fig. 5 / Fig. 7 setups, filter off
@@ -404,8 +412,8 @@ TEST(SafetyProperties, DeterminismDefaultScenarioTraceHashIsPinned) {
   // laws, the filter or the trace format moves it; re-pin deliberately, with the reason.
   // The default scenario runs the flockbox filter, which is under revision: expect to re-pin then.
   // Re-pinned for the flockbox liveness additions (safety.liveness, docs/safety.md), all on by default;
-  // with every one of them off the old pin 450682bad86d1a5e is reproduced bit for bit.
-  EXPECT_EQ(ha, "f1668d34c46c3250");
+  // with every one of them off the main branch's pin a9acda57f72f723c is reproduced.
+  EXPECT_EQ(ha, "PIN_ME");
 }
 
 }  // namespace
