@@ -359,7 +359,11 @@ Scenario load_scenario(const nlohmann::json& doc, const std::string& source) {
       q.obstacles = o->boolean("obstacles", q.obstacles);
       q.obstacle_margin = o->number("obstacle_margin", q.obstacle_margin);
       q.sensing_range = o->number("sensing_range", q.sensing_range);
-      if (auto lv = o->object("liveness")) {
+      {  // flockbox liveness additions: always resolved (defaults listed by `flockbox keys`)
+        static const nlohmann::json kNone = nlohmann::json::object();
+        auto given = o->object("liveness");
+        JsonReader absent(kNone, o->key_path("liveness"), o->file());
+        JsonReader* lv = given ? &*given : &absent;
         auto& l = q.liveness;
         l.band_restoring = lv->boolean("band_restoring", l.band_restoring);
         l.leader_pacing = lv->boolean("leader_pacing", l.leader_pacing);
