@@ -39,7 +39,9 @@ py::dict run(const fs::path& scenario, const fs::path& out, std::optional<unsign
       cmd.overrides.push_back(std::string(py::str(kv.first)) + "=" + to_json(kv.second, py::str(kv.first)).dump());
   cmd.frames = frames;
   cmd.frame_every = every;
-  if (frames) cmd.size = std::to_string(size.first) + "x" + std::to_string(size.second);  // the CLI refuses --size without --frames
+  const std::string wxh = std::to_string(size.first) + "x" + std::to_string(size.second);
+  parse_size(wxh);             // a bad size is a ValueError even without frames
+  if (frames) cmd.size = wxh;  // the CLI refuses --size without --frames
   cmd.video = video;
   cmd.no_trace = !trace;
   cmd.no_plots = !plots;

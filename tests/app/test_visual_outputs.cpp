@@ -50,11 +50,13 @@ TEST(VisualOutputs, RenderFolderRedrawsFromTheTrace) {
   run_scenario(short_default(), o);  // trace only
   EXPECT_FALSE(fs::exists(out / "final.png"));
   RenderFolderOptions r;
-  r.frame_every = 2;
+  r.frame_every = 10;  // simulation steps, as in `run`
   r.size = {64, 48};
   r.plots = false;
   render_run_folder(out, r);
-  EXPECT_EQ(count_pngs(out / "frames"), 4);  // 7 recorded rows (0, 5, …, 25, 29): rows 0, 2, 4, 6
+  // 7 recorded rows (steps 0, 5, …, 25, 29): the first of each 10-step window and the last, i.e.
+  // steps 0, 10, 20, 29 — the frames `run --every 10` draws.
+  EXPECT_EQ(count_pngs(out / "frames"), 4);
   const render::Image fin = render::read_png((out / "final.png").string());
   EXPECT_EQ(fin.width, 64);
   EXPECT_EQ(fin.height, 48);
