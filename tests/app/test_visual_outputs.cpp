@@ -50,13 +50,11 @@ TEST(VisualOutputs, RenderFolderRedrawsFromTheTrace) {
   run_scenario(short_default(), o);  // trace only
   EXPECT_FALSE(fs::exists(out / "final.png"));
   RenderFolderOptions r;
-  r.frame_every = 10;  // simulation steps, as in `run`
+  r.frame_every = 10;  // steps
   r.size = {64, 48};
   r.plots = false;
   render_run_folder(out, r);
-  // 7 recorded rows (steps 0, 5, …, 25, 29): the first of each 10-step window and the last, i.e.
-  // steps 0, 10, 20, 29 — the frames `run --every 10` draws.
-  EXPECT_EQ(count_pngs(out / "frames"), 4);
+  EXPECT_EQ(count_pngs(out / "frames"), 4);  // rows at steps 0, 5, …, 25, 29: frames at 0, 10, 20 and the last
   const render::Image fin = render::read_png((out / "final.png").string());
   EXPECT_EQ(fin.width, 64);
   EXPECT_EQ(fin.height, 48);
