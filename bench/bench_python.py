@@ -8,7 +8,8 @@
      Python loop   for _ in range(K): sim.step()
      Python ctrl   per step: read positions and headings, step(controller=f) with f(sim) returning the
                    laws' (n, 2) commands (the user-controller path, same trajectory)
-2. BatchSimulation, B members at n = 200: wall-clock throughput (member-steps/s) with 2 threads vs 1.
+2. The fixed cost of a step() call from Python (n = 2, where the step itself costs little).
+3. BatchSimulation, B members at n = 200: wall-clock throughput (member-steps/s) with 2 threads vs 1.
 """
 import os
 import sys
@@ -50,6 +51,17 @@ for filt in ("off", "flockbox"):
     print(f"n = {N}, filter {filt:8s} " + "  ".join(
         f"{m}: {best[m] * 1e3:7.3f} ms/step ({best[m] / base:5.3f}x)" for m in sims)
         + f"  [Python loop +{(best['Python loop'] - base) * 1e6:.0f} us/step]")
+
+# The fixed cost of one step() call from Python, where the step itself is nearly free (n = 2).
+tiny = flockbox.load_scenario(flockbox.bench_scene(2, "off", 10**7))
+a, b = flockbox.Simulation(tiny, trails=False), flockbox.Simulation(tiny, trails=False)
+KT = 20000
+per = {"C++ loop": float("inf"), "Python loop": float("inf")}
+for _ in range(3):
+    per["C++ loop"] = min(per["C++ loop"], cpu(lambda: a.step(k=KT)) / KT)
+    per["Python loop"] = min(per["Python loop"], cpu(lambda: [b.step() for _ in range(KT)]) / KT)
+print(f"n = 2, filter off: C++ loop {per['C++ loop'] * 1e6:.2f} us/step, Python loop {per['Python loop'] * 1e6:.2f} "
+      f"us/step: {(per['Python loop'] - per['C++ loop']) * 1e6:.2f} us per step() call")
 
 B, NB, KB = 4, 200, 100 if quick else 300
 sc = flockbox.load_scenario(flockbox.bench_scene(NB, "flockbox", 10**6))
