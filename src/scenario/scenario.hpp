@@ -68,6 +68,36 @@ struct SafetySpec {
   bool obstacles = false;    ///< add agent–obstacle ZCBF rows (beyond the paper)
   double obstacle_margin = 0.05;  ///< m
   double sensing_range = 2.0;     ///< m, obstacle sensing range
+  /// flockbox-mode liveness additions (docs/safety.md §Liveness), each on by default; ignored by other filters.
+  struct Liveness {
+    bool band_restoring = true;   ///< followers' nominal pulls edges back from the band ends
+    bool leader_pacing = true;    ///< the leader's nominal speed waits for its neighbours
+    bool deadlock_escape = true;  ///< stuck agents perturb their nominal (right-hand turn)
+    bool steer_search = true;     ///< the filter searches the turn rate over [ω_min, ω_max]
+    bool exact_turn_rate = true;  ///< force mode: the body's angular velocity is set to the commanded ω
+    bool roundoff_allowance = true;  ///< certificates within 0.1 δ below 0 count as 0 (float32 positions)
+  } liveness;
+};
+
+/// "render": how frames look. Read by viz; validated at load with every other section.
+struct RenderSpec {
+  bool heatmap = true;
+  bool contours = true;
+  bool gradient_arrows = true;
+  double gradient_scale = 0.0;     ///< m per unit gradient; 0 = auto (longest arrow ≈ 8 % of the view)
+  int trail_steps = 100000;        ///< recorded steps kept in trails
+  bool camera = false;             ///< false = fit the view
+  Vec2 camera_min = Vec2::Zero();  ///< m
+  Vec2 camera_max = Vec2::Zero();  ///< m
+};
+
+/// What one obstacle generator (a "world.clutter" layer or a "world.map") achieved. Typed, so the
+/// loader's warnings never read its own output document back.
+struct ObstacleReport {
+  std::string key;           ///< "world.clutter[1]"
+  std::size_t obstacles = 0;
+  bool met = true;           ///< false: the target was not reached (a warning, not an error)
+  std::string message;       ///< one line
 };
 
 struct Scenario {
@@ -113,6 +143,9 @@ struct Scenario {
 
   ArenaDef arena;
   std::vector<ObstacleDef> obstacles;
+  std::vector<ObstacleReport> obstacle_reports;  ///< one per clutter layer and map
+
+  RenderSpec render;
 
   double noise_std = 0.0;    ///< gradient measurement noise (signal/m), beyond the paper
   std::uint64_t noise_seed = 7;

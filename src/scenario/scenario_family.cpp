@@ -4,12 +4,14 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <numbers>
 #include <set>
 #include <sstream>
 
 #include "core/math_types.hpp"
 #include "core/random.hpp"
+#include "scenario/json_input.hpp"
 #include "scenario/json_reader.hpp"
 #include "scenario/scenario_error.hpp"
 #include "scenario/scenario_loader.hpp"
@@ -244,7 +246,8 @@ std::vector<std::uint64_t> parse_seeds(const json& v, const std::string& file) {
   if (v.is_array()) {
     std::set<std::uint64_t> seen;
     for (const auto& e : v) {
-      if (!e.is_number_integer() || e.get<long long>() < 0) bad("seeds must be non-negative integers");
+      if (!e.is_number_unsigned() && !(e.is_number_integer() && e.get<long long>() >= 0))
+        bad("seeds must be integers in [0, 2^64 - 1]");
       if (!seen.insert(e.get<std::uint64_t>()).second) bad("seeds must be distinct");
       out.push_back(e.get<std::uint64_t>());
     }
@@ -256,10 +259,13 @@ std::vector<std::uint64_t> parse_seeds(const json& v, const std::string& file) {
       bad("count must be an integer in [1, 100000]");
     std::uint64_t start = 1;
     if (v.contains("start")) {
-      if (!v["start"].is_number_integer() || v["start"].get<long long>() < 0) bad("start must be an integer >= 0");
+      if (!v["start"].is_number_unsigned() && !(v["start"].is_number_integer() && v["start"].get<long long>() >= 0))
+        bad("start must be an integer in [0, 2^64 - 1]");
       start = v["start"].get<std::uint64_t>();
     }
-    for (std::uint64_t k = 0; k < v["count"].get<std::uint64_t>(); ++k) out.push_back(start + k);
+    const std::uint64_t count = v["count"].get<std::uint64_t>();
+    if (start > std::numeric_limits<std::uint64_t>::max() - (count - 1)) bad("start + count - 1 must be <= 2^64 - 1");
+    for (std::uint64_t k = 0; k < count; ++k) out.push_back(start + k);
   } else {
     bad("must be [seeds...] or {\"count\": N, \"start\": S}");
   }
@@ -413,7 +419,7 @@ FamilySet parse_families(const nlohmann::ordered_json& odoc, const std::string& 
   FamilySet set;
   set.source = file;
   set.name = top.string("name", std::filesystem::path(file).stem().string());
-  if (set.name.empty() || set.name.find('/') != std::string::npos) top.fail("name", set.name, "must be non-empty without '/'");
+  if (!is_safe_name(set.name)) top.fail("name", set.name, kNameRule);
   set.description = top.string("description", "");
   set.seeds = top.has("seeds") ? parse_seeds(top.at("seeds"), file) : std::vector<std::uint64_t>{1, 2, 3, 4, 5};
   set.filters = {"off", "paper", "flockbox"};
@@ -458,16 +464,8 @@ FamilySet parse_families(const nlohmann::ordered_json& odoc, const std::string& 
 }
 
 FamilySet load_families(const std::string& path) {
-  if (std::filesystem::is_directory(path)) throw ScenarioError(path + ": is a folder, not a family file");
-  std::ifstream in(path);
-  if (!in) throw ScenarioError(path + ": cannot open the family file");
-  nlohmann::ordered_json doc;
-  try {
-    doc = nlohmann::ordered_json::parse(in);
-  } catch (const nlohmann::json::exception& e) {
-    throw ScenarioError(path + ": JSON syntax error: " + std::string(e.what()));
-  }
-  return parse_families(doc, path);
+  // The same bounds as scenario files (size, depth, duplicate keys): scenario/json_input.hpp.
+  return parse_families(parse_ordered_json_bounded(read_json_file_text(path, "family file"), path), path);
 }
 
 }  // namespace flockbox
