@@ -84,6 +84,10 @@ std::vector<ScorecardRow> write_eval_tables(const SweepSpec& plan, const std::ve
   md += "Runs per family x filter: " + std::to_string(plan.seeds.size()) + " seeds, the same generated scenario for "
         "every filter. Columns: docs/mission.md. Violation columns count runs with at least one.\n\n";
   md += scorecard_table_md(rows);
+  md += "\nFamily index in plots/: ";
+  for (std::size_t k = 0; k < plan.axes.at(0).values.size(); ++k)
+    md += (k ? ", " : "") + std::to_string(k + 1) + " = " + format_axis_value(plan.axes[0].values[k]);
+  md += "\n";
   write_file_atomic(out / "scorecard.md", md);
   return rows;
 }
@@ -96,8 +100,6 @@ std::vector<std::string> write_eval_plots(const fs::path& out, const std::vector
     if (std::find(filters.begin(), filters.end(), r.filter) == filters.end()) filters.push_back(r.filter);
   }
   if (families.empty()) return {};
-  std::string legend;
-  for (std::size_t k = 0; k < families.size(); ++k) legend += (k ? ", " : "") + std::to_string(k + 1) + " " + families[k];
   auto x_of = [&](const std::string& fam) {
     return static_cast<double>(std::find(families.begin(), families.end(), fam) - families.begin() + 1);
   };
@@ -109,7 +111,7 @@ std::vector<std::string> write_eval_plots(const fs::path& out, const std::vector
     p.title = which == 0   ? "Mission success rate (95 % Wilson interval dashed)"
               : which == 1 ? "Violation rate: runs not collision-free or not connected"
                            : "Median time ratio (time to source / leader alone)";
-    p.x_label = "family: " + legend;
+    p.x_label = "family (index: scorecard.md lists the names)";
     p.y_label = which == 0 ? "success rate" : which == 1 ? "violation rate" : "time ratio";
     if (which < 2) p.y_range = std::make_pair(-0.02, 1.02);
     p.x_range = std::make_pair(0.5, static_cast<double>(families.size()) + 0.5);
