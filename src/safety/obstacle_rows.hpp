@@ -1,6 +1,6 @@
 #pragma once
 // Static-obstacle constraints for the two safety filters (docs/obstacles.md). Beyond the paper.
-// This layer never sees Box2D: the sim layer (sim/obstacle_stage.hpp) converts what
+// This layer never sees Box2D: the sim layer (sim/obstacle_sensing.hpp) converts what
 // World::sense_obstacles measured into SensedObstacle.
 //
 // filter "paper": one extra CBF row per sensed obstacle, from the agent–obstacle ZCBF

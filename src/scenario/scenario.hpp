@@ -3,6 +3,7 @@
 // load (scenario_loader.hpp). The mutable state lives in sim/simulation.hpp.
 #include <cstdint>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -14,7 +15,13 @@ namespace flockbox {
 
 enum class FlockingLaw { kOrientationFree, kOrientationBased };
 enum class GraphMode { kDynamic, kComplete };
-enum class FilterKind { kOff, kPaper, kFlockbox };
+/// Names of the shipped safety filters, for code that presents them (labels, plot panels). The
+/// registry (safety/safety_filter_registry.hpp) is the list of valid names; SafetySpec::filter holds one.
+struct FilterKind {
+  static constexpr std::string_view kOff = "off";
+  static constexpr std::string_view kPaper = "paper";
+  static constexpr std::string_view kFlockbox = "flockbox";
+};
 enum class AlphaChoice { kLinear, kCubic };
 enum class QpBackendChoice { kFast, kCgal };
 enum class CommModel { kGradient, kLineOfSight };
@@ -48,7 +55,7 @@ struct RandomInitSpec {
 };
 
 struct SafetySpec {
-  FilterKind filter = FilterKind::kOff;
+  std::string filter = "off"; ///< a registered safety filter name (safety_filter_names())
   double d_r = 0.5;          ///< minimum safe gradient difference (signal/m)
   double epsilon = 0.1;      ///< ZCBF offset ε (s/m)
   double gamma_ref = 1.0;    ///< γ_ref for every edge

@@ -7,6 +7,7 @@
 
 #include "core/random.hpp"
 #include "io/atomic_file.hpp"
+#include "safety/safety_filter_registry.hpp"
 #include "scenario/field_factory.hpp"
 #include "scenario/initial_conditions.hpp"
 #include "scenario/json_reader.hpp"
@@ -335,8 +336,7 @@ Scenario load_scenario(const nlohmann::json& doc, const std::string& source) {
     auto o = root.object("safety");
     SafetySpec& q = s.safety;
     if (o) {
-      const std::string f = o->choice("filter", "off", {"off", "paper", "flockbox"});
-      q.filter = f == "off" ? FilterKind::kOff : f == "paper" ? FilterKind::kPaper : FilterKind::kFlockbox;
+      q.filter = o->choice("filter", "off", safety_filter_names());
       q.d_r = o->number("d_r", q.d_r);
       q.epsilon = o->number("epsilon", q.epsilon);
       q.gamma_ref = o->number("gamma_ref", q.gamma_ref);
@@ -365,6 +365,10 @@ Scenario load_scenario(const nlohmann::json& doc, const std::string& source) {
         o->fail("braking", q.braking, "must be in [0, min(-a_min, a_max)] = [0, " + fmt(std::min(-q.a_min, q.a_max)) + "]");
       if (q.margin < 0) o->fail("margin", q.margin, "must be >= 0");
       positive(*o, "sensing_range", q.sensing_range);
+      if (q.obstacles && !(q.obstacle_margin >= 0.0)) o->fail("obstacle_margin", q.obstacle_margin, "must be >= 0");
+      if (q.obstacles && !(q.sensing_range > q.obstacle_margin))
+        o->fail("sensing_range", q.sensing_range,
+                "must be > safety.obstacle_margin (the obstacle cap needs sensing_range - obstacle_margin > 0)");
       o->finish();
       root.resolved()["safety"] = o->resolved();
     }
@@ -377,7 +381,7 @@ Scenario load_scenario(const nlohmann::json& doc, const std::string& source) {
                   "rule r > d* > d_r > 0 broken: d_r = " + fmt(q.d_r) + " >= d* = " + fmt(s.d_star));
     }
     if (q.filter != FilterKind::kOff && s.graph == GraphMode::kComplete)
-      root.fail("safety.filter", q.filter == FilterKind::kPaper ? "paper" : "flockbox",
+      root.fail("safety.filter", q.filter,
                 "the CBF filter needs graph.type = \"dynamic\" (edges exist while mu < r)");
   }
 

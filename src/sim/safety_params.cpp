@@ -31,4 +31,17 @@ SafetyParams safety_params_of(const Scenario& s, double lipschitz, double curvat
   return p;
 }
 
+SafetyStageDef safety_stage_def_of(const Scenario& s, double lipschitz, double curvature_lower) {
+  SafetyStageDef d = DefaultSafetyStageDef();
+  d.filter = s.safety.filter;
+  d.filter_def.params = safety_params_of(s, lipschitz, curvature_lower);
+  d.filter_def.qp = s.safety.qp == QpBackendChoice::kCgal ? QpBackend::kCgal : QpBackend::kFast;
+  d.filter_def.agents = s.n;
+  d.obstacles = s.safety.obstacles;
+  d.obstacle.margin = s.safety.obstacle_margin;
+  d.obstacle.sensing_range = s.safety.sensing_range;
+  d.obstacle.radius = s.radius;
+  return d;
+}
+
 }  // namespace flockbox

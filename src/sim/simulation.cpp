@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <stdexcept>
+#include <string>
 
 #include "control/implicit_speed.hpp"
 #include "control/leader_law.hpp"
@@ -11,12 +13,10 @@
 #include "field/gradient_sensor.hpp"
 #include "graph/graph_analysis.hpp"
 #include "graph/proximity_graph.hpp"
-#include "safety/flockbox_filter.hpp"
-#include "safety/paper_filter.hpp"
-#include "safety/zcbf.hpp"
+#include "safety/safety_stage.hpp"
 #include "scenario/field_factory.hpp"
 #include "scenario/scenario_error.hpp"
-#include "sim/obstacle_stage.hpp"
+#include "sim/obstacle_sensing.hpp"
 #include "sim/safety_params.hpp"
 #include "world/world.hpp"
 
@@ -38,13 +38,12 @@ struct Simulation::Impl {
   std::vector<double> v_iter;                      // (n) fixed-point speeds
   std::vector<int> coef_offsets;                   // (n+1) rows of the affine speed map
   std::vector<double> coef, coef_b;                // (Σ N_i), (n)
-  SafetyParams safety_params;
-  std::unique_ptr<PaperFilter> paper;
-  std::unique_ptr<FlockboxFilter> flockbox;
-  std::vector<FlockboxFilterState> flockbox_state;  // (n)
-  std::vector<FilterResult> filtered;               // (n)
-  std::unique_ptr<ObstacleStage> obstacles;         // safety.obstacles with a filter on
-  ZcbfParams zcbf;
+  std::unique_ptr<SafetyStage> safety;             // the filter, its per-agent memory, the obstacle rows
+  SafetyOutput safety_out;
+  std::vector<SafetyNominal> safety_nominal;       // (n)
+  std::vector<Vec2> positions;                     // (n)
+  std::vector<std::vector<SensedObstacle>> sensed; // (n) when the stage senses obstacles
+  ObstacleSensing sensing;
   long qp_sample_stride = 1;
   long qp_sample_counter = 0;
 };
@@ -77,14 +76,8 @@ Simulation::Simulation(const Scenario& scenario) : scenario_(scenario), impl_(st
     throw ScenarioError(s.source_file + ": world: " + e.what());
   }
 
-  m.zcbf = ZcbfParams{s.r, s.safety.d_r, s.safety.epsilon};
-  m.safety_params = safety_params_of(s, m.field->curvature_upper(), m.field->curvature_lower());
-  const SafetyParams& p = m.safety_params;
   try {
-    if (s.safety.filter == FilterKind::kPaper)
-      m.paper = std::make_unique<PaperFilter>(p, s.safety.qp == QpBackendChoice::kCgal ? QpBackend::kCgal : QpBackend::kFast);
-    if (s.safety.filter == FilterKind::kFlockbox) m.flockbox = std::make_unique<FlockboxFilter>(p);
-    if (ObstacleStage::wanted(s)) m.obstacles = std::make_unique<ObstacleStage>(s);
+    m.safety = std::make_unique<SafetyStage>(safety_stage_def_of(s, m.field->curvature_upper(), m.field->curvature_lower()));
   } catch (const std::invalid_argument& e) {
     throw ScenarioError(s.source_file + ": safety: " + e.what());
   }
@@ -96,8 +89,9 @@ Simulation::Simulation(const Scenario& scenario) : scenario_(scenario), impl_(st
   m.msgs.resize(n);
   m.nominal.resize(n);
   m.v_iter.assign(n, 0.0);
-  m.flockbox_state.resize(n);
-  m.filtered.resize(n);
+  m.safety_nominal.resize(n);
+  m.positions.resize(n);
+  if (m.safety->senses_obstacles()) m.sensed.resize(n);
   // Keep about 200k QP timing samples whatever the run length.
   m.qp_sample_stride = std::max<long>(1, static_cast<long>(n) * s.steps / 200000);
 }
@@ -106,9 +100,7 @@ Simulation::~Simulation() = default;
 
 const SignalField& Simulation::field() const { return *impl_->field; }
 const World& Simulation::world() const { return *impl_->world; }
-const ObstacleStageStats* Simulation::obstacle_stats() const {
-  return impl_->obstacles ? &impl_->obstacles->stats() : nullptr;
-}
+const ObstacleStageStats* Simulation::obstacle_stats() const { return impl_->safety->obstacle_stats(); }
 bool Simulation::done() const { return steps_done_ >= scenario_.steps; }
 
 void Simulation::step() {
@@ -216,7 +208,7 @@ void Simulation::nominal() {
     if (i == s.leader) return leader_law(view.self, lg);
     return s.law == FlockingLaw::kOrientationFree ? orientation_free_law(view, ofg) : orientation_based_law(view, obg);
   };
-  if (s.safety.filter == FilterKind::kOff) {
+  if (m.safety->kinematic()) {
     for (int i = 0; i < s.n; ++i) m.v_iter[i] = steps_done_ == 0 ? m.selves[i].v : data_.agents[i].v_nom;
     // Both follower laws are affine in the neighbours' speeds, v_i = b_i + Σ_k c_ik v_k. Each agent
     // extracts its own row from N_i + 1 evaluations of its law (local data only), then the
@@ -280,67 +272,40 @@ void Simulation::nominal() {
   }
 }
 
-// Stage 4: each agent's own safety filter (QP_framework:leader / follower), local data only.
+// Stage 4: each agent's own safety filter (QP_framework:leader / follower), local data only; which
+// filter it is was decided once, when the SafetyStage was built.
 void Simulation::filter() {
   auto& m = *impl_;
   const Scenario& s = scenario_;
   data_.directed.clear();
-  const bool on = s.safety.filter != FilterKind::kOff;
+  for (int i = 0; i < s.n; ++i) {
+    const AgentData& a = data_.agents[i];
+    m.safety_nominal[i] = SafetyNominal{a.v_nom, a.omega_nom};
+    m.positions[i] = a.p;
+    if (m.safety->senses_obstacles()) m.sensing.sense(*m.world, i, m.safety->sensing_range(), m.sensed[i]);
+  }
+  const SafetyInput in{m.selves, m.msgs, m.safety_nominal, m.positions, m.sensed};
+  if (m.safety->update(in, m.safety_out) == SafetyStatus::kInvalidInput)
+    throw std::logic_error("Simulation::filter: safety input sizes do not match n = " + std::to_string(s.n));
+  stats_.box_violations += m.safety_out.box_violations;
   for (int i = 0; i < s.n; ++i) {
     AgentData& a = data_.agents[i];
-    const LocalView view{m.selves[i], m.msgs[i]};
-    FilterResult& fr = m.filtered[i];
-    if (on) {
-      const auto t0 = std::chrono::steady_clock::now();
-      if (m.paper) {
-        fr = m.paper->filter(view, a.v_nom, a.omega_nom,
-                             m.obstacles ? m.obstacles->paper_rows(*m.world, i, a) : std::span<const CbfRow>{});
-      } else {
-        fr = m.obstacles ? m.obstacles->filter_flockbox(*m.flockbox, view, a.v_nom, a.omega_nom, m.flockbox_state[i],
-                                                        *m.world, i, a)
-                         : m.flockbox->filter(view, a.v_nom, a.omega_nom, m.flockbox_state[i]);
-      }
-      const auto t1 = std::chrono::steady_clock::now();
-      if (++m.qp_sample_counter % m.qp_sample_stride == 0)
-        stats_.qp_time_us.push_back(static_cast<float>(std::chrono::duration<double, std::micro>(t1 - t0).count()));
-      a.a_cmd = fr.a;
-      a.omega_cmd = fr.omega;
-      a.qp_status = static_cast<int>(fr.status);
-      a.qp_active = fr.active_rows;
-      a.qp_iters = fr.iterations;
-      a.min_h = fr.min_h;
-      stats_.degenerate_speed += fr.degenerate_speed;
-      stats_.band_edge += fr.band_edge;
-      stats_.coincident += fr.coincident;
-      stats_.nan_input += fr.nan_input ? 1 : 0;
-      stats_.dt_guard_scaled += fr.dt_guard_scaled ? 1 : 0;
-      stats_.infeasible += fr.infeasible ? 1 : 0;
-      stats_.band_conflict += fr.band_conflict ? 1 : 0;
-      stats_.tentative_edge_steps += fr.tentative;
-      if (a.a_cmd < s.safety.a_min - 1e-12 || a.a_cmd > s.safety.a_max + 1e-12 ||
-          a.omega_cmd < s.safety.omega_min - 1e-12 || a.omega_cmd > s.safety.omega_max + 1e-12)
-        ++stats_.box_violations;
-    } else {
-      // No filter: the nominal command goes through; the ZCBF is still evaluated for the trace.
-      a.a_cmd = a.a_nom;
-      a.omega_cmd = a.omega_nom;
-      a.qp_status = a.qp_active = a.qp_iters = 0;
-      fr.neighbors.clear();
-      double min_h = m.msgs[i].empty() ? 0.0 : 1e300;
-      for (const auto& msg : m.msgs[i]) {
-        const ZcbfTerms z = inter_agent_zcbf(m.selves[i], msg, m.zcbf);
-        NeighborSafetyTerms t;
-        t.id = msg.id;
-        t.h = z.h;
-        t.lf = z.Lf;
-        t.lg_a = z.Lg_a;
-        t.lg_w = z.Lg_omega;
-        t.mu = z.mu;
-        fr.neighbors.push_back(t);
-        min_h = std::min(min_h, z.h);
-      }
-      a.min_h = min_h;
-    }
+    const FilterResult& fr = m.safety_out.agents[i];
+    if (++m.qp_sample_counter % m.qp_sample_stride == 0) stats_.qp_time_us.push_back(m.safety_out.agent_us[i]);
+    a.a_cmd = fr.a;
+    a.omega_cmd = fr.omega;
+    a.qp_status = static_cast<int>(fr.status);
+    a.qp_active = fr.active_rows;
+    a.qp_iters = fr.iterations;
+    a.min_h = fr.min_h;
+    stats_.degenerate_speed += fr.degenerate_speed;
+    stats_.band_edge += fr.band_edge;
+    stats_.coincident += fr.coincident;
+    stats_.nan_input += fr.nan_input ? 1 : 0;
+    stats_.dt_guard_scaled += fr.dt_guard_scaled ? 1 : 0;
+    stats_.infeasible += fr.infeasible ? 1 : 0;
+    stats_.band_conflict += fr.band_conflict ? 1 : 0;
+    stats_.tentative_edge_steps += fr.tentative;
     for (size_t k = 0; k < m.msgs[i].size(); ++k) {
       const NeighborMessage& msg = m.msgs[i][k];
       EdgeData e;
@@ -358,22 +323,20 @@ void Simulation::filter() {
         e.active = t.active;
       }
       data_.directed.push_back(e);
-      if (on) stats_.max_gamma = std::max(stats_.max_gamma, e.gamma);
+      stats_.max_gamma = std::max(stats_.max_gamma, e.gamma);
     }
   }
 }
 
-// Stage 5: commands to the bodies. Velocity mode, filter off: v = v_nom (the paper's kinematic
-// laws). Filter on: v is a state, v' = v + a dt. Force mode: force m·a along the heading.
+// Stage 5: commands to the bodies. Velocity mode: the speed the safety stage chose (v' = v_nom for
+// the kinematic "off" filter, v' = v + a dt otherwise). Force mode: force m·a along the heading.
 void Simulation::actuate() {
   auto& m = *impl_;
   const Scenario& s = scenario_;
-  const bool on = s.safety.filter != FilterKind::kOff;
   for (int i = 0; i < s.n; ++i) {
     const AgentData& a = data_.agents[i];
     if (s.actuation == ActuationMode::kVelocity) {
-      const double v_next = on ? a.v + a.a_cmd * s.dt : a.v_nom;
-      m.world->command_velocity(i, v_next, a.omega_cmd, s.dt);
+      m.world->command_velocity(i, m.safety_out.v_next[i], a.omega_cmd, s.dt);
     } else {
       m.world->command_force(i, a.a_cmd, a.omega_cmd, s.dt);
     }

@@ -4,7 +4,7 @@
 #include <cmath>
 #include <sstream>
 
-#include "sim/obstacle_stage.hpp"
+#include "safety/obstacle_guard.hpp"
 #include "sim/simulation.hpp"
 #include "world/world.hpp"
 
@@ -20,10 +20,6 @@ double percentile(std::vector<float> v, double q) {
   return v[k];
 }
 
-const char* filter_name(FilterKind f) {
-  return f == FilterKind::kOff ? "off" : f == FilterKind::kPaper ? "paper" : "flockbox";
-}
-
 }  // namespace
 
 nlohmann::json make_summary(const Simulation& sim, const std::vector<std::string>& warnings) {
@@ -36,7 +32,7 @@ nlohmann::json make_summary(const Simulation& sim, const std::vector<std::string
   j["steps"] = st.steps;
   j["t_final"] = static_cast<double>(st.steps) * s.dt;
   j["n"] = s.n;
-  j["filter"] = filter_name(s.safety.filter);
+  j["filter"] = s.safety.filter;
   j["leader"] = {{"final_distance_to_source", st.leader_final_distance},
                  {"source_tolerance", s.source_tolerance},
                  {"time_to_source", st.time_to_source >= 0 ? nlohmann::json(st.time_to_source) : nlohmann::json()},

@@ -4,6 +4,7 @@
 
 #include <fstream>
 
+#include "safety/safety_filter_registry.hpp"
 #include "test_paths.hpp"
 
 using namespace flockbox;
@@ -86,6 +87,21 @@ TEST(ScenarioLoader, RangeRulesNameKeyValueAndRule) {
   d = minimal();
   d["safety"]["filter"] = "magic";
   expect_error(d, {"safety.filter", "magic", "one of"});
+  // The list of valid names is the safety filter registry's.
+  const std::string msg = error_of(d);
+  for (const std::string& n : safety_filter_names()) EXPECT_NE(msg.find("\"" + n + "\""), std::string::npos) << n << ": " << msg;
+  for (const std::string& n : safety_filter_names()) {
+    d["safety"]["filter"] = n;
+    EXPECT_EQ(error_of(d), "") << n;
+  }
+  // Obstacle rows need a sensing range beyond the margin.
+  d = minimal();
+  d["safety"]["obstacles"] = true;
+  d["safety"]["sensing_range"] = 0.04;
+  expect_error(d, {"safety.sensing_range", "0.04", "obstacle_margin"});
+  d["safety"]["sensing_range"] = 1.0;
+  d["safety"]["obstacle_margin"] = -0.1;
+  expect_error(d, {"safety.obstacle_margin", "-0.1", ">= 0"});
 }
 
 TEST(ScenarioLoader, RejectsOverlapDisconnectionAndLonelyLeader) {
