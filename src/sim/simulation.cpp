@@ -279,6 +279,9 @@ void Simulation::filter() {
   const Scenario& s = scenario_;
   data_.directed.clear();
   for (int i = 0; i < s.n; ++i) {
+    // One state for every filter: each neighbour's message carries its recorded v (in the kinematic
+    // setting nominal() leaves the fixed-point speeds there), so h_ij and h_ji agree.
+    for (NeighborMessage& msg : m.msgs[i]) msg.v = m.selves[msg.id].v;
     const AgentData& a = data_.agents[i];
     m.safety_nominal[i] = SafetyNominal{a.v_nom, a.omega_nom};
     m.positions[i] = a.p;

@@ -2,8 +2,11 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <string>
 
+#include "safety/safety_filter_registry.hpp"
 #include "scenario/scenario_loader.hpp"
 #include "test_paths.hpp"
 #include "world/world.hpp"
@@ -108,3 +111,37 @@ TEST(Simulation, CgalQpBackendRunMatchesFastRun) {
   EXPECT_LT(max_dp, 1e-6);
 }
 
+
+// Issue: with the filter off, the trace's h_ij, Lf and min_h once mixed the recorded v of agent i
+// with the fixed-point speed of neighbour j. Every filter now evaluates one state (both agents'
+// recorded v), so both directions of an edge carry the same h.
+TEST(Simulation, EdgeBarrierIsSymmetricOnEveryRecordedEdgeInEveryMode) {
+  for (const std::string& filter : safety_filter_names()) {
+    for (const char* law : {"orientation_based", "orientation_free"}) {
+      SCOPED_TRACE(filter + " / " + law);
+      json d = json::parse(R"({
+        "name": "sym", "seed": 3, "steps": 150, "dt": 0.01,
+        "field": {"type": "quadratic", "eigenvalues": [1.0, 0.5], "rotation_deg": 25, "center": [0, 0]},
+        "agents": {"count": 6, "radius": 0.05, "random": {"region": [2, 2, 5, 5], "min_gap": 0.2, "max_speed": 0.3}},
+        "followers": {"law": "orientation_based", "d_star": 1.0},
+        "graph": {"type": "dynamic", "r": 6.0},
+        "safety": {"filter": "off", "d_r": 0.3}
+      })");
+      d["safety"]["filter"] = filter;
+      d["followers"]["law"] = law;
+      Simulation sim(load_scenario(d, "sym"));
+      long checked = 0;
+      while (!sim.done()) {
+        sim.step();
+        const auto& e = sim.data().directed;
+        for (const EdgeData& a : e) {
+          const auto b = std::find_if(e.begin(), e.end(), [&](const EdgeData& q) { return q.i == a.j && q.j == a.i; });
+          ASSERT_NE(b, e.end());
+          EXPECT_NEAR(a.h, b->h, 1e-12 * (1.0 + std::abs(a.h))) << "step " << sim.data().step << " edge " << a.i << "-" << a.j;
+          ++checked;
+        }
+      }
+      EXPECT_GT(checked, 150);
+    }
+  }
+}
