@@ -1,5 +1,7 @@
 #include "safety/flockbox_filter.hpp"
 
+#include "safety/braking_envelope.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -145,33 +147,16 @@ FlockboxFilter::FlockboxFilter(const SafetyParams& params) : p_(params) {
   if (!os.str().empty()) throw std::invalid_argument("FlockboxFilter: " + os.str());
 }
 
-double FlockboxFilter::commitment(double v) const {
-  const double s = std::abs(v);
-  return s * s / (2.0 * p_.brake) + s * p_.dt;
-}
-
-double FlockboxFilter::next_cost(double v_next) const {
-  const double s = std::abs(v_next);
-  return s * s / (2.0 * p_.brake) + 2.0 * s * p_.dt;
-}
-
-double FlockboxFilter::speed_cap(double K) const {
-  if (!(K >= 0.0)) return -1.0;
-  if (K == kInf) return kInf;
-  // Root of s²/(2b) + 2 s dt = K, in the cancellation-free form 2bK / (2b dt + √(4b²dt² + 2bK)).
-  const double bdt = 2.0 * p_.brake * p_.dt;
-  const double den = bdt + std::sqrt(bdt * bdt + 2.0 * p_.brake * K);
-  return den > 0.0 ? 2.0 * p_.brake * K / den : 0.0;
-}
+// The braking envelope (safety/braking_envelope.hpp); b and dt were validated by the constructor.
+double FlockboxFilter::commitment(double v) const { return BrakingEnvelope(p_.brake, p_.dt).commitment(v); }
+double FlockboxFilter::next_cost(double v_next) const { return BrakingEnvelope(p_.brake, p_.dt).next_cost(v_next); }
+double FlockboxFilter::speed_cap(double K) const { return BrakingEnvelope(p_.brake, p_.dt).speed_cap(K); }
 
 double FlockboxFilter::formation_cap() const {
   return p_.kappa * (p_.r - p_.d_r - 2.0 * p_.band_margin) / (2.0 * p_.lipschitz);
 }
 
-double FlockboxFilter::brake_accel(double v) const {
-  if (!std::isfinite(v) || v == 0.0) return 0.0;
-  return -std::copysign(std::min(p_.brake, std::abs(v) / p_.dt), v);
-}
+double FlockboxFilter::brake_accel(double v) const { return BrakingEnvelope(p_.brake, p_.dt).brake_accel(v); }
 
 double FlockboxFilter::disk_reach(const Vec2& y, const Vec2& n, double rho, double R) {
   // τ = 2t. For R − τρ ≥ 0: ‖y − τn‖ + τρ ≤ R ⟺ φ(τ) = −qτ² + 2pτ − c0 ≥ 0 with q = ‖n‖² − ρ²,

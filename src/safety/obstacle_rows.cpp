@@ -1,5 +1,7 @@
 #include "safety/obstacle_rows.hpp"
 
+#include "safety/braking_envelope.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <sstream>
@@ -51,33 +53,19 @@ void validate(const ObstacleCapParams& p) {
   if (!os.str().empty()) throw std::invalid_argument("ObstacleCapParams: " + os.str());
 }
 
-double obstacle_commitment(double v, const ObstacleCapParams& p) {
-  const double s = std::abs(v);
-  return s * s / (2.0 * p.brake) + s * p.dt;
-}
+BrakingEnvelope obstacle_envelope(const ObstacleCapParams& p) { return BrakingEnvelope(p.brake, p.dt); }
 
-double obstacle_next_cost(double v_next, const ObstacleCapParams& p) {
-  const double s = std::abs(v_next);
-  return s * s / (2.0 * p.brake) + 2.0 * s * p.dt;
-}
+double obstacle_commitment(double v, const ObstacleCapParams& p) { return obstacle_envelope(p).commitment(v); }
+
+double obstacle_next_cost(double v_next, const ObstacleCapParams& p) { return obstacle_envelope(p).next_cost(v_next); }
 
 double obstacle_speed_cap(double slack, const ObstacleCapParams& p) {
-  if (std::isnan(slack)) return -1.0;
-  if (slack == std::numeric_limits<double>::infinity()) return slack;
-  if (slack < 0.0) {
-    if (slack < -p.slack_tol) return -1.0;
-    return 0.0;
-  }
-  // Root of s²/(2b) + 2 s dt = K in the cancellation-free form 2bK / (2b dt + √(4b²dt² + 2bK)).
-  const double bdt = 2.0 * p.brake * p.dt;
-  const double den = bdt + std::sqrt(bdt * bdt + 2.0 * p.brake * slack);
-  return den > 0.0 ? 2.0 * p.brake * slack / den : 0.0;
+  // Round-off at s_o = 0 (Box2D float32 distances): a slack in [−tol, 0) is treated as 0.
+  if (slack < 0.0 && slack >= -p.slack_tol) return 0.0;
+  return obstacle_envelope(p).speed_cap(slack);
 }
 
-double obstacle_brake_accel(double v, const ObstacleCapParams& p) {
-  if (!std::isfinite(v) || v == 0.0) return 0.0;
-  return -std::copysign(std::min(p.brake, std::abs(v) / p.dt), v);
-}
+double obstacle_brake_accel(double v, const ObstacleCapParams& p) { return obstacle_envelope(p).brake_accel(v); }
 
 ObstacleCap obstacle_cap(std::span<const SensedObstacle> obstacles, const ObstacleCapParams& p) {
   ObstacleCap cap;

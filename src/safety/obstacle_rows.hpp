@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "core/math_types.hpp"
+#include "safety/braking_envelope.hpp"
 #include "safety/cbf_qp_problem.hpp"
 #include "safety/filter_types.hpp"
 #include "safety/obstacle_zcbf.hpp"
@@ -69,6 +70,9 @@ ObstacleCapParams obstacle_cap_params(const SafetyParams& p, double margin, doub
 /// margin ≥ 0, sensing_range > margin, slack_tol ≥ 0.
 void validate(const ObstacleCapParams& p);
 
+/// The braking envelope of these parameters (safety/braking_envelope.hpp): b = brake, dt.
+/// Throws std::invalid_argument unless brake and dt are finite and > 0.
+BrakingEnvelope obstacle_envelope(const ObstacleCapParams& p);
 double obstacle_commitment(double v, const ObstacleCapParams& p);  ///< c(v) = v²/(2b) + |v| dt (m)
 double obstacle_next_cost(double v_next, const ObstacleCapParams& p);  ///< g(v') = v'²/(2b) + 2|v'| dt (m)
 /// Largest |v'| with g(v') ≤ slack (m/s): 2b·s / (2b dt + √(4b²dt² + 2b s)). Slack in [−tol, 0) → 0;

@@ -6,6 +6,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "safety/braking_envelope.hpp"
 #include "safety/cbf_qp_solve.hpp"
 
 namespace flockbox {
@@ -48,6 +49,8 @@ PaperFilter::PaperFilter(const SafetyParams& params, QpSolveFn solve) : p_(param
   if (!(p_.omega_min <= p_.omega_max)) os << "omega_min=" << p_.omega_min << " > omega_max=" << p_.omega_max << "; ";
   if (!(p_.dt > 0.0)) os << "dt=" << p_.dt << " <= 0; ";
   if (!(p_.r > p_.d_r)) os << "r=" << p_.r << " <= d_r=" << p_.d_r << "; ";
+  if (!(p_.brake > 0.0) || !(p_.brake <= -p_.a_min) || !(p_.brake <= p_.a_max))
+    os << "need 0 < brake <= min(-a_min, a_max), got brake=" << p_.brake << " a_min=" << p_.a_min << " a_max=" << p_.a_max << "; ";
   if (!(p_.alpha_gain >= 0.0) || !(p_.gamma_ref >= 0.0) || !(p_.gamma_max >= 0.0) || !(p_.k_a >= 0.0)) {
     os << "negative alpha_gain/gamma_ref/gamma_max/k_a (" << p_.alpha_gain << ", " << p_.gamma_ref << ", "
        << p_.gamma_max << ", " << p_.k_a << "); ";
@@ -58,10 +61,8 @@ PaperFilter::PaperFilter(const SafetyParams& params, QpSolveFn solve) : p_(param
 PaperFilter::PaperFilter(const SafetyParams& params, QpBackend backend)
     : PaperFilter(params, [backend](const CbfQpProblem& p) { return solve_cbf_qp(p, backend); }) {}
 
-double PaperFilter::brake_accel(double v) const {
-  if (!std::isfinite(v)) return std::clamp(0.0, p_.a_min, p_.a_max);
-  return std::clamp(-v / p_.dt, p_.a_min, p_.a_max);
-}
+// The defined fallback: the braking envelope's brake, a_b = −sign(v) min(b, |v|/dt) (0 for non-finite v).
+double PaperFilter::brake_accel(double v) const { return BrakingEnvelope(p_.brake, p_.dt).brake_accel(v); }
 
 std::vector<CbfRow> PaperFilter::build_rows(const LocalView& view, std::vector<ZcbfTerms>* terms) const {
   const ZcbfParams zp{p_.r, p_.d_r, p_.epsilon};

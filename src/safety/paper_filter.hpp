@@ -24,14 +24,15 @@ double alpha_of(const SafetyParams& p, double h);
 class PaperFilter {
  public:
   /// Throws std::invalid_argument on an empty solver, a_min > a_max, ω_min > ω_max, dt ≤ 0,
-  /// r ≤ d_r, negative gains or γ_ref.
+  /// r ≤ d_r, negative gains or γ_ref, or a brake b outside (0, min(−a_min, a_max)].
   PaperFilter(const SafetyParams& params, QpSolveFn solve);
   /// Convenience: solve_cbf_qp(problem, backend) (kFast: FastCbfQpSolver; kCgal: exact reference).
   PaperFilter(const SafetyParams& params, QpBackend backend);
 
   /// Agent i's command [a, ω] for the nominal [v_nom, ω_nom] (a_nom = k_a (v_nom − v_i)).
   /// Defined behaviours: non-finite input, > kMaxQpRows neighbours, or a solver status of
-  /// kInfeasible / kInvalidInput → brake (a = clamp(−v/dt) to the box, ω = 0) with the matching flag.
+  /// kInfeasible / kInvalidInput → brake (the braking envelope's a_b = −sign(v) min(b, |v|/dt), ω = 0)
+  /// with the matching flag.
   FilterResult filter(const LocalView& view, double v_nom, double omega_nom) const;
 
   /// The same QP with `extra_rows` (e.g. agent–obstacle rows, safety/obstacle_rows.hpp) appended after

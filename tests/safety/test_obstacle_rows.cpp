@@ -206,7 +206,7 @@ TEST(ObstacleRows, PaperFilterDefinedBehavioursWithExtraRows) {
   FilterResult r = f.filter(view, 1.0, 0.0, rows);
   EXPECT_TRUE(r.nan_input);
   EXPECT_EQ(r.status, QpStatus::kInvalidInput);
-  EXPECT_DOUBLE_EQ(r.a, std::clamp(-0.8 / p.dt, p.a_min, p.a_max));
+  EXPECT_DOUBLE_EQ(r.a, -std::min(p.brake, 0.8 / p.dt));
   // More than kMaxQpRows rows in total → brake, infeasible.
   std::vector<CbfRow> many(kMaxQpRows, CbfRow{0.1, Vec2(-0.1, 0.0), 1.0, 1.0, 0.0});
   r = f.filter(view, 1.0, 0.0, many);

@@ -2,6 +2,8 @@
 // (pinned) rate at which the faithful filter lets h cross zero in discrete time (math.md).
 #include "safety/paper_filter.hpp"
 
+#include "safety/braking_envelope.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -170,14 +172,14 @@ TEST(PaperFilter, DefinedDegenerateBehaviours) {
   const Field f{Mat2::Identity(), Vec2::Zero()};
   const PaperFilter filt(p, QpBackend::kFast);
   const Agent i{Vec2::Zero(), 0.0, 0.5};
-  // NaN input → brake (a = clamp(−v/dt)), ω = 0.
+  // NaN input → brake (the braking envelope's a_b = −min(b, v/dt) for v > 0), ω = 0.
   {
     std::vector<NeighborMessage> nbs{message(f, i, {Vec2(0.4, 0), kPi, 0.0}, 1)};
     nbs[0].theta = std::numeric_limits<double>::quiet_NaN();
     const FilterResult r = filt.filter({own(f, i), nbs}, 1.0, 1.0);
     EXPECT_TRUE(r.nan_input);
     EXPECT_EQ(r.status, QpStatus::kInvalidInput);
-    EXPECT_EQ(r.a, p.a_min);  // −0.5/0.01 clamped
+    EXPECT_EQ(r.a, -std::min(p.brake, 0.5 / p.dt));
     EXPECT_EQ(r.omega, 0.0);
   }
   // Solver reports infeasible → brake with ω = 0, flagged.
@@ -187,7 +189,7 @@ TEST(PaperFilter, DefinedDegenerateBehaviours) {
     const FilterResult r = bad.filter({own(f, i), nbs}, 1.0, 1.0);
     EXPECT_TRUE(r.infeasible);
     EXPECT_EQ(r.status, QpStatus::kInfeasible);
-    EXPECT_EQ(r.a, p.a_min);
+    EXPECT_EQ(r.a, BrakingEnvelope(p.brake, p.dt).brake_accel(0.5));
     EXPECT_EQ(r.omega, 0.0);
   }
   // Beyond the band edge (h ≤ 0, α ≤ 0): counted; whatever the solver says, the output is finite
