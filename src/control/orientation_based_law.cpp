@@ -4,7 +4,7 @@
 
 namespace flockbox {
 
-OrientationBasedGains DefaultOrientationBasedGains() { return OrientationBasedGains{1.0, 20.0, 2.0}; }
+OrientationBasedGains DefaultOrientationBasedGains() { return OrientationBasedGains{}; }
 
 NominalCommand orientation_based_law(const LocalView& view, const OrientationBasedGains& gains) {
   if (!detail::view_finite(view, false) || !detail::finite(gains.k_fv) ||

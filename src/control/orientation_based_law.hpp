@@ -22,11 +22,12 @@ namespace flockbox {
 
 struct OrientationBasedGains {
   double k_fv = 1.0;       ///< longitudinal gain; paper Fig. 4: 1
-  double k_fomega = 20.0;  ///< angular gain; paper Fig. 4: 20
+  double k_fomega = 1.0;   ///< angular gain; paper Fig. 4 uses 20 (assets/scenarios/paper/fig4 sets it)
   double d_star = 2.0;     ///< desired gradient distance d*_{∇J} (> 0); paper: 2
 };
 
-/// Paper Sec. VI-A values: k_fv = 1, k_fω = 20, d* = 2.
+/// The one source of these defaults (the scenario loader reads them): k_fv = 1, k_fω = 1, d* = 2
+/// (the paper's Fig. 4 uses k_fω = 20).
 OrientationBasedGains DefaultOrientationBasedGains();
 
 NominalCommand orientation_based_law(const LocalView& view, const OrientationBasedGains& gains);

@@ -11,8 +11,8 @@ enum class AlphaKind : std::uint8_t { kLinear = 0, kCubic = 1 };  ///< α(h) = k
 
 struct SafetyParams {
   // Band (gradient space) and ZCBF shape.
-  double r = 1.0;            ///< communication range: edge while μ_ij < r (gradient units; paper figs ~1–2)
-  double d_r = 0.2;          ///< safe margin: μ_ij > d_r (gradient units)
+  double r = 10.0;           ///< communication range: edge while μ_ij < r (gradient units)
+  double d_r = 0.5;          ///< safe margin: μ_ij > d_r (gradient units)
   double epsilon = 0.1;      ///< ε in P_ij (s/m), > 0
   // Paper QP.
   double gamma_ref = 1.0;    ///< γ_ref,ij ≥ 0 (dimensionless)
@@ -21,16 +21,16 @@ struct SafetyParams {
   // Input box U_adm.
   double a_min = -2.0;       ///< m/s²
   double a_max = 2.0;        ///< m/s²
-  double omega_min = -2.0;   ///< rad/s
-  double omega_max = 2.0;    ///< rad/s
+  double omega_min = -3.0;   ///< rad/s
+  double omega_max = 3.0;    ///< rad/s
   // Paper-filter options beyond the paper (off by default).
   double gamma_max = 0.0;    ///< cap on γ_ij (0 = none, the paper)
   bool dt_guard = false;     ///< discrete-time guard (docs/safety.md §paper)
   double dt = 0.01;          ///< control/physics step (s)
-  double k_a = 2.0;          ///< a_nom = k_a (v_nom − v) (1/s)
+  double k_a = 5.0;          ///< a_nom = k_a (v_nom − v) (1/s)
   // Flockbox filter.
   double lipschitz = 2.0;    ///< L: ‖∇J(p) − ∇J(q)‖ ≤ L‖p − q‖ (SignalField::curvature_upper, A)
-  double brake = 1.0;        ///< b: braking deceleration (m/s²), must be ≤ min(−a_min, a_max)
+  double brake = 2.0;        ///< b: braking deceleration (m/s²), ≤ min(−a_min, a_max) (default: equal to it)
   double band_margin = 0.02; ///< δ > 0 (gradient units): μ kept in [d_r + δ, r − δ]
   double kappa = 0.9;        ///< κ ∈ (0, 1]: formation cap c_i ≤ κ (r − d_r − 2δ)/(2L)
   double hold_speed = 1e-3;  ///< m/s: "held near v ≈ 0" threshold for band_conflict
@@ -41,6 +41,7 @@ struct SafetyParams {
   double curvature_lower = 0.0; ///< B (SignalField::curvature_lower) for affine_gradient = false; need −A ≤ B ≤ A
 };
 
+/// The one source of the safety defaults: the scenario loader (SafetySpec, Scenario::r, k_a, dt) reads them here.
 inline SafetyParams DefaultSafetyParamsDef() { return SafetyParams{}; }
 
 struct NeighborSafetyTerms {

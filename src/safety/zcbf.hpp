@@ -4,13 +4,14 @@
 #include <cstdint>
 
 #include "control/local_view.hpp"
+#include "safety/filter_types.hpp"
 
 namespace flockbox {
 
 struct ZcbfParams {
-  double r = 1.0;        ///< communication range in gradient space (μ_ij < r), signal/m
-  double d_r = 0.2;      ///< minimum safe margin in gradient space (μ_ij > d_r), signal/m
-  double epsilon = 0.1;  ///< speed offset ε in P_ij = ⟨o_i, b_ij⟩ + ε v_i, s/m (> 0 for Prop. pro:relative_degree)
+  double r = DefaultSafetyParamsDef().r;      ///< communication range in gradient space (μ_ij < r), signal/m
+  double d_r = DefaultSafetyParamsDef().d_r;  ///< minimum safe margin in gradient space (μ_ij > d_r), signal/m
+  double epsilon = DefaultSafetyParamsDef().epsilon;  ///< speed offset ε in P_ij = ⟨o_i, b_ij⟩ + ε v_i, s/m (> 0 for Prop. pro:relative_degree)
 };
 
 /// Why the closed forms were replaced by defined fallbacks (bit flags, 0 = regular).

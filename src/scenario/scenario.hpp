@@ -8,7 +8,11 @@
 
 #include <nlohmann/json.hpp>
 
+#include "control/leader_law.hpp"
+#include "control/orientation_based_law.hpp"
+#include "control/orientation_free_law.hpp"
 #include "core/math_types.hpp"
+#include "safety/filter_types.hpp"
 #include "world/world_defs.hpp"
 
 namespace flockbox {
@@ -56,15 +60,15 @@ struct RandomInitSpec {
 
 struct SafetySpec {
   std::string filter = "off"; ///< a registered safety filter name (safety_filter_names())
-  double d_r = 0.5;          ///< minimum safe gradient difference (signal/m)
-  double epsilon = 0.1;      ///< ZCBF offset ε (s/m)
-  double gamma_ref = 1.0;    ///< γ_ref for every edge
+  double d_r = DefaultSafetyParamsDef().d_r;            ///< minimum safe gradient difference (signal/m)
+  double epsilon = DefaultSafetyParamsDef().epsilon;    ///< ZCBF offset ε (s/m)
+  double gamma_ref = DefaultSafetyParamsDef().gamma_ref;  ///< γ_ref for every edge
   AlphaChoice alpha = AlphaChoice::kLinear;
-  double alpha_gain = 1.0;   ///< α(h) = gain·h or gain·h³
-  double a_min = -2.0, a_max = 2.0;          ///< m/s²
-  double omega_min = -3.0, omega_max = 3.0;  ///< rad/s
-  double gamma_max = 0.0;    ///< 0 = no cap (the paper)
-  bool dt_guard = false;     ///< discrete-time guard (beyond the paper)
+  double alpha_gain = DefaultSafetyParamsDef().alpha_gain;  ///< α(h) = gain·h or gain·h³
+  double a_min = DefaultSafetyParamsDef().a_min, a_max = DefaultSafetyParamsDef().a_max;  ///< m/s²
+  double omega_min = DefaultSafetyParamsDef().omega_min, omega_max = DefaultSafetyParamsDef().omega_max;  ///< rad/s
+  double gamma_max = DefaultSafetyParamsDef().gamma_max;  ///< 0 = no cap (the paper)
+  bool dt_guard = DefaultSafetyParamsDef().dt_guard;   ///< discrete-time guard (beyond the paper)
   QpBackendChoice qp = QpBackendChoice::kFast;
   double braking = 0.0;      ///< flockbox filter: braking deceleration b (m/s²); 0 = min(−a_min, a_max)
   double margin = 0.0;       ///< flockbox filter: band margin δ (signal/m); 0 = 1e-3·(r − d_r)
@@ -81,7 +85,7 @@ struct Scenario {
   nlohmann::json json;       ///< the validated document with defaults filled in (recorded in the run folder)
 
   std::uint64_t seed = 1;
-  double dt = 0.01;          ///< s
+  double dt = DefaultSafetyParamsDef().dt;  ///< s
   long steps = 2000;
   int record_every = 1;      ///< trace rows every k steps (the last step is always recorded)
 
@@ -95,21 +99,21 @@ struct Scenario {
   RandomInitSpec random_init;
 
   FlockingLaw law = FlockingLaw::kOrientationBased;
-  double k_v = 0.3, k_omega = 1.0;          ///< leader, eq:SS
+  double k_v = DefaultLeaderGains().k_v, k_omega = DefaultLeaderGains().k_omega;  ///< leader, eq:SS
   double d_star = 1.0;                      ///< desired gradient difference d* (signal/m)
-  double K_f = 5.0, d_o = 0.1;              ///< orientation-free law
-  double k_fv = 1.0, k_fomega = 1.0;        ///< orientation-based law
+  double K_f = DefaultOrientationFreeGains().K_f, d_o = DefaultOrientationFreeGains().d_o;  ///< orientation-free law
+  double k_fv = DefaultOrientationBasedGains().k_fv, k_fomega = DefaultOrientationBasedGains().k_fomega;  ///< orientation-based law
   int implicit_max_iters = 100;
   double implicit_tol = 1e-12;
 
   GraphMode graph = GraphMode::kDynamic;
-  double r = 10.0;           ///< communication range in gradient space (signal/m)
+  double r = DefaultSafetyParamsDef().r;  ///< communication range in gradient space (signal/m)
   CommModel comm = CommModel::kGradient;
 
   SafetySpec safety;
 
   ActuationMode actuation = ActuationMode::kVelocity;
-  double k_a = 5.0;          ///< a_nom = k_a (v_nom − v) (1/s)
+  double k_a = DefaultSafetyParamsDef().k_a;  ///< a_nom = k_a (v_nom − v) (1/s)
   double friction = 0.3;
   double restitution = 0.0;
   double torque_gain = 50.0; ///< force mode ω tracking (1/s)

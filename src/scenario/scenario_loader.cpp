@@ -299,14 +299,14 @@ Scenario load_scenario(const nlohmann::json& doc, const std::string& source) {
     s.d_star = o->number_required("d_star");
     positive(*o, "d_star", s.d_star);
     if (s.law == FlockingLaw::kOrientationFree) {
-      s.K_f = o->number("K_f", 5.0);
-      s.d_o = o->number("d_o", 0.1);
+      s.K_f = o->number("K_f", s.K_f);
+      s.d_o = o->number("d_o", s.d_o);
       positive(*o, "K_f", s.K_f);
       positive(*o, "d_o", s.d_o);
       if (o->has("k_fv") || o->has("k_fomega")) o->fail_rule("followers: k_fv/k_fomega belong to law \"orientation_based\"");
     } else {
-      s.k_fv = o->number("k_fv", 1.0);
-      s.k_fomega = o->number("k_fomega", 1.0);
+      s.k_fv = o->number("k_fv", s.k_fv);
+      s.k_fomega = o->number("k_fomega", s.k_fomega);
       positive(*o, "k_fv", s.k_fv);
       positive(*o, "k_fomega", s.k_fomega);
       if (o->has("K_f") || o->has("d_o")) o->fail_rule("followers: K_f/d_o belong to law \"orientation_free\"");
@@ -323,7 +323,7 @@ Scenario load_scenario(const nlohmann::json& doc, const std::string& source) {
     auto o = root.object("graph");
     if (!o) root.fail_rule("key 'graph' is required ({\"type\": \"dynamic\", \"r\": ...} or {\"type\": \"complete\"})");
     s.graph = o->choice("type", "dynamic", {"dynamic", "complete"}) == "complete" ? GraphMode::kComplete : GraphMode::kDynamic;
-    s.r = o->number("r", 10.0);
+    s.r = o->number("r", s.r);
     positive(*o, "r", s.r);
     s.comm = o->choice("comm", "gradient", {"gradient", "line_of_sight"}) == "line_of_sight" ? CommModel::kLineOfSight
                                                                                             : CommModel::kGradient;
