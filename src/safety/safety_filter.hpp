@@ -36,6 +36,9 @@ struct AgentSafetyInput {
   ObstacleGuard* guard = nullptr;
 };
 
+/// All of the input finite (own measurement, nominal, position, messages, sensed obstacles).
+bool agent_input_finite(const AgentSafetyInput& in);
+
 class SafetyFilter {
  public:
   virtual ~SafetyFilter() = default;

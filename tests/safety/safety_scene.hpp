@@ -62,4 +62,15 @@ inline SafetyScene random_safety_scene(Rng& rng, int n, double r, double span) {
   return s;
 }
 
+/// Agent i's filter input in the scene (no obstacles).
+inline AgentSafetyInput agent_input(const SafetyScene& sc, int i) {
+  AgentSafetyInput in;
+  in.agent = i;
+  in.view = LocalView{sc.selves[i], sc.msgs[i]};
+  in.v_nom = sc.nominal[i].v;
+  in.omega_nom = sc.nominal[i].omega;
+  in.position = sc.positions[i];
+  return in;
+}
+
 }  // namespace flockbox::test

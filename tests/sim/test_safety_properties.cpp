@@ -266,20 +266,21 @@ struct Pinned {
   int aborted = 0;
 };
 
-void check_paper(PropertyLaw law, const Pinned& expect) {
+// A filter whose guarantee is not asserted here: its counts on the same seeds are measured and pinned.
+void check_measured(const char* filter, PropertyLaw law, const Pinned& expect) {
   const auto t0 = std::chrono::steady_clock::now();
   Tally t;
   for (int seed = 1; seed <= kSeedsPerLaw; ++seed) {
-    const Outcome o = simulate(load_case(law, seed, "paper"));
-    EXPECT_EQ(o.box_violations, 0) << "seed " << seed << ": the paper QP keeps the box (P3)";
-    EXPECT_FALSE(o.aborted) << "seed " << seed << ": " << o.abort_reason;
+    const Outcome o = simulate(load_case(law, seed, filter));
+    EXPECT_EQ(o.box_violations, 0) << filter << " seed " << seed << ": the QP keeps the box (P3)";
+    EXPECT_FALSE(o.aborted) << filter << " seed " << seed << ": " << o.abort_reason;
     t.add(o);
   }
-  std::printf("paper %s: %d runs in %.1f s: broken %d, initial broken %d, mu <= d_r %d, contacts %d, max gamma* %.17g\n",
-              test::law_name(law), t.runs, seconds_since(t0), t.broken, t.initial_broken, t.below, t.contacts,
+  std::printf("%s %s: %d runs in %.1f s: broken %d, initial broken %d, mu <= d_r %d, contacts %d, max gamma* %.17g\n",
+              filter, test::law_name(law), t.runs, seconds_since(t0), t.broken, t.initial_broken, t.below, t.contacts,
               t.max_gamma);
   print_header();
-  t.print("paper", test::law_name(law));
+  t.print(filter, test::law_name(law));
   // MEASUREMENTS, not goals: the faithful paper filter does not keep its guarantee (math.md, last
   // section). Re-measure and explain if these move.
   EXPECT_EQ(t.broken, expect.broken);
@@ -289,6 +290,8 @@ void check_paper(PropertyLaw law, const Pinned& expect) {
   EXPECT_NEAR(t.max_gamma, expect.max_gamma, 1e-6 * std::max(1.0, expect.max_gamma));
 }
 
+void check_paper(PropertyLaw law, const Pinned& expect) { check_measured("paper", law, expect); }
+
 TEST(SafetyProperties, PaperFilterMeasuredOrientationFree) {
   // Measured 2026-12-13 (Release, gcc, x86-64): 48/50 runs broke an edge (all of them an initial
   // edge), 50/50 reached mu <= d_r, 34/50 had Box2D contacts; max gamma* = 1.42e6 (gamma* ~ 1/h).
@@ -297,6 +300,32 @@ TEST(SafetyProperties, PaperFilterMeasuredOrientationFree) {
 TEST(SafetyProperties, PaperFilterMeasuredOrientationBased) {
   // Measured: 50/50 broke an (initial) edge, 49/50 reached mu <= d_r, 45/50 had contacts.
   check_paper(PropertyLaw::kOrientationBased, Pinned{50, 50, 49, 45, 1381247.2905788538});
+}
+
+// ---------------------------------------------------------------- baselines: pinned measurements
+
+// filter "si_barrier" (docs/safety.md §si_barrier): continuous-time barrier certificates at the
+// look-ahead points; its guarantee is for the continuous-time single integrator, not for the sampled
+// unicycle with a bounded box. Max gamma* is 0 (hard rows).
+TEST(SafetyProperties, SiBarrierMeasuredOrientationFree) {
+  // Measured 2026-12-15 (Release, gcc, x86-64): never mu <= d_r and no contacts, but 8/50 runs broke an
+  // edge at the upper band (2/50 an initial edge).
+  check_measured("si_barrier", PropertyLaw::kOrientationFree, Pinned{8, 2, 0, 0, 0.0});
+}
+TEST(SafetyProperties, SiBarrierMeasuredOrientationBased) {
+  // Measured: 3/50 broke an edge (1/50 an initial edge), never mu <= d_r, no contacts.
+  check_measured("si_barrier", PropertyLaw::kOrientationBased, Pinned{3, 1, 0, 0, 0.0});
+}
+// filter "dcbf" (docs/safety.md §dcbf): discrete-time rows with slack over the k = 8 nearest; gamma*
+// is the largest slack used (row units).
+TEST(SafetyProperties, DcbfMeasuredOrientationFree) {
+  // Measured: 48/50 broke an initial edge, 46/50 reached mu <= d_r, 30/50 had contacts: the one-step
+  // condition cannot stop a relative-degree-2 approach within the box, so the slack absorbs it.
+  check_measured("dcbf", PropertyLaw::kOrientationFree, Pinned{48, 48, 46, 30, 0.5995549959752795});
+}
+TEST(SafetyProperties, DcbfMeasuredOrientationBased) {
+  // Measured: 50/50 broke an initial edge and reached mu <= d_r, 45/50 had contacts.
+  check_measured("dcbf", PropertyLaw::kOrientationBased, Pinned{50, 50, 50, 45, 0.54745832358915469});
 }
 
 // ---------------------------------------------------------------- filter "off": same initial states
