@@ -14,9 +14,9 @@ struct RunCommand {
   std::optional<long> steps;
   std::vector<std::string> overrides;
   bool frames = false;
-  int frame_every = 0;
-  std::string size = "800x800";
-  bool video = false;
+  int frame_every = 0;   ///< 0 = not given (about 200 frames); needs --frames
+  std::string size;      ///< "" = not given (800x800); needs --frames
+  bool video = false;    ///< needs --frames
   bool no_trace = false;
   bool no_plots = false;
   bool quiet = false;
@@ -39,7 +39,16 @@ struct SweepCommand {
   bool merge = false;
 };
 
+struct ListCommand {
+  std::string assets;  ///< "" = ./assets if it exists, else the source tree's assets/
+};
+struct KeysCommand {
+  std::string filter;  ///< keep keys containing this
+};
+
 int run_command(const RunCommand& cmd);
+int list_command(const ListCommand& cmd);
+int keys_command(const KeysCommand& cmd);
 int render_command(const RenderCommand& cmd);
 int reproduce_command(const ReproduceCommand& cmd);
 int sweep_command(const SweepCommand& cmd, int argc, char** argv);

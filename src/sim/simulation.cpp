@@ -14,8 +14,10 @@
 #include "graph/graph_analysis.hpp"
 #include "graph/proximity_graph.hpp"
 #include "safety/safety_stage.hpp"
+#include "safety/zcbf.hpp"
 #include "scenario/field_factory.hpp"
 #include "scenario/scenario_error.hpp"
+#include "sim/band_exits.hpp"
 #include "sim/obstacle_sensing.hpp"
 #include "sim/safety_params.hpp"
 #include "world/world.hpp"
@@ -31,19 +33,22 @@ struct Simulation::Impl {
   std::vector<Edge> prev_edges;
   std::vector<Edge> initial_edges;
   EdgeDiff diff;
+  BandExitCounter band_exits;                      // lower/upper exits, every filter mode
+  double exit_min_h = 1e300;                       // min h over this step's upper exits (no trace row)
   std::vector<Vec2> grad_points;                   // (n) measured ∇J at centres
   std::vector<OwnMeasurement> selves;              // (n)
   std::vector<std::vector<NeighborMessage>> msgs;  // (n x N_i)
   std::vector<NominalCommand> nominal;             // (n)
   std::vector<double> v_iter;                      // (n) fixed-point speeds
-  std::vector<int> coef_offsets;                   // (n+1) rows of the affine speed map
-  std::vector<double> coef, coef_b;                // (Σ N_i), (n)
+  AffineSpeedRows rows;                            // the affine speed map v = b + C v, one row per agent
+  std::vector<double> row_residual;                // (n) |b_i + Σ c_ik v_k − v_i|
   std::unique_ptr<SafetyStage> safety;             // the filter, its per-agent memory, the obstacle rows
   SafetyOutput safety_out;
   std::vector<SafetyNominal> safety_nominal;       // (n)
   std::vector<Vec2> positions;                     // (n)
   std::vector<std::vector<SensedObstacle>> sensed; // (n) when the stage senses obstacles
   ObstacleSensing sensing;
+  ZcbfParams zcbf;                                 // band-exit h of dropped edges (build_graph)
   long qp_sample_stride = 1;
   long qp_sample_counter = 0;
 };
@@ -76,6 +81,7 @@ Simulation::Simulation(const Scenario& scenario) : scenario_(scenario), impl_(st
     throw ScenarioError(s.source_file + ": world: " + e.what());
   }
 
+  m.zcbf = ZcbfParams{s.r, s.safety.d_r, s.safety.epsilon};
   try {
     m.safety = std::make_unique<SafetyStage>(safety_stage_def_of(s, m.field->curvature_upper(), m.field->curvature_lower()));
   } catch (const std::invalid_argument& e) {
@@ -103,10 +109,29 @@ const World& Simulation::world() const { return *impl_->world; }
 const ObstacleStageStats* Simulation::obstacle_stats() const { return impl_->safety->obstacle_stats(); }
 bool Simulation::done() const { return steps_done_ >= scenario_.steps; }
 
+// Stage 3b (optional): a user's controller replaces the laws' commands; a_nom follows from v_nom as in nominal().
+void Simulation::override_nominal() {
+  if (!nominal_override_) return;
+  const int n = scenario_.n;
+  override_buf_.resize(2 * static_cast<size_t>(n));
+  for (int i = 0; i < n; ++i) {
+    override_buf_[2 * i] = data_.agents[i].v_nom;
+    override_buf_[2 * i + 1] = data_.agents[i].omega_nom;
+  }
+  nominal_override_(data_, override_buf_);
+  for (int i = 0; i < n; ++i) {
+    AgentData& a = data_.agents[i];
+    a.v_nom = override_buf_[2 * i];
+    a.omega_nom = override_buf_[2 * i + 1];
+    a.a_nom = scenario_.k_a * (a.v_nom - a.v);
+  }
+}
+
 void Simulation::step() {
   sense();
   build_graph();
   nominal();
+  override_nominal();
   filter();
   actuate();
   physics();
@@ -164,40 +189,48 @@ void Simulation::build_graph() {
   const Connectivity c = analyze_connectivity(s.n, data_.edges);
   data_.connected = c.connected;
   data_.components = c.components;
+  // Each neighbour's broadcast plus the relative position i measures.
+  auto message = [&](int i, int j) {
+    NeighborMessage msg;
+    msg.id = j;
+    msg.grad = m.selves[j].grad;
+    msg.hess = m.selves[j].hess;
+    msg.v = m.selves[j].v;
+    msg.theta = m.selves[j].theta;
+    msg.rel_pos = data_.agents[j].p - data_.agents[i].p;
+    msg.is_leader = (j == s.leader);
+    return msg;
+  };
+  m.exit_min_h = 1e300;
   if (steps_done_ == 0) {
     m.initial_edges = data_.edges;
     data_.edges_appeared = data_.edges_broken = 0;
+    m.band_exits.start(data_.edges, m.grad_points, s.safety.d_r, stats_);
   } else {
     diff_edges(m.prev_edges, data_.edges, m.diff);
     data_.edges_appeared = static_cast<int>(m.diff.appeared.size());
     data_.edges_broken = static_cast<int>(m.diff.broken.size());
     for (const Edge& e : m.diff.broken)
       if (std::binary_search(m.initial_edges.begin(), m.initial_edges.end(), e)) ++stats_.initial_edges_broken;
+    // An upper exit leaves the graph before any filter or trace row sees it: its h (≤ 0) is taken here.
+    const BandExitStep& bx = m.band_exits.update(data_.edges, m.diff.broken, m.grad_points, s.r, s.safety.d_r, stats_);
+    for (const Edge& e : bx.upper_edges)
+      for (const auto& [a, b] : {std::pair{e.i, e.j}, std::pair{e.j, e.i}})
+        m.exit_min_h = std::min(m.exit_min_h, inter_agent_zcbf(m.selves[a], message(a, b), m.zcbf).h);
   }
   m.prev_edges = data_.edges;
 
-  // Messages: each neighbour's broadcast plus the relative position i measures.
   for (int i = 0; i < s.n; ++i) {
     auto& box = m.msgs[i];
     box.clear();
-    for (int j : m.adj.of(i)) {
-      NeighborMessage msg;
-      msg.id = j;
-      msg.grad = m.selves[j].grad;
-      msg.hess = m.selves[j].hess;
-      msg.v = m.selves[j].v;
-      msg.theta = m.selves[j].theta;
-      msg.rel_pos = data_.agents[j].p - data_.agents[i].p;
-      msg.is_leader = (j == s.leader);
-      box.push_back(msg);
-    }
+    for (int j : m.adj.of(i)) box.push_back(message(i, j));
     data_.agents[i].n_neighbors = static_cast<int>(box.size());
   }
 }
 
 // Stage 3: the paper's nominal laws. Filter off: the kinematic setting, so the followers' speeds
 // solve the implicit system by the distributed fixed point (Remark remark:contraction_mapping).
-// Filter on: v is a state and neighbours' current v_k are used (math.md).
+// Filter on: v is a state and neighbours' current v_k are used (docs/math.md).
 void Simulation::nominal() {
   auto& m = *impl_;
   const Scenario& s = scenario_;
@@ -211,37 +244,47 @@ void Simulation::nominal() {
   if (m.safety->kinematic()) {
     for (int i = 0; i < s.n; ++i) m.v_iter[i] = steps_done_ == 0 ? m.selves[i].v : data_.agents[i].v_nom;
     // Both follower laws are affine in the neighbours' speeds, v_i = b_i + Σ_k c_ik v_k. Each agent
-    // extracts its own row from N_i + 1 evaluations of its law (local data only), then the
-    // distributed Jacobi iteration of the Remark runs on these rows: the same iterates as
-    // re-evaluating the law every sweep, without its trigonometry.
-    m.coef_offsets.assign(static_cast<size_t>(s.n) + 1, 0);
-    for (int i = 0; i < s.n; ++i) m.coef_offsets[i + 1] = m.coef_offsets[i] + static_cast<int>(m.msgs[i].size());
-    m.coef.assign(static_cast<size_t>(m.coef_offsets[s.n]), 0.0);
-    m.coef_b.assign(static_cast<size_t>(s.n), 0.0);
+    // extracts its own row from N_i + 1 evaluations of its law (local data only).
+    AffineSpeedRows& rows = m.rows;
+    rows.offsets.assign(static_cast<size_t>(s.n) + 1, 0);
+    for (int i = 0; i < s.n; ++i) rows.offsets[i + 1] = rows.offsets[i] + static_cast<int>(m.msgs[i].size());
+    rows.cols.assign(static_cast<size_t>(rows.offsets[s.n]), 0);
+    rows.coef.assign(static_cast<size_t>(rows.offsets[s.n]), 0.0);
+    rows.b.assign(static_cast<size_t>(s.n), 0.0);
     for (int i = 0; i < s.n; ++i) {
       auto& box = m.msgs[i];
       for (auto& msg : box) msg.v = 0.0;
       const double b = law(i, LocalView{m.selves[i], box}).v;
-      m.coef_b[i] = b;
-      if (i == s.leader) continue;  // eq:SS does not use the neighbours' speeds
+      rows.b[i] = b;
       for (size_t k = 0; k < box.size(); ++k) {
+        const size_t at = static_cast<size_t>(rows.offsets[i]) + k;
+        rows.cols[at] = box[k].id;
+        if (i == s.leader) continue;  // eq:SS does not use the neighbours' speeds
         box[k].v = 1.0;
-        m.coef[static_cast<size_t>(m.coef_offsets[i]) + k] = law(i, LocalView{m.selves[i], box}).v - b;
+        rows.coef[at] = law(i, LocalView{m.selves[i], box}).v - b;
         box[k].v = 0.0;
       }
     }
-    const SpeedSweep sweep = [&](std::span<const double> prev, std::span<double> next) {
-      for (int i = 0; i < s.n; ++i) {
-        double v = m.coef_b[i];
-        const auto& box = m.msgs[i];
-        for (size_t k = 0; k < box.size(); ++k) v += m.coef[static_cast<size_t>(m.coef_offsets[i]) + k] * prev[box[k].id];
-        next[i] = v;
-      }
-    };
-    const FixedPointResult fp = iterate_fixed_point(m.v_iter, s.implicit_max_iters, s.implicit_tol, sweep);
-    data_.fixed_point_iters = fp.iterations;
-    data_.fixed_point_residual = fp.residual;
-    if (!fp.converged) ++stats_.fixed_point_unconverged;
+    // Solved to implicit_tol by sparse LU per component, or by the Remark's distributed Jacobi
+    // iteration on the rows (the reference; it stalls at its sweep cap when the contraction is weak).
+    if (s.implicit_solver == ImplicitSolverChoice::kDirect) {
+      const int anchor[] = {s.leader};
+      const DirectSolveResult r = solve_affine_rows_direct(
+          rows, anchor, DirectSolveOptions{s.implicit_tol, 1e-10, s.implicit_max_iters}, m.v_iter);
+      data_.fixed_point_iters = 0;
+      if (r.leaderless_components > 0) ++stats_.implicit_leaderless_steps;
+      if (r.singular_components > 0) ++stats_.implicit_singular_steps;
+    } else {
+      const SpeedSweep sweep = [&](std::span<const double> prev, std::span<double> next) {
+        sweep_affine_rows(rows, prev, next);
+      };
+      data_.fixed_point_iters = iterate_fixed_point(m.v_iter, s.implicit_max_iters, s.implicit_tol, sweep).iterations;
+    }
+    m.row_residual.resize(static_cast<size_t>(s.n));
+    data_.fixed_point_residual = affine_rows_residuals(rows, m.v_iter, m.row_residual);
+    for (int i = 0; i < s.n; ++i) data_.agents[i].v_residual = m.row_residual[i];
+    stats_.max_fixed_point_residual = std::max(stats_.max_fixed_point_residual, data_.fixed_point_residual);
+    if (!(data_.fixed_point_residual <= s.implicit_tol)) ++stats_.fixed_point_unconverged;
     // Final commands (and the laws' diagnostics) with the neighbours' solved speeds.
     for (int i = 0; i < s.n; ++i) {
       for (auto& msg : m.msgs[i]) msg.v = m.v_iter[msg.id];
@@ -337,9 +380,10 @@ void Simulation::actuate() {
   auto& m = *impl_;
   const Scenario& s = scenario_;
   for (int i = 0; i < s.n; ++i) {
-    const AgentData& a = data_.agents[i];
+    AgentData& a = data_.agents[i];
     if (s.actuation == ActuationMode::kVelocity) {
       m.world->command_velocity(i, m.safety_out.v_next[i], a.omega_cmd, s.dt);
+      a.omega = a.omega_cmd;  // the kinematic unicycle has no ω state: the row's ω is the one of this step
     } else {
       m.world->command_force(i, a.a_cmd, a.omega_cmd, s.dt);
     }
@@ -374,10 +418,12 @@ void Simulation::record() {
   for (const EdgeData& e : data_.directed) {
     st.min_mu = std::min(st.min_mu, e.mu);
     if (e.mu <= s.safety.d_r) below = true;
-    if (s.safety.filter != FilterKind::kOff) {
-      st.min_h = std::min(st.min_h, e.h);
-      if (e.h <= 0) hneg = true;
-    }
+    st.min_h = std::min(st.min_h, e.h);  // every mode: with the filter off h is evaluated for the trace
+    if (e.h <= 0) hneg = true;
+  }
+  if (m.exit_min_h < 1e300) {  // upper exits of this step (dropped from the graph, so not in directed)
+    st.min_h = std::min(st.min_h, m.exit_min_h);
+    hneg = true;
   }
   if (below) ++st.steps_mu_below_dr;
   if (hneg) ++st.steps_h_nonpositive;
@@ -391,6 +437,9 @@ void Simulation::record() {
   }
   if (!s.obstacles.empty() || s.arena.enabled)
     for (int i = 0; i < s.n; ++i) st.min_obstacle_clearance = std::min(st.min_obstacle_clearance, m.world->min_obstacle_clearance(i));
+  // Mission stall rule: the leader's distance deadlock_time before the end (docs/mission.md).
+  const long window = std::max(0L, s.steps - std::lround(s.deadlock_time / s.dt));
+  if (data_.step == window) st.leader_distance_window_start = st.leader_final_distance;
   // Deadlock: everyone nearly still, the leader away from the source, for deadlock_time.
   double vmax = 0;
   for (const auto& a : data_.agents) vmax = std::max(vmax, std::abs(a.v));
