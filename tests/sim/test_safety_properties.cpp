@@ -323,7 +323,7 @@ TEST(SafetyProperties, SiBarrierMeasuredOrientationBased) {
 TEST(SafetyProperties, DcbfMeasuredOrientationFree) {
   // Measured: 48/50 broke an initial edge, 46/50 reached mu <= d_r, 30/50 had contacts: the one-step
   // condition cannot stop a relative-degree-2 approach within the box, so the slack absorbs it.
-  check_measured("dcbf", PropertyLaw::kOrientationFree, Pinned{48, 48, 46, 30, 0.5995549959752795});
+  check_measured("dcbf", PropertyLaw::kOrientationFree, Pinned{48, 48, 46, 30, 0.45876847362489864});
 }
 TEST(SafetyProperties, DcbfMeasuredOrientationBased) {
   // Measured: 50/50 broke an initial edge and reached mu <= d_r, 45/50 had contacts.
