@@ -102,6 +102,9 @@ nlohmann::json make_summary(const Simulation& sim, const std::vector<std::string
                                 {"min_slack", finite_or_null(o->min_slack)}};
   j["mission"] = mission_json(evaluate_mission(sim, leader_alone_time_to_source(s)));
   j["deadlock"] = {{"detected", st.deadlock}, {"time", st.deadlock ? nlohmann::json(st.deadlock_time) : nlohmann::json()}};
+  j["liveness"] = {{"deadlocks_detected", st.deadlocks_detected}, {"deadlocks_resolved", st.deadlocks_resolved},
+                   {"escape_steps", st.escape_steps},             {"restore_steps", st.restore_steps},
+                   {"paced_steps", st.paced_steps},               {"steer_changed", st.steer_changed}};
   j["wall_seconds"] = st.wall_seconds;
   j["steps_per_second"] = st.wall_seconds > 0 ? static_cast<double>(st.steps) / st.wall_seconds : 0.0;
   j["warnings"] = warnings;

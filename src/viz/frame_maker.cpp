@@ -6,27 +6,17 @@
 
 #include "field/signal_field.hpp"
 #include "scenario/field_factory.hpp"
-#include "scenario/json_reader.hpp"
 
 namespace flockbox::viz {
 
 void read_render_options(const Scenario& s, FrameOptions& opt) {
-  if (!s.json.contains("render")) return;
-  JsonReader r(s.json["render"], "render", s.source_file);
-  opt.heatmap = r.boolean("heatmap", opt.heatmap);
-  opt.contours = r.boolean("contours", opt.contours);
-  opt.gradient_arrows = r.boolean("gradient_arrows", opt.gradient_arrows);
-  opt.gradient_scale = r.number("gradient_scale", opt.gradient_scale);
-  opt.trail_steps = static_cast<int>(r.integer("trail_steps", opt.trail_steps));
-  if (opt.trail_steps < 0) r.fail("trail_steps", opt.trail_steps, "must be >= 0");
-  if (const auto* cam = r.raw("camera")) {
-    if (!cam->is_array() || cam->size() != 4) r.fail("camera", *cam, "must be [xmin, ymin, xmax, ymax] (m)");
-    render::Rect rect{Vec2((*cam)[0].get<double>(), (*cam)[1].get<double>()),
-                      Vec2((*cam)[2].get<double>(), (*cam)[3].get<double>())};
-    if (!(rect.width() > 0 && rect.height() > 0)) r.fail("camera", *cam, "needs xmax > xmin and ymax > ymin");
-    opt.camera = rect;
-  }
-  r.finish();
+  const RenderSpec& r = s.render;  // validated by the loader
+  opt.heatmap = r.heatmap;
+  opt.contours = r.contours;
+  opt.gradient_arrows = r.gradient_arrows;
+  opt.gradient_scale = r.gradient_scale;
+  opt.trail_steps = r.trail_steps;
+  if (r.camera) opt.camera = render::Rect{r.camera_min, r.camera_max};
 }
 
 RecordedStep step_of(const SimData& d) {
@@ -96,10 +86,8 @@ void FrameMaker::fit_camera(const std::vector<RecordedStep>& steps) {
   camera_ = render::Rect{lo - pad, hi + pad};
 }
 
-void FrameMaker::build_grid(const render::Rect& rect) const {
-  if (grid_ && grid_->rect.min == rect.min && grid_->rect.max == rect.max) return;
-  grid_.reset();
-  if (!opt_.heatmap) return;
+std::optional<render::FieldGrid> FrameMaker::sample_field(const render::Rect& rect) const {
+  if (!opt_.heatmap) return std::nullopt;
   render::FieldGrid g;
   g.rect = rect;
   g.nx = g.ny = 160;
@@ -109,7 +97,12 @@ void FrameMaker::build_grid(const render::Rect& rect) const {
       const Vec2 p(rect.min.x() + (x + 0.5) * rect.width() / g.nx, rect.min.y() + (y + 0.5) * rect.height() / g.ny);
       g.values[static_cast<size_t>(y * g.nx + x)] = static_cast<float>(field_->value(p));
     }
-  grid_ = std::move(g);
+  return g;
+}
+
+const std::optional<render::FieldGrid>& FrameMaker::grid_for(const render::Rect& rect, std::optional<render::FieldGrid>& cache) const {
+  if (!cache || !(cache->rect.min == rect.min && cache->rect.max == rect.max)) cache = sample_field(rect);
+  return cache;
 }
 
 void FrameMaker::push(const RecordedStep& step) {
@@ -168,6 +161,7 @@ render::FrameData FrameMaker::frame(const RecordedStep& step, const std::string&
     box(a.xmin, a.ymax, a.xmax, a.ymax + w);
   }
   f.source = field_->source();
+  f.field = grid_for(camera_, camera_grid_);  // image() resamples it over the fitted view
   f.time = step.t;
   f.title = title.empty() ? s_.name : title;
   f.camera = camera_;
@@ -202,8 +196,7 @@ render::Image FrameMaker::image(const RecordedStep& step, render::Renderer& rend
   if (layout.legend) legend_hint_ = layout.legend->min;
   if (layout.scale_bar) scale_bar_hint_ = layout.scale_bar->min;
   // The heat map covers exactly what the canvas shows (the fitted view), sampled once per view.
-  build_grid(layout.view.world);
-  if (grid_) f.field = grid_;
+  f.field = grid_for(layout.view.world, view_grid_);
   return renderer.render(render::build_frame_scene(f, layout, w, h, style));  // the field does not move the layout
 }
 
