@@ -442,7 +442,7 @@ TEST(SafetyProperties, DeterminismDefaultScenarioTraceHashIsPinned) {
   // The default scenario runs the flockbox filter, which is under revision: expect to re-pin then.
   // Re-pinned for the flockbox liveness additions (safety.liveness, docs/safety.md), all on by default;
   // with every one of them off the main branch's pin a9acda57f72f723c is reproduced.
-  EXPECT_EQ(ha, "PIN_ME");
+  EXPECT_EQ(ha, "3fdc9e36197443ab");  // liveness on (measured: the liveness branch and this merge agree)
 }
 
 }  // namespace
