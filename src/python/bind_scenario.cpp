@@ -27,9 +27,7 @@ PyScenario with_seed(const PyScenario& s, unsigned long long seed) {
 
 namespace {
 
-const char* filter_name(FilterKind f) {
-  return f == FilterKind::kOff ? "off" : f == FilterKind::kPaper ? "paper" : "flockbox";
-}
+const std::string& filter_name(const std::string& f) { return f; }  // the registered name
 
 // The CLI's order: overrides (--set), then --seed, then --steps (run_command / run_scenario).
 PyScenario load(py::object source, std::optional<unsigned long long> seed, std::optional<long> steps,

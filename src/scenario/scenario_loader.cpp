@@ -8,6 +8,7 @@
 
 #include "core/random.hpp"
 #include "io/atomic_file.hpp"
+#include "safety/safety_filter_registry.hpp"
 #include "scenario/field_factory.hpp"
 #include "scenario/initial_conditions.hpp"
 #include "scenario/input_limits.hpp"
@@ -370,14 +371,14 @@ Scenario load_scenario(const nlohmann::json& doc, const std::string& source) {
     s.d_star = o->number_required("d_star");
     positive(*o, "d_star", s.d_star);
     if (s.law == FlockingLaw::kOrientationFree) {
-      s.K_f = o->number("K_f", 5.0);
-      s.d_o = o->number("d_o", 0.1);
+      s.K_f = o->number("K_f", s.K_f);
+      s.d_o = o->number("d_o", s.d_o);
       positive(*o, "K_f", s.K_f);
       positive(*o, "d_o", s.d_o);
       if (o->has("k_fv") || o->has("k_fomega")) o->fail_rule("followers: k_fv/k_fomega belong to law \"orientation_based\"");
     } else {
-      s.k_fv = o->number("k_fv", 1.0);
-      s.k_fomega = o->number("k_fomega", 1.0);
+      s.k_fv = o->number("k_fv", s.k_fv);
+      s.k_fomega = o->number("k_fomega", s.k_fomega);
       positive(*o, "k_fv", s.k_fv);
       positive(*o, "k_fomega", s.k_fomega);
       if (o->has("K_f") || o->has("d_o")) o->fail_rule("followers: K_f/d_o belong to law \"orientation_free\"");
@@ -397,7 +398,7 @@ Scenario load_scenario(const nlohmann::json& doc, const std::string& source) {
     auto o = root.object("graph");
     if (!o) root.fail_rule("key 'graph' is required ({\"type\": \"dynamic\", \"r\": ...} or {\"type\": \"complete\"})");
     s.graph = o->choice("type", "dynamic", {"dynamic", "complete"}) == "complete" ? GraphMode::kComplete : GraphMode::kDynamic;
-    s.r = o->number("r", 10.0);
+    s.r = o->number("r", s.r);
     positive(*o, "r", s.r);
     s.comm = o->choice("comm", "gradient", {"gradient", "line_of_sight"}) == "line_of_sight" ? CommModel::kLineOfSight
                                                                                             : CommModel::kGradient;
@@ -410,8 +411,7 @@ Scenario load_scenario(const nlohmann::json& doc, const std::string& source) {
     auto o = root.object("safety");
     SafetySpec& q = s.safety;
     if (o) {
-      const std::string f = o->choice("filter", "off", {"off", "paper", "flockbox"});
-      q.filter = f == "off" ? FilterKind::kOff : f == "paper" ? FilterKind::kPaper : FilterKind::kFlockbox;
+      q.filter = o->choice("filter", "off", safety_filter_names());
       q.d_r = o->number("d_r", q.d_r);
       q.epsilon = o->number("epsilon", q.epsilon);
       q.gamma_ref = o->number("gamma_ref", q.gamma_ref);
@@ -460,6 +460,10 @@ Scenario load_scenario(const nlohmann::json& doc, const std::string& source) {
                                    {"omega_max", q.omega_max}, {"gamma_max", q.gamma_max}, {"margin", q.margin},
                                    {"obstacle_margin", q.obstacle_margin}})
         magnitude(*o, key, x);
+      if (q.obstacles && !(q.obstacle_margin >= 0.0)) o->fail("obstacle_margin", q.obstacle_margin, "must be >= 0");
+      if (q.obstacles && !(q.sensing_range > q.obstacle_margin))
+        o->fail("sensing_range", q.sensing_range,
+                "must be > safety.obstacle_margin (the obstacle cap needs sensing_range - obstacle_margin > 0)");
       o->finish();
       root.resolved()["safety"] = o->resolved();
     }
@@ -472,7 +476,7 @@ Scenario load_scenario(const nlohmann::json& doc, const std::string& source) {
                   "rule r > d* > d_r > 0 broken: d_r = " + fmt(q.d_r) + " >= d* = " + fmt(s.d_star));
     }
     if (q.filter != FilterKind::kOff && s.graph == GraphMode::kComplete)
-      root.fail("safety.filter", q.filter == FilterKind::kPaper ? "paper" : "flockbox",
+      root.fail("safety.filter", q.filter,
                 "the CBF filter needs graph.type = \"dynamic\" (edges exist while mu < r)");
   }
 

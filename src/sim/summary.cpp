@@ -4,8 +4,8 @@
 #include <cmath>
 #include <sstream>
 
+#include "safety/obstacle_guard.hpp"
 #include "sim/mission.hpp"
-#include "sim/obstacle_stage.hpp"
 #include "sim/simulation.hpp"
 #include "world/world.hpp"
 
@@ -19,10 +19,6 @@ double percentile(std::vector<float> v, double q) {
   const size_t k = static_cast<size_t>(q * static_cast<double>(v.size() - 1));
   std::nth_element(v.begin(), v.begin() + static_cast<long>(k), v.end());
   return v[k];
-}
-
-const char* filter_name(FilterKind f) {
-  return f == FilterKind::kOff ? "off" : f == FilterKind::kPaper ? "paper" : "flockbox";
 }
 
 // Filter off: how the followers' implicit speeds were solved and how well (null with a filter on).
@@ -48,7 +44,7 @@ nlohmann::json make_summary(const Simulation& sim, const std::vector<std::string
   j["steps"] = st.steps;
   j["t_final"] = static_cast<double>(st.steps) * s.dt;
   j["n"] = s.n;
-  j["filter"] = filter_name(s.safety.filter);
+  j["filter"] = s.safety.filter;
   j["leader"] = {{"final_distance_to_source", st.leader_final_distance},
                  {"source_tolerance", s.source_tolerance},
                  {"time_to_source", st.time_to_source >= 0 ? nlohmann::json(st.time_to_source) : nlohmann::json()},
