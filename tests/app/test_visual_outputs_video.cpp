@@ -74,7 +74,10 @@ TEST(VisualOutputs, NoShellSeesTheRunFolderPath) {
   EXPECT_FALSE(fs::exists(work / "INJECTED")) << "a shell ran the scenario's text";
   EXPECT_TRUE(fs::exists(work / out / "movie.mp4"));
   const std::string args = ffmpeg.args();
-  EXPECT_NE(args.find("/x';touch INJECTED;'/frames/frame_%06d.png\n"), std::string::npos) << args;
+  // The folder name reached ffmpeg whole, as one argument (the run may encode in a staged sibling
+  // folder whose name contains it).
+  EXPECT_TRUE(std::regex_search(args, std::regex(R"((^|\n)/[^\n]*x';touch INJECTED;'[^\n/]*/frames/frame_%06d\.png\n)")))
+      << args;
 }
 
 TEST(VisualOutputs, AScenarioNameCannotCarryAnInjection) {
