@@ -203,6 +203,8 @@ TEST(Cli, LargeSeedsAreKeptUnsigned) {
   std::stringstream text;
   text << in.rdbuf();
   EXPECT_NE(text.str().find("\"seed\": 9223372036854775808"), std::string::npos) << text.str().substr(0, 400);
+}
+
 // A re-run into a finished folder that is interrupted (SIGINT, SIGTERM) or killed (SIGKILL) leaves
 // the previous run exactly as it was; after SIGINT/SIGTERM no temporary is left, after SIGKILL the
 // next run removes it.
