@@ -30,7 +30,8 @@ TEST(ScenarioKeys, TypesDefaultsAndRulesComeFromTheLoader) {
   EXPECT_EQ(keys.at("followers.d_star").def, "required");
   EXPECT_EQ(keys.at("agents.random.region").def, "required");
   EXPECT_NE(keys.at("followers.K_f").applies.find("orientation_free"), std::string::npos);
-  EXPECT_EQ(keys.at("safety.d_r").rule, "rule r > d* > d_r > 0");
+  EXPECT_NE(keys.at("safety.d_r").rule.find("rule r > d* > d_r > 0"), std::string::npos) << keys.at("safety.d_r").rule;
+  EXPECT_EQ(keys.at("safety.d_r").rule.find("1e+09"), std::string::npos) << "the probe's numbers stay out";
   EXPECT_FALSE(keys.count("world")) << "a section with keys under it is not itself listed";
 }
 
