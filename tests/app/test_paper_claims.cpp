@@ -170,7 +170,7 @@ TEST(PaperFig8, FaithfulPaperFilterBreaksInitialEdges) {
   EXPECT_GE(r.m.time_to_source, 0.0);
 }
 
-TEST(PaperFig8, FlockboxFilterPreservesEdgesButTheLeaderDeadlocks) {
+TEST(PaperFig8, FlockboxFilterPreservesEdgesAndTheLeaderReachesTheSource) {
   const PaperRun& r = run("fig8_connectivity_preserved", true);
   const auto& s = r.trace.scenario;
   EXPECT_EQ(r.m.initial_edges_broken, 0);
@@ -180,17 +180,12 @@ TEST(PaperFig8, FlockboxFilterPreservesEdgesButTheLeaderDeadlocks) {
   EXPECT_GT(r.m.min_h, 0.0);
   EXPECT_LE(r.m.max_a_violation, kBoxTol);
   EXPECT_LE(r.m.max_omega_violation, kBoxTol);
-  // Not the paper's outcome: follower 4 ends up between the leader and the source and the leader is
-  // pinned by its lower-band row on edge (0,4) (μ_04 → d_r + δ, v_cap → 0; the bound uses |Δp|, not
-  // the direction, docs/safety.md "Conservatism") while the followers sit at their own flocking
-  // equilibrium (e_io = 0). The leader only creeps (~1 mm/s, v_nom ≈ 4 m/s) and does not reach the source.
-  EXPECT_LT(r.m.time_to_source, 0.0);
-  EXPECT_GT(r.m.leader_final_distance, 5.0);
-  EXPECT_GT(r.trace.summary["safety"]["degenerate"]["band_conflict"].get<long>(), 0);
-  const paper::EdgeLife* e04 = paper::find_edge(r.m, s.leader, 4);
-  ASSERT_NE(e04, nullptr);
-  EXPECT_TRUE(e04->present_at_end);
-  EXPECT_LT(r.m.min_mu, s.safety.d_r + 0.01);  // the pinned edge sits at the lower band edge
+  // Issue-10 claim: with the liveness options (band restoring, steering search; docs/safety.md) the
+  // leader is no longer pinned by follower 4 at the lower band: measured 10.8 s to the source, two
+  // new edges formed, no initial edge broke. (Before them it crept at ~1 mm/s and never arrived.)
+  EXPECT_GE(r.m.time_to_source, 0.0);
+  EXPECT_LT(r.m.leader_final_distance, s.source_tolerance);
+  EXPECT_GT(r.m.new_edges, 0);
 }
 
 }  // namespace

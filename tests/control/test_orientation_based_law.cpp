@@ -128,6 +128,9 @@ TEST(OrientationBasedLaw, EDotHoldsInClosedLoop) {
   for (int trial = 0; trial < 1000; ++trial) {
     test::Group g;
     g.law = test::FollowerLaw::kBased;
+    g.bg.k_fv = 1.0;
+    g.bg.k_fomega = 20.0;  // the paper's gains (the library default k_fω is 1.0)
+    g.bg.d_star = 2.0;
     g.field = test::random_field(rng, 2.5);
     const int n = 3 + static_cast<int>(rng.index(6));
     std::vector<test::Agent> x = test::random_agents(rng, n, 2.0);
@@ -157,6 +160,9 @@ TEST(OrientationBasedLaw, FlockingErrorConvergesFromRandomStarts) {
   for (int seed = 0; seed < 50; ++seed) {
     test::Group g;
     g.law = test::FollowerLaw::kBased;
+    g.bg.k_fv = 1.0;
+    g.bg.k_fomega = 20.0;  // the paper's gains (the library default k_fω is 1.0)
+    g.bg.d_star = 2.0;
     g.field = test::random_field(rng, 2.5);
     const int n = 3 + static_cast<int>(rng.index(6));
     std::vector<test::Agent> x = test::random_agents(rng, n, 2.0);

@@ -112,8 +112,9 @@ TEST(FrameMaker, RenderOptionsAreValidated) {
   EXPECT_EQ(opt.trail_steps, 7);
   ASSERT_TRUE(opt.camera.has_value());
   EXPECT_EQ(opt.camera->max, Vec2(3, 4));
-  s.json["render"] = {{"camera", {1, 1, 0, 5}}};
-  EXPECT_THROW(viz::read_render_options(s, opt), ScenarioError);
-  s.json["render"] = {{"heatmapp", true}};
-  EXPECT_THROW(viz::read_render_options(s, opt), ScenarioError);
+  // Render keys are validated at load (a typo must not lose a finished run later, in viz).
+  d["render"] = {{"camera", {1, 1, 0, 5}}};
+  EXPECT_THROW(load_scenario(d, "default.json"), ScenarioError);
+  d["render"] = {{"heatmapp", true}};
+  EXPECT_THROW(load_scenario(d, "default.json"), ScenarioError);
 }
