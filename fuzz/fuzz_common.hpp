@@ -9,9 +9,11 @@
 
 namespace flockbox::fuzz {
 
-/// A rejection must be one line naming things, never the JSON library's raw text.
-inline void check_message(const std::string& what) {
-  if (what.find('\n') != std::string::npos || what.find("json.exception") != std::string::npos) {
+/// A rejection must be one line naming things, never the JSON library's raw text. A syntax error
+/// quotes the bytes it last read, so the marker only counts when the input does not contain it.
+inline void check_message(const std::string& what, const std::string& input) {
+  const bool raw = what.find("json.exception") != std::string::npos && input.find("json.exception") == std::string::npos;
+  if (what.find('\n') != std::string::npos || raw) {
     std::fprintf(stderr, "fuzz: not a one-line named error: %s\n", what.c_str());
     std::abort();
   }

@@ -21,7 +21,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     (void)scenario_warnings(s);
     (void)s.json.dump();
   } catch (const ScenarioError& e) {
-    fuzz::check_message(e.what());
+    fuzz::check_message(e.what(), text);
   }
   return 0;
 }

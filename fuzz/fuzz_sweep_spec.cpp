@@ -21,9 +21,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     for (const SweepCell& c : s.cells) (void)cell_scenario(s, c);
     (void)plan_to_json(s).dump();
   } catch (const ScenarioError& e) {
-    fuzz::check_message(e.what());
+    fuzz::check_message(e.what(), text);
   } catch (const std::invalid_argument& e) {
-    fuzz::check_message(e.what());
+    fuzz::check_message(e.what(), text);
   }
   return 0;
 }
