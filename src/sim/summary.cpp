@@ -139,6 +139,8 @@ std::string format_summary(const nlohmann::json& j) {
 
   std::vector<std::string> problems;
   if (!reached) problems.push_back("the leader did NOT reach the source");
+  if (at("/mission/flocked").is_boolean() && !at("/mission/flocked").get<bool>())
+    problems.push_back("the followers did NOT end as a flock");
   if (deadlock) problems.push_back("DEADLOCK");
   if (contacts > 0) problems.push_back(plural(contacts, "agent-agent CONTACT", "agent-agent CONTACTS"));
   if (initial_broken > 0) problems.push_back(plural(initial_broken, "initial edge BROKE", "initial edges BROKE"));
@@ -147,8 +149,10 @@ std::string format_summary(const nlohmann::json& j) {
   std::ostringstream o;
   o << "scenario " << at("/scenario").get<std::string>() << "  seed " << at("/seed") << "  n " << at("/n")
     << "  filter " << at("/filter").get<std::string>() << "\n";
+  if (problems.empty() && at("/mission/success").is_boolean() && !at("/mission/success").get<bool>())
+    problems.push_back("the mission FAILED (see the mission line)");
   if (problems.empty()) {
-    o << "  result           the leader reached the source; no contact; no initial edge broke\n";
+    o << "  result           mission success: the leader reached the source, the followers flocked, no contact, no initial edge broke\n";
   } else {
     o << "  result           ";
     for (std::size_t k = 0; k < problems.size(); ++k) o << (k ? "; " : "") << problems[k];

@@ -35,13 +35,15 @@ TEST(Summary, TextSaysWhatHappened) {
   j["graph"]["edges_broken"] = 4;
   j["graph"]["initial_edges_broken"] = 3;
   j["deadlock"] = {{"detected", true}, {"time", 6.5}};
+  j["mission"]["flocked"] = false;
   const std::string t = format_summary(j);
   EXPECT_FALSE(has(t, "= -")) << t;
   EXPECT_TRUE(has(t, "did not reach the source")) << t;
   EXPECT_TRUE(has(t, "WARNING: 8 agent-agent contacts, the first at t = 1.25 s")) << t;
   EXPECT_TRUE(has(t, "WARNING: 4 edges broke (3 of them initial)")) << t;
   EXPECT_TRUE(has(t, "deadlock         WARNING: from t = 6.5 s")) << t;
-  EXPECT_TRUE(has(t, "result           the leader did NOT reach the source; DEADLOCK; 8 agent-agent CONTACTS; "
+  EXPECT_TRUE(has(t, "result           the leader did NOT reach the source; the followers did NOT end as a flock; "
+                     "DEADLOCK; 8 agent-agent CONTACTS; "
                      "3 initial edges BROKE"))
       << t;
 
@@ -51,8 +53,11 @@ TEST(Summary, TextSaysWhatHappened) {
   j["graph"]["edges_broken"] = 0;
   j["graph"]["initial_edges_broken"] = 0;
   j["deadlock"] = {{"detected", false}, {"time", nullptr}};
+  j["mission"]["flocked"] = true;
   const std::string ok = format_summary(j);
-  EXPECT_TRUE(has(ok, "result           the leader reached the source; no contact; no initial edge broke")) << ok;
+  EXPECT_TRUE(has(ok, "result           mission success: the leader reached the source, the followers flocked, no contact, "
+                      "no initial edge broke"))
+      << ok;
   EXPECT_TRUE(has(ok, "reached the source at t = 2.5 s")) << ok;
   EXPECT_TRUE(has(ok, "no two agents touched")) << ok;
   EXPECT_TRUE(has(ok, "deadlock         none")) << ok;
