@@ -54,6 +54,7 @@ TEST(Summary, TextSaysWhatHappened) {
   j["graph"]["initial_edges_broken"] = 0;
   j["deadlock"] = {{"detected", false}, {"time", nullptr}};
   j["mission"]["flocked"] = true;
+  j["mission"]["success"] = true;
   const std::string ok = format_summary(j);
   EXPECT_TRUE(has(ok, "result           mission success: the leader reached the source, the followers flocked, no contact, "
                       "no initial edge broke"))
