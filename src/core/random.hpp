@@ -8,6 +8,14 @@
 
 namespace flockbox {
 
+/// SplitMix64 finaliser: derives independent, well-mixed seeds from one seed (e.g. per item or per draw).
+inline std::uint64_t splitmix64(std::uint64_t x) {
+  x += 0x9E3779B97F4A7C15ull;
+  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
+  x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
+  return x ^ (x >> 31);
+}
+
 class Rng {
  public:
   explicit Rng(std::uint64_t seed) : eng_(seed) {}

@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "core/random.hpp"
 #include "field/signal_field.hpp"
 #include "scenario/clutter_generator.hpp"
 #include "scenario/field_factory.hpp"
@@ -33,13 +34,6 @@ std::string fmt(double x) {
   s.precision(6);
   s << x;
   return s.str();
-}
-
-std::uint64_t splitmix64(std::uint64_t x) {
-  x += 0x9E3779B97F4A7C15ull;
-  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
-  x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
-  return x ^ (x >> 31);
 }
 
 /// Seed of clutter layer k: the scenario seed mixed with a constant (independent of the agents' stream).
