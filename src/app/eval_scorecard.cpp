@@ -29,17 +29,8 @@ long count(const json& j, const char* pointer) {
   return v && v->is_number() ? v->get<long>() : 0;
 }
 
-std::string fmt(double x) {
-  if (std::isnan(x)) return "";
-  std::string s;
-  append_number(s, x);
-  return s;
-}
-std::string fmt(long x) {
-  std::string s;
-  append_number(s, static_cast<long long>(x));
-  return s;
-}
+std::string fmt(double x) { return csv_number(x); }
+std::string fmt(long x) { return csv_number(x); }
 void col(std::string& out, const std::string& f) {
   out.push_back(',');
   out.append(f);

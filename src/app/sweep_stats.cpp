@@ -29,17 +29,8 @@ bool bool_or(const json& j, const char* pointer, bool def) {
 }
 json num_json(double x) { return std::isfinite(x) ? json(x) : json(); }
 
-std::string fmt(double x) {
-  if (std::isnan(x)) return "";
-  std::string s;
-  append_number(s, x);
-  return s;
-}
-std::string fmt(long x) {
-  std::string s;
-  append_number(s, static_cast<long long>(x));
-  return s;
-}
+std::string fmt(double x) { return csv_number(x); }
+std::string fmt(long x) { return csv_number(x); }
 
 }  // namespace
 

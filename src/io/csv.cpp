@@ -80,4 +80,17 @@ double to_double(const std::string& cell) {
   return x;
 }
 
+std::string csv_number(double x) {
+  if (std::isnan(x)) return "";
+  std::string s;
+  append_number(s, x);
+  return s;
+}
+
+std::string csv_number(long x) {
+  std::string s;
+  append_number(s, static_cast<long long>(x));
+  return s;
+}
+
 }  // namespace flockbox

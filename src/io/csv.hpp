@@ -10,6 +10,9 @@ namespace flockbox {
 /// Appends `x` to `out` in shortest round-trip form ("nan"/"inf" spelled out).
 void append_number(std::string& out, double x);
 void append_number(std::string& out, long long x);
+/// One CSV cell: the round-trip form of `x`, or an empty cell for NaN (a missing value).
+std::string csv_number(double x);
+std::string csv_number(long x);
 
 /// A parsed CSV table: header names and rows of string cells.
 struct CsvTable {
