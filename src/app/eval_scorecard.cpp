@@ -53,6 +53,7 @@ void add(ScorecardRow& row, const RunRecord& r, std::vector<double>& ratios, dou
   row.success += flag(m, "/success");
   row.reached += flag(m, "/reached");
   row.flocked += flag(m, "/flocked");
+  row.law_flocked += flag(m, "/law_flocked");
   row.collision_free += flag(m, "/collision_free");
   row.connected += flag(m, "/connected");
   row.deadlock += flag(m, "/deadlock");
@@ -134,8 +135,10 @@ std::string eval_results_csv(const SweepSpec& plan, const std::vector<RunRecord>
                             "/steps_disconnected"})
         col(out, fmt(count(m, k)));
       col(out, fmt(r.steps));
+      col(out, flag(m, "/law_flocked") ? "1" : "0");
+      col(out, fmt(number(m, "/final_spread")));
     } else {
-      out.append(std::string(21, ','));
+      out.append(std::string(23, ','));
     }
     out.push_back('\n');
   }
@@ -146,7 +149,7 @@ std::string scorecard_csv(const std::vector<ScorecardRow>& rows) {
   std::string out =
       "family,filter,runs,failed,ok,success,success_rate,success_lo,success_hi,reached,flocked,collision_free,connected,"
       "deadlock,runs_agent_contact,runs_mu_below_d_r,runs_initial_exit_lower,runs_initial_exit_upper,runs_disconnected,"
-      "runs_obstacle_contact,median_time_ratio,steps_per_second\n";
+      "runs_obstacle_contact,median_time_ratio,steps_per_second,law_flocked\n";
   for (const ScorecardRow& r : rows) {
     out.append(csv_field(r.family));
     col(out, csv_field(r.filter));
@@ -159,6 +162,7 @@ std::string scorecard_csv(const std::vector<ScorecardRow>& rows) {
       col(out, fmt(v));
     col(out, fmt(r.median_time_ratio));
     col(out, fmt(r.steps_per_second));
+    col(out, fmt(r.law_flocked));
     out.push_back('\n');
   }
   return out;
@@ -166,9 +170,9 @@ std::string scorecard_csv(const std::vector<ScorecardRow>& rows) {
 
 std::string scorecard_table_md(const std::vector<ScorecardRow>& rows) {
   std::string out =
-      "| family | filter | runs | success [95 % CI] | reached | flocked | collision-free | connected | deadlock | "
-      "contact | mu<=d_r | init. exit lo/up | disconn. | obst. contact | median time ratio | steps/s |\n"
-      "| --- | --- | ---: | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |\n";
+      "| family | filter | runs | success [95 % CI] | reached | flocked | law-flocked | collision-free | connected | "
+      "deadlock | contact | mu<=d_r | init. exit lo/up | disconn. | obst. contact | median time ratio | steps/s |\n"
+      "| --- | --- | ---: | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |\n";
   for (const ScorecardRow& r : rows) {
     char buf[512];
     const double rate = r.runs > 0 ? static_cast<double>(r.success) / static_cast<double>(r.runs) : 0.0;
@@ -184,7 +188,7 @@ std::string scorecard_table_md(const std::vector<ScorecardRow>& rows) {
     std::string sps = std::isnan(r.steps_per_second) ? "–" : std::to_string(std::lround(r.steps_per_second));
     std::string runs = std::to_string(r.runs) + (r.failed ? " (" + std::to_string(r.failed) + " failed)" : "");
     out += "| " + r.family + " | " + r.filter + " | " + runs + " | " + success + " | " + pct(r.reached, r.runs) + " | " +
-           pct(r.flocked, r.runs) + " | " + pct(r.collision_free, r.runs) + " | " + pct(r.connected, r.runs) + " | " +
+           pct(r.flocked, r.runs) + " | " + pct(r.law_flocked, r.runs) + " | " + pct(r.collision_free, r.runs) + " | " + pct(r.connected, r.runs) + " | " +
            pct(r.deadlock, r.runs) + " | " + pct(r.agent_contact, r.runs) + " | " + pct(r.mu_below_d_r, r.runs) + " | " +
            pct(r.initial_exit_lower, r.runs) + " / " + pct(r.initial_exit_upper, r.runs) + " | " + pct(r.disconnected, r.runs) +
            " | " + pct(r.obstacle_contact, r.runs) + " | " + ratio + " | " + sps + " |\n";

@@ -15,6 +15,7 @@ struct ScorecardRow {
   std::string family, filter;
   long runs = 0, failed = 0, ok = 0;
   long success = 0, reached = 0, flocked = 0, collision_free = 0, connected = 0, deadlock = 0;
+  long law_flocked = 0;  ///< runs whose followers also met their own law's error tolerance (diagnostic)
   WilsonInterval success_ci;
   // Violations by kind: runs with at least one.
   long violated = 0;  ///< runs not collision-free or not connected (the safety parts)

@@ -28,6 +28,8 @@ void validate(const LivenessOptions& o) {
   need(o.detect_time > 0.0, "detect_time", o.detect_time, "must be > 0");
   need(o.escape_time > 0.0, "escape_time", o.escape_time, "must be > 0");
   need(o.escape_turn >= 0.0 && std::isfinite(o.escape_turn), "escape_turn", o.escape_turn, "must be >= 0");
+  need(o.spacing_gain >= 0.0 && std::isfinite(o.spacing_gain), "spacing_gain", o.spacing_gain, "must be >= 0");
+  need(o.leader_weight >= 1.0 && std::isfinite(o.leader_weight), "leader_weight", o.leader_weight, "must be >= 1");
   need(o.resolve_time > 0.0, "resolve_time", o.resolve_time, "must be > 0");
   if (!os.str().empty()) throw std::invalid_argument("liveness: " + os.str());
 }
@@ -61,6 +63,30 @@ Vec2 band_restoring_rate(const LocalView& view, const LivenessOptions& opt, cons
   return rate;
 }
 
+// flock_spacing: the follower's desired ∇J-velocity (header comment).
+Vec2 spacing_rate(const LocalView& view, const LivenessOptions& opt, const LivenessBand& band) {
+  Vec2 align = Vec2::Zero(), spacing = Vec2::Zero();
+  double wsum = 0.0;
+  for (const NeighborMessage& nb : view.neighbors) {
+    const double w = nb.is_leader ? opt.leader_weight : 1.0;
+    align += w * (nb.hess * heading(nb.theta)) * nb.v;
+    wsum += w;
+    const Vec2 x = nb.grad - view.self.grad;
+    const double mu = x.norm();
+    if (mu > 0.0) spacing += w * (mu - band.d_star) * (x / mu);
+  }
+  const double n = static_cast<double>(view.neighbors.size());
+  return align / wsum + opt.spacing_gain * spacing / n;
+}
+
+// Planar velocity q with ∇²J_i q = rate, or nothing when the Hessian is singular.
+bool planar_velocity(const OwnMeasurement& s, const Vec2& rate, Vec2& q) {
+  const double det = s.hess.determinant();
+  if (!(std::abs(det) > 1e-14 * s.hess.squaredNorm())) return false;
+  q = s.hess.inverse() * rate;
+  return q.allFinite();
+}
+
 // The leader's speed cap: every edge's μ grows at most at k_p (μ_pace − μ) (neighbour's motion included).
 double leader_pace_cap(const LocalView& view, double v, const LivenessOptions& opt, const LivenessBand& band) {
   const Vec2 u = v < 0.0 ? Vec2(-heading(view.self.theta)) : heading(view.self.theta);
@@ -87,16 +113,19 @@ NominalCommand liveness_nominal(const LocalView& view, const NominalCommand& bas
   NominalCommand c = base;
   if (base.invalid_input) return c;
   const OwnMeasurement& s = view.self;
+  Vec2 q;  // Δ∇J_i = ∇²J_i Δp_i
+  if (opt.flock_spacing && !s.is_leader && !view.neighbors.empty() &&
+      planar_velocity(s, spacing_rate(view, opt, band), q)) {
+    c.v = heading(s.theta).dot(q);
+    c.omega = -heading_perp_cw(s.theta).dot(q) / opt.lookahead;
+    ++counters.spacing_steps;
+  }
   if (opt.band_restoring && !view.neighbors.empty()) {
     const Vec2 rate = band_restoring_rate(view, opt, band);
-    const double det = s.hess.determinant();
-    if (rate.squaredNorm() > 0.0 && std::abs(det) > 1e-14 * s.hess.squaredNorm()) {
-      const Vec2 q = s.hess.inverse() * rate;  // Δ∇J_i = ∇²J_i Δp_i
-      if (q.allFinite()) {
-        c.v += heading(s.theta).dot(q);
-        c.omega += -heading_perp_cw(s.theta).dot(q) / opt.lookahead;
-        ++counters.restore_steps;
-      }
+    if (rate.squaredNorm() > 0.0 && planar_velocity(s, rate, q)) {
+      c.v += heading(s.theta).dot(q);
+      c.omega += -heading_perp_cw(s.theta).dot(q) / opt.lookahead;
+      ++counters.restore_steps;
     }
   }
   if (opt.leader_pacing && s.is_leader && c.v != 0.0) {

@@ -19,6 +19,14 @@
 //                    (Wang–Ames–Egerstedt perturbation; consistent rule: all agents turn right).
 //                    Resolved (counted) when the speed then stays above stuck_speed for resolve_time or the
 //                    nominal no longer asks to move.
+//   flock_spacing    followers: the paper's mean-offset error term is replaced by a pairwise spacing
+//                    term in gradient space plus a leader-weighted alignment term, desired ∇J-velocity
+//                    ġ_i = Σ_k w_k ∇²J_k o_k v_k / Σ_k w_k  +  k_s (1/N_i) Σ_j w_j (μ_ij − d*) x_ij/μ_ij
+//                    (w = leader_weight for the leader, else 1), mapped to (v, ω) like band_restoring.
+//                    Spacing: a pair wants μ = d*, so a dense flock relaxes to a lattice instead of
+//                    pushing into the lower band (the paper's law has no equilibrium there, Lemma lemma:equil);
+//                    alignment: in a quadratic field a common velocity keeps every μ_ij fixed, so the
+//                    leader's neighbours moving with the leader neither block it nor stretch its edges.
 #include <vector>
 
 #include "control/local_view.hpp"
@@ -29,6 +37,10 @@ struct LivenessOptions {
   bool band_restoring = true;
   bool leader_pacing = true;
   bool deadlock_escape = true;
+  bool flock_spacing = true;
+  // flock_spacing
+  double spacing_gain = 1.0;    ///< k_s (1/s)
+  double leader_weight = 4.0;   ///< w for the leader's message in the alignment and spacing sums (≥ 1)
   // band_restoring
   double zone = 0.25;            ///< upper end: the terms act in the outer zone·(r − d_r) of the band, (0, 0.5)
   double zone_lower = 0.25;      ///< lower end: within zone_lower·d_r of d_r + δ (0, 1]: away from the flock's spacing
@@ -52,6 +64,7 @@ LivenessOptions DefaultLivenessOptionsDef();
 struct LivenessBand {
   double r = 1.0, d_r = 0.2, delta = 0.0;  ///< gradient units
   double dt = 0.01;                         ///< s
+  double d_star = 0.5;                      ///< the followers' desired spacing d* (gradient units)
 };
 
 struct LivenessAgentState {
@@ -67,6 +80,7 @@ struct LivenessCounters {
   long escape_steps = 0;   ///< agent-steps with the escape bias on
   long restore_steps = 0;  ///< agent-steps with a band_restoring term ≠ 0
   long paced_steps = 0;    ///< leader steps with the pacing cap binding
+  long spacing_steps = 0;  ///< follower steps run by flock_spacing
 };
 
 /// Validates the options; throws std::invalid_argument naming the field and the value.

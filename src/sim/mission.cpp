@@ -1,6 +1,7 @@
 #include "sim/mission.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 #include "field/signal_field.hpp"
 #include "sim/simulation.hpp"
@@ -8,7 +9,7 @@
 
 namespace flockbox {
 
-MissionDef DefaultMissionDef() { return MissionDef{0.25}; }
+MissionDef DefaultMissionDef() { return MissionDef{0.25, 1.0}; }
 
 double leader_alone_time_to_source(const Scenario& scenario) {
   // The same model with the followers removed: what the leader's law alone needs from this start.
@@ -37,14 +38,21 @@ MissionResult evaluate_mission(const Simulation& sim, double leader_alone_time, 
   if (m.reached && leader_alone_time > 0) m.time_ratio = st.time_to_source / leader_alone_time;
 
   double fe = 0.0;
+  m.gather_radius = def.gather_factor * (1.0 + std::sqrt(static_cast<double>(s.n))) * s.d_star;
+  const Vec2 g_leader = d.agents[static_cast<std::size_t>(s.leader)].grad;
   for (int i = 0; i < s.n; ++i) {
     if (i == s.leader) continue;
     const AgentData& a = d.agents[static_cast<std::size_t>(i)];
+    const bool alone = a.no_neighbors || a.n_neighbors == 0;
     fe = std::max(fe, a.flock_err);
-    if (a.no_neighbors || a.n_neighbors == 0 || !(a.flock_err <= def.flock_tolerance * s.d_star)) ++m.followers_not_flocked;
+    const double spread = (a.grad - g_leader).norm();
+    m.final_spread = std::max(m.final_spread, spread);
+    if (alone || !(a.flock_err <= def.flock_tolerance * s.d_star)) ++m.followers_law_not_flocked;
+    if (alone || !(spread <= m.gather_radius)) ++m.followers_not_flocked;
   }
   m.final_flock_error = fe;
   m.flocked = d.connected && m.followers_not_flocked == 0;
+  m.law_flocked = d.connected && m.followers_law_not_flocked == 0;
 
   m.collision_free = sim.world().contacts().agent_agent_begins == 0 && st.steps_mu_below_dr == 0;
   m.connected = st.initial_edges_exited_lower == 0 && st.initial_edges_broken == 0 && st.stayed_connected;
@@ -62,6 +70,7 @@ nlohmann::json mission_json(const MissionResult& m) {
   return {{"success", m.success},
           {"reached", m.reached},
           {"flocked", m.flocked},
+          {"law_flocked", m.law_flocked},
           {"collision_free", m.collision_free},
           {"connected", m.connected},
           {"deadlock", m.deadlock},
@@ -70,6 +79,9 @@ nlohmann::json mission_json(const MissionResult& m) {
           {"time_ratio", opt(m.time_ratio)},
           {"final_flock_error", m.final_flock_error},
           {"followers_not_flocked", m.followers_not_flocked},
+          {"followers_law_not_flocked", m.followers_law_not_flocked},
+          {"gather_radius", m.gather_radius},
+          {"final_spread", m.final_spread},
           {"leader_progress_final_window", m.leader_progress_end}};
 }
 

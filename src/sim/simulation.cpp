@@ -28,12 +28,13 @@ namespace {
 // flockbox mode's nominal additions, or null when all are off.
 std::unique_ptr<LivenessExtension> make_liveness_extension(const Scenario& s, const SafetyParams& p) {
   const auto& q = s.safety.liveness;
-  if (!q.band_restoring && !q.leader_pacing && !q.deadlock_escape) return nullptr;
+  if (!q.band_restoring && !q.leader_pacing && !q.deadlock_escape && !q.flock_spacing) return nullptr;
   LivenessOptions o = DefaultLivenessOptionsDef();
   o.band_restoring = q.band_restoring;
   o.leader_pacing = q.leader_pacing;
   o.deadlock_escape = q.deadlock_escape;
-  return std::make_unique<LivenessExtension>(o, LivenessBand{p.r, p.d_r, p.band_margin, p.dt}, s.n);
+  o.flock_spacing = q.flock_spacing;
+  return std::make_unique<LivenessExtension>(o, LivenessBand{p.r, p.d_r, p.band_margin, p.dt, s.d_star}, s.n);
 }
 
 void copy_liveness_counters(const LivenessCounters& c, RunStats& st) {
@@ -42,6 +43,7 @@ void copy_liveness_counters(const LivenessCounters& c, RunStats& st) {
   st.escape_steps = c.escape_steps;
   st.restore_steps = c.restore_steps;
   st.paced_steps = c.paced_steps;
+  st.spacing_steps = c.spacing_steps;
 }
 }  // namespace
 
