@@ -63,20 +63,27 @@ Vec2 band_restoring_rate(const LocalView& view, const LivenessOptions& opt, cons
   return rate;
 }
 
-// flock_spacing: the follower's desired ∇J-velocity (header comment).
-Vec2 spacing_rate(const LocalView& view, const LivenessOptions& opt, const LivenessBand& band) {
-  Vec2 align = Vec2::Zero(), spacing = Vec2::Zero();
+// flock_spacing: the follower's received flow f_i and its spacing term (header comment).
+Vec2 received_flow(const LocalView& view, const LivenessOptions& opt, std::span<const Vec2> previous) {
+  Vec2 f = Vec2::Zero();
   double wsum = 0.0;
   for (const NeighborMessage& nb : view.neighbors) {
     const double w = nb.is_leader ? opt.leader_weight : 1.0;
-    align += w * (nb.hess * heading(nb.theta)) * nb.v;
+    f += w * previous[static_cast<std::size_t>(nb.id)];
     wsum += w;
+  }
+  return wsum > 0.0 ? Vec2(f / wsum) : Vec2::Zero();
+}
+
+Vec2 spacing_rate(const LocalView& view, const LivenessOptions& opt, const LivenessBand& band) {
+  Vec2 spacing = Vec2::Zero();
+  for (const NeighborMessage& nb : view.neighbors) {
+    const double w = nb.is_leader ? opt.leader_weight : 1.0;
     const Vec2 x = nb.grad - view.self.grad;
     const double mu = x.norm();
     if (mu > 0.0) spacing += w * (mu - band.d_star) * (x / mu);
   }
-  const double n = static_cast<double>(view.neighbors.size());
-  return align / wsum + opt.spacing_gain * spacing / n;
+  return opt.spacing_gain * spacing / static_cast<double>(view.neighbors.size());
 }
 
 // Planar velocity q with ∇²J_i q = rate, or nothing when the Hessian is singular.
@@ -109,16 +116,24 @@ double leader_pace_cap(const LocalView& view, double v, const LivenessOptions& o
 }  // namespace
 
 NominalCommand liveness_nominal(const LocalView& view, const NominalCommand& base, const LivenessOptions& opt,
-                                const LivenessBand& band, LivenessAgentState& state, LivenessCounters& counters) {
+                                const LivenessBand& band, LivenessAgentState& state, LivenessCounters& counters,
+                                FlowMessages& flow) {
   NominalCommand c = base;
+  flow.broadcast = Vec2::Zero();
   if (base.invalid_input) return c;
   const OwnMeasurement& s = view.self;
   Vec2 q;  // Δ∇J_i = ∇²J_i Δp_i
-  if (opt.flock_spacing && !s.is_leader && !view.neighbors.empty() &&
-      planar_velocity(s, spacing_rate(view, opt, band), q)) {
-    c.v = heading(s.theta).dot(q);
-    c.omega = -heading_perp_cw(s.theta).dot(q) / opt.lookahead;
-    ++counters.spacing_steps;
+  if (opt.flock_spacing && s.is_leader) {
+    const double v = std::clamp(base.v, -band.flow_speed, band.flow_speed);
+    flow.broadcast = s.hess * heading(s.theta) * v;
+  }
+  if (opt.flock_spacing && !s.is_leader && !view.neighbors.empty()) {
+    flow.broadcast = received_flow(view, opt, flow.previous);
+    if (planar_velocity(s, flow.broadcast + spacing_rate(view, opt, band), q)) {
+      c.v = heading(s.theta).dot(q);
+      c.omega = -heading_perp_cw(s.theta).dot(q) / opt.lookahead;
+      ++counters.spacing_steps;
+    }
   }
   if (opt.band_restoring && !view.neighbors.empty()) {
     const Vec2 rate = band_restoring_rate(view, opt, band);
@@ -167,10 +182,16 @@ LivenessExtension::LivenessExtension(const LivenessOptions& options, const Liven
   validate(opt_);
   if (n < 0) throw std::invalid_argument("LivenessExtension: n = " + std::to_string(n) + " < 0");
   states_.resize(static_cast<std::size_t>(n));
+  flow_prev_.assign(static_cast<std::size_t>(n), Vec2::Zero());
+  flow_next_.assign(static_cast<std::size_t>(n), Vec2::Zero());
 }
 
 NominalCommand LivenessExtension::apply(int agent, const LocalView& view, const NominalCommand& base) {
-  return liveness_nominal(view, base, opt_, band_, states_.at(static_cast<std::size_t>(agent)), counters_);
+  const std::size_t i = static_cast<std::size_t>(agent);
+  FlowMessages flow{flow_prev_, Vec2::Zero()};
+  const NominalCommand c = liveness_nominal(view, base, opt_, band_, states_.at(i), counters_, flow);
+  flow_next_.at(i) = flow.broadcast;
+  return c;
 }
 
 }  // namespace flockbox

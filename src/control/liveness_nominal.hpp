@@ -19,14 +19,18 @@
 //                    (Wang–Ames–Egerstedt perturbation; consistent rule: all agents turn right).
 //                    Resolved (counted) when the speed then stays above stuck_speed for resolve_time or the
 //                    nominal no longer asks to move.
-//   flock_spacing    followers: the paper's mean-offset error term is replaced by a pairwise spacing
-//                    term in gradient space plus a leader-weighted alignment term, desired ∇J-velocity
-//                    ġ_i = Σ_k w_k ∇²J_k o_k v_k / Σ_k w_k  +  k_s (1/N_i) Σ_j w_j (μ_ij − d*) x_ij/μ_ij
-//                    (w = leader_weight for the leader, else 1), mapped to (v, ω) like band_restoring.
-//                    Spacing: a pair wants μ = d*, so a dense flock relaxes to a lattice instead of
-//                    pushing into the lower band (the paper's law has no equilibrium there, Lemma lemma:equil);
-//                    alignment: in a quadratic field a common velocity keeps every μ_ij fixed, so the
-//                    leader's neighbours moving with the leader neither block it nor stretch its edges.
+//   flock_spacing    followers: the paper's mean-offset error term is replaced by a shared flow plus a
+//                    pairwise spacing term in gradient space, desired ∇J-velocity
+//                    ġ_i = f_i + k_s (1/N_i) Σ_j w_j (μ_ij − d*) x_ij/μ_ij, mapped to (v, ω) like band_restoring.
+//                    The flow f is one added message (2 doubles per agent and step): the leader broadcasts
+//                    f_L = ∇²J_L o_L v_L,nom (its eq:SS velocity in ∇J-space, speed capped at flow_speed), each
+//                    follower broadcasts f_i = Σ_k w_k f_k / Σ_k w_k over its neighbours' previous broadcasts
+//                    (w = leader_weight for the leader, else 1): a consensus with the leader as a stubborn agent,
+//                    so f_i → f_L over the connected graph. A common ∇J-velocity keeps every x_ij = ∇J_j − ∇J_i
+//                    fixed in any field, so the flock transported by f neither blocks the leader nor stretches its
+//                    edges. Spacing: a pair wants μ = d*, so a dense flock relaxes to a lattice instead of pushing
+//                    into the lower band (the paper's law has no equilibrium there, Lemma lemma:equil).
+#include <span>
 #include <vector>
 
 #include "control/local_view.hpp"
@@ -40,7 +44,7 @@ struct LivenessOptions {
   bool flock_spacing = true;
   // flock_spacing
   double spacing_gain = 1.0;    ///< k_s (1/s)
-  double leader_weight = 4.0;   ///< w for the leader's message in the alignment and spacing sums (≥ 1)
+  double leader_weight = 4.0;   ///< w for the leader's message in the flow and spacing sums (≥ 1)
   // band_restoring
   double zone = 0.25;            ///< upper end: the terms act in the outer zone·(r − d_r) of the band, (0, 0.5)
   double zone_lower = 0.25;      ///< lower end: within zone_lower·d_r of d_r + δ (0, 1]: away from the flock's spacing
@@ -65,6 +69,7 @@ struct LivenessBand {
   double r = 1.0, d_r = 0.2, delta = 0.0;  ///< gradient units
   double dt = 0.01;                         ///< s
   double d_star = 0.5;                      ///< the followers' desired spacing d* (gradient units)
+  double flow_speed = 1.0;                  ///< m/s, cap on the leader's speed in the flow (the filter's formation-cap speed)
 };
 
 struct LivenessAgentState {
@@ -86,9 +91,17 @@ struct LivenessCounters {
 /// Validates the options; throws std::invalid_argument naming the field and the value.
 void validate(const LivenessOptions& o);
 
-/// Extends one agent's nominal command (local data only: its view and its own memory).
+/// The flow messages of one step: what each agent received (its neighbours' previous broadcasts, combined)
+/// and what it broadcasts now.
+struct FlowMessages {
+  std::span<const Vec2> previous;  ///< (n) every agent's broadcast of the previous step (read by id)
+  Vec2 broadcast = Vec2::Zero();   ///< out: this agent's broadcast for the next step
+};
+
+/// Extends one agent's nominal command (local data only: its view, its own memory and the flow messages).
 NominalCommand liveness_nominal(const LocalView& view, const NominalCommand& base, const LivenessOptions& opt,
-                                const LivenessBand& band, LivenessAgentState& state, LivenessCounters& counters);
+                                const LivenessBand& band, LivenessAgentState& state, LivenessCounters& counters,
+                                FlowMessages& flow);
 
 /// One flock's extension: options, band, per-agent memory and counters (the simulation's one hook).
 class LivenessExtension {
@@ -96,6 +109,8 @@ class LivenessExtension {
   /// Throws std::invalid_argument (validate) for bad options or n < 0.
   LivenessExtension(const LivenessOptions& options, const LivenessBand& band, int n);
   NominalCommand apply(int agent, const LocalView& view, const NominalCommand& base);
+  /// Ends a step: this step's flow broadcasts become what the next step receives.
+  void end_step() { flow_prev_.swap(flow_next_); }
   const LivenessCounters& counters() const { return counters_; }
   const LivenessOptions& options() const { return opt_; }
 
@@ -103,6 +118,7 @@ class LivenessExtension {
   LivenessOptions opt_;
   LivenessBand band_;
   std::vector<LivenessAgentState> states_;
+  std::vector<Vec2> flow_prev_, flow_next_;  // (n) flow broadcasts, previous step / this step
   LivenessCounters counters_;
 };
 

@@ -9,6 +9,7 @@
 #include "control/implicit_speed.hpp"
 #include "control/leader_law.hpp"
 #include "control/liveness_nominal.hpp"
+#include "safety/flockbox_filter.hpp"
 #include "control/orientation_based_law.hpp"
 #include "control/orientation_free_law.hpp"
 #include "field/gradient_sensor.hpp"
@@ -34,7 +35,10 @@ std::unique_ptr<LivenessExtension> make_liveness_extension(const Scenario& s, co
   o.leader_pacing = q.leader_pacing;
   o.deadlock_escape = q.deadlock_escape;
   o.flock_spacing = q.flock_spacing;
-  return std::make_unique<LivenessExtension>(o, LivenessBand{p.r, p.d_r, p.band_margin, p.dt, s.d_star}, s.n);
+  // The flow's speed cap: what the formation cap lets any agent do (safety/flockbox_filter.hpp).
+  const FlockboxFilter f(p);
+  const double flow_speed = f.speed_cap(f.formation_cap());
+  return std::make_unique<LivenessExtension>(o, LivenessBand{p.r, p.d_r, p.band_margin, p.dt, s.d_star, flow_speed}, s.n);
 }
 
 void copy_liveness_counters(const LivenessCounters& c, RunStats& st) {
@@ -322,6 +326,7 @@ void Simulation::nominal() {
     for (int i = 0; i < s.n; ++i) m.nominal[i] = law(i, LocalView{m.selves[i], m.msgs[i]});
     if (m.liveness) {
       for (int i = 0; i < s.n; ++i) m.nominal[i] = m.liveness->apply(i, LocalView{m.selves[i], m.msgs[i]}, m.nominal[i]);
+      m.liveness->end_step();
       copy_liveness_counters(m.liveness->counters(), stats_);
     }
     data_.fixed_point_iters = 0;
