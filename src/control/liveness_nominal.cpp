@@ -42,8 +42,14 @@ double smoothstep01(double s) {
 
 namespace {
 
+// Whether the upper-band pulls act on this edge (initial_edges_only: the edges of the first call).
+bool pulls(const LivenessOptions& opt, const LivenessAgentState& state, int id) {
+  return !opt.initial_edges_only || std::binary_search(state.initial.begin(), state.initial.end(), id);
+}
+
 // Desired ∇J-velocity of agent i from its edges near the band ends (zero in the band's interior).
-Vec2 band_restoring_rate(const LocalView& view, const LivenessOptions& opt, const LivenessBand& band) {
+Vec2 band_restoring_rate(const LocalView& view, const LivenessOptions& opt, const LivenessBand& band,
+                         const LivenessAgentState& state) {
   const double W = band.r - band.d_r;
   const double width = opt.zone * W;
   const double width_lo = std::min(opt.zone_lower * band.d_r, 0.5 * W);
@@ -54,7 +60,7 @@ Vec2 band_restoring_rate(const LocalView& view, const LivenessOptions& opt, cons
   for (const NeighborMessage& nb : view.neighbors) {
     const Vec2 x = nb.grad - view.self.grad;
     const double mu = x.norm();
-    if (follower) {
+    if (follower && pulls(opt, state, nb.id)) {
       const double pri = nb.is_leader ? opt.leader_priority : 1.0;
       rate += opt.restore_gain * smoothstep01((mu - up_on) / width) * pri * x;
     }
@@ -75,13 +81,14 @@ Vec2 received_flow(const LocalView& view, const LivenessOptions& opt, std::span<
   return wsum > 0.0 ? Vec2(f / wsum) : Vec2::Zero();
 }
 
-Vec2 spacing_rate(const LocalView& view, const LivenessOptions& opt, const LivenessBand& band) {
+Vec2 spacing_rate(const LocalView& view, const LivenessOptions& opt, const LivenessBand& band,
+                  const LivenessAgentState& state) {
   Vec2 spacing = Vec2::Zero();
   for (const NeighborMessage& nb : view.neighbors) {
     const double w = nb.is_leader ? opt.leader_weight : 1.0;
     const Vec2 x = nb.grad - view.self.grad;
     const double mu = x.norm();
-    if (mu > 0.0) spacing += w * (mu - band.d_star) * (x / mu);
+    if (mu > 0.0 && (mu < band.d_star || pulls(opt, state, nb.id))) spacing += w * (mu - band.d_star) * (x / mu);
   }
   return opt.spacing_gain * spacing / static_cast<double>(view.neighbors.size());
 }
@@ -120,6 +127,11 @@ NominalCommand liveness_nominal(const LocalView& view, const NominalCommand& bas
                                 FlowMessages& flow) {
   NominalCommand c = base;
   flow.broadcast = Vec2::Zero();
+  if (!state.seen) {  // the first call is the initial graph, whatever the law returned
+    state.seen = true;
+    for (const NeighborMessage& nb : view.neighbors) state.initial.push_back(nb.id);
+    std::sort(state.initial.begin(), state.initial.end());
+  }
   if (base.invalid_input) return c;
   const OwnMeasurement& s = view.self;
   Vec2 q;  // Δ∇J_i = ∇²J_i Δp_i
@@ -129,14 +141,14 @@ NominalCommand liveness_nominal(const LocalView& view, const NominalCommand& bas
   }
   if (opt.flock_spacing && !s.is_leader && !view.neighbors.empty()) {
     flow.broadcast = received_flow(view, opt, flow.previous);
-    if (planar_velocity(s, flow.broadcast + spacing_rate(view, opt, band), q)) {
+    if (planar_velocity(s, flow.broadcast + spacing_rate(view, opt, band, state), q)) {
       c.v = heading(s.theta).dot(q);
       c.omega = -heading_perp_cw(s.theta).dot(q) / opt.lookahead;
       ++counters.spacing_steps;
     }
   }
   if (opt.band_restoring && !view.neighbors.empty()) {
-    const Vec2 rate = band_restoring_rate(view, opt, band);
+    const Vec2 rate = band_restoring_rate(view, opt, band, state);
     if (rate.squaredNorm() > 0.0 && planar_velocity(s, rate, q)) {
       c.v += heading(s.theta).dot(q);
       c.omega += -heading_perp_cw(s.theta).dot(q) / opt.lookahead;

@@ -42,6 +42,10 @@ struct LivenessOptions {
   bool leader_pacing = true;
   bool deadlock_escape = true;
   bool flock_spacing = true;
+  /// The filter keeps only the initial edges at the upper band (protect_initial_only): then the upper-zone pull
+  /// of band_restoring and the spacing attraction (μ > d*) act on those edges only, so new edges never pull
+  /// the flock together into a jam; repulsion (μ < d*) and the lower-zone push act on every edge.
+  bool initial_edges_only = true;
   // flock_spacing
   double spacing_gain = 1.0;    ///< k_s (1/s)
   double leader_weight = 4.0;   ///< w for the leader's message in the flow and spacing sums (≥ 1)
@@ -77,6 +81,8 @@ struct LivenessAgentState {
   double escape = 0.0;   ///< s of escape left
   double moving = 0.0;   ///< s moving since the last detection
   bool pending = false;  ///< detected, not yet resolved
+  bool seen = false;     ///< the first call recorded `initial`
+  std::vector<int> initial;  ///< sorted ids of the neighbours at the first call (the initial edges)
 };
 
 struct LivenessCounters {

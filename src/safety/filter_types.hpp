@@ -40,6 +40,7 @@ struct SafetyParams {
                                 ///< false: curvature-bound model −A·I ≤ ∇²J ≤ −B·I (A = lipschitz, B = curvature_lower)
   double curvature_lower = 0.0; ///< B (SignalField::curvature_lower) for affine_gradient = false; need −A ≤ B ≤ A
   double roundoff_tol = 0.0;    ///< gradient units: surpluses in [−tol, 0) count as 0 (float32 positions); max(1e-12, ·)
+  bool adopt_new_edges = true;  ///< upper band also for edges formed after the first call (false: initial edges only)
   bool steer_search = true;     ///< directional: when an edge row binds, search ω over a grid of [ω_min, ω_max]
   int steer_candidates = 13;    ///< grid points of the steering search (≥ 2)
 };

@@ -274,7 +274,7 @@ class FilterCall {
       n.sigma_up = (p_.r - p_.band_margin - mu) - p_.lipschitz * csum;
       const bool was = std::binary_search(state_.adopted.begin(), state_.adopted.end(), nb.id);
       if (!p_.directional) {
-        n.adopted = was || !state_.initialized || n.sigma_up >= 0.0;
+        n.adopted = was || !state_.initialized || (p_.adopt_new_edges && n.sigma_up >= 0.0);
         rows_[j].sym_cap = agnostic_cap(n.adopted ? std::min(n.sigma_lo, n.sigma_up) : n.sigma_lo);
       } else {
         const Pair P = pair_with(nb);
@@ -395,13 +395,15 @@ class FilterCall {
     const Vec2 nbv = centre(P.md, P.b->M, backup_dir(P.b->v, P.b->theta));
     const Vec2 splits[2] = {Vec2::Zero(), Vec2(P.ca * na + P.cb * nbv)};
     int fresh = -1;
-    for (int k = 0; k < 2 && fresh < 0; ++k) {
+    const std::uint8_t up_prev = old ? old->up : 0;
+    // New edges are adopted only when adopt_new_edges; an edge kept since the first call stays kept.
+    const bool may_adopt = p_.adopt_new_edges || !state_.initialized || up_prev != 0;
+    for (int k = 0; k < 2 && fresh < 0 && may_adopt; ++k) {
       const Vec2& u = splits[k];
       // Strict (double round-off only): a fresh anchor must satisfy C_i itself, not within the allowance.
       if (vp_valid(P.x + u, na, P.md.rho, P.ca, R, kSigmaTol) && vp_valid(u - P.x, nbv, P.md.rho, P.cb, R, kSigmaTol))
         fresh = k;
     }
-    const std::uint8_t up_prev = old ? old->up : 0;
     bool anchor = false;
     Vec2 u_anchor = Vec2::Zero();
     if (fresh >= 0) {
@@ -411,7 +413,7 @@ class FilterCall {
     } else if (up_prev == 1) {
       m.up = 1;
       n.cert |= kCertUpperTracked;
-    } else if (up_prev == 2 || n.sigma_up >= 0.0) {
+    } else if (up_prev == 2 || (may_adopt && n.sigma_up >= 0.0)) {
       m.up = 2;
     } else if (!state_.initialized) {  // initial edge outside [., r − δ]: assumption 5 broken
       m.up = 1;

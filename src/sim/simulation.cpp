@@ -35,6 +35,7 @@ std::unique_ptr<LivenessExtension> make_liveness_extension(const Scenario& s, co
   o.leader_pacing = q.leader_pacing;
   o.deadlock_escape = q.deadlock_escape;
   o.flock_spacing = q.flock_spacing;
+  o.initial_edges_only = q.protect_initial_only;
   // The flow's speed cap: what the formation cap lets any agent do (safety/flockbox_filter.hpp).
   const FlockboxFilter f(p);
   const double flow_speed = f.speed_cap(f.formation_cap());
