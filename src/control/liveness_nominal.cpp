@@ -90,6 +90,9 @@ Vec2 spacing_rate(const LocalView& view, const LivenessOptions& opt, const Liven
     const double mu = x.norm();
     if (mu > 0.0 && (mu < band.d_star || pulls(opt, state, nb.id))) spacing += w * (mu - band.d_star) * (x / mu);
   }
+  // The source (∇J = 0) is the leader's goal: a follower keeps d* from it as from the leader there.
+  const double g = view.self.grad.norm();
+  if (g > 0.0 && g < band.d_star) spacing += opt.leader_weight * (band.d_star - g) * (view.self.grad / g);
   return opt.spacing_gain * spacing / static_cast<double>(view.neighbors.size());
 }
 
@@ -102,12 +105,14 @@ bool planar_velocity(const OwnMeasurement& s, const Vec2& rate, Vec2& q) {
 }
 
 // The leader's speed cap: every edge's μ grows at most at k_p (μ_pace − μ) (neighbour's motion included).
-double leader_pace_cap(const LocalView& view, double v, const LivenessOptions& opt, const LivenessBand& band) {
+double leader_pace_cap(const LocalView& view, double v, const LivenessOptions& opt, const LivenessBand& band,
+                       const LivenessAgentState& state) {
   const Vec2 u = v < 0.0 ? Vec2(-heading(view.self.theta)) : heading(view.self.theta);
   const Vec2 gl = view.self.hess * u;  // ∇J_L-velocity per unit speed
   const double mu_pace = band.r - band.delta - opt.pace_margin * (band.r - band.d_r);
   double cap = std::numeric_limits<double>::infinity();
   for (const NeighborMessage& nb : view.neighbors) {
+    if (!pulls(opt, state, nb.id)) continue;  // an edge the filter does not keep may break
     const Vec2 x = nb.grad - view.self.grad;
     const double mu = x.norm();
     if (!(mu > 0.0)) continue;
@@ -156,7 +161,7 @@ NominalCommand liveness_nominal(const LocalView& view, const NominalCommand& bas
     }
   }
   if (opt.leader_pacing && s.is_leader && c.v != 0.0) {
-    const double cap = leader_pace_cap(view, c.v, opt, band);
+    const double cap = leader_pace_cap(view, c.v, opt, band, state);
     if (std::abs(c.v) > cap) {
       c.v = std::copysign(cap, c.v);
       ++counters.paced_steps;

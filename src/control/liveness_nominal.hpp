@@ -30,6 +30,9 @@
 //                    fixed in any field, so the flock transported by f neither blocks the leader nor stretches its
 //                    edges. Spacing: a pair wants μ = d*, so a dense flock relaxes to a lattice instead of pushing
 //                    into the lower band (the paper's law has no equilibrium there, Lemma lemma:equil).
+//                    The source ∇J = 0, the leader's goal, counts as the leader's final place: a follower with
+//                    ‖∇J_i‖ < d* adds k_s w_L (d* − ‖∇J_i‖) ∇J_i/‖∇J_i‖ (to the mean), so it never sits on the spot
+//                    the leader has to reach.
 #include <span>
 #include <vector>
 
