@@ -30,6 +30,7 @@ void validate(const LivenessOptions& o) {
   need(o.escape_turn >= 0.0 && std::isfinite(o.escape_turn), "escape_turn", o.escape_turn, "must be >= 0");
   need(o.spacing_gain >= 0.0 && std::isfinite(o.spacing_gain), "spacing_gain", o.spacing_gain, "must be >= 0");
   need(o.leader_weight >= 1.0 && std::isfinite(o.leader_weight), "leader_weight", o.leader_weight, "must be >= 1");
+  need(o.detour_range > 0.0 && std::isfinite(o.detour_range), "detour_range", o.detour_range, "must be > 0");
   need(o.resolve_time > 0.0, "resolve_time", o.resolve_time, "must be > 0");
   if (!os.str().empty()) throw std::invalid_argument("liveness: " + os.str());
 }
@@ -104,6 +105,25 @@ bool planar_velocity(const OwnMeasurement& s, const Vec2& rate, Vec2& q) {
   return q.allFinite();
 }
 
+// obstacle_detour: the planned planar velocity U with its inward parts turned along the obstacles' tangents.
+Vec2 detoured(const Vec2& U, std::span<const SensedObstacle> obstacles, const Vec2& p, double range) {
+  Vec2 out = U;
+  for (const SensedObstacle& ob : obstacles) {
+    if (!(ob.distance < range)) continue;
+    const Vec2 away = p - ob.closest_point;
+    const double d = away.norm();
+    if (!(d > 0.0)) continue;
+    const Vec2 n = away / d;
+    const double in = out.dot(n);
+    if (!(in < 0.0)) continue;
+    const Vec2 right(n.y(), -n.x());  // n turned clockwise
+    const Vec2 t = out.dot(right) >= 0.0 ? right : Vec2(-right);
+    const double w = smoothstep01((range - ob.distance) / range);
+    out += w * (-in) * (n + t);  // remove w·in along n, add it along t
+  }
+  return out;
+}
+
 // The leader's speed cap: every edge's μ grows at most at k_p (μ_pace − μ) (neighbour's motion included).
 double leader_pace_cap(const LocalView& view, double v, const LivenessOptions& opt, const LivenessBand& band,
                        const LivenessAgentState& state) {
@@ -129,7 +149,7 @@ double leader_pace_cap(const LocalView& view, double v, const LivenessOptions& o
 
 NominalCommand liveness_nominal(const LocalView& view, const NominalCommand& base, const LivenessOptions& opt,
                                 const LivenessBand& band, LivenessAgentState& state, LivenessCounters& counters,
-                                FlowMessages& flow) {
+                                FlowMessages& flow, std::span<const SensedObstacle> obstacles, const Vec2& position) {
   NominalCommand c = base;
   flow.broadcast = Vec2::Zero();
   if (!state.seen) {  // the first call is the initial graph, whatever the law returned
@@ -165,6 +185,16 @@ NominalCommand liveness_nominal(const LocalView& view, const NominalCommand& bas
     if (std::abs(c.v) > cap) {
       c.v = std::copysign(cap, c.v);
       ++counters.paced_steps;
+    }
+  }
+  if (opt.obstacle_detour && !obstacles.empty() && c.v != 0.0) {
+    const Vec2 o = heading(s.theta);
+    const Vec2 U = c.v * o;
+    const Vec2 D = detoured(U, obstacles, position, opt.detour_range);
+    if (D != U) {
+      c.v = o.dot(D);
+      c.omega += -heading_perp_cw(s.theta).dot(D) / opt.lookahead;
+      ++counters.detour_steps;
     }
   }
   if (opt.deadlock_escape) {
@@ -203,10 +233,11 @@ LivenessExtension::LivenessExtension(const LivenessOptions& options, const Liven
   flow_next_.assign(static_cast<std::size_t>(n), Vec2::Zero());
 }
 
-NominalCommand LivenessExtension::apply(int agent, const LocalView& view, const NominalCommand& base) {
+NominalCommand LivenessExtension::apply(int agent, const LocalView& view, const NominalCommand& base,
+                                       std::span<const SensedObstacle> obstacles, const Vec2& position) {
   const std::size_t i = static_cast<std::size_t>(agent);
   FlowMessages flow{flow_prev_, Vec2::Zero()};
-  const NominalCommand c = liveness_nominal(view, base, opt_, band_, states_.at(i), counters_, flow);
+  const NominalCommand c = liveness_nominal(view, base, opt_, band_, states_.at(i), counters_, flow, obstacles, position);
   flow_next_.at(i) = flow.broadcast;
   return c;
 }

@@ -33,6 +33,11 @@
 //                    The source ∇J = 0, the leader's goal, counts as the leader's final place: a follower with
 //                    ‖∇J_i‖ < d* adds k_s w_L (d* − ‖∇J_i‖) ∇J_i/‖∇J_i‖ (to the mean), so it never sits on the spot
 //                    the leader has to reach.
+//   obstacle_detour  any agent within detour_range (m, surface to surface) of a sensed obstacle whose planned
+//                    motion U = v o(θ) points into it (⟨U, n⟩ < 0, n the outward normal at the closest point)
+//                    replaces a share w of that inward part by the same amount along the tangent on the side U
+//                    already leans to (right when head-on), w = smoothstep((detour_range − d)/detour_range):
+//                    the agent slides around the obstacle instead of stopping at the filter's obstacle cap.
 #include <span>
 #include <vector>
 
@@ -45,6 +50,8 @@ struct LivenessOptions {
   bool leader_pacing = true;
   bool deadlock_escape = true;
   bool flock_spacing = true;
+  bool obstacle_detour = true;
+  double detour_range = 0.6;    ///< m, surface distance at which the detour starts
   /// The filter keeps only the initial edges at the upper band (protect_initial_only): then the upper-zone pull
   /// of band_restoring and the spacing attraction (μ > d*) act on those edges only, so new edges never pull
   /// the flock together into a jam; repulsion (μ < d*) and the lower-zone push act on every edge.
@@ -95,6 +102,7 @@ struct LivenessCounters {
   long restore_steps = 0;  ///< agent-steps with a band_restoring term ≠ 0
   long paced_steps = 0;    ///< leader steps with the pacing cap binding
   long spacing_steps = 0;  ///< follower steps run by flock_spacing
+  long detour_steps = 0;   ///< agent-steps with an obstacle detour
 };
 
 /// Validates the options; throws std::invalid_argument naming the field and the value.
@@ -110,14 +118,17 @@ struct FlowMessages {
 /// Extends one agent's nominal command (local data only: its view, its own memory and the flow messages).
 NominalCommand liveness_nominal(const LocalView& view, const NominalCommand& base, const LivenessOptions& opt,
                                 const LivenessBand& band, LivenessAgentState& state, LivenessCounters& counters,
-                                FlowMessages& flow);
+                                FlowMessages& flow, std::span<const SensedObstacle> obstacles = {},
+                                const Vec2& position = Vec2::Zero());
 
 /// One flock's extension: options, band, per-agent memory and counters (the simulation's one hook).
 class LivenessExtension {
  public:
   /// Throws std::invalid_argument (validate) for bad options or n < 0.
   LivenessExtension(const LivenessOptions& options, const LivenessBand& band, int n);
-  NominalCommand apply(int agent, const LocalView& view, const NominalCommand& base);
+  /// `obstacles` (what the agent senses, nearest first) and its `position` serve obstacle_detour only.
+  NominalCommand apply(int agent, const LocalView& view, const NominalCommand& base,
+                       std::span<const SensedObstacle> obstacles = {}, const Vec2& position = Vec2::Zero());
   /// Ends a step: this step's flow broadcasts become what the next step receives.
   void end_step() { flow_prev_.swap(flow_next_); }
   const LivenessCounters& counters() const { return counters_; }

@@ -30,6 +30,13 @@ struct OwnMeasurement {
   bool is_leader = false;
 };
 
+/// One static obstacle near an agent, as measured by World::sense_obstacles (beyond the paper).
+struct SensedObstacle {
+  int id = -1;                          ///< obstacle index (arena walls after the obstacle defs)
+  Vec2 closest_point = Vec2::Zero();    ///< m, point of the obstacle's outline closest to the agent centre
+  double distance = 0.0;                ///< m, obstacle surface to agent surface; < 0 when overlapping
+};
+
 struct LocalView {
   OwnMeasurement self;
   std::span<const NeighborMessage> neighbors;  ///< (N_i) current neighbours

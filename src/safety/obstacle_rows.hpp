@@ -20,6 +20,7 @@
 #include <span>
 #include <vector>
 
+#include "control/local_view.hpp"
 #include "core/math_types.hpp"
 #include "safety/braking_envelope.hpp"
 #include "safety/cbf_qp_problem.hpp"
@@ -27,13 +28,6 @@
 #include "safety/obstacle_zcbf.hpp"
 
 namespace flockbox {
-
-/// One static obstacle near an agent, as measured by World::sense_obstacles.
-struct SensedObstacle {
-  int id = -1;                          ///< obstacle index (arena walls after the obstacle defs)
-  Vec2 closest_point = Vec2::Zero();    ///< m, point of the obstacle's outline closest to the agent centre
-  double distance = 0.0;                ///< m, obstacle surface to agent surface; < 0 when overlapping
-};
 
 // ----------------------------------------------------------------------------- filter "paper"
 

@@ -46,7 +46,7 @@ struct RunStats {
   double deadlock_time = -1.0;
   // flockbox liveness additions (LivenessCounters; docs/safety.md §Liveness).
   long deadlocks_detected = 0, deadlocks_resolved = 0, escape_steps = 0, restore_steps = 0, paced_steps = 0,
-       spacing_steps = 0;
+       spacing_steps = 0, detour_steps = 0;
   long steer_changed = 0;             ///< filter calls whose ω differs from clamp(ω_nom)
   double wall_seconds = 0.0;
 };

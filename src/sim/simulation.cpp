@@ -29,12 +29,15 @@ namespace {
 // flockbox mode's nominal additions, or null when all are off.
 std::unique_ptr<LivenessExtension> make_liveness_extension(const Scenario& s, const SafetyParams& p) {
   const auto& q = s.safety.liveness;
-  if (!q.band_restoring && !q.leader_pacing && !q.deadlock_escape && !q.flock_spacing) return nullptr;
+  if (!q.band_restoring && !q.leader_pacing && !q.deadlock_escape && !q.flock_spacing &&
+      !q.obstacle_detour)
+    return nullptr;
   LivenessOptions o = DefaultLivenessOptionsDef();
   o.band_restoring = q.band_restoring;
   o.leader_pacing = q.leader_pacing;
   o.deadlock_escape = q.deadlock_escape;
   o.flock_spacing = q.flock_spacing;
+  o.obstacle_detour = q.obstacle_detour;
   o.initial_edges_only = q.protect_initial_only;
   // The flow's speed cap: what the formation cap lets any agent do (safety/flockbox_filter.hpp).
   const FlockboxFilter f(p);
@@ -49,6 +52,7 @@ void copy_liveness_counters(const LivenessCounters& c, RunStats& st) {
   st.restore_steps = c.restore_steps;
   st.paced_steps = c.paced_steps;
   st.spacing_steps = c.spacing_steps;
+  st.detour_steps = c.detour_steps;
 }
 }  // namespace
 
@@ -201,6 +205,8 @@ void Simulation::sense() {
       o.grad_offset = o.grad;
       o.hess_offset = o.hess;
     }
+    // Obstacles within the sensing range, nearest first (Box2D queries; beyond the paper).
+    if (m.safety->senses_obstacles()) m.sensing.sense(*m.world, i, m.safety->sensing_range(), m.sensed[i]);
   }
 }
 
@@ -326,7 +332,10 @@ void Simulation::nominal() {
   } else {
     for (int i = 0; i < s.n; ++i) m.nominal[i] = law(i, LocalView{m.selves[i], m.msgs[i]});
     if (m.liveness) {
-      for (int i = 0; i < s.n; ++i) m.nominal[i] = m.liveness->apply(i, LocalView{m.selves[i], m.msgs[i]}, m.nominal[i]);
+      for (int i = 0; i < s.n; ++i) {
+        const std::span<const SensedObstacle> seen = m.sensed.empty() ? std::span<const SensedObstacle>{} : m.sensed[i];
+        m.nominal[i] = m.liveness->apply(i, LocalView{m.selves[i], m.msgs[i]}, m.nominal[i], seen, data_.agents[i].p);
+      }
       m.liveness->end_step();
       copy_liveness_counters(m.liveness->counters(), stats_);
     }
@@ -366,7 +375,6 @@ void Simulation::filter() {
     const AgentData& a = data_.agents[i];
     m.safety_nominal[i] = SafetyNominal{a.v_nom, a.omega_nom};
     m.positions[i] = a.p;
-    if (m.safety->senses_obstacles()) m.sensing.sense(*m.world, i, m.safety->sensing_range(), m.sensed[i]);
   }
   const SafetyInput in{m.selves, m.msgs, m.safety_nominal, m.positions, m.sensed};
   if (m.safety->update(in, m.safety_out) == SafetyStatus::kInvalidInput)

@@ -105,7 +105,7 @@ nlohmann::json make_summary(const Simulation& sim, const std::vector<std::string
   j["liveness"] = {{"deadlocks_detected", st.deadlocks_detected}, {"deadlocks_resolved", st.deadlocks_resolved},
                    {"escape_steps", st.escape_steps},             {"restore_steps", st.restore_steps},
                    {"paced_steps", st.paced_steps},               {"steer_changed", st.steer_changed},
-                   {"spacing_steps", st.spacing_steps}};
+                   {"spacing_steps", st.spacing_steps},           {"detour_steps", st.detour_steps}};
   j["wall_seconds"] = st.wall_seconds;
   j["steps_per_second"] = st.wall_seconds > 0 ? static_cast<double>(st.steps) / st.wall_seconds : 0.0;
   j["warnings"] = warnings;
