@@ -40,6 +40,7 @@ struct SafetyParams {
                                 ///< false: curvature-bound model −A·I ≤ ∇²J ≤ −B·I (A = lipschitz, B = curvature_lower)
   double curvature_lower = 0.0; ///< B (SignalField::curvature_lower) for affine_gradient = false; need −A ≤ B ≤ A
   double roundoff_tol = 0.0;    ///< gradient units: surpluses in [−tol, 0) count as 0 (float32 positions); max(1e-12, ·)
+  bool directional_obstacles = true;  ///< flockbox: obstacle half-planes (directional) instead of the speed cap
   bool adopt_new_edges = true;  ///< upper band also for edges formed after the first call (false: initial edges only)
   bool steer_search = true;     ///< directional: when an edge row binds, search ω over a grid of [ω_min, ω_max]
   int steer_candidates = 13;    ///< grid points of the steering search (≥ 2)
@@ -97,6 +98,7 @@ struct FilterResult {
   bool dt_guard_scaled = false;  ///< paper: the discrete-time guard shrank the command
   bool infeasible = false;   ///< no admissible command satisfies the constraints: brake with ω = 0
   bool band_conflict = false;///< flockbox: a band cap holds the agent near v ≈ 0 against its nominal (Lemma lemma:equil)
+  int obstacle_bound = 0;    ///< flockbox obstacle half-planes: an obstacle row clipped a_nom
   int tentative = 0;         ///< flockbox: current edges whose upper band is not (yet) enforced
   int adopted_lost = 0;      ///< flockbox: adopted edges no longer in the view (assumption violated)
   bool omega_changed = false;///< flockbox directional: ω ≠ clamp(ω_nom) chosen (the turn tightened the rows)

@@ -201,13 +201,15 @@ namespace {
 // step by step"). Every step reads the shared data of the call and writes the rows / the result.
 class FilterCall {
  public:
-  FilterCall(const FlockboxFilter& f, const LocalView& view, double v_nom, double omega_nom, FlockboxFilterState& state)
+  FilterCall(const FlockboxFilter& f, const LocalView& view, double v_nom, double omega_nom, FlockboxFilterState& state,
+             const FlockboxObstacleInput* obstacles)
       : f_(f), p_(f.params()), view_(view), v_nom_(v_nom), omega_nom_(omega_nom), state_(state),
-        me_{view.self.grad, view.self.hess, view.self.v, view.self.theta} {}
+        me_{view.self.grad, view.self.hess, view.self.v, view.self.theta}, obs_(obstacles) {}
 
   FilterResult run() {
     if (!step1_inputs_finite()) return std::move(res_);
     step2_edge_rows();
+    step4b_obstacle_rows();
     return step5_choose_command();
   }
 
@@ -440,23 +442,69 @@ class FilterCall {
     n.adopted = m.up != 0;
   }
 
+  // Step 4b (obstacle half-planes, static convex obstacles): the certificate h(n) = ⟨p, n⟩ − c − Q(n) ≥ 0,
+  // Q(n) = max(0, ⟨−n, u_b⟩) c(v), gives a surface slack ≥ 0 (the obstacle lies behind its supporting line).
+  // Fresh half-plane at the sensed closest point when valid, else the kept one (valid by preservation).
+  // Row: the lower band's with the agent alone, K = Q + max(h, 0).
+  void step4b_obstacle_rows() {
+    obs_rows_.clear();
+    if (!obs_) return;
+    const Vec2 ub = backup_dir(view_.self.v, view_.self.theta);
+    const double c_v = f_.commitment(view_.self.v);
+    const Vec2& p = obs_->position;
+    auto Q = [&](const Vec2& n) { return c_v == 0.0 ? 0.0 : std::max(0.0, -n.dot(ub)) * c_v; };
+    std::vector<FlockboxObstacleMemory> next;
+    next.reserve(obs_->sensed.size());
+    for (const SensedObstacle& ob : obs_->sensed) {
+      FlockboxObstacleMemory m;
+      m.id = ob.id;
+      const Vec2 away = p - ob.closest_point;
+      const double d = away.norm();
+      m.n = d > 0.0 ? Vec2(away / d) : Vec2(1.0, 0.0);
+      m.c = p.dot(m.n) - (ob.distance - obs_->margin);
+      double h = (ob.distance - obs_->margin) - Q(m.n);
+      const auto it = std::lower_bound(state_.obstacles.begin(), state_.obstacles.end(), ob.id,
+                                       [](const FlockboxObstacleMemory& x, int k) { return x.id < k; });
+      if (!(h >= -tol()) && it != state_.obstacles.end() && it->id == ob.id) {
+        const double h_kept = p.dot(it->n) - it->c - Q(it->n);
+        if (h_kept > h) {
+          m = *it;
+          h = h_kept;
+        }
+      }
+      if (!(h >= -tol())) ++res_.band_edge;  // assumptions broken (a push): no approach, leaving allowed
+      obs_rows_.push_back(ObstacleRow{Vec2(-m.n), h >= -tol() ? Q(m.n) + std::max(h, 0.0) : std::max(0.0, Q(m.n) + h)});
+      next.insert(std::lower_bound(next.begin(), next.end(), m.id,
+                                   [](const FlockboxObstacleMemory& x, int k) { return x.id < k; }),
+                  m);
+    }
+    state_.obstacles = std::move(next);
+  }
+
+  // The lower-band row shape, shared by edges and obstacles: approach rate ⟨ce, u⟩ + ρ per metre along u,
+  // over the step's arc and for the new backup; caps on v' > 0 (s = 0) and v' < 0 (s = 1).
+  double halfplane_cap(const Vec2& ce, double rho, double K, int s, double dth, const Vec2& o0, const Vec2& o1) const {
+    const bool wide = !(std::abs(dth) < std::numbers::pi);
+    const double sg = s == 0 ? 1.0 : -1.0;
+    const Vec2 u1 = s == 0 ? o1 : Vec2(-o1);
+    const double ab = ce.dot(u1) + rho;
+    const Vec2 cs = sg * ce;
+    const double arc = wide ? cs.norm() : arc_support_fast(cs, o0, o1, dth);
+    const double as = dth == 0.0 ? ab : std::max(ab, arc + rho);
+    return lower_cap(std::max(0.0, as), std::max(0.0, ab), K, p_.brake, p_.dt);
+  }
+
   // One edge's caps on v' > 0 and on −v' (v' < 0) at the turn θ → θ' = θ + ω dt ("Exactness": every row
   // is an interval in v' once ω is fixed).
   void edge_caps_at_turn(const EdgeRows& w, double dth, const Vec2& o0, const Vec2& o1, double cap[2]) const {
     cap[0] = cap[1] = w.sym_cap;
     if (!p_.directional) return;
-    const bool wide = !(std::abs(dth) < std::numbers::pi);
     const double chord = 2.0 * std::abs(std::sin(0.5 * dth));  // conv(arc of headings) ⊂ disk(o(θ'), chord)
     const Mat2& M = view_.self.hess;
     for (int s = 0; s < 2; ++s) {
-      const double sg = s == 0 ? 1.0 : -1.0;
       const Vec2 u1 = s == 0 ? o1 : Vec2(-o1);
       // Lower: this step's approach (any heading on the arc θ → θ', any length ≤ |v'| dt) + new Q.
-      const double ab = alpha(w.md, M, w.e_own, u1);
-      const Vec2 cs = sg * w.ce;
-      const double arc = wide ? cs.norm() : arc_support_fast(cs, o0, o1, dth);
-      const double as = dth == 0.0 ? ab : std::max(ab, arc + w.md.rho);
-      cap[s] = std::min(cap[s], lower_cap(std::max(0.0, as), std::max(0.0, ab), w.K_lo, p_.brake, p_.dt));
+      cap[s] = std::min(cap[s], halfplane_cap(w.ce, w.md.rho, w.K_lo, s, dth, o0, o1));
       if (w.up == 1) {
         // Upper: y − 2(step set + new backup set) inside the disk; the turn widens the step disk.
         const double rho = w.md.rho + chord * w.spread;
@@ -471,6 +519,7 @@ class FilterCall {
     Choice c;
     c.omega = omega;
     c.cap_pos = c.cap_neg = f_.speed_cap(f_.formation_cap());
+    if (obs_) c.cap_pos = c.cap_neg = std::min(c.cap_pos, f_.speed_cap(obs_->sensing_range - obs_->margin));
     const double dth = omega * p_.dt;
     const Vec2 o0 = heading(view_.self.theta);
     const Vec2 o1 = heading(view_.self.theta + dth);
@@ -488,6 +537,19 @@ class FilterCall {
       if (cap[1] < c.cap_neg) {
         c.cap_neg = cap[1];
         c.bind_neg = static_cast<int>(j);
+      }
+    }
+    for (std::size_t k = 0; k < obs_rows_.size(); ++k) {  // obstacles bind as index N + k
+      const int id = static_cast<int>(rows_.size() + k);
+      const double cp = halfplane_cap(obs_rows_[k].ce, 0.0, obs_rows_[k].K, 0, dth, o0, o1);
+      const double cn = halfplane_cap(obs_rows_[k].ce, 0.0, obs_rows_[k].K, 1, dth, o0, o1);
+      if (cp < c.cap_pos) {
+        c.cap_pos = cp;
+        c.bind_pos = id;
+      }
+      if (cn < c.cap_neg) {
+        c.cap_neg = cn;
+        c.bind_neg = id;
       }
     }
     const double v = view_.self.v;
@@ -552,6 +614,10 @@ class FilterCall {
     res_.active_rows = 1;
     const int binding = clip_hi ? best.bind_pos : best.bind_neg;
     if (binding < 0) return;
+    if (binding >= static_cast<int>(res_.neighbors.size())) {  // an obstacle row
+      ++res_.obstacle_bound;
+      return;
+    }
     const double tight = clip_hi ? best.cap_pos : best.cap_neg;
     res_.active_rows = 0;
     for (auto& n : res_.neighbors) {
@@ -571,14 +637,20 @@ class FilterCall {
   Kin other_{};
   bool self_a_ = true;
   std::vector<EdgeRows> rows_;
+  struct ObstacleRow {
+    Vec2 ce;   // −n: approach per metre is ⟨ce, u⟩
+    double K;  // budget Q + max(h, 0)
+  };
+  const FlockboxObstacleInput* obs_ = nullptr;
+  std::vector<ObstacleRow> obs_rows_;
   FilterResult res_;
 };
 
 }  // namespace
 
-FilterResult FlockboxFilter::filter(const LocalView& view, double v_nom, double omega_nom,
-                                    FlockboxFilterState& state) const {
-  return FilterCall(*this, view, v_nom, omega_nom, state).run();
+FilterResult FlockboxFilter::filter(const LocalView& view, double v_nom, double omega_nom, FlockboxFilterState& state,
+                                    const FlockboxObstacleInput* obstacles) const {
+  return FilterCall(*this, view, v_nom, omega_nom, state, obstacles).run();
 }
 
 }  // namespace flockbox

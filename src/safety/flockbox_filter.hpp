@@ -13,6 +13,7 @@
 // Each row is an interval in v' (for the chosen ω); the filter picks the admissible a closest to a_nom.
 // directional = false: the original direction-agnostic rows L(c_i + c_j) ≤ s, g(v_i') ≤ c_i + σ/(2L).
 #include <cstdint>
+#include <span>
 #include <vector>
 
 #include "control/local_view.hpp"
@@ -29,11 +30,28 @@ struct FlockboxEdgeMemory {
   Vec2 g_anchor = Vec2::Zero();  ///< own ∇J_i at the last anchoring: y_i = y_anchor − 2(∇J_i − g_anchor)
 };
 
+/// Kept supporting half-plane of one sensed (convex) obstacle: the surface slack is ≥ ⟨p, n⟩ − c.
+struct FlockboxObstacleMemory {
+  int id = -1;
+  Vec2 n = Vec2::Zero();  ///< outward unit normal at the closest point when it was taken (world frame)
+  double c = 0.0;         ///< m: ⟨p, n⟩ − c = distance − margin at that time
+};
+
+/// What the directional obstacle rows need (docs/safety.md §Obstacle half-planes): the sensed obstacles,
+/// nearest first, the agent's position, the margin and the sensing range (all m).
+struct FlockboxObstacleInput {
+  std::span<const SensedObstacle> sensed;
+  Vec2 position = Vec2::Zero();
+  double margin = 0.05;
+  double sensing_range = 2.0;
+};
+
 /// Per-agent memory of the flockbox filter (pass the same object every step).
 struct FlockboxFilterState {
   bool initialized = false;  ///< false before the first call: every neighbour then is an initial edge
   std::vector<int> adopted;  ///< sorted ids of neighbours whose upper band (connectivity) is enforced
   std::vector<FlockboxEdgeMemory> edges;  ///< sorted by id: current neighbours (directional mode)
+  std::vector<FlockboxObstacleMemory> obstacles;  ///< sorted by id: sensed obstacles (obstacle half-planes)
 };
 
 class FlockboxFilter {
@@ -42,7 +60,9 @@ class FlockboxFilter {
   /// κ ∈ (0, 1], r − d_r − 2δ > 0, ω_min ≤ 0 ≤ ω_max and −L ≤ curvature_lower ≤ L.
   explicit FlockboxFilter(const SafetyParams& params);
 
-  FilterResult filter(const LocalView& view, double v_nom, double omega_nom, FlockboxFilterState& state) const;
+  /// `obstacles` non-null: one directional row per sensed obstacle plus the sensing cap (docs/safety.md).
+  FilterResult filter(const LocalView& view, double v_nom, double omega_nom, FlockboxFilterState& state,
+                      const FlockboxObstacleInput* obstacles = nullptr) const;
 
   double commitment(double v) const;       ///< c(v) (m)
   double next_cost(double v_next) const;   ///< g(v') (m)

@@ -21,6 +21,13 @@ void FlockboxSafetyFilter::filter(const AgentSafetyInput& in, FilterResult& out)
   }
   const SafetyParams& p = filter_.params();
   const double v = in.view.self.v;
+  if (p.directional && p.directional_obstacles) {
+    const ObstacleCapParams& cp = in.guard->cap_params();
+    const FlockboxObstacleInput obs{in.obstacles, in.position, cp.margin, cp.sensing_range};
+    out = filter_.filter(in.view, in.v_nom, in.omega_nom, st, &obs);
+    if (out.obstacle_bound) in.guard->count_capped();
+    return;
+  }
   saved_ = st;
   out = filter_.filter(in.view, in.v_nom, in.omega_nom, st);
   const double omega_zero = std::clamp(0.0, p.omega_min, p.omega_max);

@@ -58,6 +58,7 @@ class ObstacleGuard {
   /// Projects fr onto the cap (apply_obstacle_cap) and counts capped / infeasible.
   ObstacleClamp apply(double v, const ObstacleCap& cap, FilterResult& fr);
   void count_refiltered() { ++stats_.refiltered; }
+  void count_capped() { ++stats_.capped; }  ///< flockbox obstacle half-planes: an obstacle row clipped a_nom
 
   const ObstacleStageStats& stats() const { return stats_; }
   const std::vector<ObstacleZcbfTerms>& last_terms() const { return terms_; }

@@ -29,6 +29,7 @@ SafetyParams safety_params_of(const Scenario& s, double lipschitz, double curvat
   p.brake = q.braking > 0 ? q.braking : std::min(-q.a_min, q.a_max);
   p.steer_search = q.liveness.steer_search;
   p.adopt_new_edges = !q.liveness.protect_initial_only;
+  p.directional_obstacles = q.liveness.obstacle_halfplanes;
   p.band_margin = q.margin > 0 ? q.margin : 1e-3 * (s.r - q.d_r);
   // Box2D stores positions in float32: sliding along a margin, per-step rounding (~1e-7 m) random-walks
   // the certificates by ~1e-5 gradient units. Treated as 0 up to 10 % of δ (docs/safety.md §Floating point).
