@@ -187,13 +187,14 @@ NominalCommand liveness_nominal(const LocalView& view, const NominalCommand& bas
       ++counters.paced_steps;
     }
   }
-  if (opt.obstacle_detour && !obstacles.empty() && c.v != 0.0) {
-    const Vec2 o = heading(s.theta);
-    const Vec2 U = c.v * o;
+  if (opt.obstacle_detour && !obstacles.empty()) {
+    // The command as the planar velocity of the look-ahead point, U = v o − ω ℓ o⊥ (inverse of the mapping).
+    const Vec2 o = heading(s.theta), op = heading_perp_cw(s.theta);
+    const Vec2 U = c.v * o - c.omega * opt.lookahead * op;
     const Vec2 D = detoured(U, obstacles, position, opt.detour_range);
     if (D != U) {
       c.v = o.dot(D);
-      c.omega += -heading_perp_cw(s.theta).dot(D) / opt.lookahead;
+      c.omega = -op.dot(D) / opt.lookahead;
       ++counters.detour_steps;
     }
   }
@@ -217,7 +218,7 @@ NominalCommand liveness_nominal(const LocalView& view, const NominalCommand& bas
     }
     if (state.escape > 0.0) {
       state.escape -= band.dt;
-      c.omega = -opt.escape_turn;  // every agent turns right: a consistent perturbation
+      c.omega -= opt.escape_turn;  // every agent turns right: a consistent perturbation
       ++counters.escape_steps;
     }
   }

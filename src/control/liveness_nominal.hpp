@@ -34,7 +34,7 @@
 //                    ‖∇J_i‖ < d* adds k_s w_L (d* − ‖∇J_i‖) ∇J_i/‖∇J_i‖ (to the mean), so it never sits on the spot
 //                    the leader has to reach.
 //   obstacle_detour  any agent within detour_range (m, surface to surface) of a sensed obstacle whose planned
-//                    motion U = v o(θ) points into it (⟨U, n⟩ < 0, n the outward normal at the closest point)
+//                    motion U = v o − ω ℓ o⊥ (the look-ahead point's velocity, ℓ = lookahead) points into it (⟨U, n⟩ < 0, n the outward normal at the closest point)
 //                    replaces a share w of that inward part by the same amount along the tangent on the side U
 //                    already leans to (right when head-on), w = smoothstep((detour_range − d)/detour_range):
 //                    the agent slides around the obstacle instead of stopping at the filter's obstacle cap.
