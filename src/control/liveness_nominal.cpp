@@ -30,6 +30,9 @@ void validate(const LivenessOptions& o) {
   need(o.escape_turn >= 0.0 && std::isfinite(o.escape_turn), "escape_turn", o.escape_turn, "must be >= 0");
   need(o.spacing_gain >= 0.0 && std::isfinite(o.spacing_gain), "spacing_gain", o.spacing_gain, "must be >= 0");
   need(o.leader_weight >= 1.0 && std::isfinite(o.leader_weight), "leader_weight", o.leader_weight, "must be >= 1");
+  need(o.newton_gain > 0.0 && std::isfinite(o.newton_gain), "newton_gain", o.newton_gain, "must be > 0");
+  need(o.newton_turn_gain >= 0.0 && std::isfinite(o.newton_turn_gain), "newton_turn_gain", o.newton_turn_gain, "must be >= 0");
+  need(o.newton_radius > 0.0 && std::isfinite(o.newton_radius), "newton_radius", o.newton_radius, "must be > 0");
   need(o.detour_range > 0.0 && std::isfinite(o.detour_range), "detour_range", o.detour_range, "must be > 0");
   need(o.resolve_time > 0.0, "resolve_time", o.resolve_time, "must be > 0");
   if (!os.str().empty()) throw std::invalid_argument("liveness: " + os.str());
@@ -160,8 +163,13 @@ NominalCommand liveness_nominal(const LocalView& view, const NominalCommand& bas
   if (base.invalid_input) return c;
   const OwnMeasurement& s = view.self;
   Vec2 q;  // Δ∇J_i = ∇²J_i Δp_i
+  if (opt.leader_newton && s.is_leader && planar_velocity(s, Vec2(-s.grad), q)) {  // q = Δ = −(∇²J)⁻¹∇J
+    const Vec2 o = heading(s.theta);
+    c.v = std::clamp(opt.newton_gain * o.dot(q), -band.flow_speed, band.flow_speed);
+    c.omega = opt.newton_turn_gain * perp_ccw(o).dot(q) / std::max(q.norm(), opt.newton_radius);
+  }
   if (opt.flock_spacing && s.is_leader) {
-    const double v = std::clamp(base.v, -band.flow_speed, band.flow_speed);
+    const double v = std::clamp(c.v, -band.flow_speed, band.flow_speed);
     flow.broadcast = s.hess * heading(s.theta) * v;
   }
   if (opt.flock_spacing && !s.is_leader && !view.neighbors.empty()) {

@@ -33,6 +33,11 @@
 //                    The source ∇J = 0, the leader's goal, counts as the leader's final place: a follower with
 //                    ‖∇J_i‖ < d* adds k_s w_L (d* − ‖∇J_i‖) ∇J_i/‖∇J_i‖ (to the mean), so it never sits on the spot
 //                    the leader has to reach.
+//   leader_newton    the leader seeks along the Newton offset Δ = −(∇²J_L)⁻¹ ∇J_L (its own measurements: exactly
+//                    the vector to the source in a quadratic field) instead of ∇J_L: v = k_N ⟨o, Δ⟩ (|v| ≤
+//                    flow_speed), ω = k_Nω ⟨o⊥ccw, Δ⟩ / max(‖Δ‖, newton_radius). eq:SS's speed k_v ⟨o, ∇J⟩ vanishes
+//                    with the gradient, so on an anisotropic field it crawls along the weak axis; the Newton
+//                    offset converges at the rate k_N along every axis.
 //   obstacle_detour  any agent within detour_range (m, surface to surface) of a sensed obstacle whose planned
 //                    motion U = v o − ω ℓ o⊥ (the look-ahead point's velocity, ℓ = lookahead) points into it (⟨U, n⟩ < 0, n the outward normal at the closest point)
 //                    replaces a share w of that inward part by the same amount along the tangent on the side U
@@ -51,6 +56,10 @@ struct LivenessOptions {
   bool deadlock_escape = true;
   bool flock_spacing = true;
   bool obstacle_detour = true;
+  bool leader_newton = true;
+  double newton_gain = 1.0;        ///< k_N (1/s)
+  double newton_turn_gain = 2.0;   ///< k_Nω (rad/s)
+  double newton_radius = 0.05;     ///< m: below it the turn rate scales down with ‖Δ‖
   double detour_range = 0.6;    ///< m, surface distance at which the detour starts
   /// The filter keeps only the initial edges at the upper band (protect_initial_only): then the upper-zone pull
   /// of band_restoring and the spacing attraction (μ > d*) act on those edges only, so new edges never pull

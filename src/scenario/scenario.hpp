@@ -86,6 +86,7 @@ struct SafetySpec {
     bool deadlock_escape = true;  ///< stuck agents perturb their nominal (right-hand turn)
     bool protect_initial_only = true;  ///< the upper band protects the edges present at t = 0 only (new edges may break)
     bool obstacle_halfplanes = true;  ///< flockbox filter: directional obstacle certificates instead of the speed cap
+    bool leader_newton = true;    ///< the leader seeks along −(∇²J)⁻¹∇J (its own Hessian) instead of ∇J
     bool obstacle_detour = true;  ///< agents near an obstacle turn their planned motion along its tangent
     bool flock_spacing = true;    ///< followers: pairwise spacing + leader-weighted alignment instead of the mean offset
     bool steer_search = true;     ///< the filter searches the turn rate over [ω_min, ω_max]

@@ -441,6 +441,7 @@ Scenario load_scenario(const nlohmann::json& doc, const std::string& source) {
         l.deadlock_escape = lv->boolean("deadlock_escape", l.deadlock_escape);
         l.flock_spacing = lv->boolean("flock_spacing", l.flock_spacing);
         l.obstacle_detour = lv->boolean("obstacle_detour", l.obstacle_detour);
+        l.leader_newton = lv->boolean("leader_newton", l.leader_newton);
         l.obstacle_halfplanes = lv->boolean("obstacle_halfplanes", l.obstacle_halfplanes);
         l.protect_initial_only = lv->boolean("protect_initial_only", l.protect_initial_only);
         l.steer_search = lv->boolean("steer_search", l.steer_search);

@@ -30,7 +30,7 @@ namespace {
 std::unique_ptr<LivenessExtension> make_liveness_extension(const Scenario& s, const SafetyParams& p) {
   const auto& q = s.safety.liveness;
   if (!q.band_restoring && !q.leader_pacing && !q.deadlock_escape && !q.flock_spacing &&
-      !q.obstacle_detour)
+      !q.obstacle_detour && !q.leader_newton)
     return nullptr;
   LivenessOptions o = DefaultLivenessOptionsDef();
   o.band_restoring = q.band_restoring;
@@ -38,6 +38,7 @@ std::unique_ptr<LivenessExtension> make_liveness_extension(const Scenario& s, co
   o.deadlock_escape = q.deadlock_escape;
   o.flock_spacing = q.flock_spacing;
   o.obstacle_detour = q.obstacle_detour;
+  o.leader_newton = q.leader_newton;
   o.initial_edges_only = q.protect_initial_only;
   // The flow's speed cap: what the formation cap lets any agent do (safety/flockbox_filter.hpp).
   const FlockboxFilter f(p);
