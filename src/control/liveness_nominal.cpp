@@ -122,7 +122,8 @@ Vec2 detoured(const Vec2& U, std::span<const SensedObstacle> obstacles, const Ve
     const Vec2 right(n.y(), -n.x());  // n turned clockwise
     const Vec2 t = out.dot(right) >= 0.0 ? right : Vec2(-right);
     const double w = smoothstep01((range - ob.distance) / range);
-    out += w * (-in) * (n + t);  // remove w·in along n, add it along t
+    const double in_new = (1.0 - w) * in;  // the inward part shrinks by w; the speed is kept
+    out = in_new * n + std::sqrt(std::max(0.0, out.squaredNorm() - in_new * in_new)) * t;
   }
   return out;
 }

@@ -39,10 +39,11 @@
 //                    with the gradient, so on an anisotropic field it crawls along the weak axis; the Newton
 //                    offset converges at the rate k_N along every axis.
 //   obstacle_detour  any agent within detour_range (m, surface to surface) of a sensed obstacle whose planned
-//                    motion U = v o − ω ℓ o⊥ (the look-ahead point's velocity, ℓ = lookahead) points into it (⟨U, n⟩ < 0, n the outward normal at the closest point)
-//                    replaces a share w of that inward part by the same amount along the tangent on the side U
-//                    already leans to (right when head-on), w = smoothstep((detour_range − d)/detour_range):
-//                    the agent slides around the obstacle instead of stopping at the filter's obstacle cap.
+//                    motion U = v o − ω ℓ o⊥ (the look-ahead point's velocity, ℓ = lookahead) points into it
+//                    (⟨U, n⟩ < 0, n the outward normal at the closest point) shrinks that inward part by the
+//                    share w = smoothstep((detour_range − d)/detour_range) and turns the rest along the tangent on
+//                    the side U already leans to (right when head-on), keeping |U|: the agent slides around the
+//                    obstacle at its speed instead of stopping at the filter's obstacle rows.
 #include <span>
 #include <vector>
 
