@@ -431,7 +431,9 @@ void Simulation::actuate() {
     AgentData& a = data_.agents[i];
     if (s.actuation == ActuationMode::kVelocity) {
       m.world->command_velocity(i, m.safety_out.v_next[i], a.omega_cmd, s.dt);
-      a.omega = a.omega_cmd;  // the kinematic unicycle has no ω state: the row's ω is the one of this step
+      // The kinematic unicycle has no ω state: the row's ω is the one applied in this step (the
+      // command, or Box2D's cap when the world held it: summary step_cap).
+      a.omega = m.world->agent(i).omega;
     } else {
       m.world->command_force(i, a.a_cmd, a.omega_cmd, s.dt);
     }

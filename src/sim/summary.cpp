@@ -75,6 +75,12 @@ nlohmann::json make_summary(const Simulation& sim, const std::vector<std::string
                    {"first_agent_obstacle_time", finite_or_null(c.first_agent_obstacle_time)},
                    {"min_surface_gap", finite_or_null(st.min_gap)},
                    {"min_obstacle_clearance", finite_or_null(st.min_obstacle_clearance)}};
+  const StepCapStats cap = sim.world().step_cap();
+  j["step_cap"] = {{"held_commands", cap.held_commands},
+                   {"first_time", finite_or_null(cap.first_time)},
+                   {"first_agent", cap.held_commands ? nlohmann::json(cap.first_agent) : nlohmann::json()},
+                   {"first_move", cap.held_commands ? nlohmann::json(cap.first_move) : nlohmann::json()},
+                   {"first_turn", cap.held_commands ? nlohmann::json(cap.first_turn) : nlohmann::json()}};
   j["safety"] = {{"min_h", finite_or_null(st.min_h)},
                  {"steps_h_nonpositive", st.steps_h_nonpositive},
                  {"max_gamma", st.max_gamma},
@@ -146,6 +152,8 @@ std::string format_summary(const nlohmann::json& j) {
   if (contacts > 0) problems.push_back(plural(contacts, "agent-agent CONTACT", "agent-agent CONTACTS"));
   if (initial_broken > 0) problems.push_back(plural(initial_broken, "initial edge BROKE", "initial edges BROKE"));
   if (!connected) problems.push_back("the graph DISCONNECTED");
+  const long held = count("/step_cap/held_commands");
+  if (held > 0) problems.push_back(plural(held, "command HELD", "commands HELD") + " at Box2D's per-step cap");
 
   std::ostringstream o;
   o << "scenario " << at("/scenario").get<std::string>() << "  seed " << at("/seed") << "  n " << at("/n")
@@ -206,6 +214,11 @@ std::string format_summary(const nlohmann::json& j) {
       << " (initial edges: lower " << be.value("initial_edges_exited_lower", 0L) << ", upper "
       << be.value("initial_edges_exited_upper", 0L) << " of " << count("/graph/initial_edges") << ")\n";
   }
+  if (held > 0)
+    o << "  step cap         WARNING: " << plural(held, "agent-step", "agent-steps")
+      << " moved less than commanded; the first: agent " << at("/step_cap/first_agent") << " at t = "
+      << num(at("/step_cap/first_time")) << " s asked for " << num(at("/step_cap/first_move")) << " m and "
+      << num(at("/step_cap/first_turn")) << " rad in one step (Box2D's cap: 2 m, 1.571 rad)\n";
   if (deadlock)
     o << "  deadlock         WARNING: from t = " << num(at("/deadlock/time"))
       << " s every agent stayed nearly still away from the source\n";

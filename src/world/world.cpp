@@ -79,6 +79,17 @@ struct World::Impl {
   // chord speed along the new heading, v·sin(ωdt)/(ωdt), and shrink v every step of a turn.
   std::vector<double> speed, turn_rate;  // m/s, rad/s
   double time = 0.0;
+  StepCapStats cap;
+
+  // Counts agent i's command for this step as held at Box2D's cap (it asked for move m, turn r).
+  void held(int i, double move, double turn) {
+    if (cap.held_commands++ == 0) {
+      cap.first_time = time;
+      cap.first_agent = i;
+      cap.first_move = move;
+      cap.first_turn = turn;
+    }
+  }
 
   b2Body* body(int i) const {
     if (i < 0 || i >= static_cast<int>(scene.agents.size()))
@@ -170,6 +181,12 @@ void World::command_velocity(int i, double v, double omega, double dt) {
     throw std::invalid_argument(m.str());
   }
   const double theta = b->GetAngle();
+  if (dt > 0.0 && (std::abs(v) * dt > b2_maxTranslation || std::abs(omega) * dt > b2_maxRotation)) {
+    impl_->held(i, std::abs(v) * dt, std::abs(omega) * dt);
+    const double vmax = kStepCapFraction * b2_maxTranslation / dt, wmax = kStepCapFraction * b2_maxRotation / dt;
+    v = std::clamp(v, -vmax, vmax);
+    omega = std::clamp(omega, -wmax, wmax);
+  }
   if (dt > 0.0) {
     const double h = 0.5 * omega * dt;
     const double sinc = std::abs(h) < 1e-8 ? 1.0 - h * h / 6.0 : std::sin(h) / h;
@@ -199,6 +216,23 @@ void World::command_force(int i, double a, double omega_target, double dt) {
   b->ApplyLinearImpulseToCenter(to_b2(-m * lateral * perp), true);
 
   const double acc = std::clamp(a, -d.max_force_accel, d.max_force_accel);
+  const double vmax = kStepCapFraction * b2_maxTranslation / dt, wmax = kStepCapFraction * b2_maxRotation / dt;
+  const double w0 = b->GetAngularVelocity();
+  const double alpha = std::clamp((omega_target - w0) / dt * std::min(1.0, d.torque_gain * dt),
+                                  -d.max_angular_accel, d.max_angular_accel);
+  const double w1 = d.exact_turn_rate ? omega_target : w0 + alpha * dt;
+  const Vec2 vel = from_b2(b->GetLinearVelocity());
+  const double move = (vel.norm() + std::abs(acc) * dt) * dt;  // the bound step() checks
+  if (move > b2_maxTranslation || std::abs(w0) * dt > b2_maxRotation || std::abs(w1) * dt > b2_maxRotation) {
+    // Held: the velocities the force and torque would give after this step, within the caps, set directly.
+    impl_->held(i, move, std::max(std::abs(w0), std::abs(w1)) * dt);
+    const Vec2 v1 = vel + acc * dt * heading(theta);
+    const double s = v1.norm() > vmax ? vmax / v1.norm() : 1.0;
+    b->SetLinearVelocity(to_b2(s * v1));
+    b->SetAngularVelocity(static_cast<float>(std::clamp(w1, -wmax, wmax)));
+    impl_->pending_accel[static_cast<std::size_t>(i)] = 0.0;
+    return;
+  }
   b->ApplyForceToCenter(to_b2(m * acc * heading(theta)), true);
   impl_->pending_accel[static_cast<std::size_t>(i)] = acc;
 
@@ -208,8 +242,6 @@ void World::command_force(int i, double a, double omega_target, double dt) {
     b->SetAngularVelocity(static_cast<float>(omega_target));
     return;
   }
-  const double alpha = std::clamp((omega_target - b->GetAngularVelocity()) / dt * std::min(1.0, d.torque_gain * dt),
-                                  -d.max_angular_accel, d.max_angular_accel);
   b->ApplyTorque(static_cast<float>(inertia * alpha), true);
 }
 
@@ -265,6 +297,7 @@ int World::wall_count() const { return impl_->scene.wall_count; }
 double World::time() const { return impl_->time; }
 const WorldDef& World::def() const { return impl_->def; }
 ContactStats World::contacts() const { return impl_->listener.stats; }
+StepCapStats World::step_cap() const { return impl_->cap; }
 
 int World::touching_agent_pairs() const {
   int n = 0;

@@ -4,7 +4,9 @@
 //
 // Precision: Box2D stores positions, angles and velocities as float32 (~1e-7 relative, so ~1e-6 m at
 // 10 m from the origin). Box2D caps translation at b2_maxTranslation = 2 m and rotation at π/2 per
-// step, so |v| ≤ 2/dt and |ω| ≤ (π/2)/dt; step() throws instead of letting Box2D clip silently.
+// step, so |v| ≤ 2/dt and |ω| ≤ (π/2)/dt. A command given with its dt that would exceed a cap is
+// held at kStepCapFraction of it and counted (StepCapStats: the run goes on and says so); step()
+// throws for a body still over a cap (a command without dt) instead of letting Box2D clip silently.
 // Agent–agent contacts are discrete (bullet off): agents faster than ~radius/dt can tunnel through
 // each other; agent–static contacts are continuous (Box2D TOI).
 #include <limits>
@@ -44,6 +46,20 @@ struct ContactStats {
   int first_obstacle_agent = -1, first_obstacle = -1;  ///< first agent–obstacle pair (obstacle index, walls after obstacles)
 };
 
+/// A held command stays this fraction of Box2D's cap, so float32 rounding of v·dt never reaches Box2D's own clip.
+inline constexpr double kStepCapFraction = 0.999;
+
+/// Commands held at Box2D's per-step caps since construction (command_velocity with dt > 0,
+/// command_force). Each held agent-step counts once; the first is described.
+struct StepCapStats {
+  static constexpr double kNever = std::numeric_limits<double>::quiet_NaN();
+  long held_commands = 0;        ///< agent-steps whose speed or turn rate was held at the cap
+  double first_time = kNever;    ///< s, sim time at the start of the first held step; NaN if none
+  int first_agent = -1;          ///< −1 if none
+  double first_move = 0.0;       ///< m, what the first held command asked to move in one step
+  double first_turn = 0.0;       ///< rad, what it asked to turn in one step
+};
+
 /// One static obstacle near an agent.
 struct ObstacleProximity {
   int obstacle = -1;  ///< index into the obstacle defs; walls are obstacle_count() + 0..3 (xmin, xmax, ymin, ymax)
@@ -65,13 +81,16 @@ class World {
   /// Velocity mode. dt == 0: linear velocity v·o(θ), angular velocity ω (Box2D then integrates
   /// semi-implicit Euler). dt > 0: zero-order-hold exact unicycle, the chord velocity
   /// v·sinc(ωdt/2)·o(θ + ωdt/2), so that a contact-free step(dt) lands exactly on the unicycle flow.
-  /// v and ω are kept (in double) as the agent's kinematic state, returned by agent().
+  /// v and ω are kept (in double) as the agent's kinematic state, returned by agent(). With dt > 0,
+  /// |v|·dt > 2 m or |ω|·dt > π/2 are held at kStepCapFraction of the cap (StepCapStats).
   void command_velocity(int i, double v, double omega, double dt = 0.0);
 
   /// Force mode. (1) no-slip wheels: impulse −m⟨vel, o⊥⟩o⊥ removes the lateral velocity;
   /// (2) force m·a o(θ) at the centre, |a| clamped to max_force_accel;
   /// (3) torque τ = I (ω_target − ω)/dt · min(1, torque_gain·dt), |τ/I| clamped to max_angular_accel
-  /// (deadbeat when torque_gain·dt ≥ 1). Forces last for the next step(dt) only.
+  /// (deadbeat when torque_gain·dt ≥ 1). Forces last for the next step(dt) only. A step that would
+  /// exceed Box2D's caps gets the velocity the force would give, held at kStepCapFraction of the cap,
+  /// and no force (StepCapStats).
   void command_force(int i, double a, double omega_target, double dt);
 
   /// b2World::Step(dt, velocity_iterations, position_iterations); dt > 0 finite.
@@ -86,6 +105,7 @@ class World {
   const WorldDef& def() const;
 
   ContactStats contacts() const;
+  StepCapStats step_cap() const;
   int touching_agent_pairs() const;     ///< agent–agent contacts touching now
   int touching_obstacle_pairs() const;  ///< agent–obstacle (incl. wall) contacts touching now
 

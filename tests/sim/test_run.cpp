@@ -12,6 +12,7 @@
 #include "scenario/scenario_loader.hpp"
 #include "sim/interrupt.hpp"
 #include "sim/simulation.hpp"
+#include "sim/summary.hpp"
 #include "sim/trace_recorder.hpp"
 #include "test_paths.hpp"
 
@@ -76,6 +77,36 @@ TEST(Run, AFailedRunLeavesNothingAndThePreviousRunSurvives) {
   EXPECT_FALSE(fs::exists(dir / "trace" / "stale.csv"));
   EXPECT_NE(read_file(dir / "scenario.resolved.json").find("\"steps\": 90"), std::string::npos);
   for (const auto& e : fs::directory_iterator(dir.parent_path())) EXPECT_EQ(e.path(), dir) << "no sibling left";
+}
+
+// A follower 100 m away (complete graph, no filter): its first command asks for ~5 m in one step.
+// Before: World::step refused the step, the run ended with exit 1 and no summary.json. Now the command
+// is held at Box2D's cap, the run goes on and the summary says so.
+TEST(Run, AFarAwayAgentRunsToTheEndAndTheSummarySaysItsCommandsWereHeld) {
+  const auto dir = fbtest::scratch_dir("run_far_agent");
+  nlohmann::json d = {{"name", "far_agent"},
+                      {"steps", 200},
+                      {"agents", {{"count", 3}, {"radius", 0.05}, {"initial", {{0, 0, 0}, {1, 0, 0}, {100, 0, 0}}}}},
+                      {"followers", {{"law", "orientation_free"}, {"d_star", 1.0}}},
+                      {"graph", {{"type", "complete"}}}};
+  RunOptions o;
+  o.out_dir = dir;
+  nlohmann::json summary;
+  ASSERT_NO_THROW(summary = run_scenario(d, o));
+  ASSERT_TRUE(fs::exists(dir / "summary.json"));
+  EXPECT_EQ(summary["steps"], 200);
+  const auto& cap = summary["step_cap"];
+  EXPECT_GT(cap["held_commands"].get<long>(), 0);
+  EXPECT_EQ(cap["first_agent"], 2);
+  EXPECT_EQ(cap["first_time"], 0.0);
+  EXPECT_GT(cap["first_move"].get<double>(), 2.0);
+  EXPECT_NE(format_summary(summary).find("HELD at Box2D's per-step cap"), std::string::npos) << format_summary(summary);
+  // The shipped default runs within the caps: nothing held.
+  RunOptions p;
+  p.out_dir = fbtest::scratch_dir("run_far_agent_plain");
+  const auto plain = run_scenario(small(), p);
+  EXPECT_EQ(plain["step_cap"]["held_commands"], 0);
+  EXPECT_TRUE(plain["step_cap"]["first_agent"].is_null());
 }
 
 TEST(Run, RefusesToReplaceAFolderThatIsNotARun) {

@@ -157,6 +157,53 @@ TEST(WorldVelocity, StepRejectsSpeedAboveBox2dCap) {
   EXPECT_THROW(w.step(std::numeric_limits<double>::quiet_NaN()), std::invalid_argument);
 }
 
+// A command given with its dt that exceeds Box2D's per-step caps is held at kStepCapFraction of them
+// and counted, so a run goes on (before: World::step threw and the run folder lost its summary).
+TEST(WorldVelocity, ACommandAboveBox2dCapIsHeldAndCounted) {
+  const double dt = 0.01, vmax = kStepCapFraction * 2.0 / dt, wmax = kStepCapFraction * (kPi / 2) / dt;
+  World w = make_world(world_def(ActuationMode::kVelocity), {agent_at({0, 0}, 0.0), agent_at({5, 0}, 0.0)});
+  EXPECT_EQ(w.step_cap().held_commands, 0);
+  EXPECT_TRUE(std::isnan(w.step_cap().first_time));
+  w.command_velocity(0, 1.0, 0.5, dt);
+  w.command_velocity(1, 1.0, 0.5, dt);
+  w.step(dt);
+  EXPECT_EQ(w.step_cap().held_commands, 0) << "commands within the caps are untouched";
+  const Vec2 before = w.agent(1).position;
+  w.command_velocity(0, 1.0, 0.5, dt);
+  w.command_velocity(1, -300.0, 400.0, dt);  // asks for 3 m and 4 rad in one step
+  ASSERT_NO_THROW(w.step(dt));
+  const StepCapStats c = w.step_cap();
+  EXPECT_EQ(c.held_commands, 1);
+  EXPECT_EQ(c.first_agent, 1);
+  EXPECT_DOUBLE_EQ(c.first_time, dt);
+  EXPECT_DOUBLE_EQ(c.first_move, 3.0);
+  EXPECT_DOUBLE_EQ(c.first_turn, 4.0);
+  EXPECT_EQ(w.agent(1).v, -vmax) << "the speed state is the held speed";
+  EXPECT_NEAR(w.agent(1).omega, wmax, 1e-4);  // Box2D's cap is a float
+  EXPECT_EQ(w.agent(0).v, 1.0);
+  EXPECT_NEAR((w.agent(1).position - before).norm(), vmax * dt * std::sin(wmax * dt / 2) / (wmax * dt / 2), 1e-4);
+}
+
+TEST(WorldForce, AStepAboveBox2dCapIsHeldAndCounted) {
+  const double dt = 0.01, vmax = kStepCapFraction * 2.0 / dt;
+  for (const bool exact : {false, true}) {
+    WorldDef d = world_def(ActuationMode::kForce);
+    d.max_force_accel = 1e5;
+    d.max_angular_accel = 1e7;
+    d.exact_turn_rate = exact;
+    World w = make_world(d, {agent_at({0, 0}, 0.0, 0.1, 150.0)});
+    w.command_force(0, 1e4, 0.0, dt);  // 150 + 100 m/s: 2.5 m in one step
+    ASSERT_NO_THROW(w.step(dt));
+    EXPECT_EQ(w.step_cap().held_commands, 1);
+    EXPECT_NEAR(w.agent(0).v, vmax, 1e-3);
+    EXPECT_NEAR(w.agent(0).position.x(), vmax * dt, 1e-4);
+    w.command_force(0, 0.0, 1e4, dt);  // turn 100 rad in one step
+    ASSERT_NO_THROW(w.step(dt));
+    EXPECT_EQ(w.step_cap().held_commands, 2);
+    EXPECT_LE(std::abs(w.agent(0).theta), kPi / 2);
+  }
+}
+
 TEST(WorldVelocity, ModeAndIndexAreChecked) {
   World w = make_world(world_def(ActuationMode::kVelocity), {agent_at({0, 0}, 0.0)});
   EXPECT_THROW(w.command_force(0, 1.0, 0.0, 0.01), std::logic_error);
