@@ -58,6 +58,8 @@ TEST(JsonInput, DuplicateKeysAreRefusedNamingTheKey) {
 TEST(JsonInput, DeepNestingIsRefusedWithoutRecursion) {
   // 200 000 levels overflowed the stack of nlohmann's DOM parser (signal 11).
   expect_named(error_of(nested(200000, "description")), {"description", "nested deeper than 16"});
+  // 20 000 levels under `render` did not exit (validated by viz after the run before): the same bound.
+  expect_named(error_of(nested(20000, "render")), {"render.render", "nested deeper than 16"});
   expect_named(error_of(std::string(200000, '[') + std::string(200000, ']')), {"[0][0]", "nested deeper"});
   EXPECT_EQ(error_of(nested(15, "a")), "");
 }

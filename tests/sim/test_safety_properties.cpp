@@ -69,8 +69,8 @@ struct Outcome {
   double max_gamma = 0.0;
   bool disconnected = false;
   std::string first_violation;    // first step with μ ≤ d_r: step, pair, μ now and one step before, speeds
-  bool aborted = false;           // World::step refused the command (|ω| dt > π/2 or |v| dt > 2 m)
-  std::string abort_reason;
+  long held = 0;                  // agent-steps whose command the world held at Box2D's cap (|v| dt > 2 m or |ω| dt > π/2)
+  std::string held_first;         // the first of them
 };
 
 // c(v) = v²/(2b) + |v| dt, the flockbox filter's commitment (same expression and order).
@@ -89,15 +89,10 @@ Outcome simulate(const Scenario& s) {
   std::vector<EdgeData> prev_directed;
   std::vector<AgentData> prev_agents;
   while (!sim.done()) {
-    try {
-      sim.step();
-    } catch (const std::exception& e) {
-      // Only the unfiltered laws get here: their ω is unbounded (e.g. the orientation-free law's
-      // ω = −o⊥ṗ/d_o), and World::step refuses a step Box2D would clip. Counted, never hidden.
-      o.aborted = true;
-      o.abort_reason = e.what();
-      break;
-    }
+    // Only the unfiltered laws reach Box2D's per-step caps: their ω is unbounded (e.g. the
+    // orientation-free law's ω = −o⊥ṗ/d_o). The world holds such a command at the cap and the run
+    // goes on (before, World::step threw and the run ended there); counted below, never hidden.
+    sim.step();
     const SimData& d = sim.data();
     const std::set<Edge> now(d.edges.begin(), d.edges.end());
     for (const Edge& e : adopted)
@@ -153,6 +148,11 @@ Outcome simulate(const Scenario& s) {
   o.infeasible = st.infeasible;
   o.band_edge = st.band_edge;
   o.max_gamma = st.max_gamma;
+  const StepCapStats cap = sim.world().step_cap();
+  o.held = cap.held_commands;
+  if (o.held > 0)
+    o.held_first = "agent " + std::to_string(cap.first_agent) + " at t = " + std::to_string(cap.first_time) +
+                   " s asked for " + std::to_string(cap.first_move) + " m, " + std::to_string(cap.first_turn) + " rad";
   return o;
 }
 
@@ -175,7 +175,7 @@ Scenario load_case_off(PropertyLaw law, std::uint64_t seed) {
 
 struct Tally {
   int runs = 0, broken = 0, initial_broken = 0, below = 0, contacts = 0, disconnected = 0;
-  int tentative_runs = 0, aborted = 0;
+  int tentative_runs = 0, held = 0;
   long tentative_breaks = 0;
   double max_gamma = 0.0;
   void add(const Outcome& o) {
@@ -186,7 +186,7 @@ struct Tally {
     contacts += o.contacts > 0;
     disconnected += o.disconnected;
     tentative_runs += o.tentative_broken > 0;
-    aborted += o.aborted;
+    held += o.held > 0;
     tentative_breaks += o.tentative_broken;
     max_gamma = std::max(max_gamma, o.max_gamma);
   }
@@ -194,13 +194,13 @@ struct Tally {
     std::printf("| %s | %s | %d | %d/%d (%.0f%%) | %d/%d (%.0f%%) | %d/%d (%.0f%%) | %d/%d (%.0f%%) | %.4g | %d |\n",
                 filter, law, runs, broken, runs, 100.0 * broken / runs, initial_broken, runs,
                 100.0 * initial_broken / runs, below, runs, 100.0 * below / runs, contacts, runs,
-                100.0 * contacts / runs, max_gamma, aborted);
+                100.0 * contacts / runs, max_gamma, held);
   }
 };
 
 void print_header() {
   std::printf("| filter | law | runs | runs with a broken edge | runs with a broken initial edge | runs with mu <= d_r | "
-              "runs with contacts | max gamma* | runs aborted |\n|---|---|---|---|---|---|---|---|---|\n");
+              "runs with contacts | max gamma* | runs held at Box2D's cap |\n|---|---|---|---|---|---|---|---|---|\n");
 }
 
 double seconds_since(std::chrono::steady_clock::time_point t0) {
@@ -221,7 +221,7 @@ void check_flockbox(PropertyLaw law) {
     const Outcome o = simulate(s);
     const std::string who = std::string(test::law_name(law)) + " seed " + std::to_string(seed) + " (n = " +
                             std::to_string(s.n) + (s.actuation == ActuationMode::kForce ? ", force" : ", velocity") + ")";
-    EXPECT_FALSE(o.aborted) << who << ": " << o.abort_reason;
+    EXPECT_EQ(o.held, 0) << who << ": " << o.held_first;
     EXPECT_EQ(o.steps, kSteps) << who;
     EXPECT_EQ(o.initial_edges_broken, 0) << who << ": an initial edge broke (P2)";
     EXPECT_EQ(o.adopted_broken, 0) << who << ": an adopted (protected) edge broke (P2)";
@@ -263,7 +263,7 @@ TEST(SafetyProperties, FlockboxFilterKeepsTheBandOrientationBased) { check_flock
 struct Pinned {
   int broken, initial_broken, below, contacts;
   double max_gamma;
-  int aborted = 0;
+  int held = 0;  ///< runs with a command held at Box2D's per-step cap
 };
 
 // A filter whose guarantee is not asserted here: its counts on the same seeds are measured and pinned.
@@ -273,7 +273,7 @@ void check_measured(const char* filter, PropertyLaw law, const Pinned& expect) {
   for (int seed = 1; seed <= kSeedsPerLaw; ++seed) {
     const Outcome o = simulate(load_case(law, seed, filter));
     EXPECT_EQ(o.box_violations, 0) << filter << " seed " << seed << ": the QP keeps the box (P3)";
-    EXPECT_FALSE(o.aborted) << filter << " seed " << seed << ": " << o.abort_reason;
+    EXPECT_EQ(o.held, 0) << filter << " seed " << seed << ": " << o.held_first;
     t.add(o);
   }
   std::printf("%s %s: %d runs in %.1f s: broken %d, initial broken %d, mu <= d_r %d, contacts %d, max gamma* %.17g\n",
@@ -337,7 +337,7 @@ void check_off(PropertyLaw law, const Pinned& expect) {
   Tally t;
   for (int seed = 1; seed <= kSeedsPerLaw; ++seed) {
     const Outcome o = simulate(load_case_off(law, seed));
-    if (o.aborted) std::printf("  seed %d aborted at step %ld: %s\n", seed, o.steps, o.abort_reason.c_str());
+    if (o.held) std::printf("  seed %d: %ld commands held at Box2D's cap, the first: %s\n", seed, o.held, o.held_first.c_str());
     t.add(o);
   }
   std::printf("off %s: %d runs in %.1f s\n", test::law_name(law), t.runs, seconds_since(t0));
@@ -348,18 +348,19 @@ void check_off(PropertyLaw law, const Pinned& expect) {
   EXPECT_EQ(t.initial_broken, expect.initial_broken);
   EXPECT_EQ(t.below, expect.below);
   EXPECT_EQ(t.contacts, expect.contacts);
-  EXPECT_EQ(t.aborted, expect.aborted);
+  EXPECT_EQ(t.held, expect.held);
 }
 
 TEST(SafetyProperties, NoFilterMeasuredOrientationFree) {
-  // Measured: 49/50 broke an edge, 47/50 mu <= d_r, 40/50 contacts; 15 runs aborted (the unbounded
-  // orientation-free v and omega exceed Box2D's 2 m and pi/2 per step, World::step throws). With the
-  // implicit speeds solved exactly (residual ~1e-15) instead of by 100 capped Jacobi sweeps (whose
-  // residuals reached 0.4 m/s here and damped the speeds), 13 more runs abort: the law is that violent.
-  check_off(PropertyLaw::kOrientationFree, Pinned{49, 49, 47, 40, 0, 15});
+  // Measured: 49/50 broke an edge, 48/50 mu <= d_r, 43/50 contacts; 15 runs had commands held at Box2D's
+  // per-step cap (the unbounded orientation-free v and omega exceed 2 m and pi/2 per step; with the
+  // implicit speeds solved exactly instead of by 100 capped Jacobi sweeps, 13 more runs get there: the law
+  // is that violent). Those 15 runs ended at the first such step before the world held the command
+  // (then 47/50 mu <= d_r and 40/50 contacts); now they run their 20 s.
+  check_off(PropertyLaw::kOrientationFree, Pinned{49, 49, 48, 43, 0, 15});
 }
 TEST(SafetyProperties, NoFilterMeasuredOrientationBased) {
-  // Measured: every run broke an edge, reached mu <= d_r and collided; 1 run aborted (exact implicit speeds).
+  // Measured: every run broke an edge, reached mu <= d_r and collided; 1 run had commands held at the cap.
   check_off(PropertyLaw::kOrientationBased, Pinned{50, 50, 50, 50, 0, 1});
 }
 
@@ -388,31 +389,34 @@ nlohmann::json fig_setup(bool fig7, std::uint64_t seed) {
   return d;
 }
 
-void check_fig(bool fig7, int expect_contact_runs, int expect_broken_runs) {
+void check_fig(bool fig7, int expect_contact_runs, int expect_broken_runs, int expect_held_runs) {
   constexpr int kSeeds = 10;
-  int contact_runs = 0, broken_runs = 0, below_runs = 0, aborted_runs = 0;
+  int contact_runs = 0, broken_runs = 0, below_runs = 0, held_runs = 0;
   for (int seed = 1; seed <= kSeeds; ++seed) {
     const nlohmann::json doc = fig_setup(fig7, seed);
     const Outcome o = simulate(load_scenario(doc, doc["name"].get<std::string>()));
     contact_runs += o.contacts > 0;
     broken_runs += o.edges_broken > 0;
     below_runs += o.steps_mu_below > 0;
-    aborted_runs += o.aborted;
-    if (o.aborted) std::printf("  seed %d aborted at step %ld: %s\n", seed, o.steps, o.abort_reason.c_str());
+    held_runs += o.held > 0;
+    if (o.held) std::printf("  seed %d: %ld commands held at Box2D's cap, the first: %s\n", seed, o.held, o.held_first.c_str());
   }
-  std::printf("%s, filter off, %d seeds x 20 s: runs with contacts %d, with broken edges %d, with mu <= d_r %d, aborted %d\n",
+  std::printf("%s, filter off, %d seeds x 20 s: runs with contacts %d, with broken edges %d, with mu <= d_r %d, held at Box2D's cap %d\n",
               fig7 ? "Fig. 7-like (orientation-free, r = 4, d* = 2)" : "Fig. 5-like (orientation-based, r = 10, d* = 1)",
-              kSeeds, contact_runs, broken_runs, below_runs, aborted_runs);
+              kSeeds, contact_runs, broken_runs, below_runs, held_runs);
   // The property: without a filter, the paper's own setups do collide / break edges.
   EXPECT_GE(contact_runs + broken_runs, 1);
   // Measurements, pinned.
   EXPECT_EQ(contact_runs, expect_contact_runs);
   EXPECT_EQ(broken_runs, expect_broken_runs);
+  EXPECT_EQ(held_runs, expect_held_runs);
 }
 
-// Measured: Fig. 5-like 10/10 seeds collide, 1/10 breaks an edge; Fig. 7-like 2/10 collide, 5/10 break edges.
-TEST(SafetyProperties, NoFilterFig5SetupCollides) { check_fig(false, 10, 1); }
-TEST(SafetyProperties, NoFilterFig7SetupCollidesOrBreaksEdges) { check_fig(true, 2, 5); }
+// Measured: Fig. 5-like 10/10 seeds collide, 1/10 breaks an edge, none reaches Box2D's cap; Fig. 7-like
+// 3/10 collide, 5/10 break edges, 2/10 have commands held at the cap (seeds 3 and 10: they ended at that
+// step before, when 2/10 collided).
+TEST(SafetyProperties, NoFilterFig5SetupCollides) { check_fig(false, 10, 1, 0); }
+TEST(SafetyProperties, NoFilterFig7SetupCollidesOrBreaksEdges) { check_fig(true, 3, 5, 2); }
 
 // ---------------------------------------------------------------- determinism
 
