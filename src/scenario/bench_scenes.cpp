@@ -33,7 +33,7 @@ nlohmann::json bench_scene(int n, const std::string& filter, long steps) {
   const double side = bench_scene_side(n);
   // The square is centred on the source, so |∇J| ≤ √2·side everywhere; the leader's gains shrink with
   // the side so that its unfiltered command (v = k_v⟨o, ∇J⟩, ω = −k_ω⟨o, ∇J⊥⟩) stays ≲ 2 m/s and
-  // ≲ 30 rad/s at any start (World::step refuses |ω| dt > π/2, and a 60 m/s leader is no benchmark).
+  // ≲ 30 rad/s at any start (the world holds |ω| dt > π/2 at Box2D's cap, and a 60 m/s leader is no benchmark).
   const double x0 = -side / 2, y0 = -side / 2;
   const double k_v = std::min(0.3, 1.5 / side), k_omega = std::min(1.0, 20.0 / side);
   nlohmann::json d;

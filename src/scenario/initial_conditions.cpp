@@ -191,8 +191,8 @@ void resolve_initial_conditions(Scenario& s) {
     }
   }
   // The leader's first eq:SS command (v = k_v <o, grad J>, omega = -k_omega <o, grad J^perp>) must fit in one
-  // Box2D step with room to spare: a start far from the source would otherwise be refused by
-  // World::step after the run began.
+  // Box2D step with room to spare: a start far from the source would otherwise have the leader's
+  // commands held at the cap (StepCapStats) from its first step, unlike the law it is meant to run.
   {
     const double g = field->gradient(s.initial[s.leader].p).norm();
     const double move = s.k_v * g * s.dt, turn = s.k_omega * g * s.dt;

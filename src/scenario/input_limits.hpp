@@ -18,8 +18,9 @@ inline constexpr long kMaxAgents = 100000;
 inline constexpr long kMaxObstacles = 100000;
 /// Attempts a random start or a clutter generator may try.
 inline constexpr long kMaxAttempts = 10000000;
-/// Box2D 2.4's per-step caps (b2_maxTranslation = 2 m, b2_maxRotation = π/2): a start whose first
-/// step would exceed them is refused at load, never mid-run.
+/// Box2D 2.4's per-step caps (b2_maxTranslation = 2 m, b2_maxRotation = π/2): an initial speed or a
+/// leader's first step that would exceed half of them is refused at load; a later command that exceeds
+/// them (an unbounded unfiltered law, a far-away follower) is held by the world and counted (StepCapStats).
 inline constexpr double kBox2dMaxTranslation = 2.0;
 inline constexpr double kBox2dMaxRotation = 1.5707963267948966;
 
