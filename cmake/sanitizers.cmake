@@ -7,7 +7,6 @@
 # The main build registers both as ctest tests (labels `sanitize` and `fuzz`), so the README's test
 # command runs them.
 option(FLOCKBOX_SANITIZE "Build with -fsanitize=address,undefined" OFF)
-option(FLOCKBOX_CHECK_SANITIZE "Register the ASan+UBSan suite (scripts/sanitize.sh) as a ctest test of the main build" OFF)
 option(FLOCKBOX_FUZZ "Build the libFuzzer targets (clang only)" OFF)
 
 set(FLOCKBOX_SANITIZER_FLAGS -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
@@ -28,14 +27,11 @@ function(flockbox_sanitizer_tests)
   if(FLOCKBOX_SANITIZE OR FLOCKBOX_FUZZ)
     return()
   endif()
-  # The ASan + UBSan suite is a full second build plus a 5-8x slower run (about 45 min on 2 cores): it is
-  # registered only with FLOCKBOX_CHECK_SANITIZE=ON until a complete green run has been seen in CI's time budget.
-  if(FLOCKBOX_CHECK_SANITIZE)
-    add_test(NAME Sanitize.AsanUbsanSuite
-             COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/sanitize.sh ${PROJECT_BINARY_DIR}/asan)
-    # It builds with 2 jobs and runs its own ctest -j2: alone, so it does not compete with the suite.
-    set_tests_properties(Sanitize.AsanUbsanSuite PROPERTIES LABELS "sanitize" TIMEOUT 3600 RUN_SERIAL TRUE)
-  endif()
+  # The ASan + UBSan suite: a full second build plus a slower run (timed in docs/ARCHITECTURE.md, "Checking it").
+  add_test(NAME Sanitize.AsanUbsanSuite
+           COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/sanitize.sh ${PROJECT_BINARY_DIR}/asan)
+  # It builds with 2 jobs and runs its own ctest -j2: alone, so it does not compete with the suite.
+  set_tests_properties(Sanitize.AsanUbsanSuite PROPERTIES LABELS "sanitize" TIMEOUT 3600 RUN_SERIAL TRUE)
   find_program(FLOCKBOX_CLANGXX NAMES clang++ clang++-14)
   if(FLOCKBOX_CLANGXX)
     add_test(NAME Fuzz.ScenarioLoaderAndSweepSpec
