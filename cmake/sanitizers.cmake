@@ -27,10 +27,10 @@ function(flockbox_sanitizer_tests)
   if(FLOCKBOX_SANITIZE OR FLOCKBOX_FUZZ)
     return()
   endif()
-  # The ASan + UBSan suite: a full second build plus a slower run (timed in docs/ARCHITECTURE.md, "Checking it").
+  # The ASan + UBSan CI set (scripts/sanitize.sh ci; the whole suite does not fit CI's budget, docs/ARCHITECTURE.md).
   add_test(NAME Sanitize.AsanUbsanSuite
-           COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/sanitize.sh ${PROJECT_BINARY_DIR}/asan)
-  # It builds with 2 jobs and runs its own ctest -j2: alone, so it does not compete with the suite.
+           COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/sanitize.sh ${PROJECT_BINARY_DIR}/asan ci)
+  # It builds with 2 jobs and runs 2 executables at a time: alone, so it does not compete with the suite.
   set_tests_properties(Sanitize.AsanUbsanSuite PROPERTIES LABELS "sanitize" TIMEOUT 3600 RUN_SERIAL TRUE)
   find_program(FLOCKBOX_CLANGXX NAMES clang++ clang++-14)
   if(FLOCKBOX_CLANGXX)
