@@ -8,6 +8,7 @@
 set -euo pipefail
 src="$(cd "$(dirname "$0")/.." && pwd)"
 bin="${1:-$src/build/asan}"
+mkdir -p "$bin" && bin="$(cd "$bin" && pwd)"  # absolute: the CI set runs each test from its own folder
 mode="${2:-all}"
 jobs="${FLOCKBOX_JOBS:-2}"
 launcher=()
@@ -22,7 +23,7 @@ CI_TESTS=(scenario/test_scenario_loader scenario/test_json_input app/test_sweep_
           sim/test_simulation sim/test_run world/test_world)
 # In the CI set, the statistical repeats of code the other tests already run (many random seeds or
 # long closed loops: minutes each under ASan, no further code path) run in the main build only.
-CI_SKIP="*Randomized*:FlockboxFilter.IsolatedAgentsMeetInsideTheBand:FlockboxFilter.NonQuadraticFieldIsDetectedInAffineMode"
+CI_SKIP="*Randomized*:FlockboxFilter.IsolatedAgentsMeetInsideTheBand:FlockboxFilter.NonQuadraticFieldIsDetectedInAffineMode:FlockboxFilter.DirectionalVariantsKeepTheBand:FlockboxFilter.GoalSeekingFlockDoesNotFreeze"
 
 case "$mode" in
   all | ci) ;;

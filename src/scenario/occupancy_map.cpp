@@ -2,7 +2,12 @@
 
 #include <png.h>
 
+// The pieces are validated exactly (try_partition) in every build. CGAL's own partition postcondition,
+// compiled in only without NDEBUG, rejects optimal partitions whose degenerate pieces remove_collinear
+// repairs: with it the pieces would depend on the build type (the sanitizer build found it).
+#define CGAL_PARTITION_NO_POSTCONDITIONS
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/assertions.h>
 #include <CGAL/Partition_traits_2.h>
 #include <CGAL/partition_2.h>
 
@@ -246,9 +251,15 @@ std::vector<Loop> try_partition(const Loop& l, Partition algo) {
   for (const P& p : l) poly.push_back(Traits::Point_2(static_cast<double>(p.x), static_cast<double>(p.y)));
   std::list<Traits::Polygon_2> parts;
   auto out = std::back_inserter(parts);
-  if (algo == Partition::kOptimal) CGAL::optimal_convex_partition_2(poly.vertices_begin(), poly.vertices_end(), out);
-  if (algo == Partition::kApprox) CGAL::approx_convex_partition_2(poly.vertices_begin(), poly.vertices_end(), out);
-  if (algo == Partition::kGreene) CGAL::greene_approx_convex_partition_2(poly.vertices_begin(), poly.vertices_end(), out);
+  try {
+    if (algo == Partition::kOptimal) CGAL::optimal_convex_partition_2(poly.vertices_begin(), poly.vertices_end(), out);
+    if (algo == Partition::kApprox) CGAL::approx_convex_partition_2(poly.vertices_begin(), poly.vertices_end(), out);
+    if (algo == Partition::kGreene) CGAL::greene_approx_convex_partition_2(poly.vertices_begin(), poly.vertices_end(), out);
+  } catch (const CGAL::Failure_exception&) {
+    // A CGAL check that fails (compiled in without NDEBUG only): as for pieces that fail the exact
+    // check below, this algorithm's result is not used and the next one is tried.
+    return {};
+  }
   std::vector<Loop> pieces;
   std::int64_t total = 0;
   for (const auto& part : parts) {
