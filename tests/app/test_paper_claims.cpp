@@ -21,15 +21,17 @@ struct PaperRun {
   paper::Metrics m;
 };
 
-const PaperRun& run(const std::string& stem, bool flockbox_filter = false) {
+const PaperRun& run(const std::string& stem, bool flockbox_filter = false, const std::vector<std::string>& extra = {}) {
   static std::map<std::string, PaperRun> cache;
-  const std::string key = stem + (flockbox_filter ? "+flockbox" : "");
+  std::string key = stem + (flockbox_filter ? "+flockbox" : "");
+  for (const auto& e : extra) key += "+" + e;
   auto it = cache.find(key);
   if (it != cache.end()) return it->second;
   const nlohmann::json doc =
       paper::read_paper_scenario(std::filesystem::path("assets/scenarios/paper") / (stem + ".json"));
   std::vector<std::string> ov;
   if (flockbox_filter) ov = {"safety.filter=flockbox"};
+  ov.insert(ov.end(), extra.begin(), extra.end());
   PaperRun r;
   r.trace = paper::simulate(doc, ov, static_cast<int>(doc.value("record_every", 1)), stem + ".json");
   r.m = paper::measure(r.trace);
@@ -121,11 +123,18 @@ TEST(PaperFig6, FlockboxFilterKeepsTheBandOnTheSameInitialState) {
   EXPECT_EQ(r.trace.summary["safety"]["degenerate"]["infeasible"].get<long>(), 0);
   EXPECT_LE(r.m.max_a_violation, kBoxTol);
   EXPECT_LE(r.m.max_omega_violation, kBoxTol);
-  // Lemma lemma:equil's geometric conflict: the followers settle (ω* ≈ 0, v ≈ 0) with ‖ẽ_i‖ ≠ 0.
+  EXPECT_GE(r.m.time_to_source, 0.0);
+}
+
+// With the paper's follower law kept under the flockbox filter (flock_spacing off), Lemma lemma:equil's
+// geometric conflict shows: the followers settle (ω* ≈ 0, v ≈ 0) with ‖ẽ_i‖ ≠ 0, the band still kept.
+TEST(PaperFig6, FlockboxFilterWithThePapersLawSettlesAtTheLemmasConflict) {
+  const PaperRun& r = run("fig6_collision_free_cbf", true, {"safety.liveness.flock_spacing=false"});
+  EXPECT_GT(r.m.min_mu, r.trace.scenario.safety.d_r);
+  EXPECT_EQ(r.m.contacts, 0);
   EXPECT_GT(r.m.final_max_etilde, 0.05);
   EXPECT_LT(r.m.final_max_abs_omega_cmd, 1e-2);
   EXPECT_LT(r.m.final_max_abs_v, 1e-2);
-  EXPECT_GE(r.m.time_to_source, 0.0);
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -784,5 +784,118 @@ TEST(FlockboxFilter, GoalSeekingFlockDoesNotFreeze) {
   EXPECT_GT(frac(b_tot.frozen_unjustified, b_tot.wanting), 50.0 * frac(a_tot.frozen_unjustified, a_tot.wanting));
 }
 
+// ---------------------------------------------------------------------------- obstacle half-planes
+// One agent among random disc obstacles, adversarial nominals (random, and "ram the nearest disc"), the exact
+// unicycle arc as the step: the surface gap never falls below the margin, and at the margin a tangential
+// nominal still moves (the direction-agnostic cap froze it).
+struct Disc {
+  Vec2 c;
+  double R;
+};
+
+std::vector<SensedObstacle> sense_discs(const std::vector<Disc>& discs, const Vec2& p, double rho, double range) {
+  std::vector<SensedObstacle> out;
+  for (std::size_t k = 0; k < discs.size(); ++k) {
+    const Vec2 d = p - discs[k].c;
+    const double dist = d.norm() - discs[k].R - rho;
+    if (dist <= range) out.push_back({static_cast<int>(k), Vec2(discs[k].c + discs[k].R * d / d.norm()), dist});
+  }
+  std::sort(out.begin(), out.end(), [](const SensedObstacle& a, const SensedObstacle& b) { return a.distance < b.distance; });
+  return out;
+}
+
+void arc_step(Vec2& p, double& theta, double v1, double w, double dt) {
+  const double h = 0.5 * w * dt;
+  const double sinc = std::abs(h) < 1e-12 ? 1.0 : std::sin(h) / h;
+  p += v1 * dt * sinc * heading(theta + h);
+  theta += w * dt;
+}
+
+TEST(FlockboxFilter, ObstacleHalfPlanesKeepTheMarginUnderAdversarialNominals) {
+  SafetyParams p = test_params();
+  p.lipschitz = 2.0;
+  const FlockboxFilter filt(p);
+  const double rho = 0.1, margin = 0.05, range = 2.0;
+  double worst = 1e300;
+  long steps_at_margin = 0;
+  for (std::uint64_t seed = 1; seed <= 60; ++seed) {
+    Rng rng(seed);
+    std::vector<Disc> discs;
+    for (int k = 0; k < 6; ++k) discs.push_back({Vec2(rng.uniform(-2, 2), rng.uniform(-2, 2)), rng.uniform(0.1, 0.4)});
+    Vec2 pos(0, 0);
+    for (int tries = 0; tries < 100; ++tries) {  // a start at least 0.1 m beyond the margin
+      pos = Vec2(rng.uniform(-2.5, 2.5), rng.uniform(-2.5, 2.5));
+      const auto s0 = sense_discs(discs, pos, rho, 1e9);
+      if (s0.empty() || s0.front().distance > margin + 0.1) break;
+    }
+    double theta = rng.uniform(-kPi, kPi), v = 0.0;
+    FlockboxFilterState mem;
+    double v_nom = 0.0, w_nom = 0.0;
+    OwnMeasurement self;
+    self.hess = -2.0 * Mat2::Identity();
+    for (int step = 0; step < 1500; ++step) {
+      const auto sensed = sense_discs(discs, pos, rho, range);
+      if (step % 25 == 0) {
+        if (rng.uniform(0, 1) < 0.5 && !sensed.empty()) {  // ram: head for the nearest disc at full speed
+          const Vec2 to = sensed.front().closest_point - pos;
+          w_nom = 3.0 * wrap_angle(std::atan2(to.y(), to.x()) - theta);
+          v_nom = 2.0;
+        } else {
+          v_nom = rng.uniform(-2, 2);
+          w_nom = rng.uniform(-3, 3);
+        }
+      }
+      self.grad = -2.0 * pos;
+      self.theta = theta;
+      self.v = v;
+      const FlockboxObstacleInput obs{sensed, pos, margin, range};
+      const FilterResult r = filt.filter(LocalView{self, {}}, v_nom, w_nom, mem, &obs);
+      ASSERT_FALSE(r.infeasible) << "seed " << seed << " step " << step;
+      ASSERT_GE(r.a, p.a_min);
+      ASSERT_LE(r.a, p.a_max);
+      v += r.a * p.dt;
+      arc_step(pos, theta, v, r.omega, p.dt);
+      for (const auto& o : sense_discs(discs, pos, rho, 1e9)) {
+        worst = std::min(worst, o.distance - margin);
+        if (o.distance - margin < 1e-3) ++steps_at_margin;
+      }
+    }
+  }
+  std::printf("obstacle half-planes: worst gap - margin %.3g m, agent-steps within 1 mm of the margin %ld\n", worst,
+              steps_at_margin);
+  EXPECT_GE(worst, -1e-9);
+  EXPECT_GT(steps_at_margin, 100);  // the margin was really tested
+}
+
+TEST(FlockboxFilter, ObstacleHalfPlanesLetAnAgentSlideAlongTheMargin) {
+  SafetyParams p = test_params();
+  p.lipschitz = 2.0;
+  const FlockboxFilter filt(p);
+  const double rho = 0.1, margin = 0.05;
+  Rng rng(7);
+  for (int t = 0; t < 50; ++t) {
+    const Disc d{Vec2(0, 0), rng.uniform(0.2, 0.6)};
+    const double ang = rng.uniform(-kPi, kPi);
+    Vec2 pos = (d.R + rho + margin + 1e-12) * heading(ang);  // on the margin, at rest
+    double theta = ang + (t % 2 ? 0.5 : -0.5) * kPi, v = 0.0;  // facing along the tangent
+    FlockboxFilterState mem;
+    OwnMeasurement self;
+    self.hess = -2.0 * Mat2::Identity();
+    const Vec2 start = pos;
+    for (int step = 0; step < 50; ++step) {  // 1 s, the nominal straight ahead
+      const auto sensed = sense_discs({d}, pos, rho, 2.0);
+      self.grad = -2.0 * pos;
+      self.theta = theta;
+      self.v = v;
+      const FlockboxObstacleInput obs{sensed, pos, margin, 2.0};
+      const FilterResult r = filt.filter(LocalView{self, {}}, 1.0, 0.0, mem, &obs);
+      v += r.a * p.dt;
+      arc_step(pos, theta, v, r.omega, p.dt);
+      ASSERT_GE((pos - d.c).norm() - d.R - rho - margin, -1e-9);
+    }
+    EXPECT_GT((pos - start).norm(), 0.3) << "case " << t << ": the agent stayed frozen at the margin";
+  }
+}
+
 }  // namespace
 }  // namespace flockbox

@@ -102,7 +102,8 @@ TEST(ObstacleGuard, CapClampsTowardAnObstacleAndBrakesInsideTheMargin) {
 }
 
 TEST(ObstacleGuard, FlockboxAdapterRefiltersAtZeroTurnWhenTheCapClips) {
-  const SafetyParams p = guard_params();
+  SafetyParams p = guard_params();
+  p.directional_obstacles = false;  // the direction-agnostic cap (obstacle half-planes off)
   ObstacleGuard g(p, guard_def());
   FlockboxSafetyFilter adapter(p, 1);
   const FlockboxFilter direct(p);

@@ -33,8 +33,14 @@ void expect_consistent(const nlohmann::json& j, double d_star, double tol) {
   EXPECT_EQ(conn, j["graph"]["band_exits"]["initial_edges_exited_lower"].get<long>() == 0 &&
                       j["graph"]["initial_edges_broken"].get<long>() == 0 && j["graph"]["stayed_connected"].get<bool>());
   if (flocked) {
+    EXPECT_LE(m["final_spread"].get<double>(), m["gather_radius"].get<double>());
+    EXPECT_EQ(m["followers_not_flocked"].get<long>(), 0);
+  }
+  if (m["law_flocked"].get<bool>()) {
     EXPECT_LE(m["final_flock_error"].get<double>(), 0.25 * d_star);
   }
+  EXPECT_DOUBLE_EQ(m["gather_radius"].get<double>(),
+                   (1.0 + std::sqrt(j["n"].get<double>())) * d_star);
   if (m["time_ratio"].is_number()) {
     EXPECT_DOUBLE_EQ(m["time_ratio"].get<double>(), m["time_to_source"].get<double>() / m["leader_alone_time"].get<double>());
   }

@@ -135,7 +135,8 @@ Outcome simulate(const Scenario& s) {
       const Edge ed{e.i, e.j};
       const double csum = commitment(d.agents[e.i].v, b, s.dt) + commitment(d.agents[e.j].v, b, s.dt);
       const double sigma_up = (s.r - delta - e.mu) - L * csum;
-      if (d.step == 0 || adopted.count(ed) || sigma_up >= 0.0)
+      // protect_initial_only (the default): the filter keeps the step-0 edges only, new edges stay tentative.
+      if (d.step == 0 || adopted.count(ed) || (!s.safety.liveness.protect_initial_only && sigma_up >= 0.0))
         next_adopted.insert(ed);
       else
         next_tentative.insert(ed);
@@ -442,7 +443,7 @@ TEST(SafetyProperties, DeterminismDefaultScenarioTraceHashIsPinned) {
   // The default scenario runs the flockbox filter, which is under revision: expect to re-pin then.
   // Re-pinned for the flockbox liveness additions (safety.liveness, docs/safety.md), all on by default;
   // with every one of them off the main branch's pin a9acda57f72f723c is reproduced.
-  EXPECT_EQ(ha, "3fdc9e36197443ab");  // liveness on (measured: the liveness branch and this merge agree)
+  EXPECT_EQ(ha, "067bf9bf5eb5a260");  // flockbox liveness additions on (flock_spacing, leader_newton, protect_initial_only, ...)
 }
 
 }  // namespace
