@@ -67,7 +67,10 @@ std::string report(const std::vector<Done>& done, double wall) {
        "`D_ij = (r − μ)(μ − d_r)` and vanish at the band edges while `Lf_i h_ij` does not, and the free weight "
        "`γ_ij` (which grows like 1/h) lets a fixed share of the CBF deficit go uncovered, so `h` reaches 0 in "
        "finite time. The faithful filter (`\"filter\": \"paper\"`) is therefore expected to break edges; the "
-       "flockbox filter (`\"filter\": \"flockbox\"`, docs/safety.md) is run on the same initial state.\n\n";
+       "flockbox filter (`\"filter\": \"flockbox\"`, docs/safety.md) is run on the same initial state with the "
+       "paper's own laws (eq:SS and the paper's follower law): `safety.liveness.flock_spacing`, `leader_newton` "
+       "and `leader_pacing`, which replace or cap the laws everywhere, are off in these runs; `band_restoring` "
+       "(zero in the band's interior), `deadlock_escape` and the filter's own additions are on.\n\n";
   for (int f = 3; f <= 8; ++f) {
     const std::string fig = "fig" + std::to_string(f);
     const Done* base = nullptr;
@@ -149,7 +152,14 @@ int reproduce_command(const ReproduceCommand& cmd) {
     RunOptions opt;
     opt.out_dir = out / job.run_name();
     opt.source_label = file.string();
-    if (job.flockbox) opt.overrides = {"safety.filter=flockbox", "name=" + job.run_name()};
+    // The claims are the paper's laws' claims: the flockbox variant swaps the filter and keeps eq:SS and the
+    // paper's follower law wherever the band is not at stake: flock_spacing and leader_newton replace the laws
+    // and leader_pacing caps eq:SS everywhere, so they are off here; band_restoring (zero in the band's
+    // interior) and deadlock_escape stay on, as do the filter's own additions.
+    if (job.flockbox)
+      opt.overrides = {"safety.filter=flockbox", "safety.liveness.flock_spacing=false",
+                       "safety.liveness.leader_newton=false", "safety.liveness.leader_pacing=false",
+                       "name=" + job.run_name()};
     opt.observer = paper::trace_observer(d.trace, static_cast<int>(doc.value("record_every", 1)));
     std::cout << "reproduce: " << job.run_name() << " ..." << std::flush;
     d.trace.summary = run_scenario(doc, opt);
