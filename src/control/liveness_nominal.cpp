@@ -166,7 +166,9 @@ NominalCommand liveness_nominal(const LocalView& view, const NominalCommand& bas
   Vec2 q;  // Δ∇J_i = ∇²J_i Δp_i
   if (opt.leader_newton && s.is_leader && planar_velocity(s, Vec2(-s.grad), q)) {  // q = Δ = −(∇²J)⁻¹∇J
     const Vec2 o = heading(s.theta);
-    c.v = std::clamp(opt.newton_gain * o.dot(q), -band.flow_speed, band.flow_speed);
+    // Speed min(k_N ‖Δ‖, flow_speed) times the heading's alignment with Δ: a leader facing away slows and turns.
+    const double dist = q.norm();
+    c.v = dist > 0.0 ? std::min(opt.newton_gain * dist, band.flow_speed) * o.dot(q) / dist : 0.0;
     c.omega = opt.newton_turn_gain * perp_ccw(o).dot(q) / std::max(q.norm(), opt.newton_radius);
   }
   if (opt.flock_spacing && s.is_leader) {

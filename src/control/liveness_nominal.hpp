@@ -34,8 +34,8 @@
 //                    ‖∇J_i‖ < d* adds k_s w_L (d* − ‖∇J_i‖) ∇J_i/‖∇J_i‖ (to the mean), so it never sits on the spot
 //                    the leader has to reach.
 //   leader_newton    the leader seeks along the Newton offset Δ = −(∇²J_L)⁻¹ ∇J_L (its own measurements: exactly
-//                    the vector to the source in a quadratic field) instead of ∇J_L: v = k_N ⟨o, Δ⟩ (|v| ≤
-//                    flow_speed), ω = k_Nω ⟨o⊥ccw, Δ⟩ / max(‖Δ‖, newton_radius). eq:SS's speed k_v ⟨o, ∇J⟩ vanishes
+//                    the vector to the source in a quadratic field) instead of ∇J_L: v = min(k_N ‖Δ‖, flow_speed)
+//                    ⟨o, Δ⟩/‖Δ‖, ω = k_Nω ⟨o⊥ccw, Δ⟩ / max(‖Δ‖, newton_radius). eq:SS's speed k_v ⟨o, ∇J⟩ vanishes
 //                    with the gradient, so on an anisotropic field it crawls along the weak axis; the Newton
 //                    offset converges at the rate k_N along every axis.
 //   obstacle_detour  any agent within detour_range (m, surface to surface) of a sensed obstacle whose planned
