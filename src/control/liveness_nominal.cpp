@@ -68,7 +68,8 @@ Vec2 band_restoring_rate(const LocalView& view, const LivenessOptions& opt, cons
       const double pri = nb.is_leader ? opt.leader_priority : 1.0;
       rate += opt.restore_gain * smoothstep01((mu - up_on) / width) * pri * x;
     }
-    if (mu > 0.0) rate -= opt.restore_gain * smoothstep01((lo_on - mu) / width_lo) * W * (x / mu);
+    // With flock_spacing the followers make way for the leader, so the leader is not pushed off its course.
+    if (mu > 0.0 && (follower || !opt.flock_spacing)) rate -= opt.restore_gain * smoothstep01((lo_on - mu) / width_lo) * W * (x / mu);
   }
   return rate;
 }
