@@ -87,13 +87,14 @@ Vec2 received_flow(const LocalView& view, const LivenessOptions& opt, std::span<
 }
 
 Vec2 spacing_rate(const LocalView& view, const LivenessOptions& opt, const LivenessBand& band,
-                  const LivenessAgentState& state) {
+                  const LivenessAgentState& state, const FlowMessages& flow) {
   Vec2 spacing = Vec2::Zero();
   for (const NeighborMessage& nb : view.neighbors) {
     const double w = nb.is_leader ? opt.leader_weight : 1.0;
     const Vec2 x = nb.grad - view.self.grad;
     const double mu = x.norm();
-    if (mu > 0.0 && (mu < band.d_star || pulls(opt, state, nb.id))) spacing += w * (mu - band.d_star) * (x / mu);
+    const bool parent = !flow.hops_previous.empty() && flow.hops_previous[static_cast<std::size_t>(nb.id)] < flow.hops;
+    if (mu > 0.0 && (mu < band.d_star || parent || pulls(opt, state, nb.id))) spacing += w * (mu - band.d_star) * (x / mu);
   }
   // The source (∇J = 0) is the leader's goal: a follower keeps d* from it as from the leader there.
   const double g = view.self.grad.norm();
@@ -172,13 +173,20 @@ NominalCommand liveness_nominal(const LocalView& view, const NominalCommand& bas
     c.v = dist > 0.0 ? std::min(opt.newton_gain * dist, band.flow_speed) * o.dot(q) / dist : 0.0;
     c.omega = opt.newton_turn_gain * perp_ccw(o).dot(q) / std::max(q.norm(), opt.newton_radius);
   }
+  if (s.is_leader) {
+    flow.hops = 0;
+  } else if (!flow.hops_previous.empty()) {
+    for (const NeighborMessage& nb : view.neighbors)
+      flow.hops = std::min(flow.hops, flow.hops_previous[static_cast<std::size_t>(nb.id)] + 1);
+    flow.hops = std::min(flow.hops, FlowMessages::kNoHops);
+  }
   if (opt.flock_spacing && s.is_leader) {
     const double v = std::clamp(c.v, -band.flow_speed, band.flow_speed);
     flow.broadcast = s.hess * heading(s.theta) * v;
   }
   if (opt.flock_spacing && !s.is_leader && !view.neighbors.empty()) {
     flow.broadcast = received_flow(view, opt, flow.previous);
-    if (planar_velocity(s, flow.broadcast + spacing_rate(view, opt, band, state), q)) {
+    if (planar_velocity(s, flow.broadcast + spacing_rate(view, opt, band, state, flow), q)) {
       c.v = heading(s.theta).dot(q);
       c.omega = -heading_perp_cw(s.theta).dot(q) / opt.lookahead;
       ++counters.spacing_steps;
@@ -244,14 +252,17 @@ LivenessExtension::LivenessExtension(const LivenessOptions& options, const Liven
   states_.resize(static_cast<std::size_t>(n));
   flow_prev_.assign(static_cast<std::size_t>(n), Vec2::Zero());
   flow_next_.assign(static_cast<std::size_t>(n), Vec2::Zero());
+  hops_prev_.assign(static_cast<std::size_t>(n), FlowMessages::kNoHops);
+  hops_next_.assign(static_cast<std::size_t>(n), FlowMessages::kNoHops);
 }
 
 NominalCommand LivenessExtension::apply(int agent, const LocalView& view, const NominalCommand& base,
                                        std::span<const SensedObstacle> obstacles, const Vec2& position) {
   const std::size_t i = static_cast<std::size_t>(agent);
-  FlowMessages flow{flow_prev_, Vec2::Zero()};
+  FlowMessages flow{flow_prev_, Vec2::Zero(), hops_prev_};
   const NominalCommand c = liveness_nominal(view, base, opt_, band_, states_.at(i), counters_, flow, obstacles, position);
   flow_next_.at(i) = flow.broadcast;
+  hops_next_.at(i) = flow.hops;
   return c;
 }
 

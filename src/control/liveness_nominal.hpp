@@ -30,6 +30,10 @@
 //                    fixed in any field, so the flock transported by f neither blocks the leader nor stretches its
 //                    edges. Spacing: a pair wants μ = d*, so a dense flock relaxes to a lattice instead of pushing
 //                    into the lower band (the paper's law has no equilibrium there, Lemma lemma:equil).
+//                    The pull (μ > d*) acts on initial edges and on parents: a second message relays the hop
+//                    count to the leader (h_L = 0, h_i = 1 + min over neighbours' previous broadcasts), and a
+//                    neighbour with a smaller count than agent i's pulls it, so the flock gathers toward the
+//                    leader along the hop tree; pulls are one-way, so they never press a crowd together.
 //                    The source ∇J = 0, the leader's goal, counts as the leader's final place: a follower with
 //                    ‖∇J_i‖ < d* adds k_s w_L (d* − ‖∇J_i‖) ∇J_i/‖∇J_i‖ (to the mean), so it never sits on the spot
 //                    the leader has to reach.
@@ -123,6 +127,9 @@ void validate(const LivenessOptions& o);
 struct FlowMessages {
   std::span<const Vec2> previous;  ///< (n) every agent's broadcast of the previous step (read by id)
   Vec2 broadcast = Vec2::Zero();   ///< out: this agent's broadcast for the next step
+  std::span<const int> hops_previous;  ///< (n) hop counts to the leader broadcast the previous step (empty: none)
+  int hops = kNoHops;                  ///< out: 0 for the leader, 1 + the least received, kNoHops if none
+  static constexpr int kNoHops = 1 << 20;
 };
 
 /// Extends one agent's nominal command (local data only: its view, its own memory and the flow messages).
@@ -140,7 +147,10 @@ class LivenessExtension {
   NominalCommand apply(int agent, const LocalView& view, const NominalCommand& base,
                        std::span<const SensedObstacle> obstacles = {}, const Vec2& position = Vec2::Zero());
   /// Ends a step: this step's flow broadcasts become what the next step receives.
-  void end_step() { flow_prev_.swap(flow_next_); }
+  void end_step() {
+    flow_prev_.swap(flow_next_);
+    hops_prev_.swap(hops_next_);
+  }
   const LivenessCounters& counters() const { return counters_; }
   const LivenessOptions& options() const { return opt_; }
 
@@ -149,6 +159,7 @@ class LivenessExtension {
   LivenessBand band_;
   std::vector<LivenessAgentState> states_;
   std::vector<Vec2> flow_prev_, flow_next_;  // (n) flow broadcasts, previous step / this step
+  std::vector<int> hops_prev_, hops_next_;   // (n) hop-count broadcasts, previous step / this step
   LivenessCounters counters_;
 };
 
