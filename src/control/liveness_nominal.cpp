@@ -111,8 +111,10 @@ bool planar_velocity(const OwnMeasurement& s, const Vec2& rate, Vec2& q) {
 }
 
 // obstacle_detour: the planned planar velocity U with its inward parts turned along the obstacles' tangents.
-Vec2 detoured(const Vec2& U, std::span<const SensedObstacle> obstacles, const Vec2& p, double range) {
+Vec2 detoured(const Vec2& U, std::span<const SensedObstacle> obstacles, const Vec2& p, double range,
+              LivenessAgentState& state) {
   Vec2 out = U;
+  bool passing = false;
   for (const SensedObstacle& ob : obstacles) {
     if (!(ob.distance < range)) continue;
     const Vec2 away = p - ob.closest_point;
@@ -122,11 +124,19 @@ Vec2 detoured(const Vec2& U, std::span<const SensedObstacle> obstacles, const Ve
     const double in = out.dot(n);
     if (!(in < 0.0)) continue;
     const Vec2 right(n.y(), -n.x());  // n turned clockwise
-    const Vec2 t = out.dot(right) >= 0.0 ? right : Vec2(-right);
+    double side = out.dot(right) >= 0.0 ? 1.0 : -1.0;
+    if (ob.id == state.detour_id) side = state.detour_side;  // keep the side while passing it
+    if (!passing) {
+      passing = true;
+      state.detour_id = ob.id;
+      state.detour_side = side;
+    }
+    const Vec2 t = side * right;
     const double w = smoothstep01((range - ob.distance) / range);
     const double in_new = (1.0 - w) * in;  // the inward part shrinks by w; the speed is kept
     out = in_new * n + std::sqrt(std::max(0.0, out.squaredNorm() - in_new * in_new)) * t;
   }
+  if (!passing) state.detour_id = -1;
   return out;
 }
 
@@ -211,7 +221,7 @@ NominalCommand liveness_nominal(const LocalView& view, const NominalCommand& bas
     // The command as the planar velocity of the look-ahead point, U = v o − ω ℓ o⊥ (inverse of the mapping).
     const Vec2 o = heading(s.theta), op = heading_perp_cw(s.theta);
     const Vec2 U = c.v * o - c.omega * opt.lookahead * op;
-    const Vec2 D = detoured(U, obstacles, position, opt.detour_range);
+    const Vec2 D = detoured(U, obstacles, position, opt.detour_range, state);
     if (D != U) {
       c.v = o.dot(D);
       c.omega = -op.dot(D) / opt.lookahead;

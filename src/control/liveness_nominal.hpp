@@ -47,7 +47,9 @@
 //                    (⟨U, n⟩ < 0, n the outward normal at the closest point) shrinks that inward part by the
 //                    share w = smoothstep((detour_range − d)/detour_range) and turns the rest along the tangent on
 //                    the side U already leans to (right when head-on), keeping |U|: the agent slides around the
-//                    obstacle at its speed instead of stopping at the filter's obstacle rows.
+//                    obstacle at its speed instead of stopping at the filter's obstacle rows. The side chosen for
+//                    an obstacle is kept while the agent is passing it (a nearly head-on U would otherwise flip
+//                    sides from step to step and make the turn chatter).
 #include <span>
 #include <vector>
 
@@ -106,6 +108,8 @@ struct LivenessAgentState {
   double moving = 0.0;   ///< s moving since the last detection
   bool pending = false;  ///< detected, not yet resolved
   bool seen = false;     ///< the first call recorded `initial`
+  int detour_id = -1;    ///< obstacle_detour: the obstacle being passed (−1: none)
+  double detour_side = 0.0;  ///< +1: passing it on the right of its normal (n turned clockwise), −1: on the left
   std::vector<int> initial;  ///< sorted ids of the neighbours at the first call (the initial edges)
 };
 
