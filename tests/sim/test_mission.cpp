@@ -3,7 +3,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
+#include <string>
 
+#include "scenario/scenario_family.hpp"
 #include "scenario/scenario_loader.hpp"
 #include "sim/simulation.hpp"
 #include "sim/summary.hpp"
@@ -137,3 +140,45 @@ TEST(Mission, FollowerWithoutNeighboursIsNotFlocked) {
   EXPECT_FALSE(m.connected);  // the graph was never connected
   EXPECT_LT(m.time_ratio, 0.0);  // no leader-alone time given
 }
+
+// ---------------------------------------------------------------------------- mission properties
+// The flockbox filter with its liveness additions (the defaults) on 50 seeded scenarios per law
+// (assets/families/property.json: a quadratic and a log-cosh family per law, 25 seeds each, velocity or
+// force actuation drawn per seed): never a violation, never an infeasible brake, and the mission succeeds
+// in at least 90 % of the runs (measured when written: 50/50 per law).
+void check_mission_family(const char* law) {
+  const FamilySet set = load_families((fbtest::source_dir() / "assets/families/property.json").string());
+  int runs = 0, success = 0, reached = 0, flocked = 0;
+  for (const FamilyDef& f : set.families) {
+    if (f.name.find(std::string("_") + (std::string(law) == "orientation_free" ? "free" : "based") + "_") ==
+        std::string::npos)
+      continue;
+    for (std::uint64_t seed : set.seeds) {
+      nlohmann::json doc = family_scenario(f, seed);
+      doc["safety"]["filter"] = "flockbox";
+      const Scenario s = load_scenario(doc, f.name);
+      Simulation sim(s);
+      while (!sim.done()) sim.step();
+      const MissionResult m = evaluate_mission(sim, leader_alone_time_to_source(s));
+      const std::string who = f.name + " seed " + std::to_string(seed) + " (n = " + std::to_string(s.n) +
+                              (s.actuation == ActuationMode::kForce ? ", force)" : ", velocity)");
+      EXPECT_TRUE(m.collision_free) << who;
+      EXPECT_TRUE(m.connected) << who;
+      EXPECT_EQ(sim.world().contacts().agent_obstacle_begins, 0) << who;
+      EXPECT_EQ(sim.stats().infeasible, 0) << who << ": an infeasible brake";
+      if (!m.success)
+        std::printf("  [mission %s] %s: reached %d flocked %d deadlock %d\n", law, who.c_str(), m.reached, m.flocked,
+                    m.deadlock);
+      ++runs;
+      success += m.success;
+      reached += m.reached;
+      flocked += m.flocked;
+    }
+  }
+  std::printf("mission %s: success %d/%d, reached %d, flocked %d\n", law, success, runs, reached, flocked);
+  ASSERT_EQ(runs, 50);
+  EXPECT_GE(success, 45) << "success below 90 % on the property families";
+}
+
+TEST(MissionProperty, FlockboxSucceedsOrientationFree) { check_mission_family("orientation_free"); }
+TEST(MissionProperty, FlockboxSucceedsOrientationBased) { check_mission_family("orientation_based"); }
