@@ -17,10 +17,14 @@ put() {  # put SRC NAME: copy into renders/showcase/NAME atomically
   echo "showcase: $out/$2"
 }
 
-for s in default clutter_forest clutter_corridor; do
+for s in default clutter_forest clutter_corridor clutter_flock50; do
   "$bin" run "$root/assets/scenarios/$s.json" --out "$tmp/$s" --quiet
   put "$tmp/$s/final.png" "${s}_final.png"
 done
+# The default flock on its way: frames at 0, 5, 10 and 15 s (every 500 steps of dt = 0.01 s).
+"$bin" run "$root/assets/scenarios/default.json" --out "$tmp/default_frames" --quiet --no-plots --frames --every 500 --size 600x600
+for k in 0 1 2 3; do put "$tmp/default_frames/frames/frame_00000$k.png" "default_t$((k * 5))s.png"; done
+put "$tmp/clutter_flock50/plots/mu_ij.png" clutter_flock50_mu_ij.png
 put "$tmp/default/plots/mu_ij.png" default_mu_ij.png
 put "$tmp/default/plots/flocking_error.png" default_flocking_error.png
 
