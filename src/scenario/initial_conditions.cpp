@@ -131,6 +131,7 @@ void resolve_initial_conditions(Scenario& s) {
         if (mu < s.r || s.graph == GraphMode::kComplete) {
           if (mu < s.r) linked = true;
           if (filtered && mu <= mu_lo) ok = false;
+          if (filtered && mu < s.r && mu >= s.r - R.upper_clearance * (s.r - band_lo)) ok = false;
         }
       }
       if (!ok || !linked) continue;

@@ -58,6 +58,9 @@ struct RandomInitSpec {
   double xmin = -5, ymin = -5, xmax = 5, ymax = 5;  ///< m
   double min_gap = 0.1;                            ///< minimum surface gap between bodies (m)
   double max_speed = 0.0;                          ///< initial |v| drawn in [0, max_speed] (m/s)
+  /// With a filter: no pair starts with μ in [r − c (r − d_r), r), c = upper_clearance (the flockbox filter assumes
+  /// every initial edge has room δ below r; families draw with 0.02). 0 = no such rule.
+  double upper_clearance = 0.0;
   int max_attempts = 200000;
 };
 

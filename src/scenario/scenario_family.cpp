@@ -387,8 +387,10 @@ json family_scenario(const FamilyDef& f, std::uint64_t seed) {
     for (auto it = f.overrides.begin(); it != f.overrides.end(); ++it) set_dotted(doc, it.key(), it.value());
   };
 
-  // Pass 1: the loader grows the start (connected, every edge inside the band: some filter is on).
+  // Pass 1: the loader grows the start (connected, every edge inside the band: some filter is on; no edge
+  // within 2 % of r − d_r below r, so every filter, the flockbox filter's margin δ included, starts inside).
   json first = d;
+  first["agents"]["random"]["upper_clearance"] = 0.02;
   apply(first);
   const Scenario drawn = load_scenario(first, "family '" + f.name + "' seed " + std::to_string(seed));
   // Pass 2: the start listed, so every filter gets the same one; clutter keeps out of it.

@@ -339,6 +339,7 @@ Scenario load_scenario(const nlohmann::json& doc, const std::string& source) {
         rnd->fail("region", *reg, "needs xmax > xmin and ymax > ymin");
       s.random_init.min_gap = rnd->number_in("min_gap", 0.1, 0.0, kWorldExtent, "m");
       s.random_init.max_speed = rnd->number("max_speed", 0.0);
+      s.random_init.upper_clearance = rnd->number_in("upper_clearance", 0.0, 0.0, 0.5, "fraction of r - d_r");
       if (s.random_init.max_speed < 0) rnd->fail("max_speed", s.random_init.max_speed, "must be >= 0");
       if (!(s.random_init.max_speed * s.dt <= 0.5 * kBox2dMaxTranslation))
         rnd->fail("max_speed", s.random_init.max_speed,
