@@ -21,6 +21,7 @@ find_package(PNG REQUIRED)
 find_package(Freetype REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
+pkg_check_modules(LIBDEFLATE REQUIRED IMPORTED_TARGET libdeflate)  # PNG frames: fast whole-buffer deflate
 find_package(GTest REQUIRED)
 find_package(benchmark REQUIRED)
 find_package(MPI COMPONENTS CXX)

@@ -1,10 +1,18 @@
 // Render + PNG-encode one 1024x1024 frame (heat map, 1000 agents, ~3000 edges, 500-step trails),
-// beside a bare clear + read-back of the same size. Targets: render <= 30 ms, frame <= 5x bare.
+// beside a bare clear + read-back of the same size, and the PNG encoder settings side by side.
+// Targets (issue 12): render <= 10 ms CPU, encode <= 10 ms CPU.
+//
+// CPU time, not wall time (the 2 cores are shared): encode is timed with CLOCK_THREAD_CPUTIME_ID
+// (it runs on the calling thread); render with CLOCK_PROCESS_CPUTIME_ID, because llvmpipe rasterises
+// on its own worker threads, whose CPU time a thread clock would miss. Every call in the steady-state
+// window (after warm-up calls) is timed; medians are printed.
+#include <time.h>
+
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "render/frame.hpp"
@@ -16,20 +24,28 @@ using namespace flockbox::render;
 
 namespace {
 
-double median_ms(std::vector<double> v) {
+double now_ms(clockid_t clock) {
+  timespec ts{};
+  clock_gettime(clock, &ts);
+  return 1e3 * static_cast<double>(ts.tv_sec) + 1e-6 * static_cast<double>(ts.tv_nsec);
+}
+
+double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   return v[v.size() / 2];
 }
 
+// Median over `reps` timed calls after `warm` untimed ones.
 template <class F>
-std::vector<double> time_ms(int reps, F&& f) {
+double cpu_ms(clockid_t clock, int warm, int reps, F&& f) {
+  for (int i = 0; i < warm; ++i) f();
   std::vector<double> out;
   for (int i = 0; i < reps; ++i) {
-    const auto t0 = std::chrono::steady_clock::now();
+    const double t0 = now_ms(clock);
     f();
-    out.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+    out.push_back(now_ms(clock) - t0);
   }
-  return out;
+  return median(out);
 }
 
 FrameData synthetic_frame() {
@@ -54,11 +70,10 @@ FrameData synthetic_frame() {
     f.trails.push_back(std::move(t));
   }
   for (int i = 0; i < n; ++i) {
-    const int x = i % side, y = i / side;
+    const int x = i % side;
     if (x + 1 < side && i + 1 < n) f.edges.push_back({i, i + 1, (i % 17) == 0});
     if (i + side < n) f.edges.push_back({i, i + side, false});
     if (x + 1 < side && i + side + 1 < n) f.edges.push_back({i, i + side + 1, false});
-    (void)y;
   }
   FieldGrid g;
   g.rect = {{-15.0, -10.0}, {100.0, 100.0}};
@@ -76,10 +91,23 @@ FrameData synthetic_frame() {
   return f;
 }
 
+const char* filter_name(PngFilter f) {
+  switch (f) {
+    case PngFilter::kNone: return "none";
+    case PngFilter::kSub: return "sub";
+    case PngFilter::kUp: return "up";
+    case PngFilter::kPaeth: return "paeth";
+    case PngFilter::kAdaptive: return "adaptive";
+  }
+  return "?";
+}
+
 }  // namespace
 
-int main() {
-  constexpr int kSize = 1024, kReps = 9;
+int main(int argc, char** argv) {
+  const bool quick = argc > 1 && std::string(argv[1]) == "--quick";
+  constexpr int kSize = 1024;
+  const int warm = 2, reps = quick ? 5 : 15;
   Renderer r([] {
     RendererDef d = DefaultRendererDef();
     d.width = d.height = kSize;
@@ -89,31 +117,60 @@ int main() {
   const FrameData f = synthetic_frame();
   std::size_t trail_pts = 0;
   for (const auto& t : f.trails) trail_pts += t.size();
-  std::printf("frame: %zu agents, %zu edges, %zu trail points, field %dx%d\n", f.positions.size(), f.edges.size(), trail_pts,
-              f.field->nx, f.field->ny);
+  std::printf("frame: %zu agents, %zu edges, %zu trail points, field %dx%d, %dx%d px\n", f.positions.size(),
+              f.edges.size(), trail_pts, f.field->nx, f.field->ny, kSize, kSize);
 
   Scene bare;
   bare.width = bare.height = kSize;
   Scene scene;
   Image img;
-  r.render(bare);  // warm up (JIT, atlas)
-  r.render(build_frame_scene(f, kSize, kSize));
+  constexpr clockid_t kProc = CLOCK_PROCESS_CPUTIME_ID, kThread = CLOCK_THREAD_CPUTIME_ID;
+  const double bare_ms = cpu_ms(kProc, warm, reps, [&] { img = r.render(bare); });
+  const double build_ms = cpu_ms(kThread, warm, reps, [&] { scene = build_frame_scene(f, kSize, kSize); });
+  const double render_ms = cpu_ms(kProc, warm, reps, [&] { img = r.render(scene); });
+  const RenderStats st = r.last_stats();
+  std::printf("last frame: %zu shapes, %zu triangles, %zu draw calls\n", st.shapes, st.triangles, st.draw_calls);
+  std::printf("CPU ms (median of %d calls)   : bare clear+readback %.2f | build_frame_scene %.2f | render %.2f "
+              "(target <= 10) | render/bare %.1fx\n",
+              reps, bare_ms, build_ms, render_ms, render_ms / bare_ms);
 
-  const double bare_ms = median_ms(time_ms(kReps, [&] { img = r.render(bare); }));
-  const double build_ms = median_ms(time_ms(kReps, [&] { scene = build_frame_scene(f, kSize, kSize); }));
-  const double render_ms = median_ms(time_ms(kReps, [&] { img = r.render(scene); }));
-  std::vector<std::uint8_t> png;
-  const RenderStats st_frame = r.last_stats();
-  const double encode_ms = median_ms(time_ms(kReps, [&] { png = encode_png(img, {{"bench", "render"}}); }));
-
-  const RenderStats& st = st_frame;
-  std::printf("last frame: %zu shapes, %zu triangles, %zu draw calls; CPU build %.2f ms, GL %.2f ms\n", st.shapes,
-              st.triangles, st.draw_calls, st.build_ms, st.gl_ms);
-  std::printf("bare clear+readback : %8.2f ms\n", bare_ms);
-  std::printf("build_frame_scene   : %8.2f ms\n", build_ms);
-  std::printf("render (GL+readback): %8.2f ms  (target <= 30 ms)\n", render_ms);
-  std::printf("PNG encode          : %8.2f ms  (%zu bytes)\n", encode_ms, png.size());
-  std::printf("render / bare       : %8.2f x   (target <= 5 x)\n", render_ms / bare_ms);
-  std::printf("(build + render + encode) / bare: %.2f x\n", (build_ms + render_ms + encode_ms) / bare_ms);
+  // Encoder settings, all on the same rendered image, side by side. Lossless: each decodes to `img`.
+  struct Row {
+    PngDef def;
+    const char* note;
+  };
+  const PngDef shipped = DefaultPngDef();
+  using E = PngEncoder;
+  using F = PngFilter;
+  using S = PngStrategy;
+  const std::vector<Row> rows = {
+      {{E::kLibpng, 3, F::kPaeth, S::kDefault, false}, "before: libpng, zlib 3, Paeth, RGBA"},
+      {{E::kLibpng, 3, F::kAdaptive, S::kDefault, false}, "libpng adaptive filters"},
+      {{E::kLibpng, 1, F::kUp, S::kDefault, true}, ""},
+      {{E::kLibpng, 1, F::kUp, S::kRle, true}, ""},
+      {{E::kLibdeflate, 1, F::kNone, S::kDefault, true}, ""},
+      {{E::kLibdeflate, 1, F::kSub, S::kDefault, true}, ""},
+      {{E::kLibdeflate, 1, F::kPaeth, S::kDefault, true}, ""},
+      {{E::kLibdeflate, 2, F::kUp, S::kDefault, true}, ""},
+      {{E::kLibdeflate, 4, F::kUp, S::kDefault, true}, ""},
+      {shipped, "shipped (DefaultPngDef)"},
+  };
+  std::printf("\n| encoder | level | filter | strategy | channels | encode CPU ms | bytes | time / before | size / before | note |\n");
+  std::printf("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n");
+  double before_ms = 0;
+  std::size_t before_bytes = 0;
+  for (const Row& row : rows) {
+    std::vector<std::uint8_t> png;
+    const double ms = cpu_ms(kThread, 1, reps, [&] { png = encode_png(img, {{"bench", "render"}}, row.def); });
+    if (before_bytes == 0) {
+      before_ms = ms;
+      before_bytes = png.size();
+    }
+    std::printf("| %s | %d | %s | %s | %s | %.2f | %zu | %.2f | %.2f | %s |\n",
+                row.def.encoder == E::kLibdeflate ? "libdeflate" : "libpng", row.def.compression_level,
+                filter_name(row.def.filter), row.def.strategy == S::kRle ? "rle" : "default",
+                row.def.drop_opaque_alpha ? "RGB" : "RGBA", ms, png.size(), ms / before_ms,
+                static_cast<double>(png.size()) / static_cast<double>(before_bytes), row.note);
+  }
   return 0;
 }

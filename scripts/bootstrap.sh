@@ -8,7 +8,7 @@ PACKAGES=(
   build-essential cmake pkg-config
   libbox2d-dev libeigen3-dev libcgal-dev libgmp-dev libmpfr-dev
   nlohmann-json3-dev libcli11-dev libgtest-dev libbenchmark-dev
-  libosmesa6-dev libpng-dev libfreetype-dev fonts-dejavu-core
+  libosmesa6-dev libpng-dev libdeflate-dev libfreetype-dev fonts-dejavu-core
   libopenmpi-dev openmpi-bin
   pybind11-dev python3-dev python3-numpy python3-pytest
   clang libclang-rt-14-dev

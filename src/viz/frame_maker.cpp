@@ -123,11 +123,23 @@ render::FrameData FrameMaker::frame(const RecordedStep& step, const std::string&
   f.roles[static_cast<size_t>(s_.leader)] = render::AgentRole::Leader;
   f.initial_positions = initial_;
   f.trails = trails_;
+  // Either direction's QP may bind: an undirected edge (i < j) is active if i's or j's view of it is.
+  // The reverse views (i > j) are sorted by (j, i) once, so each lookup is a binary search (E log E).
+  struct Reverse {
+    int lo, hi;
+    bool active;
+  };
+  std::vector<Reverse> reverse;
+  for (const auto& e : step.edges)
+    if (e.i > e.j) reverse.push_back({e.j, e.i, e.active});
+  const auto before = [](const Reverse& a, const Reverse& b) { return a.lo != b.lo ? a.lo < b.lo : a.hi < b.hi; };
+  std::sort(reverse.begin(), reverse.end(), before);
+  f.edges.reserve(step.edges.size() - reverse.size());
   for (const auto& e : step.edges) {
     if (e.i > e.j) continue;
     bool active = e.active;
-    for (const auto& o : step.edges)  // either direction's QP may bind
-      if (o.i == e.j && o.j == e.i) active = active || o.active;
+    const auto [lo, hi] = std::equal_range(reverse.begin(), reverse.end(), Reverse{e.i, e.j, false}, before);
+    for (auto it = lo; it != hi; ++it) active = active || it->active;
     f.edges.push_back({e.i, e.j, active});
   }
   if (opt_.gradient_arrows) {

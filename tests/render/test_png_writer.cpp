@@ -98,3 +98,72 @@ TEST(PngWriter, InvalidInputsThrow) {
   EXPECT_THROW(read_png((d / "junk.png").string()), std::runtime_error);
   fs::remove_all(d);
 }
+
+namespace {
+
+// A frame-like picture: flat areas, a smooth ramp and noise, all opaque (or with varying alpha).
+Image frame_like(int w, int h, bool opaque, unsigned seed) {
+  Image img(w, h, {255, 255, 255, 255});
+  unsigned s = seed;
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      s = s * 1664525u + 1013904223u;
+      const bool noise = (x / 7 + y / 5) % 3 == 0;
+      const auto a = static_cast<std::uint8_t>(opaque ? 255 : (s >> 24));
+      if (noise) img.set(x, y, {static_cast<std::uint8_t>(s >> 8), static_cast<std::uint8_t>(s >> 16), static_cast<std::uint8_t>(x + y), a});
+      else if (y > h / 2) img.set(x, y, {static_cast<std::uint8_t>(x * 255 / w), 90, static_cast<std::uint8_t>(y), a});
+    }
+  return img;
+}
+
+Image decode(const std::vector<std::uint8_t>& bytes, const fs::path& d, const std::string& name) {
+  const fs::path p = d / name;
+  std::ofstream(p, std::ios::binary).write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+  return read_png(p.string());
+}
+
+}  // namespace
+
+// Every encoder, level, filter and channel choice is lossless: libpng decodes the same RGBA pixels and
+// the same metadata, and the libdeflate bytes are deterministic.
+TEST(PngWriter, EveryEncoderSettingDecodesToTheSamePixels) {
+  const fs::path d = temp_dir("enc");
+  int k = 0;
+  for (const bool opaque : {true, false})
+    for (const auto& [w, h] : {std::pair{1, 1}, std::pair{37, 23}, std::pair{130, 64}}) {
+      const Image img = frame_like(w, h, opaque, static_cast<unsigned>(w * 31 + h));
+      for (const PngEncoder enc : {PngEncoder::kLibdeflate, PngEncoder::kLibpng})
+        for (const PngFilter f : {PngFilter::kNone, PngFilter::kSub, PngFilter::kUp, PngFilter::kPaeth, PngFilter::kAdaptive})
+          for (const int level : {0, 1, 6})
+            for (const bool drop : {true, false}) {
+              if (enc == PngEncoder::kLibdeflate && f == PngFilter::kAdaptive) continue;
+              PngDef def;
+              def.encoder = enc;
+              def.filter = f;
+              def.compression_level = level;
+              def.drop_opaque_alpha = drop;
+              const auto bytes = encode_png(img, kMeta, def);
+              std::string name = std::to_string(k++);
+              name += ".png";
+              ASSERT_EQ(decode(bytes, d, name).pixels, img.pixels) << name << " " << w << "x" << h << " opaque " << opaque;
+              EXPECT_EQ(read_png_text((d / name).string()), kMeta) << name;
+              EXPECT_EQ(bytes, encode_png(img, kMeta, def)) << name;
+              // IHDR colour type (byte 25): RGB only when asked and every alpha is 255.
+              EXPECT_EQ(bytes[25], opaque && drop ? 2 : 6) << name;
+            }
+    }
+  fs::remove_all(d);
+}
+
+TEST(PngWriter, EncoderSettingsAreValidated) {
+  PngDef def;
+  def.compression_level = 13;  // libdeflate: 0..12
+  EXPECT_THROW(encode_png(pattern(2, 2), {}, def), std::invalid_argument);
+  def.compression_level = 1;
+  def.filter = PngFilter::kAdaptive;  // libpng's choice only
+  EXPECT_THROW(encode_png(pattern(2, 2), {}, def), std::invalid_argument);
+  def.encoder = PngEncoder::kLibpng;
+  EXPECT_NO_THROW(encode_png(pattern(2, 2), {}, def));
+  def.compression_level = 10;  // zlib: 0..9
+  EXPECT_THROW(encode_png(pattern(2, 2), {}, def), std::invalid_argument);
+}
