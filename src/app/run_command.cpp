@@ -42,21 +42,15 @@ int run_command(const RunCommand& cmd) {
   }
   nlohmann::json doc = read_scenario_json(cmd.scenario);
   RunOptions opt;
-  opt.seed = cmd.seed;
-  opt.steps = cmd.steps;
-  opt.overrides = cmd.overrides;
   opt.write_trace = !cmd.no_trace;
   opt.progress = !cmd.quiet;
   opt.source_label = cmd.scenario;
-  // Validate before touching the output folder: a bad scenario creates nothing.
-  {
-    nlohmann::json probe = doc;
-    apply_overrides(probe, cmd.overrides);
-    if (cmd.seed) probe["seed"] = *cmd.seed;
-    if (cmd.steps) probe["steps"] = *cmd.steps;
-    const Scenario s = load_scenario(probe, cmd.scenario);
-    opt.out_dir = cmd.out.empty() ? std::filesystem::path("renders") / s.name : std::filesystem::path(cmd.out);
-  }
+  // Loaded (and validated) once, before touching the output folder: a bad scenario creates nothing.
+  apply_overrides(doc, cmd.overrides);
+  if (cmd.seed) doc["seed"] = *cmd.seed;
+  if (cmd.steps) doc["steps"] = *cmd.steps;
+  const Scenario scenario = load_scenario(doc, cmd.scenario);
+  opt.out_dir = cmd.out.empty() ? std::filesystem::path("renders") / scenario.name : std::filesystem::path(cmd.out);
   VisualOptions vis;
   vis.frames = cmd.frames;
   vis.frame_every = cmd.frame_every;
@@ -71,7 +65,7 @@ int run_command(const RunCommand& cmd) {
   attach_visual_outputs(opt, vis);
   nlohmann::json summary;
   try {
-    summary = run_scenario(doc, opt);
+    summary = run_scenario(scenario, opt);
   } catch (const Interrupted& e) {
     if (opt.progress && ::isatty(STDERR_FILENO) == 1) std::cerr << "\n";  // end the progress bar's line
     std::cerr << "flockbox run: " << e.what() << "\n";

@@ -2,6 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <unordered_map>
+#include <utility>
+#include <vector>
 #include <numbers>
 #include <sstream>
 
@@ -20,10 +24,68 @@ std::string fmt(double x) {
   return s.str();
 }
 
-// Connected components over mu_ij < r (brute force: load time only).
-int count_components(const std::vector<Vec2>& g, double r, std::vector<int>& comp) {
+// A uniform hash grid over points (positions or gradients): every point within `cell` of a query lies in
+// the query's cell or one of its 8 neighbours, so the start generator and its checks test only those
+// candidates (O(n) at load instead of O(n^2): about 10 s at n = 10 000). The candidates are tested with
+// the very predicates the all-pairs loops used, so the results (and the seeded starts) are unchanged.
+class PointGrid {
+ public:
+  /// `reach`: the largest distance a query asks about. Non-finite points are never near anything (every
+  /// comparison with NaN is false), so they are not stored.
+  explicit PointGrid(double reach) : inv_(1.0 / (reach * (1.0 + 1e-9) + 1e-300)) {}
+  void insert(const Vec2& p, int id) {
+    if (p.allFinite()) cells_[key(cell(p.x()), cell(p.y()))].push_back(id);
+  }
+  /// Calls f(id) for every stored point in the 3 x 3 cells around p (a superset of those within reach).
+  template <class F>
+  void for_near(const Vec2& p, F&& f) const {
+    if (!p.allFinite()) return;
+    const std::int64_t cx = cell(p.x()), cy = cell(p.y());
+    for (std::int64_t dx = -1; dx <= 1; ++dx)
+      for (std::int64_t dy = -1; dy <= 1; ++dy) {
+        const auto it = cells_.find(key(cx + dx, cy + dy));
+        if (it != cells_.end())
+          for (const int id : it->second) f(id);
+      }
+  }
+
+ private:
+  double inv_;
+  std::unordered_map<std::uint64_t, std::vector<int>> cells_;
+  // Clamping is monotone, so two cells at most one apart stay at most one apart.
+  std::int64_t cell(double x) const { return static_cast<std::int64_t>(std::floor(std::clamp(x * inv_, -1e9, 1e9))); }
+  static std::uint64_t key(std::int64_t x, std::int64_t y) {
+    return (static_cast<std::uint64_t>(x) << 32) ^ (static_cast<std::uint64_t>(y) & 0xFFFFFFFFull);
+  }
+};
+
+PointGrid grid_of(const std::vector<Vec2>& pts, double reach) {
+  PointGrid grid(reach);
+  for (size_t i = 0; i < pts.size(); ++i) grid.insert(pts[i], static_cast<int>(i));
+  return grid;
+}
+
+// The first pair (i < j) in lexicographic order with near(i, j), where near implies |pts_i - pts_j| <= reach;
+// (-1, -1) if none. The same pair the all-pairs loop finds first.
+template <class Near>
+std::pair<int, int> first_pair(const std::vector<Vec2>& pts, double reach, Near&& near) {
+  const PointGrid grid = grid_of(pts, reach);
+  const int n = static_cast<int>(pts.size());
+  for (int i = 0; i < n; ++i) {
+    int best = n;
+    grid.for_near(pts[i], [&](int j) {
+      if (j > i && j < best && near(i, j)) best = j;
+    });
+    if (best < n) return {i, best};
+  }
+  return {-1, -1};
+}
+
+// Connected components over mu_ij < r.
+int count_components(const std::vector<Vec2>& g, double r) {
   const int n = static_cast<int>(g.size());
-  comp.assign(n, -1);
+  const PointGrid grid = grid_of(g, r);
+  std::vector<int> comp(n, -1);
   int c = 0;
   std::vector<int> stack;
   for (int s = 0; s < n; ++s) {
@@ -33,11 +95,12 @@ int count_components(const std::vector<Vec2>& g, double r, std::vector<int>& com
     while (!stack.empty()) {
       const int i = stack.back();
       stack.pop_back();
-      for (int j = 0; j < n; ++j)
+      grid.for_near(g[i], [&](int j) {
         if (comp[j] < 0 && (g[i] - g[j]).norm() < r) {
           comp[j] = c;
           stack.push_back(j);
         }
+      });
     }
     ++c;
   }
@@ -104,6 +167,10 @@ void resolve_initial_conditions(Scenario& s) {
     std::vector<Vec2> pos, grad;
     pos.reserve(s.n);
     grad.reserve(s.n);
+    // Only placed agents closer than the body gap (positions) or than r, or mu_lo in a complete graph
+    // (gradients), can reject or link a candidate.
+    const double body_gap = 2 * s.radius + R.min_gap;
+    PointGrid pos_grid(body_gap), grad_grid(std::max(s.r, mu_lo));
     int attempts = 0;
     while (static_cast<int>(pos.size()) < s.n) {
       if (++attempts > R.max_attempts)
@@ -125,15 +192,20 @@ void resolve_initial_conditions(Scenario& s) {
       if (!obstacle_clear(p, R.min_gap)) continue;
       const Vec2 g = field->gradient(p);
       bool ok = true, linked = pos.empty();
-      for (size_t k = 0; k < pos.size() && ok; ++k) {
-        if ((p - pos[k]).norm() < 2 * s.radius + R.min_gap) ok = false;
+      pos_grid.for_near(p, [&](int k) {
+        if ((p - pos[k]).norm() < body_gap) ok = false;
+      });
+      if (!ok) continue;
+      grad_grid.for_near(g, [&](int k) {
         const double mu = (g - grad[k]).norm();
         if (mu < s.r || s.graph == GraphMode::kComplete) {
           if (mu < s.r) linked = true;
           if (filtered && mu <= mu_lo) ok = false;
         }
-      }
+      });
       if (!ok || !linked) continue;
+      pos_grid.insert(p, static_cast<int>(pos.size()));
+      grad_grid.insert(g, static_cast<int>(grad.size()));
       pos.push_back(p);
       grad.push_back(g);
     }
@@ -158,17 +230,17 @@ void resolve_initial_conditions(Scenario& s) {
       throw ScenarioError(file + ": key 'agents.initial[" + std::to_string(i) + "]' = [" + fmt(s.initial[i].p.x()) +
                           ", " + fmt(s.initial[i].p.y()) + "]: agent body overlaps an obstacle or the arena wall");
   }
-  for (int i = 0; i < n; ++i)
-    for (int j = i + 1; j < n; ++j) {
-      const double d = (s.initial[i].p - s.initial[j].p).norm();
-      if (d < 2 * s.radius)
-        throw ScenarioError(file + ": key 'agents.initial' = agents " + std::to_string(i) + " and " + std::to_string(j) +
-                            ": initial bodies overlap (centres " + fmt(d) + " m apart, radii sum " +
-                            fmt(2 * s.radius) + " m)");
-    }
+  {
+    std::vector<Vec2> p(n);
+    for (int i = 0; i < n; ++i) p[i] = s.initial[i].p;
+    const auto [i, j] = first_pair(p, 2 * s.radius, [&](int a, int b) { return (p[a] - p[b]).norm() < 2 * s.radius; });
+    if (i >= 0)
+      throw ScenarioError(file + ": key 'agents.initial' = agents " + std::to_string(i) + " and " + std::to_string(j) +
+                          ": initial bodies overlap (centres " + fmt((p[i] - p[j]).norm()) + " m apart, radii sum " +
+                          fmt(2 * s.radius) + " m)");
+  }
   if (s.graph == GraphMode::kDynamic) {
-    std::vector<int> comp;
-    const int c = count_components(g, s.r, comp);
+    const int c = count_components(g, s.r);
     if (c != 1)
       throw ScenarioError(file + ": key 'agents.initial': the initial graph (mu_ij < r = " + fmt(s.r) + ") has " +
                           std::to_string(c) +
@@ -180,14 +252,14 @@ void resolve_initial_conditions(Scenario& s) {
       throw ScenarioError(file + ": key 'agents.leader' = " + std::to_string(s.leader) +
                           ": the leader has no neighbour at t = 0; the theorems assume it neighbours a follower");
     if (filtered) {
-      for (int i = 0; i < n; ++i)
-        for (int j = i + 1; j < n; ++j) {
-          const double mu = (g[i] - g[j]).norm();
-          if (mu < s.r && mu <= s.safety.d_r)
-            throw ScenarioError(file + ": key 'agents.initial' = agents " + std::to_string(i) + " and " +
-                                std::to_string(j) + ": initial mu_ij = " + fmt(mu) + " <= d_r = " +
-                                fmt(s.safety.d_r) + "; the CBF needs every initial edge inside d_r < mu < r (h > 0)");
-        }
+      const auto [i, j] = first_pair(g, s.r, [&](int a, int b) {
+        const double mu = (g[a] - g[b]).norm();
+        return mu < s.r && mu <= s.safety.d_r;
+      });
+      if (i >= 0)
+        throw ScenarioError(file + ": key 'agents.initial' = agents " + std::to_string(i) + " and " +
+                            std::to_string(j) + ": initial mu_ij = " + fmt((g[i] - g[j]).norm()) + " <= d_r = " +
+                            fmt(s.safety.d_r) + "; the CBF needs every initial edge inside d_r < mu < r (h > 0)");
     }
   }
   // The leader's first eq:SS command (v = k_v <o, grad J>, omega = -k_omega <o, grad J^perp>) must fit in one

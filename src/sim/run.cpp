@@ -115,7 +115,11 @@ nlohmann::json run_scenario(const nlohmann::json& scenario_doc, const RunOptions
   if (options.seed) doc["seed"] = *options.seed;
   if (options.steps) doc["steps"] = *options.steps;
   const std::string label = options.source_label.empty() ? std::string("<scenario>") : options.source_label;
-  const Scenario scenario = load_scenario(doc, label);
+  return run_scenario(load_scenario(doc, label), options);
+}
+
+nlohmann::json run_scenario(const Scenario& scenario, const RunOptions& options) {
+  const std::string label = options.source_label.empty() ? std::string("<scenario>") : options.source_label;
   const auto warnings = scenario_warnings(scenario);
   if (options.progress)
     for (const auto& w : warnings) std::cerr << "warning: " << label << ": " << w << "\n";

@@ -13,6 +13,7 @@
 namespace flockbox {
 
 class Simulation;
+struct Scenario;
 
 struct RunOptions {
   /// Run folder. Built in a sibling temporary folder and swapped in only when complete (summary.json
@@ -55,5 +56,8 @@ std::string recover_run_folder(const std::filesystem::path& dir);
 /// SIGINT/SIGTERM stop the run at a step boundary: the temporary folder is removed, out_dir is left
 /// as it was and flockbox::Interrupted is thrown (sim/interrupt.hpp).
 nlohmann::json run_scenario(const nlohmann::json& scenario, const RunOptions& options);
+/// The same for a scenario already loaded (options.seed, steps and overrides are not applied again):
+/// a caller that needed the scenario first (e.g. for its name) does not load it twice.
+nlohmann::json run_scenario(const Scenario& scenario, const RunOptions& options);
 
 }  // namespace flockbox
