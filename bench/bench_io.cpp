@@ -82,9 +82,9 @@ int rss(int n) {
   attach_visual_outputs(opt, vis);
   double before_outputs = 0;
   auto finished = opt.on_finished;
-  opt.on_finished = [&](const Simulation& sim, const fs::path& dir) {
+  opt.on_finished = [&](const fs::path& dir) {
     before_outputs = peak_rss_mb();
-    finished(sim, dir);
+    finished(dir);
   };
   const double t0 = thread_s();
   run_scenario(bench_scene(n, "flockbox", 100), opt);

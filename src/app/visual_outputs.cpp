@@ -18,6 +18,7 @@
 #include "viz/frame_maker.hpp"
 #include "viz/recorded_run.hpp"
 #include "viz/run_plots.hpp"
+#include "viz/run_series.hpp"
 
 extern char** environ;  // POSIX: the environment handed to ffmpeg
 
@@ -79,31 +80,41 @@ void encode_video(const std::filesystem::path& run_dir) {
 }
 
 void render_run_folder(const std::filesystem::path& run_dir, const RenderFolderOptions& o) {
-  const viz::RecordedRun run = viz::load_recorded_run(run_dir);
+  // The trace streams through twice, one step in memory at a time: positions only for the camera
+  // (it must fit the whole run before the first frame), then every step for trails, frames and plots.
+  viz::RecordedStepReader reader(run_dir);
+  const viz::RecordedExtent extent = viz::read_recorded_extent(run_dir);
   render::Renderer renderer(renderer_def(o.size));
   viz::FrameOptions fo;
-  viz::read_render_options(run.scenario, fo);
+  viz::read_render_options(reader.scenario(), fo);
   fo.width = o.size.first;
   fo.height = o.size.second;
-  viz::FrameMaker maker(run.scenario, fo);
-  maker.fit_camera(run.steps);
-  if (o.frames) {
-    std::filesystem::create_directories(run_dir / "frames");
-    // --every counts simulation steps, as in `run`: a frame at the first recorded row of every
-    // K-step window (every row when K is below the recording interval) and at the last row.
-    const long every = o.frame_every > 0 ? o.frame_every : default_frame_every(run.steps.empty() ? 0 : run.steps.back().step + 1);
-    long index = 0;
-    for (size_t k = 0; k < run.steps.size(); ++k) {
-      maker.push(run.steps[k]);
-      const bool window = k == 0 || run.steps[k].step / every != run.steps[k - 1].step / every;
-      if (window || k + 1 == run.steps.size())
-        maker.write(run.steps[k], run_dir / "frames" / frame_name(index++), renderer);
+  viz::FrameMaker maker(reader.scenario(), fo);
+  maker.fit_camera(extent.box);
+  viz::RunSeries series(reader.scenario());
+  if (o.frames) std::filesystem::create_directories(run_dir / "frames");
+  // --every counts simulation steps, as in `run`: a frame at the first recorded row of every
+  // K-step window (every row when K is below the recording interval) and at the last row.
+  const long every = o.frame_every > 0 ? o.frame_every : default_frame_every(extent.last_step + 1);
+  long index = 0;
+  viz::RecordedStep cur, next;
+  bool have = reader.next(cur), first = true;
+  long prev_step = 0;
+  while (have) {
+    const bool more = reader.next(next);
+    maker.push(cur);
+    if (o.plots) series.add(cur);
+    const bool window = first || cur.step / every != prev_step / every;
+    if (o.frames && (window || !more)) maker.write(cur, run_dir / "frames" / frame_name(index++), renderer);
+    if (!more) {
+      maker.write(cur, run_dir / "final.png", renderer);
+      break;
     }
-  } else {
-    for (const auto& st : run.steps) maker.push(st);
+    prev_step = cur.step;
+    first = false;
+    std::swap(cur, next);
   }
-  if (!run.steps.empty()) maker.write(run.steps.back(), run_dir / "final.png", renderer);
-  if (o.plots) viz::write_run_plots(run, run_dir / "plots", renderer, 800, 600);
+  if (o.plots) viz::write_run_plots(series, run_dir / "plots", renderer, 800, 600);
 }
 
 void attach_visual_outputs(RunOptions& opt, const VisualOptions& vis) {
@@ -139,7 +150,7 @@ void attach_visual_outputs(RunOptions& opt, const VisualOptions& vis) {
   }
   opt.finishing_label = std::string(vis.plots && trace ? "final.png and plots/" : "") +
                         (vis.video && vis.frames ? (vis.plots && trace ? " and movie.mp4" : "movie.mp4") : "");
-  opt.on_finished = [vis, trace](const Simulation&, const std::filesystem::path& run_dir) {
+  opt.on_finished = [vis, trace](const std::filesystem::path& run_dir) {
     if (vis.plots && trace) {
       RenderFolderOptions ro;
       ro.frames = false;

@@ -34,38 +34,61 @@ int CsvTable::column(std::string_view name) const {
   throw std::runtime_error("column '" + std::string(name) + "' missing in '" + source + "'");
 }
 
-static std::vector<std::string> split_line(const std::string& line) {
-  std::vector<std::string> cells;
-  std::string cell;
-  for (char c : line) {
-    if (c == ',') {
-      cells.push_back(cell);
-      cell.clear();
-    } else if (c != '\r') {
-      cell += c;
+namespace {
+
+void split_line(const std::string& line, std::vector<std::string>& cells) {
+  size_t k = 0;
+  auto cell = [&]() -> std::string& {
+    if (k == cells.size()) cells.emplace_back();
+    cells[k].clear();
+    return cells[k];
+  };
+  std::string* c = &cell();
+  for (char ch : line) {
+    if (ch == ',') {
+      ++k;
+      c = &cell();
+    } else if (ch != '\r') {
+      *c += ch;
     }
   }
-  cells.push_back(cell);
-  return cells;
+  cells.resize(k + 1);
+}
+
+}  // namespace
+
+CsvReader::CsvReader(const std::string& path) : in_(path), source_(path) {
+  if (!in_) throw std::runtime_error("cannot read '" + path + "'");
+  if (!std::getline(in_, line_)) throw std::runtime_error("empty CSV '" + path + "'");
+  split_line(line_, header_);
+}
+
+int CsvReader::column(std::string_view name) const {
+  for (size_t i = 0; i < header_.size(); ++i)
+    if (header_[i] == name) return static_cast<int>(i);
+  throw std::runtime_error("column '" + std::string(name) + "' missing in '" + source_ + "'");
+}
+
+bool CsvReader::next(std::vector<std::string>& cells) {
+  while (std::getline(in_, line_)) {
+    ++row_;
+    if (line_.empty()) continue;
+    split_line(line_, cells);
+    if (cells.size() != header_.size())
+      throw std::runtime_error("CSV '" + source_ + "': row " + std::to_string(row_) + " has " + std::to_string(cells.size()) +
+                               " cells, header has " + std::to_string(header_.size()));
+    return true;
+  }
+  return false;
 }
 
 CsvTable read_csv(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error("cannot read '" + path + "'");
+  CsvReader r(path);
   CsvTable t;
   t.source = path;
-  std::string line;
-  if (!std::getline(in, line)) throw std::runtime_error("empty CSV '" + path + "'");
-  t.header = split_line(line);
-  while (std::getline(in, line)) {
-    if (line.empty()) continue;
-    auto cells = split_line(line);
-    if (cells.size() != t.header.size())
-      throw std::runtime_error("CSV '" + path + "': row " + std::to_string(t.rows.size() + 2) + " has " +
-                               std::to_string(cells.size()) + " cells, header has " +
-                               std::to_string(t.header.size()));
-    t.rows.push_back(std::move(cells));
-  }
+  t.header = r.header();
+  std::vector<std::string> cells;
+  while (r.next(cells)) t.rows.push_back(cells);
   return t;
 }
 

@@ -1,6 +1,7 @@
 #pragma once
 // Minimal CSV for traces: numbers are written with max_digits10 (round-trip exact), so a
 // re-rendered trace reproduces the simulated values bit for bit.
+#include <fstream>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -21,6 +22,25 @@ struct CsvTable {
   /// Index of a column; throws std::runtime_error naming the column and the file.
   int column(std::string_view name) const;
   std::string source;
+};
+
+/// Reads a CSV file row by row (memory: one row), for traces too large to hold as a table.
+class CsvReader {
+ public:
+  /// Opens `path` and reads the header. Throws std::runtime_error naming the file.
+  explicit CsvReader(const std::string& path);
+  const std::vector<std::string>& header() const { return header_; }
+  /// Index of a column; throws std::runtime_error naming the column and the file.
+  int column(std::string_view name) const;
+  /// The next non-empty row into `cells` (as many as the header; else throws naming the row). False at the end.
+  bool next(std::vector<std::string>& cells);
+  const std::string& source() const { return source_; }
+
+ private:
+  std::ifstream in_;
+  std::string source_, line_;
+  std::vector<std::string> header_;
+  long row_ = 1;  // 1-based line number of the last line read
 };
 
 CsvTable read_csv(const std::string& path);

@@ -19,7 +19,7 @@ namespace flockbox::render {
   X(glDrawArraysInstanced) X(glDrawArrays) X(glGenTextures) X(glBindTexture) X(glTexImage2D)       \
   X(glTexSubImage2D) X(glTexParameteri) X(glDeleteTextures) X(glActiveTexture) X(glPixelStorei)    \
   X(glViewport) X(glClearColor) X(glClear) X(glEnable) X(glDisable) X(glBlendFuncSeparate)         \
-  X(glScissor) X(glReadPixels) X(glFinish) X(glGetError) X(glGetString)
+  X(glScissor) X(glReadPixels) X(glFinish) X(glGetError) X(glGetString) X(glMapBufferRange) X(glUnmapBuffer)
 
 struct GlFns {
 #define FLOCKBOX_GL_MEMBER(name) decltype(&::name) name = nullptr;

@@ -475,7 +475,6 @@ struct Renderer::Impl {
   GLuint shape_prog = 0, tri_prog = 0;
   GLuint shape_vao = 0, tri_vao = 0, shape_vbo = 0, tri_vbo = 0, atlas_tex = 0;
   GLint shape_vp = -1, tri_vp = -1, tri_tex = -1;
-  std::vector<ShapeVert> verts;  // reused between frames
   RenderStats stats;
 
   Impl(const RendererDef& d) : ctx(d.width, d.height), font(d.font_path) {
@@ -572,11 +571,19 @@ struct Renderer::Impl {
     }
 
     static constexpr float kCorners[6][2] = {{-1, -1}, {1, -1}, {-1, 1}, {-1, 1}, {1, -1}, {1, 1}};
-    verts.resize(b.shapes.size() * 6);
-    for (std::size_t i = 0; i < b.shapes.size(); ++i)
-      for (std::size_t k = 0; k < 6; ++k) verts[i * 6 + k] = {b.shapes[i], {kCorners[k][0], kCorners[k][1]}};
+    // The 6 corners of every quad are written straight into the mapped buffer: no CPU-side copy of
+    // the vertices (36 MB for a 10 000-agent frame) next to the driver's.
+    const auto shape_bytes = static_cast<GLsizeiptr>(b.shapes.size() * 6 * sizeof(ShapeVert));
     gl.glBindBuffer(GL_ARRAY_BUFFER, shape_vbo);
-    gl.glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(verts.size() * sizeof(ShapeVert)), verts.data(), GL_STREAM_DRAW);
+    gl.glBufferData(GL_ARRAY_BUFFER, shape_bytes, nullptr, GL_STREAM_DRAW);
+    if (shape_bytes > 0) {
+      auto* verts = static_cast<ShapeVert*>(
+          gl.glMapBufferRange(GL_ARRAY_BUFFER, 0, shape_bytes, GL_MAP_WRITE_BIT | GL_MAP_INVALIDATE_BUFFER_BIT));
+      if (!verts) throw std::runtime_error("Renderer: glMapBufferRange failed for " + std::to_string(shape_bytes) + " bytes");
+      for (std::size_t i = 0; i < b.shapes.size(); ++i)
+        for (std::size_t k = 0; k < 6; ++k) verts[i * 6 + k] = {b.shapes[i], {kCorners[k][0], kCorners[k][1]}};
+      gl.glUnmapBuffer(GL_ARRAY_BUFFER);
+    }
     gl.glBindBuffer(GL_ARRAY_BUFFER, tri_vbo);
     gl.glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(b.tris.size() * sizeof(TriVert)), b.tris.data(), GL_STREAM_DRAW);
 

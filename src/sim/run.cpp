@@ -134,7 +134,8 @@ nlohmann::json run_scenario(const Scenario& scenario, const RunOptions& options)
   write_file_atomic(out / "scenario.resolved.json", scenario.json.dump(2) + "\n");
 
   const auto t0 = std::chrono::steady_clock::now();
-  Simulation sim(scenario);
+  auto owned = std::make_unique<Simulation>(scenario);
+  Simulation& sim = *owned;
   std::unique_ptr<TraceRecorder> rec;
   if (options.write_trace) rec = std::make_unique<TraceRecorder>(out, scenario.leader);
   if (options.on_started) options.on_started(out);
@@ -151,6 +152,11 @@ nlohmann::json run_scenario(const Scenario& scenario, const RunOptions& options)
   sim.mutable_stats().wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
   nlohmann::json summary = make_summary(sim, warnings);
+  const long steps_done = sim.steps_done();
+  // The outputs (final.png, plots) read the trace back, not the simulation: its memory (Box2D, graph,
+  // filters) goes before theirs comes.
+  rec.reset();
+  owned.reset();
   char hex[24];
   std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(trace_hash));
   summary["trace_hash"] = options.write_trace ? std::string(hex) : std::string();
@@ -159,14 +165,14 @@ nlohmann::json run_scenario(const Scenario& scenario, const RunOptions& options)
     const auto f0 = std::chrono::steady_clock::now();
     const bool say = options.progress && !options.finishing_label.empty();  // nothing to write, nothing to say
     if (say) std::cerr << scenario.name << ": writing " << options.finishing_label << " ..." << std::flush;
-    options.on_finished(sim, out);
+    options.on_finished(out);
     if (say) {
       char took[32];
       std::snprintf(took, sizeof took, "%.1f s", std::chrono::duration<double>(std::chrono::steady_clock::now() - f0).count());
       std::cerr << " done in " << took << "\n";
     }
   }
-  check_interrupt(scenario, sim.steps_done(), options.out_dir);
+  check_interrupt(scenario, steps_done, options.out_dir);
   write_file_atomic(out / "summary.json", summary.dump(2) + "\n");
   folder.commit();
   return summary;

@@ -32,8 +32,9 @@ struct RunOptions {
   /// Called after every step (e.g. to render frames); `last` on the final step.
   std::function<void(const Simulation&, bool last)> observer;
   /// Called after the last step, before summary.json, with the folder being written (e.g. for
-  /// final.png and plots); `finishing_label` names what it writes for the progress line.
-  std::function<void(const Simulation&, const std::filesystem::path& run_dir)> on_finished;
+  /// final.png and plots, read back from the finished trace; the Simulation is gone by then);
+  /// `finishing_label` names what it writes for the progress line.
+  std::function<void(const std::filesystem::path& run_dir)> on_finished;
   std::string finishing_label;
 };
 

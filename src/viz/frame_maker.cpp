@@ -62,14 +62,23 @@ FrameMaker::FrameMaker(const Scenario& scenario, FrameOptions options)
 FrameMaker::~FrameMaker() = default;
 
 void FrameMaker::fit_camera(const std::vector<RecordedStep>& steps) {
+  std::optional<std::pair<Vec2, Vec2>> box;
+  for (const auto& st : steps)
+    for (const auto& p : st.p) box = box ? std::pair{box->first.cwiseMin(p), box->second.cwiseMax(p)} : std::pair{p, p};
+  fit_camera(box);
+}
+
+void FrameMaker::fit_camera(const std::optional<std::pair<Vec2, Vec2>>& positions) {
   if (opt_.camera) return;
   Vec2 lo = field_->source(), hi = lo;
   auto add = [&](const Vec2& p) {
     lo = lo.cwiseMin(p);
     hi = hi.cwiseMax(p);
   };
-  for (const auto& st : steps)
-    for (const auto& p : st.p) add(p);
+  if (positions) {
+    add(positions->first);
+    add(positions->second);
+  }
   for (const auto& o : s_.obstacles) {
     if (o.kind == ObstacleDef::Kind::kPolygon)
       for (const auto& v : o.vertices) add(v);

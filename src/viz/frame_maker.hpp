@@ -6,6 +6,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "render/frame.hpp"
@@ -46,6 +47,8 @@ class FrameMaker {
   void push(const RecordedStep& step);
   /// Fixes the camera to fit these steps (trajectories) plus obstacles and source.
   void fit_camera(const std::vector<RecordedStep>& steps);
+  /// The same from the bounding box (lo, hi) of every recorded position (a streamed run); none: no positions.
+  void fit_camera(const std::optional<std::pair<Vec2, Vec2>>& positions);
   render::FrameData frame(const RecordedStep& step, const std::string& title = "") const;
   /// Renders the frame (RGBA8); width/height 0 = the options' size.
   render::Image image(const RecordedStep& step, render::Renderer& renderer, const std::string& title = "",

@@ -7,65 +7,116 @@
 
 namespace flockbox::viz {
 
-RecordedRun load_recorded_run(const std::filesystem::path& dir) {
-  namespace fs = std::filesystem;
-  RecordedRun run;
-  run.dir = dir;
+namespace fs = std::filesystem;
+
+struct RecordedStepReader::Files {
+  CsvReader agents, edges;
+  int n;
+  std::vector<std::string> row;
+  bool edge_pending = false;  // `edge_row` holds an edge row not yet assigned to a step
+  std::vector<std::string> edge_row;
+  int c_step, c_t, c_agent, c_x, c_y, c_th, c_v, c_a, c_w, c_fe, c_h, c_e, c_muio, c_mui, c_gx, c_gy, c_mx, c_my;
+  int e_step, e_i, e_j, e_mu, e_d, e_h, e_g, e_act;
+
+  Files(const fs::path& agents_csv, const fs::path& edges_csv, int n_agents)
+      : agents(agents_csv.string()), edges(edges_csv.string()), n(n_agents) {
+    c_step = agents.column("step"), c_t = agents.column("t"), c_agent = agents.column("agent"), c_x = agents.column("x"),
+    c_y = agents.column("y"), c_th = agents.column("theta"), c_v = agents.column("v"), c_a = agents.column("a_cmd"),
+    c_w = agents.column("omega_cmd"), c_fe = agents.column("flock_err"), c_h = agents.column("min_h"),
+    c_e = agents.column("e_io"), c_muio = agents.column("mu_io"), c_mui = agents.column("mu_i"),
+    c_gx = agents.column("graddiff_x"), c_gy = agents.column("graddiff_y"), c_mx = agents.column("mutilde_x"),
+    c_my = agents.column("mutilde_y");
+    e_step = edges.column("step"), e_i = edges.column("i"), e_j = edges.column("j"), e_mu = edges.column("mu_ij"),
+    e_d = edges.column("d_ij"), e_h = edges.column("h_ij"), e_g = edges.column("gamma_ij"), e_act = edges.column("active");
+  }
+
+  bool next_edge() {
+    if (!edge_pending) edge_pending = edges.next(edge_row);
+    return edge_pending;
+  }
+  long edge_step() const { return static_cast<long>(to_double(edge_row[static_cast<size_t>(e_step)])); }
+  [[noreturn]] void edge_not_in_agents() const {
+    throw std::runtime_error(edges.source() + ": step " + std::to_string(edge_step()) + " is not in agents.csv");
+  }
+};
+
+RecordedStepReader::RecordedStepReader(const fs::path& dir) {
   const fs::path scen = dir / "scenario.resolved.json";
   if (!fs::exists(scen)) throw std::runtime_error("'" + dir.string() + "' is not a run folder: no scenario.resolved.json");
   const fs::path agents_csv = dir / "trace" / "agents.csv";
   const fs::path edges_csv = dir / "trace" / "edges.csv";
   if (!fs::exists(agents_csv) || !fs::exists(edges_csv))
     throw std::runtime_error("'" + dir.string() + "' has no complete trace (trace/agents.csv, trace/edges.csv); rerun with traces");
-  run.scenario = load_scenario(read_scenario_json(scen.string()), scen.string());
-  const int n = run.scenario.n;
+  scenario_ = load_scenario(read_scenario_json(scen.string()), scen.string());
+  files_ = std::make_unique<Files>(agents_csv, edges_csv, scenario_.n);
+}
 
-  const CsvTable a = read_csv(agents_csv.string());
-  const int c_step = a.column("step"), c_t = a.column("t"), c_agent = a.column("agent"), c_x = a.column("x"),
-            c_y = a.column("y"), c_th = a.column("theta"), c_v = a.column("v"), c_a = a.column("a_cmd"),
-            c_w = a.column("omega_cmd"), c_fe = a.column("flock_err"), c_h = a.column("min_h"),
-            c_e = a.column("e_io"), c_muio = a.column("mu_io"), c_mui = a.column("mu_i"),
-            c_gx = a.column("graddiff_x"), c_gy = a.column("graddiff_y"), c_mx = a.column("mutilde_x"),
-            c_my = a.column("mutilde_y");
-  if (a.rows.size() % static_cast<size_t>(n) != 0)
-    throw std::runtime_error(agents_csv.string() + ": row count is not a multiple of n = " + std::to_string(n));
-  for (size_t r = 0; r < a.rows.size(); r += static_cast<size_t>(n)) {
-    RecordedStep s;
-    s.step = static_cast<long>(to_double(a.rows[r][c_step]));
-    s.t = to_double(a.rows[r][c_t]);
-    for (int k = 0; k < n; ++k) {
-      const auto& row = a.rows[r + static_cast<size_t>(k)];
-      if (static_cast<int>(to_double(row[c_agent])) != k)
-        throw std::runtime_error(agents_csv.string() + ": agents out of order at step " + std::to_string(s.step));
-      s.p.emplace_back(to_double(row[c_x]), to_double(row[c_y]));
-      s.theta.push_back(to_double(row[c_th]));
-      s.v.push_back(to_double(row[c_v]));
-      s.a_cmd.push_back(to_double(row[c_a]));
-      s.omega_cmd.push_back(to_double(row[c_w]));
-      s.flock_err.push_back(to_double(row[c_fe]));
-      s.min_h.push_back(to_double(row[c_h]));
-      s.e_io.push_back(to_double(row[c_e]));
-      s.mu_io.push_back(to_double(row[c_muio]));
-      s.mu_i.push_back(to_double(row[c_mui]));
-      s.grad_diff.emplace_back(to_double(row[c_gx]), to_double(row[c_gy]));
-      s.mu_tilde.emplace_back(to_double(row[c_mx]), to_double(row[c_my]));
-    }
-    run.steps.push_back(std::move(s));
-  }
+RecordedStepReader::~RecordedStepReader() = default;
 
-  const CsvTable e = read_csv(edges_csv.string());
-  const int e_step = e.column("step"), e_i = e.column("i"), e_j = e.column("j"), e_mu = e.column("mu_ij"),
-            e_d = e.column("d_ij"), e_h = e.column("h_ij"), e_g = e.column("gamma_ij"), e_act = e.column("active");
-  size_t k = 0;
-  for (const auto& row : e.rows) {
-    const long step = static_cast<long>(to_double(row[e_step]));
-    while (k < run.steps.size() && run.steps[k].step < step) ++k;
-    if (k == run.steps.size() || run.steps[k].step != step)
-      throw std::runtime_error(edges_csv.string() + ": step " + std::to_string(step) + " is not in agents.csv");
-    run.steps[k].edges.push_back({static_cast<int>(to_double(row[e_i])), static_cast<int>(to_double(row[e_j])),
-                                  to_double(row[e_mu]), to_double(row[e_d]), to_double(row[e_h]), to_double(row[e_g]),
-                                  row[e_act] == "1"});
+bool RecordedStepReader::next(RecordedStep& s) {
+  Files& f = *files_;
+  const auto& row = f.row;
+  const auto cell = [&](int c) { return to_double(row[static_cast<size_t>(c)]); };
+  if (!f.agents.next(f.row)) {
+    if (f.next_edge()) f.edge_not_in_agents();  // edge rows after the last step
+    return false;
   }
+  s = RecordedStep{};
+  s.step = static_cast<long>(cell(f.c_step));
+  s.t = cell(f.c_t);
+  for (int k = 0; k < f.n; ++k) {
+    if (k > 0 && !f.agents.next(f.row))
+      throw std::runtime_error(f.agents.source() + ": row count is not a multiple of n = " + std::to_string(f.n));
+    if (static_cast<int>(cell(f.c_agent)) != k)
+      throw std::runtime_error(f.agents.source() + ": agents out of order at step " + std::to_string(s.step));
+    s.p.emplace_back(cell(f.c_x), cell(f.c_y));
+    s.theta.push_back(cell(f.c_th));
+    s.v.push_back(cell(f.c_v));
+    s.a_cmd.push_back(cell(f.c_a));
+    s.omega_cmd.push_back(cell(f.c_w));
+    s.flock_err.push_back(cell(f.c_fe));
+    s.min_h.push_back(cell(f.c_h));
+    s.e_io.push_back(cell(f.c_e));
+    s.mu_io.push_back(cell(f.c_muio));
+    s.mu_i.push_back(cell(f.c_mui));
+    s.grad_diff.emplace_back(cell(f.c_gx), cell(f.c_gy));
+    s.mu_tilde.emplace_back(cell(f.c_mx), cell(f.c_my));
+  }
+  // This step's edges; an edge row of an earlier step was of a step that agents.csv does not have.
+  while (f.next_edge()) {
+    const long step = f.edge_step();
+    if (step < s.step) f.edge_not_in_agents();
+    if (step > s.step) break;
+    const auto& e = f.edge_row;
+    const auto ec = [&](int c) { return to_double(e[static_cast<size_t>(c)]); };
+    s.edges.push_back({static_cast<int>(ec(f.e_i)), static_cast<int>(ec(f.e_j)), ec(f.e_mu), ec(f.e_d), ec(f.e_h), ec(f.e_g),
+                       e[static_cast<size_t>(f.e_act)] == "1"});
+    f.edge_pending = false;
+  }
+  return true;
+}
+
+RecordedExtent read_recorded_extent(const fs::path& dir) {
+  CsvReader agents((dir / "trace" / "agents.csv").string());
+  const auto c_step = static_cast<size_t>(agents.column("step")), c_x = static_cast<size_t>(agents.column("x")),
+             c_y = static_cast<size_t>(agents.column("y"));
+  RecordedExtent ext;
+  std::vector<std::string> row;
+  while (agents.next(row)) {
+    const Vec2 p(to_double(row[c_x]), to_double(row[c_y]));
+    ext.box = ext.box ? std::pair{ext.box->first.cwiseMin(p), ext.box->second.cwiseMax(p)} : std::pair{p, p};
+    ext.last_step = static_cast<long>(to_double(row[c_step]));
+  }
+  return ext;
+}
+
+RecordedRun load_recorded_run(const fs::path& dir) {
+  RecordedStepReader reader(dir);
+  RecordedRun run;
+  run.dir = dir;
+  run.scenario = reader.scenario();
+  RecordedStep s;
+  while (reader.next(s)) run.steps.push_back(std::move(s));
   return run;
 }
 

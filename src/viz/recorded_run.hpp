@@ -2,6 +2,9 @@
 // A finished (or live) run as plain arrays, read back from a run folder's trace: the input of
 // `flockbox render`, final.png and the plots.
 #include <filesystem>
+#include <memory>
+#include <optional>
+#include <utility>
 #include <string>
 #include <vector>
 
@@ -33,8 +36,36 @@ struct RecordedRun {
   std::filesystem::path dir;
 };
 
-/// Reads <dir>/scenario.resolved.json and <dir>/trace/*.csv. Throws std::runtime_error naming the
-/// missing or malformed file.
+/// Streams a run folder's recorded steps in order, one at a time: the memory of one step, whatever the
+/// length of the run (the plots and frames of a 10 000-agent run read it this way). Throws
+/// std::runtime_error naming the missing or malformed file.
+class RecordedStepReader {
+ public:
+  /// Reads <dir>/scenario.resolved.json and opens <dir>/trace/agents.csv and edges.csv.
+  explicit RecordedStepReader(const std::filesystem::path& dir);
+  ~RecordedStepReader();
+  RecordedStepReader(const RecordedStepReader&) = delete;
+  RecordedStepReader& operator=(const RecordedStepReader&) = delete;
+  const Scenario& scenario() const { return scenario_; }
+  /// The next recorded step (agents and its directed edges); false after the last.
+  bool next(RecordedStep& step);
+
+ private:
+  struct Files;
+  Scenario scenario_;
+  std::unique_ptr<Files> files_;
+};
+
+/// What a first, cheap pass over trace/agents.csv tells (only x, y and step are parsed): the bounding box
+/// (lo, hi) of every recorded position, for the camera, and the last recorded step (-1 if none).
+struct RecordedExtent {
+  std::optional<std::pair<Vec2, Vec2>> box;
+  long last_step = -1;
+};
+RecordedExtent read_recorded_extent(const std::filesystem::path& dir);
+
+/// Reads <dir>/scenario.resolved.json and <dir>/trace/*.csv whole (small runs and tests; the run's
+/// outputs stream with RecordedStepReader). Throws std::runtime_error naming the missing or malformed file.
 RecordedRun load_recorded_run(const std::filesystem::path& dir);
 
 }  // namespace flockbox::viz
