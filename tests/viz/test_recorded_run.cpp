@@ -67,3 +67,30 @@ TEST(RecordedRun, RefusesIncompleteFolders) {
     EXPECT_NE(std::string(e.what()).find("not a multiple of n = 8"), std::string::npos) << e.what();
   }
 }
+
+TEST(RecordedRun, ExtentIsTheBoundingBoxOfEveryRecordedPosition) {
+  const fbtest::RecordedFixture f = fbtest::recorded_default("recorded_run_extent", 40, 10);
+  const viz::RecordedRun run = viz::load_recorded_run(f.dir);
+  const viz::RecordedExtent ext = viz::read_recorded_extent(f.dir);
+  ASSERT_TRUE(ext.box.has_value());
+  Vec2 lo = run.steps[0].p[0], hi = lo;
+  for (const auto& st : run.steps)
+    for (const auto& p : st.p) {
+      lo = lo.cwiseMin(p);
+      hi = hi.cwiseMax(p);
+    }
+  EXPECT_EQ(ext.box->first, lo);
+  EXPECT_EQ(ext.box->second, hi);
+  EXPECT_EQ(ext.last_step, run.steps.back().step);
+  // An edge row of a step agents.csv does not have is refused while streaming too.
+  { std::ofstream(f.dir / "trace" / "edges.csv", std::ios::app) << "999,9.99,0,1,1,1,1,1,0,0,0,0\n"; }
+  viz::RecordedStepReader reader(f.dir);
+  viz::RecordedStep st;
+  try {
+    while (reader.next(st)) {
+    }
+    FAIL() << "did not throw";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("step 999 is not in agents.csv"), std::string::npos) << e.what();
+  }
+}
