@@ -1,6 +1,7 @@
 // Render + PNG-encode one 1024x1024 frame (heat map, 1000 agents, ~3000 edges, 500-step trails),
 // beside a bare clear + read-back of the same size, and the PNG encoder settings side by side.
-// Targets (issue 12): render <= 10 ms CPU, encode <= 10 ms CPU.
+// Targets (issue 12): render <= 10 ms CPU, encode <= 10 ms CPU. Last, the live frames of the default
+// scenario beside the simulation steps between two frames (what `--frames` adds to a run; target <= 0.3x).
 //
 // CPU time, not wall time (the 2 cores are shared): encode is timed with CLOCK_THREAD_CPUTIME_ID
 // (it runs on the calling thread); render with CLOCK_PROCESS_CPUTIME_ID, because llvmpipe rasterises
@@ -18,6 +19,10 @@
 #include "render/frame.hpp"
 #include "render/png_writer.hpp"
 #include "render/renderer.hpp"
+#include "scenario/scenario_loader.hpp"
+#include "sim/simulation.hpp"
+#include "test_paths.hpp"
+#include "viz/frame_maker.hpp"
 
 using namespace flockbox;
 using namespace flockbox::render;
@@ -133,6 +138,50 @@ int main(int argc, char** argv) {
   std::printf("CPU ms (median of %d calls)   : bare clear+readback %.2f | build_frame_scene %.2f | render %.2f "
               "(target <= 10) | render/bare %.1fx\n",
               reps, bare_ms, build_ms, render_ms, render_ms / bare_ms);
+
+  // The live frames of `flockbox run assets/scenarios/default.json --frames` (800 x 800, one frame every 15
+  // steps): a frame's cost beside the 15 simulation steps it follows, i.e. what --frames adds to a run.
+  {
+    const Scenario sc = load_scenario(
+        read_scenario_json((fbtest::source_dir() / "assets/scenarios/default.json").string()), "default.json");
+    Simulation sim(sc);
+    viz::FrameOptions fo;
+    viz::read_render_options(sc, fo);
+    viz::FrameMaker maker(sc, fo);
+    Renderer live([] {
+      RendererDef d = DefaultRendererDef();
+      d.width = d.height = 800;
+      return d;
+    }());
+    const int every = static_cast<int>(std::max<long>(1, sc.steps / 200));
+    std::vector<double> sim_ms, render_live_ms, encode_live_ms;
+    Image frame;
+    int frames = 0;
+    while (!sim.done() && frames < (quick ? 40 : 120)) {
+      const double t0 = now_ms(kThread);
+      for (int k = 0; k < every && !sim.done(); ++k) {
+        sim.step();
+        if (k + 1 < every) maker.push(viz::step_of(sim.data()));
+      }
+      const double t1 = now_ms(kThread);
+      const viz::RecordedStep st = viz::step_of(sim.data());
+      maker.push(st);
+      const double p0 = now_ms(kProc);
+      frame = maker.image(st, live);
+      const double p1 = now_ms(kProc);
+      const double e0 = now_ms(kThread);
+      const auto png = encode_png(frame, maker.metadata(st));
+      const double e1 = now_ms(kThread);
+      if (++frames <= 3) continue;  // warm-up (JIT, atlas, heat map)
+      sim_ms.push_back(t1 - t0);
+      render_live_ms.push_back(p1 - p0);
+      encode_live_ms.push_back(e1 - e0);
+    }
+    const double sm = median(sim_ms), rm = median(render_live_ms), em = median(encode_live_ms);
+    std::printf("\ndefault.json live frames (800x800, %zu timed, one per %d steps), CPU ms median: %d steps %.2f | "
+                "render %.2f | encode %.2f | (render + encode) / steps %.1fx (target <= 0.3x)\n",
+                sim_ms.size(), every, every, sm, rm, em, (rm + em) / sm);
+  }
 
   // Encoder settings, all on the same rendered image, side by side. Lossless: each decodes to `img`.
   struct Row {
