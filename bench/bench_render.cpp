@@ -198,7 +198,7 @@ int main(int argc, char** argv) {
       {{E::kLibpng, 1, F::kUp, S::kDefault, true}, ""},
       {{E::kLibpng, 1, F::kUp, S::kRle, true}, ""},
       {{E::kLibdeflate, 1, F::kNone, S::kDefault, true}, ""},
-      {{E::kLibdeflate, 1, F::kSub, S::kDefault, true}, ""},
+      {{E::kLibdeflate, 1, F::kUp, S::kDefault, true}, ""},
       {{E::kLibdeflate, 1, F::kPaeth, S::kDefault, true}, ""},
       {{E::kLibdeflate, 2, F::kUp, S::kDefault, true}, ""},
       {{E::kLibdeflate, 4, F::kUp, S::kDefault, true}, ""},

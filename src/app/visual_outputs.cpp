@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "render/async_png_writer.hpp"
 #include "render/renderer.hpp"
 #include "sim/simulation.hpp"
 #include "viz/frame_maker.hpp"
@@ -97,6 +98,10 @@ void render_run_folder(const std::filesystem::path& run_dir, const RenderFolderO
   // K-step window (every row when K is below the recording interval) and at the last row.
   const long every = o.frame_every > 0 ? o.frame_every : default_frame_every(extent.last_step + 1);
   long index = 0;
+  render::AsyncPngWriter writer;  // deflates a frame while the next one renders
+  const auto write = [&](const viz::RecordedStep& st, const std::filesystem::path& path) {
+    writer.submit(path.string(), maker.image(st, renderer), maker.metadata(st));
+  };
   viz::RecordedStep cur, next;
   bool have = reader.next(cur), first = true;
   long prev_step = 0;
@@ -105,9 +110,9 @@ void render_run_folder(const std::filesystem::path& run_dir, const RenderFolderO
     maker.push(cur);
     if (o.plots) series.add(cur);
     const bool window = first || cur.step / every != prev_step / every;
-    if (o.frames && (window || !more)) maker.write(cur, run_dir / "frames" / frame_name(index++), renderer);
+    if (o.frames && (window || !more)) write(cur, run_dir / "frames" / frame_name(index++));
     if (!more) {
-      maker.write(cur, run_dir / "final.png", renderer);
+      write(cur, run_dir / "final.png");
       break;
     }
     prev_step = cur.step;
@@ -115,6 +120,7 @@ void render_run_folder(const std::filesystem::path& run_dir, const RenderFolderO
     std::swap(cur, next);
   }
   if (o.plots) viz::write_run_plots(series, run_dir / "plots", renderer, 800, 600);
+  writer.finish();
 }
 
 void attach_visual_outputs(RunOptions& opt, const VisualOptions& vis) {
@@ -125,6 +131,7 @@ void attach_visual_outputs(RunOptions& opt, const VisualOptions& vis) {
     long index = 0;
     int every = 1;
     std::filesystem::path dir;  // the folder being written (run_scenario's staging folder)
+    std::unique_ptr<render::AsyncPngWriter> writer;  // last: joined first, before the renderer goes
   };
   auto live = std::make_shared<Live>();
   const bool trace = opt.write_trace;
@@ -140,12 +147,17 @@ void attach_visual_outputs(RunOptions& opt, const VisualOptions& vis) {
         fo.height = vis.size.second;
         live->maker = std::make_unique<viz::FrameMaker>(sim.scenario(), fo);
         live->every = vis.frame_every > 0 ? vis.frame_every : default_frame_every(sim.scenario().steps);
+        live->writer = std::make_unique<render::AsyncPngWriter>();
         std::filesystem::create_directories(out / "frames");
       }
       const viz::RecordedStep step = viz::step_of(sim.data());
       live->maker->push(step);
+      // Rendered here (the GL context is this thread's), deflated and written on the writer's thread
+      // while the next steps run; every frame is on disk before the run goes on to its final outputs.
       if (sim.data().step % live->every == 0 || last)
-        live->maker->write(step, out / "frames" / frame_name(live->index++), *live->renderer);
+        live->writer->submit((out / "frames" / frame_name(live->index++)).string(), live->maker->image(step, *live->renderer),
+                             live->maker->metadata(step));
+      if (last) live->writer->finish();
     };
   }
   opt.finishing_label = std::string(vis.plots && trace ? "final.png and plots/" : "") +

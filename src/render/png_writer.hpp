@@ -26,7 +26,7 @@ enum class PngStrategy { kDefault, kRle };
 struct PngDef {
   PngEncoder encoder = PngEncoder::kLibdeflate;
   int compression_level = 1;                   ///< libdeflate 0..12, zlib 0..9
-  PngFilter filter = PngFilter::kUp;
+  PngFilter filter = PngFilter::kSub;          ///< fastest and smaller than Up on frames (bench_render)
   PngStrategy strategy = PngStrategy::kDefault;
   /// An image whose alphas are all 255 is written as RGB (read_png gives it alpha 255 again).
   bool drop_opaque_alpha = true;
