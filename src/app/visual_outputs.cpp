@@ -15,6 +15,7 @@
 
 #include "render/async_png_writer.hpp"
 #include "render/renderer.hpp"
+#include "sim/interrupt.hpp"
 #include "sim/simulation.hpp"
 #include "viz/frame_maker.hpp"
 #include "viz/recorded_run.hpp"
@@ -157,7 +158,8 @@ void attach_visual_outputs(RunOptions& opt, const VisualOptions& vis) {
       if (sim.data().step % live->every == 0 || last)
         live->writer->submit((out / "frames" / frame_name(live->index++)).string(), live->maker->image(step, *live->renderer),
                              live->maker->metadata(step));
-      if (last) live->writer->finish();
+      // Interrupted: the run stops before the next step and removes its folder, so no write may be in flight.
+      if (last || interrupt_signal() != 0) live->writer->finish();
     };
   }
   opt.finishing_label = std::string(vis.plots && trace ? "final.png and plots/" : "") +
