@@ -285,7 +285,7 @@ void write_png(const std::string& path, const Image& img, const PngMetadata& met
   const int e1 = errno;
   // No fsync: the rename alone keeps a killed run from leaving a half PNG under the final name, and a
   // run's frames live in its staging folder until the whole folder is swapped in (io/staged_folder.hpp).
-  // An fsync per frame cost more than the frame itself on a loaded disk.
+  // An fsync per frame only made every frame wait for the disk.
   const bool flushed = std::fflush(f) == 0;
   const int e2 = errno;
   const bool closed = std::fclose(f) == 0;
