@@ -30,12 +30,16 @@
 //                    fixed in any field, so the flock transported by f neither blocks the leader nor stretches its
 //                    edges. Spacing: a pair wants μ = d*, so a dense flock relaxes to a lattice instead of pushing
 //                    into the lower band (the paper's law has no equilibrium there, Lemma lemma:equil).
+//                    The pull (μ > d*) acts on initial edges and on parents: a second message relays the hop
+//                    count to the leader (h_L = 0, h_i = 1 + min over neighbours' previous broadcasts), and a
+//                    neighbour with a smaller count than agent i's pulls it, so the flock gathers toward the
+//                    leader along the hop tree; pulls are one-way, so they never press a crowd together.
 //                    The source ∇J = 0, the leader's goal, counts as the leader's final place: a follower with
 //                    ‖∇J_i‖ < d* adds k_s w_L (d* − ‖∇J_i‖) ∇J_i/‖∇J_i‖ (to the mean), so it never sits on the spot
 //                    the leader has to reach.
 //   leader_newton    the leader seeks along the Newton offset Δ = −(∇²J_L)⁻¹ ∇J_L (its own measurements: exactly
-//                    the vector to the source in a quadratic field) instead of ∇J_L: v = k_N ⟨o, Δ⟩ (|v| ≤
-//                    flow_speed), ω = k_Nω ⟨o⊥ccw, Δ⟩ / max(‖Δ‖, newton_radius). eq:SS's speed k_v ⟨o, ∇J⟩ vanishes
+//                    the vector to the source in a quadratic field) instead of ∇J_L: v = min(k_N ‖Δ‖, flow_speed)
+//                    ⟨o, Δ⟩/‖Δ‖, ω = k_Nω ⟨o⊥ccw, Δ⟩ / max(‖Δ‖, newton_radius). eq:SS's speed k_v ⟨o, ∇J⟩ vanishes
 //                    with the gradient, so on an anisotropic field it crawls along the weak axis; the Newton
 //                    offset converges at the rate k_N along every axis.
 //   obstacle_detour  any agent within detour_range (m, surface to surface) of a sensed obstacle whose planned
@@ -43,7 +47,9 @@
 //                    (⟨U, n⟩ < 0, n the outward normal at the closest point) shrinks that inward part by the
 //                    share w = smoothstep((detour_range − d)/detour_range) and turns the rest along the tangent on
 //                    the side U already leans to (right when head-on), keeping |U|: the agent slides around the
-//                    obstacle at its speed instead of stopping at the filter's obstacle rows.
+//                    obstacle at its speed instead of stopping at the filter's obstacle rows. The side chosen for
+//                    an obstacle is kept while the agent is passing it (a nearly head-on U would otherwise flip
+//                    sides from step to step and make the turn chatter).
 #include <span>
 #include <vector>
 
@@ -102,6 +108,8 @@ struct LivenessAgentState {
   double moving = 0.0;   ///< s moving since the last detection
   bool pending = false;  ///< detected, not yet resolved
   bool seen = false;     ///< the first call recorded `initial`
+  int detour_id = -1;    ///< obstacle_detour: the obstacle being passed (−1: none)
+  double detour_side = 0.0;  ///< +1: passing it on the right of its normal (n turned clockwise), −1: on the left
   std::vector<int> initial;  ///< sorted ids of the neighbours at the first call (the initial edges)
 };
 
@@ -123,6 +131,9 @@ void validate(const LivenessOptions& o);
 struct FlowMessages {
   std::span<const Vec2> previous;  ///< (n) every agent's broadcast of the previous step (read by id)
   Vec2 broadcast = Vec2::Zero();   ///< out: this agent's broadcast for the next step
+  std::span<const int> hops_previous;  ///< (n) hop counts to the leader broadcast the previous step (empty: none)
+  int hops = kNoHops;                  ///< out: 0 for the leader, 1 + the least received, kNoHops if none
+  static constexpr int kNoHops = 1 << 20;
 };
 
 /// Extends one agent's nominal command (local data only: its view, its own memory and the flow messages).
@@ -140,7 +151,10 @@ class LivenessExtension {
   NominalCommand apply(int agent, const LocalView& view, const NominalCommand& base,
                        std::span<const SensedObstacle> obstacles = {}, const Vec2& position = Vec2::Zero());
   /// Ends a step: this step's flow broadcasts become what the next step receives.
-  void end_step() { flow_prev_.swap(flow_next_); }
+  void end_step() {
+    flow_prev_.swap(flow_next_);
+    hops_prev_.swap(hops_next_);
+  }
   const LivenessCounters& counters() const { return counters_; }
   const LivenessOptions& options() const { return opt_; }
 
@@ -149,6 +163,7 @@ class LivenessExtension {
   LivenessBand band_;
   std::vector<LivenessAgentState> states_;
   std::vector<Vec2> flow_prev_, flow_next_;  // (n) flow broadcasts, previous step / this step
+  std::vector<int> hops_prev_, hops_next_;   // (n) hop-count broadcasts, previous step / this step
   LivenessCounters counters_;
 };
 
