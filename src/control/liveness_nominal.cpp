@@ -68,7 +68,8 @@ Vec2 band_restoring_rate(const LocalView& view, const LivenessOptions& opt, cons
       const double pri = nb.is_leader ? opt.leader_priority : 1.0;
       rate += opt.restore_gain * smoothstep01((mu - up_on) / width) * pri * x;
     }
-    if (mu > 0.0) rate -= opt.restore_gain * smoothstep01((lo_on - mu) / width_lo) * W * (x / mu);
+    // With flock_spacing the followers make way for the leader, so the leader is not pushed off its course.
+    if (mu > 0.0 && (follower || !opt.flock_spacing)) rate -= opt.restore_gain * smoothstep01((lo_on - mu) / width_lo) * W * (x / mu);
   }
   return rate;
 }
@@ -86,13 +87,14 @@ Vec2 received_flow(const LocalView& view, const LivenessOptions& opt, std::span<
 }
 
 Vec2 spacing_rate(const LocalView& view, const LivenessOptions& opt, const LivenessBand& band,
-                  const LivenessAgentState& state) {
+                  const LivenessAgentState& state, const FlowMessages& flow) {
   Vec2 spacing = Vec2::Zero();
   for (const NeighborMessage& nb : view.neighbors) {
     const double w = nb.is_leader ? opt.leader_weight : 1.0;
     const Vec2 x = nb.grad - view.self.grad;
     const double mu = x.norm();
-    if (mu > 0.0 && (mu < band.d_star || pulls(opt, state, nb.id))) spacing += w * (mu - band.d_star) * (x / mu);
+    const bool parent = !flow.hops_previous.empty() && flow.hops_previous[static_cast<std::size_t>(nb.id)] < flow.hops;
+    if (mu > 0.0 && (mu < band.d_star || parent || pulls(opt, state, nb.id))) spacing += w * (mu - band.d_star) * (x / mu);
   }
   // The source (∇J = 0) is the leader's goal: a follower keeps d* from it as from the leader there.
   const double g = view.self.grad.norm();
@@ -109,8 +111,10 @@ bool planar_velocity(const OwnMeasurement& s, const Vec2& rate, Vec2& q) {
 }
 
 // obstacle_detour: the planned planar velocity U with its inward parts turned along the obstacles' tangents.
-Vec2 detoured(const Vec2& U, std::span<const SensedObstacle> obstacles, const Vec2& p, double range) {
+Vec2 detoured(const Vec2& U, std::span<const SensedObstacle> obstacles, const Vec2& p, double range,
+              LivenessAgentState& state) {
   Vec2 out = U;
+  bool passing = false;
   for (const SensedObstacle& ob : obstacles) {
     if (!(ob.distance < range)) continue;
     const Vec2 away = p - ob.closest_point;
@@ -120,11 +124,19 @@ Vec2 detoured(const Vec2& U, std::span<const SensedObstacle> obstacles, const Ve
     const double in = out.dot(n);
     if (!(in < 0.0)) continue;
     const Vec2 right(n.y(), -n.x());  // n turned clockwise
-    const Vec2 t = out.dot(right) >= 0.0 ? right : Vec2(-right);
+    double side = out.dot(right) >= 0.0 ? 1.0 : -1.0;
+    if (ob.id == state.detour_id) side = state.detour_side;  // keep the side while passing it
+    if (!passing) {
+      passing = true;
+      state.detour_id = ob.id;
+      state.detour_side = side;
+    }
+    const Vec2 t = side * right;
     const double w = smoothstep01((range - ob.distance) / range);
     const double in_new = (1.0 - w) * in;  // the inward part shrinks by w; the speed is kept
     out = in_new * n + std::sqrt(std::max(0.0, out.squaredNorm() - in_new * in_new)) * t;
   }
+  if (!passing) state.detour_id = -1;
   return out;
 }
 
@@ -166,8 +178,17 @@ NominalCommand liveness_nominal(const LocalView& view, const NominalCommand& bas
   Vec2 q;  // Δ∇J_i = ∇²J_i Δp_i
   if (opt.leader_newton && s.is_leader && planar_velocity(s, Vec2(-s.grad), q)) {  // q = Δ = −(∇²J)⁻¹∇J
     const Vec2 o = heading(s.theta);
-    c.v = std::clamp(opt.newton_gain * o.dot(q), -band.flow_speed, band.flow_speed);
+    // Speed min(k_N ‖Δ‖, flow_speed) times the heading's alignment with Δ: a leader facing away slows and turns.
+    const double dist = q.norm();
+    c.v = dist > 0.0 ? std::min(opt.newton_gain * dist, band.flow_speed) * o.dot(q) / dist : 0.0;
     c.omega = opt.newton_turn_gain * perp_ccw(o).dot(q) / std::max(q.norm(), opt.newton_radius);
+  }
+  if (s.is_leader) {
+    flow.hops = 0;
+  } else if (!flow.hops_previous.empty()) {
+    for (const NeighborMessage& nb : view.neighbors)
+      flow.hops = std::min(flow.hops, flow.hops_previous[static_cast<std::size_t>(nb.id)] + 1);
+    flow.hops = std::min(flow.hops, FlowMessages::kNoHops);
   }
   if (opt.flock_spacing && s.is_leader) {
     const double v = std::clamp(c.v, -band.flow_speed, band.flow_speed);
@@ -175,7 +196,7 @@ NominalCommand liveness_nominal(const LocalView& view, const NominalCommand& bas
   }
   if (opt.flock_spacing && !s.is_leader && !view.neighbors.empty()) {
     flow.broadcast = received_flow(view, opt, flow.previous);
-    if (planar_velocity(s, flow.broadcast + spacing_rate(view, opt, band, state), q)) {
+    if (planar_velocity(s, flow.broadcast + spacing_rate(view, opt, band, state, flow), q)) {
       c.v = heading(s.theta).dot(q);
       c.omega = -heading_perp_cw(s.theta).dot(q) / opt.lookahead;
       ++counters.spacing_steps;
@@ -200,7 +221,7 @@ NominalCommand liveness_nominal(const LocalView& view, const NominalCommand& bas
     // The command as the planar velocity of the look-ahead point, U = v o − ω ℓ o⊥ (inverse of the mapping).
     const Vec2 o = heading(s.theta), op = heading_perp_cw(s.theta);
     const Vec2 U = c.v * o - c.omega * opt.lookahead * op;
-    const Vec2 D = detoured(U, obstacles, position, opt.detour_range);
+    const Vec2 D = detoured(U, obstacles, position, opt.detour_range, state);
     if (D != U) {
       c.v = o.dot(D);
       c.omega = -op.dot(D) / opt.lookahead;
@@ -241,14 +262,17 @@ LivenessExtension::LivenessExtension(const LivenessOptions& options, const Liven
   states_.resize(static_cast<std::size_t>(n));
   flow_prev_.assign(static_cast<std::size_t>(n), Vec2::Zero());
   flow_next_.assign(static_cast<std::size_t>(n), Vec2::Zero());
+  hops_prev_.assign(static_cast<std::size_t>(n), FlowMessages::kNoHops);
+  hops_next_.assign(static_cast<std::size_t>(n), FlowMessages::kNoHops);
 }
 
 NominalCommand LivenessExtension::apply(int agent, const LocalView& view, const NominalCommand& base,
                                        std::span<const SensedObstacle> obstacles, const Vec2& position) {
   const std::size_t i = static_cast<std::size_t>(agent);
-  FlowMessages flow{flow_prev_, Vec2::Zero()};
+  FlowMessages flow{flow_prev_, Vec2::Zero(), hops_prev_};
   const NominalCommand c = liveness_nominal(view, base, opt_, band_, states_.at(i), counters_, flow, obstacles, position);
   flow_next_.at(i) = flow.broadcast;
+  hops_next_.at(i) = flow.hops;
   return c;
 }
 

@@ -62,14 +62,23 @@ FrameMaker::FrameMaker(const Scenario& scenario, FrameOptions options)
 FrameMaker::~FrameMaker() = default;
 
 void FrameMaker::fit_camera(const std::vector<RecordedStep>& steps) {
+  std::optional<std::pair<Vec2, Vec2>> box;
+  for (const auto& st : steps)
+    for (const auto& p : st.p) box = box ? std::pair{box->first.cwiseMin(p), box->second.cwiseMax(p)} : std::pair{p, p};
+  fit_camera(box);
+}
+
+void FrameMaker::fit_camera(const std::optional<std::pair<Vec2, Vec2>>& positions) {
   if (opt_.camera) return;
   Vec2 lo = field_->source(), hi = lo;
   auto add = [&](const Vec2& p) {
     lo = lo.cwiseMin(p);
     hi = hi.cwiseMax(p);
   };
-  for (const auto& st : steps)
-    for (const auto& p : st.p) add(p);
+  if (positions) {
+    add(positions->first);
+    add(positions->second);
+  }
   for (const auto& o : s_.obstacles) {
     if (o.kind == ObstacleDef::Kind::kPolygon)
       for (const auto& v : o.vertices) add(v);
@@ -123,11 +132,23 @@ render::FrameData FrameMaker::frame(const RecordedStep& step, const std::string&
   f.roles[static_cast<size_t>(s_.leader)] = render::AgentRole::Leader;
   f.initial_positions = initial_;
   f.trails = trails_;
+  // Either direction's QP may bind: an undirected edge (i < j) is active if i's or j's view of it is.
+  // The reverse views (i > j) are sorted by (j, i) once, so each lookup is a binary search (E log E).
+  struct Reverse {
+    int lo, hi;
+    bool active;
+  };
+  std::vector<Reverse> reverse;
+  for (const auto& e : step.edges)
+    if (e.i > e.j) reverse.push_back({e.j, e.i, e.active});
+  const auto before = [](const Reverse& a, const Reverse& b) { return a.lo != b.lo ? a.lo < b.lo : a.hi < b.hi; };
+  std::sort(reverse.begin(), reverse.end(), before);
+  f.edges.reserve(step.edges.size() - reverse.size());
   for (const auto& e : step.edges) {
     if (e.i > e.j) continue;
     bool active = e.active;
-    for (const auto& o : step.edges)  // either direction's QP may bind
-      if (o.i == e.j && o.j == e.i) active = active || o.active;
+    const auto [lo, hi] = std::equal_range(reverse.begin(), reverse.end(), Reverse{e.i, e.j, false}, before);
+    for (auto it = lo; it != hi; ++it) active = active || it->active;
     f.edges.push_back({e.i, e.j, active});
   }
   if (opt_.gradient_arrows) {
