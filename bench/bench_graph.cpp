@@ -1,6 +1,7 @@
-// Gradient-space proximity graph build time: CGAL builder (default box-intersection method, and the
-// Delaunay method) vs O(n²) brute force, uniform
-// points in the unit square with r chosen for mean degree ≈ 6 (n π r² = 6, boundary lowers it a bit).
+// Gradient-space proximity graph build time: the uniform grid (default), the CGAL builders (box
+// intersection, the reference, and Delaunay) and O(n²) brute force, uniform points in the unit square
+// with r chosen for mean degree ≈ 6 (n π r² = 6, boundary lowers it a bit). n = 1e3 … 1e5; the
+// summary prints the log-log slope of CPU time from 1e3 to 1e5 (target ≤ 1.05 for the grid).
 #include <benchmark/benchmark.h>
 
 #include <cmath>
@@ -39,6 +40,7 @@ void run_builder(benchmark::State& state, ProximityMethod method) {
   state.counters["mean_degree"] = 2.0 * static_cast<double>(edges.size()) / n;
 }
 
+void BM_Grid(benchmark::State& state) { run_builder(state, ProximityMethod::UniformGrid); }
 void BM_CgalBuilder(benchmark::State& state) { run_builder(state, ProximityMethod::BoxIntersection); }
 void BM_CgalDelaunay(benchmark::State& state) { run_builder(state, ProximityMethod::Delaunay); }
 
@@ -54,8 +56,9 @@ void BM_BruteForce(benchmark::State& state) {
   state.counters["mean_degree"] = 2.0 * static_cast<double>(edges.size()) / n;
 }
 
-BENCHMARK(BM_CgalBuilder)->Arg(100)->Arg(1000)->Arg(10000)->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_CgalDelaunay)->Arg(100)->Arg(1000)->Arg(10000)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_Grid)->Arg(100)->Arg(1000)->Arg(10000)->Arg(100000)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_CgalBuilder)->Arg(100)->Arg(1000)->Arg(10000)->Arg(100000)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_CgalDelaunay)->Arg(100)->Arg(1000)->Arg(10000)->Arg(100000)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_BruteForce)->Arg(100)->Arg(1000)->Arg(10000)->Unit(benchmark::kMicrosecond);
 
 // Console output plus a record of real time per run (µs), for the summary below.
@@ -83,26 +86,33 @@ int main(int argc, char** argv) {
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
   RecordingReporter reporter;
   benchmark::RunSpecifiedBenchmarks(&reporter);
-  std::printf("\nreal time per build (default builder = CGAL box intersection)\n");
-  std::printf("%8s %14s %14s %14s %12s\n", "n", "cgal box [us]", "delaunay [us]", "brute [us]", "brute/box");
+  std::printf("\nCPU time per build (default builder = uniform grid; CGAL box intersection = reference)\n");
+  std::printf("%8s %12s %14s %14s %14s %10s\n", "n", "grid [us]", "cgal box [us]", "delaunay [us]", "brute [us]",
+              "box/grid");
   auto get = [&](const char* prefix, int n) {
     std::string name(prefix);
     name += '/';
     name += std::to_string(n);
-    const auto it = reporter.times_us.find(name);
-    return it == reporter.times_us.end() ? -1.0 : it->second;
+    const auto it = reporter.cpu_us.find(name);
+    return it == reporter.cpu_us.end() ? -1.0 : it->second;
   };
-  for (int n : {100, 1000, 10000}) {
-    const double c = get("BM_CgalBuilder", n), d = get("BM_CgalDelaunay", n), b = get("BM_BruteForce", n);
-    if (c <= 0.0 || b <= 0.0) continue;
-    std::printf("%8d %14.1f %14.1f %14.1f %12.2f\n", n, c, d, b, b / c);
+  for (int n : {100, 1000, 10000, 100000}) {
+    const double g = get("BM_Grid", n), c = get("BM_CgalBuilder", n), d = get("BM_CgalDelaunay", n),
+                 b = get("BM_BruteForce", n);
+    if (g <= 0.0 || c <= 0.0) continue;
+    std::printf("%8d %12.1f %14.1f %14.1f %14.1f %10.2f\n", n, g, c, d, b, c / g);
   }
-  const auto big = reporter.times_us.find("BM_CgalBuilder/10000");
-  if (big != reporter.times_us.end()) {
-    const double cpu = reporter.cpu_us["BM_CgalBuilder/10000"];
-    std::printf("n=10000 CGAL build: real %.3f ms (%s the 10 ms budget), CPU %.3f ms (%s)\n", big->second * 1e-3,
-                big->second < 1e4 ? "within" : "OVER", cpu * 1e-3, cpu < 1e4 ? "within" : "OVER");
-  }
+  auto slope = [&](const char* prefix) {
+    const double a = get(prefix, 1000), b = get(prefix, 100000);
+    return a > 0 && b > 0 ? std::log(b / a) / std::log(100.0) : -1.0;
+  };
+  const double sg = slope("BM_Grid"), sc = slope("BM_CgalBuilder"), sd = slope("BM_CgalDelaunay");
+  std::printf("slope of CPU time, n = 1e3 -> 1e5: grid %.3f, cgal box %.3f, delaunay %.3f (target <= 1.05)\n", sg, sc, sd);
+  const double g4 = get("BM_Grid", 10000), c4 = get("BM_CgalBuilder", 10000);
+  if (g4 > 0 && c4 > 0 && sg > 0)
+    std::printf("README-ROW | `bench_graph`: proximity graph, n = 10 000, mean degree 6, CPU | grid %.2f ms (CGAL box %.2f "
+                "ms, reference); slope 1e3 -> 1e5: grid %.2f, CGAL %.2f | < 10 ms; slope <= 1.05 | %s |\n",
+                g4 * 1e-3, c4 * 1e-3, sg, sc, g4 < 1e4 && sg <= 1.05 ? "met" : "missed");
   benchmark::Shutdown();
   return 0;
 }

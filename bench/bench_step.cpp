@@ -1,22 +1,29 @@
-// One run, every figure of docs/benchmarks.md: for n = 100, 1000, 10000 agents (bench_scene: velocity
-// mode, dynamic graph with mean degree ≈ 6) the cost of one Simulation::step() with
-//   (a) filter "off"  (sense → graph → nominal laws with the implicit fixed point → actuate → Box2D → record),
-//   (b) filter "paper" (per-agent CBF-QP), (c) filter "flockbox",
-//   (d) a bare Box2D step of the same bodies (BareBox2dScene: velocities re-set, b2World::Step, nothing else),
-//   (e) the gradient-space graph build alone (ProximityGraphBuilder, CGAL box intersection),
-// and the ratios full/bare and (filter − off)/bare.
+// The cost of one Simulation::step() (docs/benchmarks.md), every figure measured in this one process:
+// for each n (bench_scene: velocity mode, dynamic graph with mean degree ≈ 6, dt = 0.01 s)
+//   (a) the full step with filter "off", "paper" and "flockbox", and each of its stages
+//       (Simulation::set_stage_timing: sense, graph, nominal, filter = safety update + bookkeeping, ...),
+//   (b) a bare Box2D step of the same bodies (BareBox2dScene: velocities re-set, b2World::Step, nothing else),
+//   (c) the gradient-space graph build alone (ProximityGraphBuilder on each step's measured ∇J), for the
+//       CGAL box-intersection reference and the uniform grid,
+// and the ratios to (b). Optionally (--threads T) the flockbox step again on T threads, in wall time.
 //
-// A small std::chrono harness rather than Google Benchmark: the machine is shared (2 cores, other
-// builds running), so each figure is the MINIMUM over several batches of ≈ 0.25 s (the least
-// disturbed batch), which is steadier than a mean. Usage: bench_step [--quick] [--n 1000] ...
-// Profiling: bench_step --profile off|paper|flockbox N (steps that scene for 5 s).
+// Method: CPU time of this thread (CLOCK_THREAD_CPUTIME_ID: the machine is shared, so wall time is not
+// trustworthy), every call timed, over a steady-state window of W steps after a warm-up of U steps (the
+// first steps of a scene are cheaper: the filters are not yet active). Means over the window are what
+// throughput is; medians and p90 are printed beside them.
+//
+// Usage: bench_step [--n N]... [--warmup U] [--window W] [--threads T] [--profile off|paper|flockbox N]
+// Lines starting "README-ROW " are the README's performance rows (scripts/bench_table.sh).
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
-#include <functional>
+#include <ctime>
+#include <fstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "field/signal_field.hpp"
@@ -30,31 +37,38 @@
 namespace {
 
 using namespace flockbox;
-using Clock = std::chrono::steady_clock;
 
-double seconds(Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double>(b - a).count(); }
+double clock_s(clockid_t id) {
+  timespec ts{};
+  clock_gettime(id, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+double cpu_now() { return clock_s(CLOCK_THREAD_CPUTIME_ID); }
+double wall_now() { return clock_s(CLOCK_MONOTONIC); }
 
-struct Timing {
-  double sec_per_step = 0.0;  // minimum over batches
-  long steps = 0;             // steps timed in total
+struct Stats {
+  double mean = 0, median = 0, p90 = 0;
+  long samples = 0;
 };
 
-// Minimum over `batches` batches of the mean time of `fn()`; batch size chosen from a probe.
-Timing time_it(const std::function<void()>& fn, double batch_seconds, int batches) {
-  for (int i = 0; i < 2; ++i) fn();  // warm-up
-  auto t0 = Clock::now();
-  fn();
-  const double probe = std::max(seconds(t0, Clock::now()), 1e-7);
-  const long per_batch = std::max(1L, static_cast<long>(batch_seconds / probe));
-  Timing t;
-  t.sec_per_step = 1e300;
-  for (int b = 0; b < batches; ++b) {
-    t0 = Clock::now();
-    for (long k = 0; k < per_batch; ++k) fn();
-    t.sec_per_step = std::min(t.sec_per_step, seconds(t0, Clock::now()) / static_cast<double>(per_batch));
-    t.steps += per_batch;
-  }
-  return t;
+Stats stats_of(std::vector<double> v) {
+  Stats s;
+  if (v.empty()) return s;
+  double sum = 0;
+  for (double x : v) sum += x;
+  std::sort(v.begin(), v.end());
+  s.mean = sum / static_cast<double>(v.size());
+  s.median = v[v.size() / 2];
+  s.p90 = v[std::min(v.size() - 1, static_cast<std::size_t>(0.9 * static_cast<double>(v.size())))];
+  s.samples = static_cast<long>(v.size());
+  return s;
+}
+
+std::string load_average() {
+  std::ifstream f("/proc/loadavg");
+  std::string a, b, c;
+  f >> a >> b >> c;
+  return a + " " + b + " " + c;
 }
 
 Scenario load(int n, const char* filter) {
@@ -63,140 +77,265 @@ Scenario load(int n, const char* filter) {
   return load_scenario(doc, doc["name"].get<std::string>());
 }
 
-struct Row {
-  int n = 0;
-  double off = 0, paper = 0, flockbox = 0, bare = 0, graph = 0;  // s per step
-  double paper_filter = 0, flockbox_filter = 0;  // s per step inside the filter calls
-  double load_s = 0;
+struct ModeResult {
+  const char* filter = "";
+  Stats step;                       // full step, s
+  Simulation::StageTimes stages;    // summed over the window
+  Stats graph_cgal, graph_grid;     // builder alone on this window's ∇J, s
   double mean_degree = 0;
 };
 
-Row measure(int n, double batch_seconds, int batches) {
-  Row row;
-  row.n = n;
-  auto t0 = Clock::now();
-  const Scenario s_off = load(n, "off");
-  const Scenario s_paper = load(n, "paper");
-  const Scenario s_fb = load(n, "flockbox");
-  row.load_s = seconds(t0, Clock::now()) / 3.0;
+struct Window {
+  int warmup = 0, window = 0;
+};
 
-  // Also the filter's own share: Simulation samples every agent's filter call (stats().qp_time_us,
-  // µs); mean × n is the filter time per step (includes two steady_clock reads per agent).
-  auto sim_time = [&](const Scenario& s, double* filter_s) {
-    Simulation sim(s);
-    const double t = time_it([&] { sim.step(); }, batch_seconds, batches).sec_per_step;
-    if (filter_s) {
-      const auto& q = sim.stats().qp_time_us;
-      double sum = 0;
-      for (float x : q) sum += x;
-      *filter_s = q.empty() ? 0.0 : 1e-6 * sum / static_cast<double>(q.size()) * n;
-    }
-    return t;
-  };
-  row.off = sim_time(s_off, nullptr);
-  row.paper = sim_time(s_paper, &row.paper_filter);
-  row.flockbox = sim_time(s_fb, &row.flockbox_filter);
+ModeResult measure_mode(const Scenario& s, const char* filter, const Window& w) {
+  ModeResult r;
+  r.filter = filter;
+  Simulation sim(s);
+  for (int k = 0; k < w.warmup; ++k) sim.step();
+  sim.reset_stage_times();
+  sim.set_stage_timing(true);
+  ProximityGraphBuilder cgal(ProximityMethod::BoxIntersection), grid(ProximityMethod::UniformGrid);
+  std::vector<Vec2> g(static_cast<std::size_t>(s.n));
+  std::vector<Edge> edges;
+  std::vector<double> t_step, t_cgal, t_grid;
+  double degree_sum = 0;
+  for (int k = 0; k < w.window; ++k) {
+    const double t0 = cpu_now();
+    sim.step();
+    t_step.push_back(cpu_now() - t0);
+    for (int i = 0; i < s.n; ++i) g[i] = sim.data().agents[i].grad;
+    double a = cpu_now();
+    cgal.build(g, s.r, edges);
+    t_cgal.push_back(cpu_now() - a);
+    a = cpu_now();
+    grid.build(g, s.r, edges);
+    t_grid.push_back(cpu_now() - a);
+    degree_sum += 2.0 * static_cast<double>(edges.size()) / s.n;
+  }
+  r.step = stats_of(t_step);
+  r.stages = sim.stage_times();
+  r.graph_cgal = stats_of(t_cgal);
+  r.graph_grid = stats_of(t_grid);
+  r.mean_degree = degree_sum / w.window;
+  return r;
+}
 
-  // (d) the same bodies as Simulation builds them (world defs as in simulation.cpp), moving at a
-  // typical speed so that the broad phase works as in the full run.
+Stats measure_bare(const Scenario& s, const Window& w) {
+  // The same bodies as Simulation builds them (world defs as in simulation.cpp), moving at a typical
+  // speed so that the broad phase works as in the full run.
   WorldDef wd = DefaultWorldDef();
-  wd.mode = s_off.actuation;
-  wd.friction = s_off.friction;
-  wd.restitution = s_off.restitution;
-  wd.torque_gain = s_off.torque_gain;
+  wd.mode = s.actuation;
+  wd.friction = s.friction;
+  wd.restitution = s.restitution;
+  wd.torque_gain = s.torque_gain;
   std::vector<AgentBodyDef> bodies;
-  for (const auto& st : s_off.initial) {
+  for (const auto& st : s.initial) {
     AgentBodyDef b = DefaultAgentBodyDef();
     b.position = st.p;
     b.theta = st.theta;
-    b.radius = s_off.radius;
-    b.density = s_off.density;
+    b.radius = s.radius;
+    b.density = s.density;
     b.v0 = 0.3;
     bodies.push_back(b);
   }
-  {
-    BareBox2dScene bare(wd, bodies, s_off.obstacles, s_off.arena);
-    row.bare = time_it([&] { bare.step(s_off.dt); }, batch_seconds, batches).sec_per_step;
+  BareBox2dScene bare(wd, bodies, s.obstacles, s.arena);
+  for (int k = 0; k < w.warmup; ++k) bare.step(s.dt);
+  std::vector<double> t;
+  for (int k = 0; k < w.window; ++k) {
+    const double t0 = cpu_now();
+    bare.step(s.dt);
+    t.push_back(cpu_now() - t0);
   }
-
-  // (e) the graph alone on the initial gradient points.
-  Simulation probe(s_off);
-  std::vector<Vec2> g(n);
-  for (int i = 0; i < n; ++i) g[i] = probe.field().gradient(s_off.initial[i].p);
-  ProximityGraphBuilder builder;
-  std::vector<Edge> edges;
-  row.graph = time_it([&] { builder.build(g, s_off.r, edges); }, batch_seconds, batches).sec_per_step;
-  row.mean_degree = 2.0 * static_cast<double>(edges.size()) / n;
-  return row;
+  return stats_of(t);
 }
 
-}  // namespace
+// The flockbox step on `threads` threads, wall time per step (the workers' CPU is not this thread's).
+Stats measure_threads(const Scenario& s, int threads, const Window& w) {
+  Simulation sim(s);
+  sim.set_threads(threads);
+  for (int k = 0; k < w.warmup; ++k) sim.step();
+  std::vector<double> t;
+  for (int k = 0; k < w.window; ++k) {
+    const double t0 = wall_now();
+    sim.step();
+    t.push_back(wall_now() - t0);
+  }
+  return stats_of(t);
+}
+
+struct SizeResult {
+  int n = 0;
+  Window w;
+  Stats bare;
+  ModeResult modes[3];
+  double load_s = 0;
+  int threads = 1;
+  Stats wall1, wallT;  // flockbox step, wall, 1 and T threads
+};
+
+Window default_window(int n, int warmup, int window) {
+  Window w;
+  w.window = window > 0 ? window : std::clamp(400000 / n, 40, 400);
+  w.warmup = warmup >= 0 ? warmup : std::max(50, w.window / 4);
+  return w;
+}
+
+SizeResult measure(int n, const Window& w, int threads) {
+  SizeResult R;
+  R.n = n;
+  R.w = w;
+  const char* filters[3] = {"off", "paper", "flockbox"};
+  Scenario sc[3] = {};
+  const double t0 = cpu_now();
+  for (int f = 0; f < 3; ++f) sc[f] = load(n, filters[f]);
+  R.load_s = (cpu_now() - t0) / 3.0;
+  R.bare = measure_bare(sc[0], w);
+  for (int f = 0; f < 3; ++f) {
+    std::fprintf(stderr, "  n = %d, %s ...\n", n, filters[f]);
+    R.modes[f] = measure_mode(sc[f], filters[f], w);
+  }
+  R.threads = threads;
+  if (threads > 1) {
+    std::fprintf(stderr, "  n = %d, flockbox, 1 and %d threads (wall) ...\n", n, threads);
+    R.wall1 = measure_threads(sc[2], 1, w);
+    R.wallT = measure_threads(sc[2], threads, w);
+  }
+  return R;
+}
+
+double ms(double s) { return 1e3 * s; }
+
+void print(const std::vector<SizeResult>& rows) {
+  std::printf("\nper step, CPU time of the stepping thread, mean over the window (ms); x bare = / bare Box2D step\n\n");
+  std::printf("| n | warm-up + window | filter | full step | median | p90 | x bare | agent-steps/s | sense | graph stage | "
+              "nominal | filter: safety update | filter: bookkeeping | actuate | physics | record | graph build "
+              "CGAL | graph build grid |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+  for (const SizeResult& R : rows) {
+    std::printf("| %d | %d + %d | bare Box2D | %.4f | %.4f | %.4f | 1.00 | %.3g | | | | | | | | | | |\n", R.n, R.w.warmup,
+                R.w.window, ms(R.bare.mean), ms(R.bare.median), ms(R.bare.p90), R.n / R.bare.mean);
+    for (const ModeResult& m : R.modes) {
+      const auto& T = m.stages;
+      const double k = 1e3 / static_cast<double>(std::max(1L, T.steps));
+      std::printf("| %d | %d + %d | %s | %.4f | %.4f | %.4f | %.2f | %.3g | %.4f | %.4f | %.4f | %.4f | %.4f | %.4f | %.4f | "
+                  "%.4f | %.4f | %.4f |\n",
+                  R.n, R.w.warmup, R.w.window, m.filter, ms(m.step.mean), ms(m.step.median), ms(m.step.p90),
+                  m.step.mean / R.bare.mean, R.n / m.step.mean, k * T.sense, k * T.graph, k * T.nominal,
+                  k * T.safety_update, k * (T.filter - T.safety_update), k * T.actuate, k * T.physics, k * T.record,
+                  ms(m.graph_cgal.mean), ms(m.graph_grid.mean));
+    }
+  }
+  std::printf("\nratios to the bare Box2D step (means over the window)\n\n");
+  std::printf("| n | bare (ms) | off | paper | flockbox | paper filter alone | flockbox filter alone | graph stage | "
+              "graph build CGAL | graph build grid | paper filter + graph | flockbox filter + graph | mean degree | "
+              "scene load CPU (s) |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+  for (const SizeResult& R : rows) {
+    const double b = R.bare.mean;
+    auto per = [&](const ModeResult& m, double x) { return x / static_cast<double>(std::max(1L, m.stages.steps)) / b; };
+    const ModeResult &off = R.modes[0], &pa = R.modes[1], &fb = R.modes[2];
+    std::printf("| %d | %.4f | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f |\n", R.n,
+                ms(b), off.step.mean / b, pa.step.mean / b, fb.step.mean / b, per(pa, pa.stages.safety_update),
+                per(fb, fb.stages.safety_update), per(fb, fb.stages.graph), fb.graph_cgal.mean / b,
+                fb.graph_grid.mean / b, per(pa, pa.stages.safety_update + pa.stages.graph),
+                per(fb, fb.stages.safety_update + fb.stages.graph), fb.mean_degree, R.load_s);
+  }
+  bool any_threads = false;
+  for (const SizeResult& R : rows) any_threads = any_threads || R.threads > 1;
+  if (any_threads) {
+    std::printf("\nflockbox step on threads, WALL time per step (ms; shared machine: noisy)\n\n| n | threads | 1 thread "
+                "| T threads | speed-up |\n|---|---|---|---|---|\n");
+    for (const SizeResult& R : rows)
+      if (R.threads > 1)
+        std::printf("| %d | %d | %.3f | %.3f | %.2f |\n", R.n, R.threads, ms(R.wall1.mean), ms(R.wallT.mean),
+                    R.wall1.mean / R.wallT.mean);
+  }
+
+  // The README's rows (scripts/bench_table.sh replaces the rows with the same first cell).
+  for (const SizeResult& R : rows) {
+    const double b = R.bare.mean;
+    const ModeResult &off = R.modes[0], &pa = R.modes[1], &fb = R.modes[2];
+    auto per = [&](const ModeResult& m, double x) { return x / static_cast<double>(std::max(1L, m.stages.steps)) / b; };
+    const double worst = std::max({off.step.mean, pa.step.mean, fb.step.mean}) / b;
+    const double fb_rate = R.n / fb.step.mean;
+    if (R.n == 1000) {
+      std::printf("README-ROW | `bench_step`, n = 1000, full step / bare Box2D step (%.3f ms), CPU, %d steps after %d "
+                  "warm-up | off %.1fx, paper %.1fx, flockbox %.1fx (flockbox %.2g agent-steps/s) | <= 2.5x (1e6 "
+                  "agent-steps/s) | %s |\n",
+                  ms(b), R.w.window, R.w.warmup, off.step.mean / b, pa.step.mean / b, fb.step.mean / b, fb_rate,
+                  worst <= 2.5 ? "met" : "missed");
+      const double pf = per(pa, pa.stages.safety_update + pa.stages.graph);
+      const double ff = per(fb, fb.stages.safety_update + fb.stages.graph);
+      std::printf("README-ROW | `bench_step`, n = 1000, filter alone (every call) and filter + graph / bare | paper "
+                  "%.2fx, flockbox %.2fx; + graph: paper %.2fx, flockbox %.2fx | filter + graph <= 1x | %s |\n",
+                  per(pa, pa.stages.safety_update), per(fb, fb.stages.safety_update), pf, ff,
+                  std::max(pf, ff) <= 1.0 ? "met" : "missed");
+    }
+    if (R.n == 10000) {
+      std::printf("README-ROW | `bench_step`, n = 10 000, flockbox, one thread | %.1f steps/s (%.2g agent-steps/s, "
+                  "%.1fx bare) | >= 100 steps/s | %s |\n",
+                  1.0 / fb.step.mean, fb_rate, fb.step.mean / b, 1.0 / fb.step.mean >= 100 ? "met" : "missed");
+      if (R.threads > 1)
+        std::printf("README-ROW | `bench_step --threads %d`, n = 10 000, flockbox step, wall time | %.2fx on %d threads "
+                    "(%.1f -> %.1f ms; shared machine) | >= 1.8x on 2 cores | %s |\n",
+                    R.threads, R.wall1.mean / R.wallT.mean, R.threads, ms(R.wall1.mean), ms(R.wallT.mean),
+                    R.wall1.mean / R.wallT.mean >= 1.8 ? "met" : "missed");
+    }
+  }
+}
 
 // --profile FILTER N: step that one configuration for ~5 s and exit (for perf record / callgrind).
 int profile(const char* filter, int n) {
   const Scenario s = load(n, filter);
   Simulation sim(s);
-  const auto t0 = Clock::now();
+  const double t0 = cpu_now();
   long k = 0;
-  while (seconds(t0, Clock::now()) < 5.0) {
+  while (cpu_now() - t0 < 5.0) {
     sim.step();
     ++k;
   }
-  std::printf("profile %s n = %d: %ld steps, %.3f ms/step\n", filter, n, k, 1e3 * seconds(t0, Clock::now()) / k);
+  std::printf("profile %s n = %d: %ld steps, %.3f ms/step (CPU)\n", filter, n, k, 1e3 * (cpu_now() - t0) / k);
   return 0;
 }
+
+}  // namespace
 
 int main(int argc, char** argv) {
   if (argc == 4 && !std::strcmp(argv[1], "--profile")) return profile(argv[2], std::atoi(argv[3]));
   std::vector<int> sizes;
-  double batch_seconds = 0.25;
-  int batches = 5;
+  int warmup = -1, window = 0, threads = 1;
   for (int a = 1; a < argc; ++a) {
-    if (!std::strcmp(argv[a], "--quick")) {
-      batch_seconds = 0.05;
-      batches = 3;
-    } else if (!std::strcmp(argv[a], "--n") && a + 1 < argc) {
-      sizes.push_back(std::atoi(argv[++a]));
-    } else {
-      std::fprintf(stderr, "usage: %s [--quick] [--n N]...\n", argv[0]);
+    auto next = [&]() -> int {
+      if (a + 1 >= argc) {
+        std::fprintf(stderr, "%s needs a value\n", argv[a]);
+        std::exit(2);
+      }
+      return std::atoi(argv[++a]);
+    };
+    if (!std::strcmp(argv[a], "--n")) sizes.push_back(next());
+    else if (!std::strcmp(argv[a], "--warmup")) warmup = next();
+    else if (!std::strcmp(argv[a], "--window")) window = next();
+    else if (!std::strcmp(argv[a], "--threads")) threads = next();
+    else {
+      std::fprintf(stderr, "usage: %s [--n N]... [--warmup U] [--window W] [--threads T] | --profile FILTER N\n", argv[0]);
       return 2;
     }
   }
-  if (sizes.empty()) sizes = {100, 1000, 10000};
-
-  std::vector<Row> rows;
+  if (sizes.empty()) sizes = {1000, 10000};
+  if (threads < 1 || window < 0) {
+    std::fprintf(stderr, "bench_step: --threads >= 1 and --window >= 1\n");
+    return 2;
+  }
+  const std::string load_before = load_average();
+  std::vector<SizeResult> rows;
   for (int n : sizes) {
     std::fprintf(stderr, "measuring n = %d ...\n", n);
-    rows.push_back(measure(n, batch_seconds, batches));
+    rows.push_back(measure(n, default_window(n, warmup, window), threads));
   }
-  std::printf("bench_step: min over %d batches of ~%.2f s; velocity mode, dt = 0.01 s, mean degree ~6\n\n", batches,
-              batch_seconds);
-  std::printf("| n | mean degree | off (steps/s) | paper (steps/s) | flockbox (steps/s) | bare Box2D (steps/s) | "
-              "graph build (ms) | off/bare | paper/bare | flockbox/bare | (paper-off)/bare | (flockbox-off)/bare |\n");
-  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|\n");
-  for (const Row& r : rows) {
-    std::printf("| %d | %.2f | %.1f | %.1f | %.1f | %.1f | %.3f | %.2f | %.2f | %.2f | %.2f | %.2f |\n", r.n,
-                r.mean_degree, 1 / r.off, 1 / r.paper, 1 / r.flockbox, 1 / r.bare, 1e3 * r.graph, r.off / r.bare,
-                r.paper / r.bare, r.flockbox / r.bare, (r.paper - r.off) / r.bare, (r.flockbox - r.off) / r.bare);
-  }
-  std::printf("\nper step (ms):\n| n | off | paper | flockbox | bare | graph | paper filter calls | flockbox filter calls | "
-              "paper filter/bare | flockbox filter/bare | scene load (s) |\n|---|---|---|---|---|---|---|---|---|---|---|\n");
-  for (const Row& r : rows)
-    std::printf("| %d | %.4f | %.4f | %.4f | %.4f | %.4f | %.4f | %.4f | %.2f | %.2f | %.2f |\n", r.n, 1e3 * r.off,
-                1e3 * r.paper, 1e3 * r.flockbox, 1e3 * r.bare, 1e3 * r.graph, 1e3 * r.paper_filter,
-                1e3 * r.flockbox_filter, r.paper_filter / r.bare, r.flockbox_filter / r.bare, r.load_s);
-  std::printf("\ntargets: n = 1000 full step <= 2x bare; filter adds <= 1x bare at n = 1000; graph at n = 10000 < 10 ms\n");
-  for (const Row& r : rows) {
-    if (r.n == 1000) {
-      std::printf("  n = 1000: off/bare %.2f, paper/bare %.2f, flockbox/bare %.2f -> %s; (paper-off)/bare %.2f, "
-                  "(flockbox-off)/bare %.2f -> %s\n",
-                  r.off / r.bare, r.paper / r.bare, r.flockbox / r.bare,
-                  std::max({r.off, r.paper, r.flockbox}) <= 2 * r.bare ? "met" : "MISSED", (r.paper - r.off) / r.bare,
-                  (r.flockbox - r.off) / r.bare,
-                  std::max(r.paper, r.flockbox) - r.off <= r.bare ? "met" : "MISSED");
-    }
-    if (r.n == 10000)
-      std::printf("  n = 10000: graph build %.3f ms -> %s\n", 1e3 * r.graph, r.graph < 0.01 ? "met" : "MISSED");
-  }
+  std::printf("bench_step: CPU time (CLOCK_THREAD_CPUTIME_ID), every step of a window after a warm-up; velocity mode, "
+              "dt = 0.01 s, mean degree ~6; %u hardware threads, load average %s before, %s after\n",
+              std::thread::hardware_concurrency(), load_before.c_str(), load_average().c_str());
+  print(rows);
   return 0;
 }

@@ -241,13 +241,29 @@ LivenessExtension::LivenessExtension(const LivenessOptions& options, const Liven
   states_.resize(static_cast<std::size_t>(n));
   flow_prev_.assign(static_cast<std::size_t>(n), Vec2::Zero());
   flow_next_.assign(static_cast<std::size_t>(n), Vec2::Zero());
+  agent_counters_.assign(static_cast<std::size_t>(n), LivenessCounters{});
+}
+
+void LivenessExtension::end_step() {
+  flow_prev_.swap(flow_next_);
+  for (LivenessCounters& c : agent_counters_) {
+    counters_.deadlocks_detected += c.deadlocks_detected;
+    counters_.deadlocks_resolved += c.deadlocks_resolved;
+    counters_.escape_steps += c.escape_steps;
+    counters_.restore_steps += c.restore_steps;
+    counters_.paced_steps += c.paced_steps;
+    counters_.spacing_steps += c.spacing_steps;
+    counters_.detour_steps += c.detour_steps;
+    c = LivenessCounters{};
+  }
 }
 
 NominalCommand LivenessExtension::apply(int agent, const LocalView& view, const NominalCommand& base,
                                        std::span<const SensedObstacle> obstacles, const Vec2& position) {
   const std::size_t i = static_cast<std::size_t>(agent);
   FlowMessages flow{flow_prev_, Vec2::Zero()};
-  const NominalCommand c = liveness_nominal(view, base, opt_, band_, states_.at(i), counters_, flow, obstacles, position);
+  const NominalCommand c =
+      liveness_nominal(view, base, opt_, band_, states_.at(i), agent_counters_.at(i), flow, obstacles, position);
   flow_next_.at(i) = flow.broadcast;
   return c;
 }

@@ -139,8 +139,11 @@ class LivenessExtension {
   /// `obstacles` (what the agent senses, nearest first) and its `position` serve obstacle_detour only.
   NominalCommand apply(int agent, const LocalView& view, const NominalCommand& base,
                        std::span<const SensedObstacle> obstacles = {}, const Vec2& position = Vec2::Zero());
-  /// Ends a step: this step's flow broadcasts become what the next step receives.
-  void end_step() { flow_prev_.swap(flow_next_); }
+  /// apply() for different agents may run on different threads: each touches only its agent's memory,
+  /// flow slot and counters. Ends a step: this step's flow broadcasts become what the next step receives,
+  /// and the agents' counters are summed in agent order.
+  void end_step();
+  /// The counters summed over the steps ended so far.
   const LivenessCounters& counters() const { return counters_; }
   const LivenessOptions& options() const { return opt_; }
 
@@ -149,6 +152,7 @@ class LivenessExtension {
   LivenessBand band_;
   std::vector<LivenessAgentState> states_;
   std::vector<Vec2> flow_prev_, flow_next_;  // (n) flow broadcasts, previous step / this step
+  std::vector<LivenessCounters> agent_counters_;  // (n) this step's counters per agent
   LivenessCounters counters_;
 };
 

@@ -52,6 +52,8 @@ void validate(std::span<const Vec2> points, double r, const char* who) {
 
 struct ProximityGraphBuilder::Impl {
   void build_boxes(std::span<const Vec2> points, double r, std::vector<Edge>& out);
+  // False (nothing written) when the grid would need too many cells: the caller uses the boxes then.
+  bool build_grid(std::span<const Vec2> points, double r, std::vector<Edge>& out);
   void build_delaunay(std::span<const Vec2> points, double r, std::vector<Edge>& out);
   // Shared: turn unordered pairs (i < j) into a sorted edge list via per-i buckets.
   void emit_sorted(int n, std::vector<Edge>& out);
@@ -59,6 +61,9 @@ struct ProximityGraphBuilder::Impl {
   std::vector<Box> boxes_a, boxes_b;             // (n) each; box_intersection_d reorders both
   std::vector<Edge> pairs;                       // unordered edges
   std::vector<int> row_offsets, row_fill, row_cols;
+
+  std::vector<int> cell_of, cell_offsets, cell_fill, cell_points;  // grid CSR: cell → its points, ascending
+  std::vector<Vec2> cell_pos;                                      // (n) the points in cell order (locality)
 
   Delaunay dt;
   std::vector<int> order;                        // (n) point indices sorted by (x, y)
@@ -88,8 +93,76 @@ void ProximityGraphBuilder::build(std::span<const Vec2> points, double r, std::v
     brute_force_edges(points, r, out);
     return;
   }
-  if (method_ == ProximityMethod::BoxIntersection) impl_->build_boxes(points, r, out);
-  else impl_->build_delaunay(points, r, out);
+  switch (method_) {
+    case ProximityMethod::UniformGrid:
+      if (!impl_->build_grid(points, r, out)) impl_->build_boxes(points, r, out);
+      break;
+    case ProximityMethod::BoxIntersection: impl_->build_boxes(points, r, out); break;
+    case ProximityMethod::Delaunay: impl_->build_delaunay(points, r, out); break;
+  }
+}
+
+bool ProximityGraphBuilder::Impl::build_grid(std::span<const Vec2> points, double r, std::vector<Edge>& out) {
+  const int n = static_cast<int>(points.size());
+  double x0 = points[0].x(), y0 = points[0].y(), x1 = x0, y1 = y0;
+  for (const Vec2& p : points) {
+    x0 = std::min(x0, p.x());
+    x1 = std::max(x1, p.x());
+    y0 = std::min(y0, p.y());
+    y1 = std::max(y1, p.y());
+  }
+  // Cells a little wider than r so that rounding in (x − x0)/c can never put a pair with |Δx| < r two
+  // cells apart: with at most 1e7 cells across, the index is off by a few ulps of 1e7 (≈ 1e-8) ≪ 1e-6.
+  const double c = r * (1.0 + 1e-6);
+  const double fx = (x1 - x0) / c, fy = (y1 - y0) / c;
+  const double max_cells = std::min(std::max(4.0 * n, 4096.0), 1e7);
+  if (!(fx < max_cells && fy < max_cells && (std::floor(fx) + 1.0) * (std::floor(fy) + 1.0) <= max_cells)) return false;
+  const int nx = static_cast<int>(fx) + 1, ny = static_cast<int>(fy) + 1;
+  const int cells = nx * ny;
+  cell_of.resize(static_cast<std::size_t>(n));
+  cell_offsets.assign(static_cast<std::size_t>(cells) + 1, 0);
+  for (int i = 0; i < n; ++i) {
+    const int cx = std::min(nx - 1, static_cast<int>((points[i].x() - x0) / c));
+    const int cy = std::min(ny - 1, static_cast<int>((points[i].y() - y0) / c));
+    cell_of[i] = cy * nx + cx;
+    ++cell_offsets[cell_of[i] + 1];
+  }
+  std::partial_sum(cell_offsets.begin(), cell_offsets.end(), cell_offsets.begin());
+  cell_points.resize(static_cast<std::size_t>(n));
+  cell_fill.assign(cell_offsets.begin(), cell_offsets.end() - 1);
+  cell_pos.resize(static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i) {
+    const int at = cell_fill[cell_of[i]]++;
+    cell_points[at] = i;
+    cell_pos[at] = points[i];
+  }
+  pairs.clear();
+  auto test = [&](int p, int q) {  // positions in cell order
+    if (!within_radius(cell_pos[p], cell_pos[q], r)) return;
+    const int a = cell_points[p], b = cell_points[q];
+    pairs.push_back(a < b ? Edge{a, b} : Edge{b, a});
+  };
+  // Each unordered pair once: inside a cell, then against the forward half of the 8 neighbours.
+  constexpr int kForward[4][2] = {{1, 0}, {-1, 1}, {0, 1}, {1, 1}};
+  for (int cy = 0; cy < ny; ++cy) {
+    for (int cx = 0; cx < nx; ++cx) {
+      const int cell = cy * nx + cx;
+      const int b0 = cell_offsets[cell], b1 = cell_offsets[cell + 1];
+      if (b0 == b1) continue;
+      for (int p = b0; p < b1; ++p)
+        for (int q = p + 1; q < b1; ++q) test(p, q);
+      for (const auto& d : kForward) {
+        const int ox = cx + d[0], oy = cy + d[1];
+        if (ox < 0 || ox >= nx || oy >= ny) continue;
+        const int other = oy * nx + ox;
+        const int o0 = cell_offsets[other], o1 = cell_offsets[other + 1];
+        for (int p = b0; p < b1; ++p)
+          for (int q = o0; q < o1; ++q) test(p, q);
+      }
+    }
+  }
+  emit_sorted(n, out);
+  return true;
 }
 
 void ProximityGraphBuilder::Impl::build_boxes(std::span<const Vec2> points, double r, std::vector<Edge>& out) {

@@ -20,10 +20,15 @@ inline bool within_radius(const Vec2& a, const Vec2& b, double r) {
   return d2 < r * r || (d2 == 0.0 && r > 0.0);
 }
 
-/// How ProximityGraphBuilder finds candidate pairs. Both are exact and return identical edges.
+/// How ProximityGraphBuilder finds candidate pairs. All are exact and return identical edges.
 enum class ProximityMethod {
+  /// Uniform grid in gradient space with cells of side ≥ r (the default): a pair with μ < r lies in the
+  /// same or adjacent cells, so each point is tested against its own cell and 4 forward neighbours.
+  /// O(n + cells + k). Falls back to BoxIntersection when the points' extent needs more than
+  /// max(4n, 4096) cells (sparse clusters far apart).
+  UniformGrid,
   /// CGAL box_intersection_d (streamed segment tree) on axis-aligned squares of side r around each
-  /// point, then the exact disk test. O(n log² n + k) worst case; fastest in bench_graph.
+  /// point, then the exact disk test. O(n log² n + k) worst case; the reference of the grid.
   BoxIntersection,
   /// CGAL Delaunay triangulation (EPICK) over merged coincident sites, then a BFS over Delaunay
   /// neighbours inside each site's disk. Exact because every site t in a disk centred at site c
@@ -36,7 +41,7 @@ enum class ProximityMethod {
 /// instance is not thread-safe.
 class ProximityGraphBuilder {
  public:
-  explicit ProximityGraphBuilder(ProximityMethod method = ProximityMethod::BoxIntersection);
+  explicit ProximityGraphBuilder(ProximityMethod method = ProximityMethod::UniformGrid);
   ~ProximityGraphBuilder();
   ProximityGraphBuilder(ProximityGraphBuilder&&) noexcept;
   ProximityGraphBuilder& operator=(ProximityGraphBuilder&&) noexcept;

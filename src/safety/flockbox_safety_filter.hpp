@@ -18,6 +18,7 @@ class FlockboxSafetyFilter final : public SafetyFilter {
   FlockboxSafetyFilter(const SafetyParams& params, int agents);
   void filter(const AgentSafetyInput& in, FilterResult& out) override;
   bool handles_obstacles() const override { return true; }
+  bool independent_agents() const override { return true; }  ///< saved_ serves the obstacle guard only
   const FlockboxFilterState& state(int agent) const { return state_.at(static_cast<std::size_t>(agent)); }
 
  private:

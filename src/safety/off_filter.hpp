@@ -12,6 +12,7 @@ class OffFilter final : public SafetyFilter {
   explicit OffFilter(const SafetyParams& params);
   void filter(const AgentSafetyInput& in, FilterResult& out) override;
   bool kinematic() const override { return true; }
+  bool independent_agents() const override { return true; }
   bool bounded_inputs() const override { return false; }  ///< the nominal is not clipped to U_adm
 
  private:

@@ -11,6 +11,7 @@ class PaperSafetyFilter final : public SafetyFilter {
   PaperSafetyFilter(const SafetyParams& params, QpBackend backend) : filter_(params, backend) {}
   void filter(const AgentSafetyInput& in, FilterResult& out) override;
   bool handles_obstacles() const override { return true; }
+  bool independent_agents() const override { return true; }  ///< const filter, thread_local QP solver
 
  private:
   PaperFilter filter_;

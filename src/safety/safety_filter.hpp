@@ -54,6 +54,9 @@ class SafetyFilter {
   virtual bool bounded_inputs() const { return true; }
   /// True when the filter uses AgentSafetyInput::obstacles (safety.obstacles is refused otherwise).
   virtual bool handles_obstacles() const { return false; }
+  /// True when, without an obstacle guard, filter() for agent i touches only agent i's memory (no shared
+  /// scratch, no shared counters): the stage may then run the agents on several threads.
+  virtual bool independent_agents() const { return false; }
 };
 
 }  // namespace flockbox

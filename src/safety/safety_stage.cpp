@@ -3,6 +3,7 @@
 #include <chrono>
 #include <stdexcept>
 
+#include "core/parallel_for.hpp"
 #include "safety/safety_filter_registry.hpp"
 
 namespace flockbox {
@@ -26,6 +27,7 @@ SafetyStage::SafetyStage(const SafetyStageDef& def)
       throw std::invalid_argument("filter \"" + def.filter + "\" has no obstacle rows (obstacles = true needs a filter that handles them)");
     guard_ = std::make_unique<ObstacleGuard>(def.filter_def.params, def.obstacle);
   }
+  parallel_ = !guard_ && filter_->independent_agents();
 }
 
 SafetyStage::~SafetyStage() = default;
@@ -42,12 +44,15 @@ SafetyStatus SafetyStage::update(const SafetyInput& in, SafetyOutput& out) {
   out.v_next.resize(n);
   out.agent_us.resize(n);
   out.box_violations = 0;
-  SafetyStatus status = SafetyStatus::kOk;
   const bool kinematic = filter_->kinematic();
   const bool bounded = filter_->bounded_inputs();
-  for (std::size_t i = 0; i < n; ++i) {
+  flags_.assign(n, 0);
+  // Agent i writes only out.*[i], flags_[i] and its own filter memory; the guard (shared counters) is
+  // never on this path with more than one thread (parallel_).
+  auto one = [&](int ii) {
+    const std::size_t i = static_cast<std::size_t>(ii);
     AgentSafetyInput a;
-    a.agent = static_cast<int>(i);
+    a.agent = ii;
     a.view = LocalView{in.selves[i], in.messages[i]};
     a.v_nom = in.nominal[i].v;
     a.omega_nom = in.nominal[i].omega;
@@ -65,10 +70,18 @@ SafetyStatus SafetyStage::update(const SafetyInput& in, SafetyOutput& out) {
     out.agent_us[i] = static_cast<float>(std::chrono::duration<double, std::micro>(t1 - t0).count());
     const double v = in.selves[i].v;
     out.v_next[i] = kinematic ? a.v_nom : v + fr.a * dt_;
-    if (fr.nan_input || fr.infeasible) status = SafetyStatus::kFallback;
+    std::uint8_t f = 0;
+    if (fr.nan_input || fr.infeasible) f |= 1;
     if (bounded && (fr.a < params_.a_min - 1e-12 || fr.a > params_.a_max + 1e-12 ||
                     fr.omega < params_.omega_min - 1e-12 || fr.omega > params_.omega_max + 1e-12))
-      ++out.box_violations;
+      f |= 2;
+    flags_[i] = f;
+  };
+  parallel_for(n_, parallel_ ? threads_ : 1, one);
+  SafetyStatus status = SafetyStatus::kOk;
+  for (std::uint8_t f : flags_) {
+    if (f & 1) status = SafetyStatus::kFallback;
+    if (f & 2) ++out.box_violations;
   }
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
   return status;

@@ -76,6 +76,10 @@ class SafetyStage {
   const std::string& filter_name() const { return name_; }
   int agents() const { return n_; }
   const SafetyFilter& filter() const { return *filter_; }
+  /// Threads for update() (≥ 1; default 1). Used only when the filter has independent agents and no
+  /// obstacle guard (decided at construction); the results are bit-identical for any count.
+  void set_threads(int threads) { threads_ = threads < 1 ? 1 : threads; }
+  bool parallel() const { return parallel_; }
 
  private:
   std::string name_;
@@ -84,6 +88,9 @@ class SafetyStage {
   SafetyParams params_;
   std::unique_ptr<SafetyFilter> filter_;
   std::unique_ptr<ObstacleGuard> guard_;
+  bool parallel_ = false;          // independent agents and no guard
+  int threads_ = 1;
+  std::vector<std::uint8_t> flags_;  // (n) per-agent outcome bits, reduced in agent order after the loop
 };
 
 }  // namespace flockbox

@@ -131,6 +131,7 @@ nlohmann::json run_scenario(const nlohmann::json& scenario_doc, const RunOptions
 
   const auto t0 = std::chrono::steady_clock::now();
   Simulation sim(scenario);
+  sim.set_threads(options.threads);
   std::unique_ptr<TraceRecorder> rec;
   if (options.write_trace) rec = std::make_unique<TraceRecorder>(out, scenario.leader);
   if (options.on_started) options.on_started(out);

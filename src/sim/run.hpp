@@ -22,6 +22,7 @@ struct RunOptions {
   std::optional<unsigned long long> seed; ///< overrides the scenario's seed
   std::optional<long> steps;              ///< overrides the scenario's step count
   bool write_trace = true;                ///< trace/agents.csv and trace/edges.csv
+  int threads = 1;                        ///< Simulation::set_threads (the trace does not depend on it)
   bool progress = false;                  ///< progress bar / lines on stderr
   std::string source_label;               ///< scenario file name, for messages and PNG metadata
   std::vector<std::string> overrides;     ///< `key.sub=value` assignments applied before validation

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <ctime>
 #include <stdexcept>
 #include <string>
 
@@ -12,6 +13,7 @@
 #include "safety/flockbox_filter.hpp"
 #include "control/orientation_based_law.hpp"
 #include "control/orientation_free_law.hpp"
+#include "core/parallel_for.hpp"
 #include "field/gradient_sensor.hpp"
 #include "graph/graph_analysis.hpp"
 #include "graph/proximity_graph.hpp"
@@ -142,6 +144,11 @@ Simulation::Simulation(const Scenario& scenario) : scenario_(scenario), impl_(st
 
 Simulation::~Simulation() = default;
 
+void Simulation::set_threads(int threads) {
+  threads_ = std::max(1, threads);
+  impl_->safety->set_threads(threads_);
+}
+
 const SignalField& Simulation::field() const { return *impl_->field; }
 const World& Simulation::world() const { return *impl_->world; }
 const ObstacleStageStats* Simulation::obstacle_stats() const { return impl_->safety->obstacle_stats(); }
@@ -165,7 +172,41 @@ void Simulation::override_nominal() {
   }
 }
 
+namespace {
+double thread_cpu_seconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+}  // namespace
+
 void Simulation::step() {
+  if (stage_timing_) {
+    StageTimes& T = stage_times_;
+    double t = thread_cpu_seconds();
+    auto lap = [&](double& acc) {
+      const double now = thread_cpu_seconds();
+      acc += now - t;
+      t = now;
+    };
+    sense();
+    lap(T.sense);
+    build_graph();
+    lap(T.graph);
+    nominal();
+    override_nominal();
+    lap(T.nominal);
+    filter();
+    lap(T.filter);
+    actuate();
+    lap(T.actuate);
+    physics();
+    lap(T.physics);
+    record();
+    lap(T.record);
+    ++T.steps;
+    return;
+  }
   sense();
   build_graph();
   nominal();
@@ -182,7 +223,10 @@ void Simulation::sense() {
   const Scenario& s = scenario_;
   data_.step = steps_done_;
   data_.t = static_cast<double>(steps_done_) * s.dt;
-  for (int i = 0; i < s.n; ++i) {
+  const bool senses = m.safety->senses_obstacles();
+  // One RNG stream (noise) and the sensing scratch are shared: those runs sense on one thread.
+  const int threads = s.noise_std > 0.0 || senses ? 1 : threads_;
+  parallel_for(s.n, threads, [&](int i) {
     const AgentKinematics k = m.world->agent(i);
     AgentData& a = data_.agents[i];
     a.p = k.position;
@@ -207,8 +251,8 @@ void Simulation::sense() {
       o.hess_offset = o.hess;
     }
     // Obstacles within the sensing range, nearest first (Box2D queries; beyond the paper).
-    if (m.safety->senses_obstacles()) m.sensing.sense(*m.world, i, m.safety->sensing_range(), m.sensed[i]);
-  }
+    if (senses) m.sensing.sense(*m.world, i, m.safety->sensing_range(), m.sensed[i]);
+  });
 }
 
 // Stage 2: neighbours in gradient space (μ_ij < r), or the static complete graph.
@@ -260,12 +304,12 @@ void Simulation::build_graph() {
   }
   m.prev_edges = data_.edges;
 
-  for (int i = 0; i < s.n; ++i) {
+  parallel_for(s.n, threads_, [&](int i) {
     auto& box = m.msgs[i];
     box.clear();
     for (int j : m.adj.of(i)) box.push_back(message(i, j));
     data_.agents[i].n_neighbors = static_cast<int>(box.size());
-  }
+  });
 }
 
 // Stage 3: the paper's nominal laws. Filter off: the kinematic setting, so the followers' speeds
@@ -291,7 +335,7 @@ void Simulation::nominal() {
     rows.cols.assign(static_cast<size_t>(rows.offsets[s.n]), 0);
     rows.coef.assign(static_cast<size_t>(rows.offsets[s.n]), 0.0);
     rows.b.assign(static_cast<size_t>(s.n), 0.0);
-    for (int i = 0; i < s.n; ++i) {
+    parallel_for(s.n, threads_, [&](int i) {
       auto& box = m.msgs[i];
       for (auto& msg : box) msg.v = 0.0;
       const double b = law(i, LocalView{m.selves[i], box}).v;
@@ -304,7 +348,7 @@ void Simulation::nominal() {
         rows.coef[at] = law(i, LocalView{m.selves[i], box}).v - b;
         box[k].v = 0.0;
       }
-    }
+    });
     // Solved to implicit_tol by sparse LU per component, or by the Remark's distributed Jacobi
     // iteration on the rows (the reference; it stalls at its sweep cap when the contraction is weak).
     if (s.implicit_solver == ImplicitSolverChoice::kDirect) {
@@ -326,18 +370,21 @@ void Simulation::nominal() {
     stats_.max_fixed_point_residual = std::max(stats_.max_fixed_point_residual, data_.fixed_point_residual);
     if (!(data_.fixed_point_residual <= s.implicit_tol)) ++stats_.fixed_point_unconverged;
     // Final commands (and the laws' diagnostics) with the neighbours' solved speeds.
-    for (int i = 0; i < s.n; ++i) {
+    parallel_for(s.n, threads_, [&](int i) {
       for (auto& msg : m.msgs[i]) msg.v = m.v_iter[msg.id];
       m.nominal[i] = law(i, LocalView{m.selves[i], m.msgs[i]});
-    }
+    });
   } else {
-    for (int i = 0; i < s.n; ++i) m.nominal[i] = law(i, LocalView{m.selves[i], m.msgs[i]});
-    if (m.liveness) {
-      for (int i = 0; i < s.n; ++i) {
+    LivenessExtension* live = m.liveness.get();
+    parallel_for(s.n, threads_, [&](int i) {
+      m.nominal[i] = law(i, LocalView{m.selves[i], m.msgs[i]});
+      if (live) {
         const std::span<const SensedObstacle> seen = m.sensed.empty() ? std::span<const SensedObstacle>{} : m.sensed[i];
-        m.nominal[i] = m.liveness->apply(i, LocalView{m.selves[i], m.msgs[i]}, m.nominal[i], seen, data_.agents[i].p);
+        m.nominal[i] = live->apply(i, LocalView{m.selves[i], m.msgs[i]}, m.nominal[i], seen, data_.agents[i].p);
       }
-      m.liveness->end_step();
+    });
+    if (live) {
+      live->end_step();
       copy_liveness_counters(m.liveness->counters(), stats_);
     }
     data_.fixed_point_iters = 0;
@@ -369,17 +416,19 @@ void Simulation::filter() {
   auto& m = *impl_;
   const Scenario& s = scenario_;
   data_.directed.clear();
-  for (int i = 0; i < s.n; ++i) {
+  parallel_for(s.n, threads_, [&](int i) {
     // One state for every filter: each neighbour's message carries its recorded v (in the kinematic
     // setting nominal() leaves the fixed-point speeds there), so h_ij and h_ji agree.
     for (NeighborMessage& msg : m.msgs[i]) msg.v = m.selves[msg.id].v;
     const AgentData& a = data_.agents[i];
     m.safety_nominal[i] = SafetyNominal{a.v_nom, a.omega_nom};
     m.positions[i] = a.p;
-  }
+  });
   const SafetyInput in{m.selves, m.msgs, m.safety_nominal, m.positions, m.sensed};
+  const double t0 = stage_timing_ ? thread_cpu_seconds() : 0.0;
   if (m.safety->update(in, m.safety_out) == SafetyStatus::kInvalidInput)
     throw std::logic_error("Simulation::filter: safety input sizes do not match n = " + std::to_string(s.n));
+  if (stage_timing_) stage_times_.safety_update += thread_cpu_seconds() - t0;
   stats_.box_violations += m.safety_out.box_violations;
   for (int i = 0; i < s.n; ++i) {
     AgentData& a = data_.agents[i];

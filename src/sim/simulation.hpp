@@ -46,6 +46,23 @@ class Simulation {
   using NominalOverride = std::function<void(const SimData& data, std::span<double> v_omega)>;
   void set_nominal_override(NominalOverride f) { nominal_override_ = std::move(f); }
 
+  /// CPU time of each stage (s, the calling thread's CLOCK_THREAD_CPUTIME_ID), summed over the steps
+  /// taken while timing is on (bench/bench_step.cpp). `safety_update` is the part of `filter` spent in
+  /// the safety filters themselves (SafetyStage::update); the rest of `filter` is bookkeeping.
+  struct StageTimes {
+    double sense = 0, graph = 0, nominal = 0, filter = 0, safety_update = 0, actuate = 0, physics = 0, record = 0;
+    long steps = 0;
+  };
+  void set_stage_timing(bool on) { stage_timing_ = on; }
+
+  /// Threads for the per-agent stages (sense, messages, nominal, filter; ≥ 1, default 1). The trace is
+  /// bit-identical for any count: each agent's work runs on one thread and reductions run in agent order.
+  /// Sensing stays on one thread with gradient noise (one RNG stream) or obstacle sensing.
+  void set_threads(int threads);
+  int threads() const { return threads_; }
+  const StageTimes& stage_times() const { return stage_times_; }
+  void reset_stage_times() { stage_times_ = StageTimes{}; }
+
  private:
   struct Impl;
   void sense();
@@ -63,6 +80,9 @@ class Simulation {
   long steps_done_ = 0;
   NominalOverride nominal_override_;
   std::vector<double> override_buf_;  // (n x 2)
+  bool stage_timing_ = false;
+  int threads_ = 1;
+  StageTimes stage_times_;
   std::unique_ptr<Impl> impl_;
 };
 

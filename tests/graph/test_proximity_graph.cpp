@@ -178,10 +178,15 @@ TEST_P(ProximityGraph, RejectsNonFinitePointsNamingTheIndex) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Methods, ProximityGraph,
-                         ::testing::Values(ProximityMethod::BoxIntersection, ProximityMethod::Delaunay),
+                         ::testing::Values(ProximityMethod::UniformGrid, ProximityMethod::BoxIntersection,
+                                           ProximityMethod::Delaunay),
                          [](const auto& info) {
-                           return info.param == ProximityMethod::Delaunay ? std::string("Delaunay")
-                                                                          : std::string("BoxIntersection");
+                           switch (info.param) {
+                             case ProximityMethod::UniformGrid: return std::string("UniformGrid");
+                             case ProximityMethod::BoxIntersection: return std::string("BoxIntersection");
+                             case ProximityMethod::Delaunay: return std::string("Delaunay");
+                           }
+                           return std::string("unknown");
                          });
 
 TEST(CompleteGraph, CountsAndOrder) {
@@ -197,16 +202,18 @@ TEST(CompleteGraph, CountsAndOrder) {
   EXPECT_THROW(complete_graph_edges(-1, e), std::invalid_argument);
 }
 
-TEST(ProximityGraphMethods, DefaultIsBoxIntersectionAndMethodsAgree) {
-  EXPECT_EQ(ProximityGraphBuilder().method(), ProximityMethod::BoxIntersection);
+TEST(ProximityGraphMethods, DefaultIsUniformGridAndMethodsAgree) {
+  EXPECT_EQ(ProximityGraphBuilder().method(), ProximityMethod::UniformGrid);
   Rng rng(77);
-  ProximityGraphBuilder box(ProximityMethod::BoxIntersection), del(ProximityMethod::Delaunay);
-  std::vector<Edge> a, b;
+  ProximityGraphBuilder grid, box(ProximityMethod::BoxIntersection), del(ProximityMethod::Delaunay);
+  std::vector<Edge> a, b, c;
   for (int rep = 0; rep < 5; ++rep) {
     const std::vector<Vec2> pts = clustered_points(rng, 3000, 100.0);
     box.build(pts, 2.0, a);
     del.build(pts, 2.0, b);
+    grid.build(pts, 2.0, c);
     EXPECT_EQ(a, b);
+    EXPECT_EQ(a, c);
     EXPECT_FALSE(a.empty());
   }
   // Large coordinates with a small radius: the padded boxes must not drop near pairs.
@@ -216,6 +223,43 @@ TEST(ProximityGraphMethods, DefaultIsBoxIntersectionAndMethodsAgree) {
   brute_force_edges(far, 2e-4, b);
   EXPECT_EQ(a, b);
   EXPECT_FALSE(a.empty());
+}
+
+// The grid against CGAL's box intersection (the reference) and brute force: many seeded random sets with
+// duplicates, points at exactly distance r along an axis and a diagonal (a 3-4-5 triangle), points on
+// cell boundaries (multiples of r), and extents sparse enough to fall back to the boxes.
+TEST(ProximityGraphMethods, GridMatchesCgalAndBruteForceIncludingDistanceExactlyR) {
+  Rng rng(4242);
+  ProximityGraphBuilder grid(ProximityMethod::UniformGrid), box(ProximityMethod::BoxIntersection);
+  std::vector<Edge> g, b, f;
+  int at_r_pairs = 0;
+  for (int rep = 0; rep < 60; ++rep) {
+    const double r = rep % 3 == 0 ? 1.0 : rng.uniform(0.05, 3.0);
+    const int n = 2 + static_cast<int>(rng.index(600));
+    const double side = rep % 10 == 9 ? 1e5 : rng.uniform(0.5, 40.0);  // rep 9, 19, ...: sparse fallback
+    std::vector<Vec2> pts = rep % 2 ? clustered_points(rng, n, side) : uniform_points(rng, n, side);
+    for (int k = 0; k < n / 5; ++k) {
+      const Vec2 p = pts[rng.index(pts.size())];
+      switch (k % 4) {
+        case 0: pts.push_back(p); break;                                // duplicate
+        case 1: pts.push_back(p + Vec2(r, 0.0)); break;                  // along x at r (rounding decides)
+        case 2: pts.push_back(p + Vec2(0.6, 0.8) * r); break;            // diagonal at r (3-4-5)
+        default: pts.emplace_back(r * std::floor(p.x() / r), r * std::floor(p.y() / r));  // cell corner
+      }
+    }
+    pts.emplace_back(0.0, 0.0);
+    pts.emplace_back(0.0, r);  // exactly r apart in both the exact and the floating-point sense
+    grid.build(pts, r, g);
+    box.build(pts, r, b);
+    brute_force_edges(pts, r, f);
+    ASSERT_EQ(g, b) << "rep " << rep << " n " << pts.size() << " r " << r;
+    ASSERT_EQ(g, f) << "rep " << rep;
+    const int last = static_cast<int>(pts.size()) - 1;
+    EXPECT_FALSE(std::binary_search(g.begin(), g.end(), Edge{last - 1, last})) << "distance exactly r is not an edge";
+    for (const Edge& e : f)
+      if ((pts[e.i] - pts[e.j]).squaredNorm() >= 0.99 * r * r) ++at_r_pairs;
+  }
+  EXPECT_GT(at_r_pairs, 0);  // the near-boundary cases were exercised
 }
 
 TEST(Edge, OrderingIsLexicographic) {

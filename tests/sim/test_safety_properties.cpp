@@ -38,6 +38,7 @@
 
 #include "field/signal_field.hpp"
 #include "property_scenarios.hpp"
+#include "scenario/bench_scenes.hpp"
 #include "scenario/scenario_loader.hpp"
 #include "sim/run.hpp"
 #include "sim/simulation.hpp"
@@ -443,6 +444,37 @@ TEST(SafetyProperties, DeterminismDefaultScenarioTraceHashIsPinned) {
   // Re-pinned for the flockbox liveness additions (safety.liveness, docs/safety.md), all on by default;
   // with every one of them off the main branch's pin a9acda57f72f723c is reproduced.
   EXPECT_EQ(ha, "3fdc9e36197443ab");  // liveness on (measured: the liveness branch and this merge agree)
+}
+
+// The per-agent stages on threads (Simulation::set_threads) give the same trace bit for bit: every
+// filter mode on the default scenario (flockbox with liveness, paper, off; 8 agents: one chunk) and a
+// 300-agent bench scene, where the agents are split in chunks of 128 over the threads, 1 thread against
+// 2 and 3.
+TEST(SafetyProperties, DeterminismTraceHashDoesNotDependOnThreads) {
+  const nlohmann::json def = read_scenario_json((source_dir() / "assets/scenarios/default.json").string());
+  nlohmann::json bench = bench_scene(300, "flockbox", 150);
+  const auto base = std::filesystem::temp_directory_path() /
+                    ("flockbox_threads_" + std::to_string(std::chrono::steady_clock::now().time_since_epoch().count()));
+  auto hash = [&](const nlohmann::json& doc, const std::string& filter, int threads, long steps) {
+    RunOptions o;
+    o.out_dir = base / (filter + std::to_string(threads));
+    o.source_label = "threads.json";
+    o.threads = threads;
+    o.steps = steps;
+    o.overrides = {"safety.filter=" + filter};
+    return run_scenario(doc, o).at("trace_hash").get<std::string>();
+  };
+  for (const char* filter : {"flockbox", "paper", "off"}) {
+    const std::string one = hash(def, filter, 1, 600), two = hash(def, filter, 2, 600);
+    EXPECT_FALSE(one.empty());
+    EXPECT_EQ(one, two) << filter;
+  }
+  for (const char* filter : {"flockbox", "paper", "off"}) {
+    const std::string one = hash(bench, filter, 1, 150);
+    EXPECT_EQ(one, hash(bench, filter, 2, 150)) << filter;
+    EXPECT_EQ(one, hash(bench, filter, 3, 150)) << filter;
+  }
+  std::filesystem::remove_all(base);
 }
 
 }  // namespace
