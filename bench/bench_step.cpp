@@ -151,18 +151,27 @@ Stats measure_bare(const Scenario& s, const Window& w) {
   return stats_of(t);
 }
 
-// The flockbox step on `threads` threads, wall time per step (the workers' CPU is not this thread's).
-Stats measure_threads(const Scenario& s, int threads, const Window& w) {
+// The flockbox step on `threads` threads: wall time per step (the workers' CPU is not this thread's) and
+// the process's CPU time per step (all threads: what the parallel version costs in total).
+struct ThreadRun {
+  Stats wall;
+  double process_cpu = 0;  // s per step
+};
+ThreadRun measure_threads(const Scenario& s, int threads, const Window& w) {
   Simulation sim(s);
   sim.set_threads(threads);
   for (int k = 0; k < w.warmup; ++k) sim.step();
   std::vector<double> t;
+  const double c0 = clock_s(CLOCK_PROCESS_CPUTIME_ID);
   for (int k = 0; k < w.window; ++k) {
     const double t0 = wall_now();
     sim.step();
     t.push_back(wall_now() - t0);
   }
-  return stats_of(t);
+  ThreadRun r;
+  r.process_cpu = (clock_s(CLOCK_PROCESS_CPUTIME_ID) - c0) / w.window;
+  r.wall = stats_of(t);
+  return r;
 }
 
 struct SizeResult {
@@ -172,7 +181,7 @@ struct SizeResult {
   ModeResult modes[3];
   double load_s = 0;
   int threads = 1;
-  Stats wall1, wallT;  // flockbox step, wall, 1 and T threads
+  ThreadRun run1, runT;  // flockbox step, 1 and T threads
 };
 
 Window default_window(int n, int warmup, int window) {
@@ -199,8 +208,8 @@ SizeResult measure(int n, const Window& w, int threads) {
   R.threads = threads;
   if (threads > 1) {
     std::fprintf(stderr, "  n = %d, flockbox, 1 and %d threads (wall) ...\n", n, threads);
-    R.wall1 = measure_threads(sc[2], 1, w);
-    R.wallT = measure_threads(sc[2], threads, w);
+    R.run1 = measure_threads(sc[2], 1, w);
+    R.runT = measure_threads(sc[2], threads, w);
   }
   return R;
 }
@@ -244,12 +253,14 @@ void print(const std::vector<SizeResult>& rows) {
   bool any_threads = false;
   for (const SizeResult& R : rows) any_threads = any_threads || R.threads > 1;
   if (any_threads) {
-    std::printf("\nflockbox step on threads, WALL time per step (ms; shared machine: noisy)\n\n| n | threads | 1 thread "
-                "| T threads | speed-up |\n|---|---|---|---|---|\n");
+    std::printf("\nflockbox step on threads, WALL time per step (ms; shared machine: noisy) and process CPU per step "
+                "(all threads)\n\n| n | threads | wall, 1 thread | wall, T threads | speed-up | CPU, 1 thread | CPU, T "
+                "threads |\n|---|---|---|---|---|---|---|\n");
     for (const SizeResult& R : rows)
       if (R.threads > 1)
-        std::printf("| %d | %d | %.3f | %.3f | %.2f |\n", R.n, R.threads, ms(R.wall1.mean), ms(R.wallT.mean),
-                    R.wall1.mean / R.wallT.mean);
+        std::printf("| %d | %d | %.3f | %.3f | %.2f | %.3f | %.3f |\n", R.n, R.threads, ms(R.run1.wall.mean),
+                    ms(R.runT.wall.mean), R.run1.wall.mean / R.runT.wall.mean, ms(R.run1.process_cpu),
+                    ms(R.runT.process_cpu));
   }
 
   // The README's rows (scripts/bench_table.sh replaces the rows with the same first cell).
@@ -279,8 +290,8 @@ void print(const std::vector<SizeResult>& rows) {
       if (R.threads > 1)
         std::printf("README-ROW | `bench_step --threads %d`, n = 10 000, flockbox step, wall time | %.2fx on %d threads "
                     "(%.1f -> %.1f ms; shared machine) | >= 1.8x on 2 cores | %s |\n",
-                    R.threads, R.wall1.mean / R.wallT.mean, R.threads, ms(R.wall1.mean), ms(R.wallT.mean),
-                    R.wall1.mean / R.wallT.mean >= 1.8 ? "met" : "missed");
+                    R.threads, R.run1.wall.mean / R.runT.wall.mean, R.threads, ms(R.run1.wall.mean),
+                    ms(R.runT.wall.mean), R.run1.wall.mean / R.runT.wall.mean >= 1.8 ? "met" : "missed");
     }
   }
 }

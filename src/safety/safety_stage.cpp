@@ -17,6 +17,10 @@ std::string_view to_string(SafetyStatus s) {
   return "unknown";
 }
 
+namespace {
+constexpr int kFilterGrain = 64;  // agents per thread worth a parallel region (a filter call is 1–10 µs)
+}  // namespace
+
 SafetyStage::SafetyStage(const SafetyStageDef& def)
     : name_(def.filter), n_(def.filter_def.agents), dt_(def.filter_def.params.dt), params_(def.filter_def.params) {
   if (n_ < 1) throw std::invalid_argument("SafetyStage: agents=" + std::to_string(n_) + " < 1");
@@ -77,7 +81,7 @@ SafetyStatus SafetyStage::update(const SafetyInput& in, SafetyOutput& out) {
       f |= 2;
     flags_[i] = f;
   };
-  parallel_for(n_, parallel_ ? threads_ : 1, one);
+  parallel_for(n_, parallel_ ? threads_ : 1, kFilterGrain, one);
   SafetyStatus status = SafetyStatus::kOk;
   for (std::uint8_t f : flags_) {
     if (f & 1) status = SafetyStatus::kFallback;

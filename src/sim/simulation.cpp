@@ -48,6 +48,12 @@ std::unique_ptr<LivenessExtension> make_liveness_extension(const Scenario& s, co
   return std::make_unique<LivenessExtension>(o, LivenessBand{p.r, p.d_r, p.band_margin, p.dt, s.d_star, flow_speed}, s.n);
 }
 
+// parallel_for grains (agents per thread below which a stage stays on one thread), from bench_step's
+// per-agent stage costs: sensing ≈ 0.07 µs, messages ≈ 0.4 µs, the laws 0.2–3 µs per agent.
+constexpr int kSenseGrain = 1024;
+constexpr int kMessageGrain = 512;
+constexpr int kLawGrain = 128;
+
 void copy_liveness_counters(const LivenessCounters& c, RunStats& st) {
   st.deadlocks_detected = c.deadlocks_detected;
   st.deadlocks_resolved = c.deadlocks_resolved;
@@ -226,7 +232,7 @@ void Simulation::sense() {
   const bool senses = m.safety->senses_obstacles();
   // One RNG stream (noise) and the sensing scratch are shared: those runs sense on one thread.
   const int threads = s.noise_std > 0.0 || senses ? 1 : threads_;
-  parallel_for(s.n, threads, [&](int i) {
+  parallel_for(s.n, threads, kSenseGrain, [&](int i) {
     const AgentKinematics k = m.world->agent(i);
     AgentData& a = data_.agents[i];
     a.p = k.position;
@@ -304,7 +310,7 @@ void Simulation::build_graph() {
   }
   m.prev_edges = data_.edges;
 
-  parallel_for(s.n, threads_, [&](int i) {
+  parallel_for(s.n, threads_, kMessageGrain, [&](int i) {
     auto& box = m.msgs[i];
     box.clear();
     for (int j : m.adj.of(i)) box.push_back(message(i, j));
@@ -335,7 +341,7 @@ void Simulation::nominal() {
     rows.cols.assign(static_cast<size_t>(rows.offsets[s.n]), 0);
     rows.coef.assign(static_cast<size_t>(rows.offsets[s.n]), 0.0);
     rows.b.assign(static_cast<size_t>(s.n), 0.0);
-    parallel_for(s.n, threads_, [&](int i) {
+    parallel_for(s.n, threads_, kLawGrain, [&](int i) {
       auto& box = m.msgs[i];
       for (auto& msg : box) msg.v = 0.0;
       const double b = law(i, LocalView{m.selves[i], box}).v;
@@ -370,13 +376,13 @@ void Simulation::nominal() {
     stats_.max_fixed_point_residual = std::max(stats_.max_fixed_point_residual, data_.fixed_point_residual);
     if (!(data_.fixed_point_residual <= s.implicit_tol)) ++stats_.fixed_point_unconverged;
     // Final commands (and the laws' diagnostics) with the neighbours' solved speeds.
-    parallel_for(s.n, threads_, [&](int i) {
+    parallel_for(s.n, threads_, kLawGrain, [&](int i) {
       for (auto& msg : m.msgs[i]) msg.v = m.v_iter[msg.id];
       m.nominal[i] = law(i, LocalView{m.selves[i], m.msgs[i]});
     });
   } else {
     LivenessExtension* live = m.liveness.get();
-    parallel_for(s.n, threads_, [&](int i) {
+    parallel_for(s.n, threads_, kLawGrain, [&](int i) {
       m.nominal[i] = law(i, LocalView{m.selves[i], m.msgs[i]});
       if (live) {
         const std::span<const SensedObstacle> seen = m.sensed.empty() ? std::span<const SensedObstacle>{} : m.sensed[i];
@@ -416,7 +422,7 @@ void Simulation::filter() {
   auto& m = *impl_;
   const Scenario& s = scenario_;
   data_.directed.clear();
-  parallel_for(s.n, threads_, [&](int i) {
+  parallel_for(s.n, threads_, kSenseGrain, [&](int i) {
     // One state for every filter: each neighbour's message carries its recorded v (in the kinematic
     // setting nominal() leaves the fixed-point speeds there), so h_ij and h_ji agree.
     for (NeighborMessage& msg : m.msgs[i]) msg.v = m.selves[msg.id].v;

@@ -447,12 +447,12 @@ TEST(SafetyProperties, DeterminismDefaultScenarioTraceHashIsPinned) {
 }
 
 // The per-agent stages on threads (Simulation::set_threads) give the same trace bit for bit: every
-// filter mode on the default scenario (flockbox with liveness, paper, off; 8 agents: one chunk) and a
-// 300-agent bench scene, where the agents are split in chunks of 128 over the threads, 1 thread against
-// 2 and 3.
+// filter mode on the default scenario (flockbox with liveness, paper, off; 8 agents: one thread) and a
+// 2100-agent bench scene, enough agents for every stage to split over the threads (parallel_for grains:
+// sensing 1024 agents), 1 thread against 2 and 3.
 TEST(SafetyProperties, DeterminismTraceHashDoesNotDependOnThreads) {
   const nlohmann::json def = read_scenario_json((source_dir() / "assets/scenarios/default.json").string());
-  nlohmann::json bench = bench_scene(300, "flockbox", 150);
+  nlohmann::json bench = bench_scene(2100, "flockbox", 40);
   const auto base = std::filesystem::temp_directory_path() /
                     ("flockbox_threads_" + std::to_string(std::chrono::steady_clock::now().time_since_epoch().count()));
   auto hash = [&](const nlohmann::json& doc, const std::string& filter, int threads, long steps) {
@@ -470,9 +470,9 @@ TEST(SafetyProperties, DeterminismTraceHashDoesNotDependOnThreads) {
     EXPECT_EQ(one, two) << filter;
   }
   for (const char* filter : {"flockbox", "paper", "off"}) {
-    const std::string one = hash(bench, filter, 1, 150);
-    EXPECT_EQ(one, hash(bench, filter, 2, 150)) << filter;
-    EXPECT_EQ(one, hash(bench, filter, 3, 150)) << filter;
+    const std::string one = hash(bench, filter, 1, 40);
+    EXPECT_EQ(one, hash(bench, filter, 2, 40)) << filter;
+    EXPECT_EQ(one, hash(bench, filter, 3, 40)) << filter;
   }
   std::filesystem::remove_all(base);
 }
