@@ -68,7 +68,8 @@ Vec2 band_restoring_rate(const LocalView& view, const LivenessOptions& opt, cons
       const double pri = nb.is_leader ? opt.leader_priority : 1.0;
       rate += opt.restore_gain * smoothstep01((mu - up_on) / width) * pri * x;
     }
-    if (mu > 0.0) rate -= opt.restore_gain * smoothstep01((lo_on - mu) / width_lo) * W * (x / mu);
+    // With flock_spacing the followers make way for the leader, so the leader is not pushed off its course.
+    if (mu > 0.0 && (follower || !opt.flock_spacing)) rate -= opt.restore_gain * smoothstep01((lo_on - mu) / width_lo) * W * (x / mu);
   }
   return rate;
 }
@@ -166,7 +167,9 @@ NominalCommand liveness_nominal(const LocalView& view, const NominalCommand& bas
   Vec2 q;  // Δ∇J_i = ∇²J_i Δp_i
   if (opt.leader_newton && s.is_leader && planar_velocity(s, Vec2(-s.grad), q)) {  // q = Δ = −(∇²J)⁻¹∇J
     const Vec2 o = heading(s.theta);
-    c.v = std::clamp(opt.newton_gain * o.dot(q), -band.flow_speed, band.flow_speed);
+    // Speed min(k_N ‖Δ‖, flow_speed) times the heading's alignment with Δ: a leader facing away slows and turns.
+    const double dist = q.norm();
+    c.v = dist > 0.0 ? std::min(opt.newton_gain * dist, band.flow_speed) * o.dot(q) / dist : 0.0;
     c.omega = opt.newton_turn_gain * perp_ccw(o).dot(q) / std::max(q.norm(), opt.newton_radius);
   }
   if (opt.flock_spacing && s.is_leader) {
