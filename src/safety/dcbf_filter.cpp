@@ -103,7 +103,7 @@ void DcbfFilter::filter(const AgentSafetyInput& in, FilterResult& out) {
   }
   if (std::abs(v) < p_.hold_speed) out.degenerate_speed = 1;
   const ZcbfParams zp{p_.r, p_.d_r, p_.epsilon};
-  record_zcbf_terms(in.view, zp, out, true);
+  record_zcbf_terms(in.view, zp, out, true, in.trace_terms);
   const std::vector<int> idx = constrained(in);
   std::vector<CbfRow> rows = this->rows(in);
   for (CbfRow& r : rows) {  // slack: w (c + g u) + γ ≥ 0, ½γ² in the objective

@@ -18,13 +18,18 @@ constexpr double kSigmaTol = 1e-12;  // gradient units; round-off allowance on s
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr int kRotateIters = 6;      // bisection steps rotating a kept half-plane normal toward x/‖x‖
 
-// One agent's shared data (its OwnMeasurement, or the NeighborMessage the partner receives).
+Vec2 backup_dir(double v, double theta);
+
+// One agent's shared data (its OwnMeasurement, or the NeighborMessage the partner receives), with its
+// backup direction computed once (it enters every lower-band evaluation of the pair).
 struct Kin {
   Vec2 g;
   Mat2 M;
   double v;
   double theta;
+  Vec2 ub;  // backup_dir(v, θ)
 };
+Kin make_kin(const Vec2& g, const Mat2& M, double v, double theta) { return Kin{g, M, v, theta, backup_dir(v, theta)}; }
 
 // A total order on the shared data: both agents of a pair pick the same "first" agent, so every pair
 // quantity is computed by the same expression on the same operands, bit for bit, in both agents.
@@ -75,7 +80,7 @@ Vec2 backup_dir(double v, double theta) {
 /// k approaches when ⟨e, Δ∇J_k⟩ > 0).
 double lower_commit(const Model& md, const Kin& k, const Vec2& e, double c) {
   if (c == 0.0) return 0.0;
-  return std::max(0.0, alpha(md, k.M, e, backup_dir(k.v, k.theta))) * c;
+  return std::max(0.0, alpha(md, k.M, e, k.ub)) * c;
 }
 
 // The pair in canonical order: x = ∇J_b − ∇J_a.
@@ -201,10 +206,19 @@ namespace {
 // step by step"). Every step reads the shared data of the call and writes the rows / the result.
 class FilterCall {
  public:
+  // Reused buffers (one set per thread): rows, candidate caps and the next edge memory.
+  struct Scratch {
+    std::vector<EdgeRows> rows;
+    std::vector<double> caps_best, caps_try;  // (2N) per-edge [cap_pos, cap_neg] of the best / tried ω
+    std::vector<int> adopted;
+    std::vector<FlockboxEdgeMemory> edges;
+  };
+
   FilterCall(const FlockboxFilter& f, const LocalView& view, double v_nom, double omega_nom, FlockboxFilterState& state,
-             const FlockboxObstacleInput* obstacles)
+             const FlockboxObstacleInput* obstacles, bool trace_terms, Scratch& scratch)
       : f_(f), p_(f.params()), view_(view), v_nom_(v_nom), omega_nom_(omega_nom), state_(state),
-        me_{view.self.grad, view.self.hess, view.self.v, view.self.theta}, obs_(obstacles) {}
+        me_(make_kin(view.self.grad, view.self.hess, view.self.v, view.self.theta)), o0_(heading(view.self.theta)),
+        obs_(obstacles), trace_terms_(trace_terms), scratch_(scratch) {}
 
   FilterResult run() {
     if (!step1_inputs_finite()) return std::move(res_);
@@ -248,10 +262,10 @@ class FilterCall {
       if (!present) ++res_.adopted_lost;
     }
     const std::size_t N = view_.neighbors.size();
-    std::vector<int> adopted_next;
-    adopted_next.reserve(N);
-    std::vector<FlockboxEdgeMemory> mem_next;
-    if (p_.directional) mem_next.reserve(N);
+    std::vector<int>& adopted_next = scratch_.adopted;
+    adopted_next.clear();
+    std::vector<FlockboxEdgeMemory>& mem_next = scratch_.edges;
+    mem_next.clear();
     rows_.assign(N, EdgeRows{});
     res_.neighbors.resize(N);
     res_.min_h = view_.neighbors.empty() ? 0.0 : kInf;
@@ -259,7 +273,8 @@ class FilterCall {
     for (std::size_t j = 0; j < N; ++j) {
       const NeighborMessage& nb = view_.neighbors[j];
       NeighborSafetyTerms& n = res_.neighbors[j];
-      const ZcbfTerms t = inter_agent_zcbf(view_.self, nb, zp);  // reporting only
+      // Reporting only (h feeds min_h and the summary; Lf, Lg only the trace rows).
+      const ZcbfTerms t = trace_terms_ ? inter_agent_zcbf(view_.self, nb, zp) : inter_agent_zcbf_barrier(view_.self, nb, zp);
       n.id = nb.id;
       n.h = t.h;
       n.lf = t.Lf;
@@ -291,10 +306,10 @@ class FilterCall {
       if (n.adopted) adopted_next.insert(std::lower_bound(adopted_next.begin(), adopted_next.end(), nb.id), nb.id);
       else ++res_.tentative;
     }
-    state_.adopted = std::move(adopted_next);
+    state_.adopted.swap(adopted_next);  // the old vectors stay in the scratch for their capacity
     std::sort(mem_next.begin(), mem_next.end(),
               [](const FlockboxEdgeMemory& x, const FlockboxEdgeMemory& y) { return x.id < y.id; });
-    state_.edges = std::move(mem_next);
+    state_.edges.swap(mem_next);
     state_.initialized = true;
   }
 
@@ -327,7 +342,7 @@ class FilterCall {
 
   // Bitwise agreement: the pair in canonical order, with its displacement model (assumption 7).
   Pair pair_with(const NeighborMessage& nb) {
-    other_ = Kin{nb.grad, nb.hess, nb.v, nb.theta};
+    other_ = make_kin(nb.grad, nb.hess, nb.v, nb.theta);
     self_a_ = !canon_less(other_, me_);
     Pair P;
     P.a = self_a_ ? &me_ : &other_;
@@ -393,8 +408,8 @@ class FilterCall {
   void step4_upper_band(const Pair& P, const FlockboxEdgeMemory* old, NeighborSafetyTerms& n, EdgeRows& w,
                         FlockboxEdgeMemory& m) {
     const double R = p_.r - p_.band_margin;
-    const Vec2 na = centre(P.md, P.a->M, backup_dir(P.a->v, P.a->theta));
-    const Vec2 nbv = centre(P.md, P.b->M, backup_dir(P.b->v, P.b->theta));
+    const Vec2 na = centre(P.md, P.a->M, P.a->ub);
+    const Vec2 nbv = centre(P.md, P.b->M, P.b->ub);
     const Vec2 splits[2] = {Vec2::Zero(), Vec2(P.ca * na + P.cb * nbv)};
     int fresh = -1;
     const std::uint8_t up_prev = old ? old->up : 0;
@@ -449,7 +464,7 @@ class FilterCall {
   void step4b_obstacle_rows() {
     obs_rows_.clear();
     if (!obs_) return;
-    const Vec2 ub = backup_dir(view_.self.v, view_.self.theta);
+    const Vec2& ub = me_.ub;
     const double c_v = f_.commitment(view_.self.v);
     const Vec2& p = obs_->position;
     auto Q = [&](const Vec2& n) { return c_v == 0.0 ? 0.0 : std::max(0.0, -n.dot(ub)) * c_v; };
@@ -496,10 +511,10 @@ class FilterCall {
 
   // One edge's caps on v' > 0 and on −v' (v' < 0) at the turn θ → θ' = θ + ω dt ("Exactness": every row
   // is an interval in v' once ω is fixed).
-  void edge_caps_at_turn(const EdgeRows& w, double dth, const Vec2& o0, const Vec2& o1, double cap[2]) const {
+  // chord = 2|sin(Δθ/2)|: conv(arc of headings) ⊂ disk(o(θ'), chord).
+  void edge_caps_at_turn(const EdgeRows& w, double dth, double chord, const Vec2& o0, const Vec2& o1, double cap[2]) const {
     cap[0] = cap[1] = w.sym_cap;
     if (!p_.directional) return;
-    const double chord = 2.0 * std::abs(std::sin(0.5 * dth));  // conv(arc of headings) ⊂ disk(o(θ'), chord)
     const Mat2& M = view_.self.hess;
     for (int s = 0; s < 2; ++s) {
       const Vec2 u1 = s == 0 ? o1 : Vec2(-o1);
@@ -515,20 +530,22 @@ class FilterCall {
   }
 
   // All rows at one turn rate: the interval v' ∈ [−cap_neg, cap_pos] ∩ box and the admissible a closest to a_nom.
-  Choice rows_at_turn(double omega, bool fill) {
+  // caps non-null: receives each edge's [cap_pos, cap_neg] (2N).
+  Choice rows_at_turn(double omega, double* caps) {
     Choice c;
     c.omega = omega;
     c.cap_pos = c.cap_neg = f_.speed_cap(f_.formation_cap());
     if (obs_) c.cap_pos = c.cap_neg = std::min(c.cap_pos, f_.speed_cap(obs_->sensing_range - obs_->margin));
     const double dth = omega * p_.dt;
-    const Vec2 o0 = heading(view_.self.theta);
+    const Vec2& o0 = o0_;
     const Vec2 o1 = heading(view_.self.theta + dth);
+    const double chord = 2.0 * std::abs(std::sin(0.5 * dth));
     for (std::size_t j = 0; j < rows_.size(); ++j) {
       double cap[2];
-      edge_caps_at_turn(rows_[j], dth, o0, o1, cap);
-      if (fill) {
-        res_.neighbors[j].cap_pos = cap[0];
-        res_.neighbors[j].cap_neg = cap[1];
+      edge_caps_at_turn(rows_[j], dth, chord, o0, o1, cap);
+      if (caps) {
+        caps[2 * j] = cap[0];
+        caps[2 * j + 1] = cap[1];
       }
       if (cap[0] < c.cap_pos) {
         c.cap_pos = cap[0];
@@ -568,12 +585,19 @@ class FilterCall {
   FilterResult step5_choose_command() {
     const double a_nom = p_.k_a * (v_nom_ - view_.self.v);
     const double omega_c = std::clamp(omega_nom_, p_.omega_min, p_.omega_max);
-    Choice best = rows_at_turn(omega_c, false);
+    std::vector<double>& caps_best = scratch_.caps_best;
+    std::vector<double>& caps_try = scratch_.caps_try;
+    caps_best.resize(2 * rows_.size());
+    caps_try.resize(2 * rows_.size());
+    Choice best = rows_at_turn(omega_c, caps_best.data());
     const bool edge_clipped = best.ok && ((a_nom > best.hi && best.hi < p_.a_max && best.bind_pos >= 0) ||
                                           (a_nom < best.lo && best.lo > p_.a_min && best.bind_neg >= 0));
     auto consider = [&](double omega) {
-      const Choice c = rows_at_turn(omega, false);
-      if (c.ok && (!best.ok || c.cost < best.cost)) best = c;
+      const Choice c = rows_at_turn(omega, caps_try.data());
+      if (c.ok && (!best.ok || c.cost < best.cost)) {
+        best = c;
+        caps_best.swap(caps_try);
+      }
     };
     if (p_.directional && p_.steer_search && (!best.ok || edge_clipped)) {
       // The rows hold for any ω of the box (θ' enters them exactly): a grid keeps the certificate.
@@ -584,7 +608,8 @@ class FilterCall {
       for (int k = 3; k >= 0; --k) consider(omega_c * (0.25 * k));  // ω = 0 always contains braking
     }
     if (!best.ok) return step6_brake();
-    best = rows_at_turn(best.omega, true);
+    // The winner's caps were kept when it was evaluated (rows_at_turn is a function of ω alone).
+    fill_caps(caps_best);
     res_.a = best.a;
     res_.omega = best.omega;
     res_.omega_changed = best.omega != omega_c;
@@ -595,12 +620,22 @@ class FilterCall {
   // Step 6 ("Feasibility"): reached only when an invariant was already violated (assumptions broken):
   // brake with ω = 0, the best available choice for every row at once.
   FilterResult step6_brake() {
-    rows_at_turn(0.0, true);
+    std::vector<double>& caps = scratch_.caps_try;
+    caps.resize(2 * rows_.size());
+    rows_at_turn(0.0, caps.data());
+    fill_caps(caps);
     res_.infeasible = true;
     res_.status = QpStatus::kInfeasible;
     res_.a = f_.brake_accel(view_.self.v);
     res_.omega = 0.0;
     return std::move(res_);
+  }
+
+  void fill_caps(const std::vector<double>& caps) {
+    for (std::size_t j = 0; j < rows_.size(); ++j) {
+      res_.neighbors[j].cap_pos = caps[2 * j];
+      res_.neighbors[j].cap_neg = caps[2 * j + 1];
+    }
   }
 
   // Diagnostics: the binding rows, and Lemma lemma:equil's conflict (a band row holds the agent at v ≈ 0).
@@ -634,14 +669,17 @@ class FilterCall {
   const double v_nom_, omega_nom_;
   FlockboxFilterState& state_;
   const Kin me_;
+  const Vec2 o0_;  // o(θ_i)
   Kin other_{};
   bool self_a_ = true;
-  std::vector<EdgeRows> rows_;
   struct ObstacleRow {
     Vec2 ce;   // −n: approach per metre is ⟨ce, u⟩
     double K;  // budget Q + max(h, 0)
   };
   const FlockboxObstacleInput* obs_ = nullptr;
+  const bool trace_terms_;
+  Scratch& scratch_;
+  std::vector<EdgeRows>& rows_ = scratch_.rows;
   std::vector<ObstacleRow> obs_rows_;
   FilterResult res_;
 };
@@ -649,8 +687,9 @@ class FilterCall {
 }  // namespace
 
 FilterResult FlockboxFilter::filter(const LocalView& view, double v_nom, double omega_nom, FlockboxFilterState& state,
-                                    const FlockboxObstacleInput* obstacles) const {
-  return FilterCall(*this, view, v_nom, omega_nom, state, obstacles).run();
+                                    const FlockboxObstacleInput* obstacles, bool trace_terms) const {
+  thread_local FilterCall::Scratch scratch;  // the per-agent stages may run on several threads
+  return FilterCall(*this, view, v_nom, omega_nom, state, obstacles, trace_terms, scratch).run();
 }
 
 }  // namespace flockbox

@@ -61,8 +61,9 @@ class FlockboxFilter {
   explicit FlockboxFilter(const SafetyParams& params);
 
   /// `obstacles` non-null: one directional row per sensed obstacle plus the sensing cap (docs/safety.md).
+  /// trace_terms = false: the reported ZCBF Lf, Lg stay 0 (h and every decision unchanged).
   FilterResult filter(const LocalView& view, double v_nom, double omega_nom, FlockboxFilterState& state,
-                      const FlockboxObstacleInput* obstacles = nullptr) const;
+                      const FlockboxObstacleInput* obstacles = nullptr, bool trace_terms = true) const;
 
   double commitment(double v) const;       ///< c(v) (m)
   double next_cost(double v_next) const;   ///< g(v') (m)

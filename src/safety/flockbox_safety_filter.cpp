@@ -16,7 +16,7 @@ FlockboxSafetyFilter::FlockboxSafetyFilter(const SafetyParams& params, int agent
 void FlockboxSafetyFilter::filter(const AgentSafetyInput& in, FilterResult& out) {
   FlockboxFilterState& st = state_.at(static_cast<std::size_t>(in.agent));
   if (!in.guard) {
-    out = filter_.filter(in.view, in.v_nom, in.omega_nom, st);
+    out = filter_.filter(in.view, in.v_nom, in.omega_nom, st, nullptr, in.trace_terms);
     return;
   }
   const SafetyParams& p = filter_.params();
@@ -24,18 +24,18 @@ void FlockboxSafetyFilter::filter(const AgentSafetyInput& in, FilterResult& out)
   if (p.directional && p.directional_obstacles) {
     const ObstacleCapParams& cp = in.guard->cap_params();
     const FlockboxObstacleInput obs{in.obstacles, in.position, cp.margin, cp.sensing_range};
-    out = filter_.filter(in.view, in.v_nom, in.omega_nom, st, &obs);
+    out = filter_.filter(in.view, in.v_nom, in.omega_nom, st, &obs, in.trace_terms);
     if (out.obstacle_bound) in.guard->count_capped();
     return;
   }
   saved_ = st;
-  out = filter_.filter(in.view, in.v_nom, in.omega_nom, st);
+  out = filter_.filter(in.view, in.v_nom, in.omega_nom, st, nullptr, in.trace_terms);
   const double omega_zero = std::clamp(0.0, p.omega_min, p.omega_max);
   const ObstacleCap cap = in.guard->cap(in.obstacles);
   const ObstacleClamp probe = clamp_to_obstacles(v, out.a, cap.v_cap, in.guard->cap_params());
   if (probe.clipped && !probe.infeasible && out.omega != omega_zero) {
     st = saved_;
-    out = filter_.filter(in.view, in.v_nom, 0.0, st);
+    out = filter_.filter(in.view, in.v_nom, 0.0, st, nullptr, in.trace_terms);
     in.guard->count_refiltered();
   }
   in.guard->apply(v, cap, out);

@@ -11,7 +11,7 @@ void OffFilter::filter(const AgentSafetyInput& in, FilterResult& out) {
   const LocalView& view = in.view;
   out.a = k_a_ * (in.v_nom - view.self.v);
   out.omega = in.omega_nom;
-  record_zcbf_terms(view, zcbf_, out, false);
+  record_zcbf_terms(view, zcbf_, out, false, in.trace_terms);
 }
 
 std::unique_ptr<SafetyFilter> make_off_safety_filter(const SafetyFilterDef& def) {

@@ -34,6 +34,9 @@ struct AgentSafetyInput {
   Vec2 position = Vec2::Zero();  ///< m, world frame (obstacle rows only)
   std::span<const SensedObstacle> obstacles;
   ObstacleGuard* guard = nullptr;
+  /// False: the trace-only terms (the ZCBF's Lf, Lg in FilterResult::neighbors) may be left 0; h, μ and
+  /// every decision are unchanged. The simulation clears it on steps no trace row records.
+  bool trace_terms = true;
 };
 
 /// All of the input finite (own measurement, nominal, position, messages, sensed obstacles).

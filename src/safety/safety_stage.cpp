@@ -61,6 +61,7 @@ SafetyStatus SafetyStage::update(const SafetyInput& in, SafetyOutput& out) {
     a.v_nom = in.nominal[i].v;
     a.omega_nom = in.nominal[i].omega;
     a.position = in.positions[i];
+    a.trace_terms = in.trace_terms;
     if (guard_) {
       a.obstacles = in.obstacles[i];
       a.guard = guard_.get();

@@ -37,6 +37,7 @@ struct SafetyInput {
   std::span<const Vec2> positions;                         ///< (n) m, world frame (obstacle rows)
   /// (n) sensed obstacles, nearest first, within sensing_range(); required iff senses_obstacles().
   std::span<const std::vector<SensedObstacle>> obstacles;
+  bool trace_terms = true;  ///< AgentSafetyInput::trace_terms for every agent
 };
 
 struct SafetyOutput {

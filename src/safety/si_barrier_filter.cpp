@@ -104,7 +104,7 @@ void SiBarrierFilter::filter(const AgentSafetyInput& in, FilterResult& out) {
   if (std::abs(v) < p_.hold_speed) out.degenerate_speed = 1;
   // Trace terms: the paper's ZCBF of each edge (h ≤ 0 ⇔ μ outside (d_r, r)), same meaning for every filter.
   const ZcbfParams zp{p_.r, p_.d_r, p_.epsilon};
-  record_zcbf_terms(in.view, zp, out, true);
+  record_zcbf_terms(in.view, zp, out, true, in.trace_terms);
   std::vector<CbfRow> rows = this->rows(in);
   if (rows.size() > static_cast<std::size_t>(kMaxQpRows)) {
     out.infeasible = true;

@@ -16,9 +16,10 @@ ZcbfTerms non_finite() {
 }
 
 // Shared by both shares: "a" is the agent whose share is taken, "b" its neighbour; rel = p_b − p_a.
+// derivatives = false: h, μ, D, P, d_ij and the flags only (the same operations, so the same bits).
 ZcbfTerms compute(const Vec2& grad_a, const Mat2& hess_a, double theta_a, double v_a,
                   const Vec2& grad_b, double theta_b, double v_b, const Vec2& rel,
-                  const ZcbfParams& prm) {
+                  const ZcbfParams& prm, bool derivatives = true) {
   if (!finite(grad_a) || !finite(hess_a) || !finite(grad_b) || !finite(rel) || !std::isfinite(theta_a) ||
       !std::isfinite(theta_b) || !std::isfinite(v_a) || !std::isfinite(v_b) || !std::isfinite(prm.r) ||
       !std::isfinite(prm.d_r) || !std::isfinite(prm.epsilon)) {
@@ -32,10 +33,8 @@ ZcbfTerms compute(const Vec2& grad_a, const Mat2& hess_a, double theta_a, double
   const Vec2 o_a = heading(theta_a);
   const Vec2 o_b = heading(theta_b);
   Vec2 b = Vec2::Zero();
-  Mat2 proj_over_d = Mat2::Zero();  // (I − b bᵀ)/d
   if (t.d_ij > kZcbfTinyDistance) {
     b = rel / t.d_ij;
-    proj_over_d = (Mat2::Identity() - b * b.transpose()) / t.d_ij;
   } else {
     t.flag |= kZcbfCoincident;
   }
@@ -45,13 +44,14 @@ ZcbfTerms compute(const Vec2& grad_a, const Mat2& hess_a, double theta_a, double
   const double e_ji = std::exp(-t.P_ji);
   t.h = t.D * (e_ij + e_ji);
   if (!(t.mu > prm.d_r && t.mu < prm.r)) t.flag |= kZcbfOutsideBand;
+  if (!(t.mu > kZcbfTinyMu)) t.flag |= kZcbfMuZero;
+  // Without the derivatives a non-finite Lf or Lg cannot void a finite h (it can only overflow there).
+  if (!derivatives) return std::isfinite(t.h) ? t : non_finite();
 
+  Mat2 proj_over_d = Mat2::Zero();  // (I − b bᵀ)/d
+  if (t.d_ij > kZcbfTinyDistance) proj_over_d = (Mat2::Identity() - b * b.transpose()) / t.d_ij;
   Vec2 dmu_dp = Vec2::Zero();  // ∂μ/∂p_a = −(∇J_b − ∇J_a)ᵀ ∇²J_a / μ
-  if (t.mu > kZcbfTinyMu) {
-    dmu_dp = -(hess_a.transpose() * dg) / t.mu;
-  } else {
-    t.flag |= kZcbfMuZero;
-  }
+  if (t.mu > kZcbfTinyMu) dmu_dp = -(hess_a.transpose() * dg) / t.mu;
   const double dD = prm.r + prm.d_r - 2.0 * t.mu;     // D′(μ)
   const Vec2 dPij_dp = -(proj_over_d.transpose() * o_a);  // −o_a (I − bbᵀ)/d
   const Vec2 dPji_dp = proj_over_d.transpose() * o_b;     //  o_b (I − bbᵀ)/d
@@ -69,6 +69,10 @@ ZcbfTerms compute(const Vec2& grad_a, const Mat2& hess_a, double theta_a, double
 
 ZcbfTerms inter_agent_zcbf(const OwnMeasurement& self, const NeighborMessage& nb, const ZcbfParams& prm) {
   return compute(self.grad, self.hess, self.theta, self.v, nb.grad, nb.theta, nb.v, nb.rel_pos, prm);
+}
+
+ZcbfTerms inter_agent_zcbf_barrier(const OwnMeasurement& self, const NeighborMessage& nb, const ZcbfParams& prm) {
+  return compute(self.grad, self.hess, self.theta, self.v, nb.grad, nb.theta, nb.v, nb.rel_pos, prm, false);
 }
 
 double inter_agent_zcbf_neighbor_drift(const OwnMeasurement& self, const NeighborMessage& nb,

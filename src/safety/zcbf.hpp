@@ -43,6 +43,11 @@ inline constexpr double kZcbfTinyMu = 1e-12;       ///< gradient units; below th
 /// h_ij and agent i's share of ḣ_ij. Never returns NaN: see ZcbfDegeneracy for the fallbacks.
 ZcbfTerms inter_agent_zcbf(const OwnMeasurement& self, const NeighborMessage& nb, const ZcbfParams& prm);
 
+/// h_ij alone: mu, D, P_ij, P_ji, h, d_ij and the flags exactly as inter_agent_zcbf gives them, the
+/// Lie-derivative terms left 0 (what a filter needs when they would only fill an unrecorded trace row).
+/// One difference: a finite h whose derivatives overflow is kept here (inter_agent_zcbf reports kZcbfNonFinite).
+ZcbfTerms inter_agent_zcbf_barrier(const OwnMeasurement& self, const NeighborMessage& nb, const ZcbfParams& prm);
+
 /// The neighbour's drift share Lf_j h_ij = ∂h/∂p_j · v_j o_jᵀ, computable by i from j's message
 /// (used by the discrete-time guard). Same fallbacks as inter_agent_zcbf.
 double inter_agent_zcbf_neighbor_drift(const OwnMeasurement& self, const NeighborMessage& nb,

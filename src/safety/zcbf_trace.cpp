@@ -5,11 +5,12 @@
 
 namespace flockbox {
 
-void record_zcbf_terms(const LocalView& view, const ZcbfParams& zp, FilterResult& out, bool count) {
+void record_zcbf_terms(const LocalView& view, const ZcbfParams& zp, FilterResult& out, bool count, bool derivatives) {
   out.neighbors.resize(view.neighbors.size());
   out.min_h = view.neighbors.empty() ? 0.0 : std::numeric_limits<double>::infinity();
   for (std::size_t k = 0; k < view.neighbors.size(); ++k) {
-    const ZcbfTerms z = inter_agent_zcbf(view.self, view.neighbors[k], zp);
+    const ZcbfTerms z = derivatives ? inter_agent_zcbf(view.self, view.neighbors[k], zp)
+                                    : inter_agent_zcbf_barrier(view.self, view.neighbors[k], zp);
     NeighborSafetyTerms& t = out.neighbors[k];
     t = NeighborSafetyTerms{};
     t.id = view.neighbors[k].id;

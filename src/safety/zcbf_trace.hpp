@@ -10,6 +10,8 @@ namespace flockbox {
 
 /// Fills out.neighbors (one entry per neighbour, view order: id, h, lf, lg_a, lg_w, mu, zcbf_flag) and
 /// out.min_h (0 with no neighbours). With `count`, also out.band_edge (h ≤ 0) and out.coincident.
-void record_zcbf_terms(const LocalView& view, const ZcbfParams& zp, FilterResult& out, bool count);
+/// derivatives = false: lf, lg_a, lg_w stay 0 (inter_agent_zcbf_barrier; the step is not recorded).
+void record_zcbf_terms(const LocalView& view, const ZcbfParams& zp, FilterResult& out, bool count,
+                       bool derivatives = true);
 
 }  // namespace flockbox

@@ -132,6 +132,8 @@ nlohmann::json run_scenario(const nlohmann::json& scenario_doc, const RunOptions
   const auto t0 = std::chrono::steady_clock::now();
   Simulation sim(scenario);
   sim.set_threads(options.threads);
+  // The trace rows' rule below; an observer (frames, figures) may read any step's terms.
+  sim.set_trace_terms_every(options.observer ? 1 : options.write_trace ? scenario.record_every : 0);
   std::unique_ptr<TraceRecorder> rec;
   if (options.write_trace) rec = std::make_unique<TraceRecorder>(out, scenario.leader);
   if (options.on_started) options.on_started(out);

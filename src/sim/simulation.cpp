@@ -430,7 +430,8 @@ void Simulation::filter() {
     m.safety_nominal[i] = SafetyNominal{a.v_nom, a.omega_nom};
     m.positions[i] = a.p;
   });
-  const SafetyInput in{m.selves, m.msgs, m.safety_nominal, m.positions, m.sensed};
+  SafetyInput in{m.selves, m.msgs, m.safety_nominal, m.positions, m.sensed};
+  in.trace_terms = trace_terms_every_ > 0 && (steps_done_ % trace_terms_every_ == 0 || steps_done_ + 1 >= s.steps);
   const double t0 = stage_timing_ ? thread_cpu_seconds() : 0.0;
   if (m.safety->update(in, m.safety_out) == SafetyStatus::kInvalidInput)
     throw std::logic_error("Simulation::filter: safety input sizes do not match n = " + std::to_string(s.n));

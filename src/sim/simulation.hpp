@@ -60,6 +60,11 @@ class Simulation {
   /// Sensing stays on one thread with gradient noise (one RNG stream) or obstacle sensing.
   void set_threads(int threads);
   int threads() const { return threads_; }
+
+  /// Which steps fill the trace-only terms of data().directed (lf, lg_a, lg_w: the ZCBF's Lie derivatives
+  /// the filters report): every `every`-th step and the last one (the trace rows' rule, record_every);
+  /// 0: none (no trace). Default 1: every step. h, μ, the summary and every decision are unchanged.
+  void set_trace_terms_every(int every) { trace_terms_every_ = every; }
   const StageTimes& stage_times() const { return stage_times_; }
   void reset_stage_times() { stage_times_ = StageTimes{}; }
 
@@ -82,6 +87,7 @@ class Simulation {
   std::vector<double> override_buf_;  // (n x 2)
   bool stage_timing_ = false;
   int threads_ = 1;
+  int trace_terms_every_ = 1;
   StageTimes stage_times_;
   std::unique_ptr<Impl> impl_;
 };
