@@ -54,6 +54,7 @@ double median(std::vector<double> v) {
 void print_medians() {
   using clk = std::chrono::steady_clock;
   std::printf("\n%4s %14s %14s %10s\n", "N", "fast_med_us", "cgal_med_us", "speedup");
+  double fast_med[21] = {}, speedup[21] = {};
   for (int n : {1, 2, 4, 6, 10, 20}) {
     const auto inst = make_instances(n, n >= 20 ? 40 : 200);
     FastCbfQpSolver fast;
@@ -77,7 +78,15 @@ void print_medians() {
     }
     const double mf = median(tf), mc = median(tc);
     std::printf("%4d %14.3f %14.1f %10.0f\n", n, mf, mc, mc / mf);
+    fast_med[n] = mf;
+    speedup[n] = mc / mf;
   }
+  // The README's row (scripts/bench_table.sh).
+  std::printf("README-ROW | `bench_qp`: fast QP solve, median (N_i = 1 / 6 / 20), and vs CGAL exact (Gmpzf) | %.2f / %.2f / "
+              "%.2f us; %.0fx / %.0fx / %.0fx faster than CGAL (N_i = 6 / 10 / 20) | <= 0.3 us at N_i = 6, <= 1 us at 20 "
+              "| %s |\n",
+              fast_med[1], fast_med[6], fast_med[20], speedup[6], speedup[10], speedup[20],
+              fast_med[6] <= 0.3 && fast_med[20] <= 1.0 ? "met" : "missed");
 }
 }  // namespace
 

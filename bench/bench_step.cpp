@@ -7,6 +7,7 @@
 //       CGAL box-intersection reference and the uniform grid,
 // and the ratios to (b). Optionally (--threads T) the flockbox step again on T threads, in wall time.
 //
+// The trace-only filter terms are filled on every record_every-th step, as in `flockbox run` with the trace on.
 // Method: CPU time of this thread (CLOCK_THREAD_CPUTIME_ID: the machine is shared, so wall time is not
 // trustworthy), every call timed, over a steady-state window of W steps after a warm-up of U steps (the
 // first steps of a scene are cheaper: the filters are not yet active). Means over the window are what
@@ -93,6 +94,7 @@ ModeResult measure_mode(const Scenario& s, const char* filter, const Window& w) 
   ModeResult r;
   r.filter = filter;
   Simulation sim(s);
+  sim.set_trace_terms_every(s.record_every);  // as `flockbox run` with the trace on
   for (int k = 0; k < w.warmup; ++k) sim.step();
   sim.reset_stage_times();
   sim.set_stage_timing(true);
@@ -160,6 +162,7 @@ struct ThreadRun {
 ThreadRun measure_threads(const Scenario& s, int threads, const Window& w) {
   Simulation sim(s);
   sim.set_threads(threads);
+  sim.set_trace_terms_every(s.record_every);
   for (int k = 0; k < w.warmup; ++k) sim.step();
   std::vector<double> t;
   const double c0 = clock_s(CLOCK_PROCESS_CPUTIME_ID);

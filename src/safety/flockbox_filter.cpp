@@ -18,8 +18,6 @@ constexpr double kSigmaTol = 1e-12;  // gradient units; round-off allowance on s
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr int kRotateIters = 6;      // bisection steps rotating a kept half-plane normal toward x/‖x‖
 
-Vec2 backup_dir(double v, double theta);
-
 // One agent's shared data (its OwnMeasurement, or the NeighborMessage the partner receives), with its
 // backup direction computed once (it enters every lower-band evaluation of the pair).
 struct Kin {
@@ -27,9 +25,12 @@ struct Kin {
   Mat2 M;
   double v;
   double theta;
-  Vec2 ub;  // backup_dir(v, θ)
+  Vec2 o;   // o(θ)
+  Vec2 ub;  // backup direction sign(v) o(θ) (v = 0: o(θ))
 };
-Kin make_kin(const Vec2& g, const Mat2& M, double v, double theta) { return Kin{g, M, v, theta, backup_dir(v, theta)}; }
+Kin make_kin(const Vec2& g, const Mat2& M, double v, double theta, const Vec2& o) {
+  return Kin{g, M, v, theta, o, v < 0.0 ? Vec2(-o) : o};
+}
 
 // A total order on the shared data: both agents of a pair pick the same "first" agent, so every pair
 // quantity is computed by the same expression on the same operands, bit for bit, in both agents.
@@ -69,12 +70,6 @@ Vec2 alpha_vec(const Model& md, const Mat2& M, const Vec2& e) {
 }
 /// ‖centre(u) − centre(u')‖ ≤ spread · ‖u − u'‖.
 double spread(const Model& md, const Mat2& M) { return md.affine ? spectral_norm(M) : md.c_mid; }
-
-/// Backup direction: sign(v) o(θ) (v = 0: o(θ); its commitment is 0 then).
-Vec2 backup_dir(double v, double theta) {
-  const Vec2 o = heading(theta);
-  return v < 0.0 ? Vec2(-o) : o;
-}
 
 /// Q_k(e) = max(0, α_k(e)) c(v_k): the worst approach along e of k's backup (e oriented so that
 /// k approaches when ⟨e, Δ∇J_k⟩ > 0).
@@ -151,18 +146,19 @@ FlockboxFilter::FlockboxFilter(const SafetyParams& params) : p_(params) {
     os << "need -lipschitz <= curvature_lower <= lipschitz, got " << p_.curvature_lower << "; ";
   }
   if (!os.str().empty()) throw std::invalid_argument("FlockboxFilter: " + os.str());
+  envelope_.emplace(p_.brake, p_.dt);  // once: the rows call it several times per edge
 }
 
 // The braking envelope (safety/braking_envelope.hpp); b and dt were validated by the constructor.
-double FlockboxFilter::commitment(double v) const { return BrakingEnvelope(p_.brake, p_.dt).commitment(v); }
-double FlockboxFilter::next_cost(double v_next) const { return BrakingEnvelope(p_.brake, p_.dt).next_cost(v_next); }
-double FlockboxFilter::speed_cap(double K) const { return BrakingEnvelope(p_.brake, p_.dt).speed_cap(K); }
+double FlockboxFilter::commitment(double v) const { return envelope_->commitment(v); }
+double FlockboxFilter::next_cost(double v_next) const { return envelope_->next_cost(v_next); }
+double FlockboxFilter::speed_cap(double K) const { return envelope_->speed_cap(K); }
 
 double FlockboxFilter::formation_cap() const {
   return p_.kappa * (p_.r - p_.d_r - 2.0 * p_.band_margin) / (2.0 * p_.lipschitz);
 }
 
-double FlockboxFilter::brake_accel(double v) const { return BrakingEnvelope(p_.brake, p_.dt).brake_accel(v); }
+double FlockboxFilter::brake_accel(double v) const { return envelope_->brake_accel(v); }
 
 double FlockboxFilter::disk_reach(const Vec2& y, const Vec2& n, double rho, double R) {
   // τ = 2t. For R − τρ ≥ 0: ‖y − τn‖ + τρ ≤ R ⟺ φ(τ) = −qτ² + 2pτ − c0 ≥ 0 with q = ‖n‖² − ρ²,
@@ -217,7 +213,8 @@ class FilterCall {
   FilterCall(const FlockboxFilter& f, const LocalView& view, double v_nom, double omega_nom, FlockboxFilterState& state,
              const FlockboxObstacleInput* obstacles, bool trace_terms, Scratch& scratch)
       : f_(f), p_(f.params()), view_(view), v_nom_(v_nom), omega_nom_(omega_nom), state_(state),
-        me_(make_kin(view.self.grad, view.self.hess, view.self.v, view.self.theta)), o0_(heading(view.self.theta)),
+        me_(make_kin(view.self.grad, view.self.hess, view.self.v, view.self.theta, heading(view.self.theta))),
+        o0_(me_.o),
         obs_(obstacles), trace_terms_(trace_terms), scratch_(scratch) {}
 
   FilterResult run() {
@@ -274,7 +271,9 @@ class FilterCall {
       const NeighborMessage& nb = view_.neighbors[j];
       NeighborSafetyTerms& n = res_.neighbors[j];
       // Reporting only (h feeds min_h and the summary; Lf, Lg only the trace rows).
-      const ZcbfTerms t = trace_terms_ ? inter_agent_zcbf(view_.self, nb, zp) : inter_agent_zcbf_barrier(view_.self, nb, zp);
+      const Vec2 o_nb = heading(nb.theta);
+      const ZcbfTerms t =
+          trace_terms_ ? inter_agent_zcbf(view_.self, nb, zp) : inter_agent_zcbf_barrier(view_.self, nb, zp, &o0_, &o_nb);
       n.id = nb.id;
       n.h = t.h;
       n.lf = t.Lf;
@@ -294,7 +293,7 @@ class FilterCall {
         n.adopted = was || !state_.initialized || (p_.adopt_new_edges && n.sigma_up >= 0.0);
         rows_[j].sym_cap = agnostic_cap(n.adopted ? std::min(n.sigma_lo, n.sigma_up) : n.sigma_lo);
       } else {
-        const Pair P = pair_with(nb);
+        const Pair P = pair_with(nb, o_nb);
         const FlockboxEdgeMemory* old = memory_of(nb.id);
         FlockboxEdgeMemory m;
         m.id = nb.id;
@@ -341,8 +340,8 @@ class FilterCall {
   }
 
   // Bitwise agreement: the pair in canonical order, with its displacement model (assumption 7).
-  Pair pair_with(const NeighborMessage& nb) {
-    other_ = make_kin(nb.grad, nb.hess, nb.v, nb.theta);
+  Pair pair_with(const NeighborMessage& nb, const Vec2& o_nb) {
+    other_ = make_kin(nb.grad, nb.hess, nb.v, nb.theta, o_nb);
     self_a_ = !canon_less(other_, me_);
     Pair P;
     P.a = self_a_ ? &me_ : &other_;

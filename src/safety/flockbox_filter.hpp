@@ -13,10 +13,12 @@
 // Each row is an interval in v' (for the chosen ω); the filter picks the admissible a closest to a_nom.
 // directional = false: the original direction-agnostic rows L(c_i + c_j) ≤ s, g(v_i') ≤ c_i + σ/(2L).
 #include <cstdint>
+#include <optional>
 #include <span>
 #include <vector>
 
 #include "control/local_view.hpp"
+#include "safety/braking_envelope.hpp"
 #include "safety/filter_types.hpp"
 
 namespace flockbox {
@@ -82,6 +84,7 @@ class FlockboxFilter {
 
  private:
   SafetyParams p_;
+  std::optional<BrakingEnvelope> envelope_;  // built once b and dt are validated
 };
 
 }  // namespace flockbox

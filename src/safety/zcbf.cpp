@@ -19,7 +19,8 @@ ZcbfTerms non_finite() {
 // derivatives = false: h, μ, D, P, d_ij and the flags only (the same operations, so the same bits).
 ZcbfTerms compute(const Vec2& grad_a, const Mat2& hess_a, double theta_a, double v_a,
                   const Vec2& grad_b, double theta_b, double v_b, const Vec2& rel,
-                  const ZcbfParams& prm, bool derivatives = true) {
+                  const ZcbfParams& prm, bool derivatives = true, const Vec2* o_a_known = nullptr,
+                  const Vec2* o_b_known = nullptr) {
   if (!finite(grad_a) || !finite(hess_a) || !finite(grad_b) || !finite(rel) || !std::isfinite(theta_a) ||
       !std::isfinite(theta_b) || !std::isfinite(v_a) || !std::isfinite(v_b) || !std::isfinite(prm.r) ||
       !std::isfinite(prm.d_r) || !std::isfinite(prm.epsilon)) {
@@ -30,8 +31,8 @@ ZcbfTerms compute(const Vec2& grad_a, const Mat2& hess_a, double theta_a, double
   t.mu = dg.norm();
   t.D = (prm.r - t.mu) * (t.mu - prm.d_r);
   t.d_ij = rel.norm();
-  const Vec2 o_a = heading(theta_a);
-  const Vec2 o_b = heading(theta_b);
+  const Vec2 o_a = o_a_known ? *o_a_known : heading(theta_a);
+  const Vec2 o_b = o_b_known ? *o_b_known : heading(theta_b);
   Vec2 b = Vec2::Zero();
   if (t.d_ij > kZcbfTinyDistance) {
     b = rel / t.d_ij;
@@ -71,8 +72,9 @@ ZcbfTerms inter_agent_zcbf(const OwnMeasurement& self, const NeighborMessage& nb
   return compute(self.grad, self.hess, self.theta, self.v, nb.grad, nb.theta, nb.v, nb.rel_pos, prm);
 }
 
-ZcbfTerms inter_agent_zcbf_barrier(const OwnMeasurement& self, const NeighborMessage& nb, const ZcbfParams& prm) {
-  return compute(self.grad, self.hess, self.theta, self.v, nb.grad, nb.theta, nb.v, nb.rel_pos, prm, false);
+ZcbfTerms inter_agent_zcbf_barrier(const OwnMeasurement& self, const NeighborMessage& nb, const ZcbfParams& prm,
+                                   const Vec2* o_self, const Vec2* o_nb) {
+  return compute(self.grad, self.hess, self.theta, self.v, nb.grad, nb.theta, nb.v, nb.rel_pos, prm, false, o_self, o_nb);
 }
 
 double inter_agent_zcbf_neighbor_drift(const OwnMeasurement& self, const NeighborMessage& nb,

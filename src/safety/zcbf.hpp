@@ -46,7 +46,9 @@ ZcbfTerms inter_agent_zcbf(const OwnMeasurement& self, const NeighborMessage& nb
 /// h_ij alone: mu, D, P_ij, P_ji, h, d_ij and the flags exactly as inter_agent_zcbf gives them, the
 /// Lie-derivative terms left 0 (what a filter needs when they would only fill an unrecorded trace row).
 /// One difference: a finite h whose derivatives overflow is kept here (inter_agent_zcbf reports kZcbfNonFinite).
-ZcbfTerms inter_agent_zcbf_barrier(const OwnMeasurement& self, const NeighborMessage& nb, const ZcbfParams& prm);
+/// o_self, o_nb: the headings o(θ_i), o(θ_j) when the caller has them (same values, no second sincos).
+ZcbfTerms inter_agent_zcbf_barrier(const OwnMeasurement& self, const NeighborMessage& nb, const ZcbfParams& prm,
+                                   const Vec2* o_self = nullptr, const Vec2* o_nb = nullptr);
 
 /// The neighbour's drift share Lf_j h_ij = ∂h/∂p_j · v_j o_jᵀ, computable by i from j's message
 /// (used by the discrete-time guard). Same fallbacks as inter_agent_zcbf.
