@@ -4,7 +4,7 @@
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
-#include <chrono>
+#include <ctime>
 #include <cstdio>
 #include <vector>
 
@@ -50,9 +50,15 @@ double median(std::vector<double> v) {
   return v[v.size() / 2];
 }
 
-// Per-instance medians: fast timed per instance over 200 repeats (ns resolution), CGAL once each.
+double cpu_us() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return 1e6 * static_cast<double>(ts.tv_sec) + 1e-3 * static_cast<double>(ts.tv_nsec);
+}
+
+// Per-instance medians in this thread's CPU time (the machine is shared): fast timed per instance over
+// 200 repeats, CGAL once each.
 void print_medians() {
-  using clk = std::chrono::steady_clock;
   std::printf("\n%4s %14s %14s %10s\n", "N", "fast_med_us", "cgal_med_us", "speedup");
   double fast_med[21] = {}, speedup[21] = {};
   for (int n : {1, 2, 4, 6, 10, 20}) {
@@ -64,17 +70,17 @@ void print_medians() {
     for (const auto& q : inst) {
       const CbfQpProblem p = q.problem();
       constexpr int kRep = 200;
-      const auto t0 = clk::now();
+      const double t0 = cpu_us();
       for (int r = 0; r < kRep; ++r) {
         fast.solve(p, out);
         benchmark::DoNotOptimize(out);
       }
-      const auto t1 = clk::now();
+      const double t1 = cpu_us();
       cgal.solve(p, out);
       benchmark::DoNotOptimize(out);
-      const auto t2 = clk::now();
-      tf.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count() / kRep);
-      tc.push_back(std::chrono::duration<double, std::micro>(t2 - t1).count());
+      const double t2 = cpu_us();
+      tf.push_back((t1 - t0) / kRep);
+      tc.push_back(t2 - t1);
     }
     const double mf = median(tf), mc = median(tc);
     std::printf("%4d %14.3f %14.1f %10.0f\n", n, mf, mc, mc / mf);
@@ -82,7 +88,7 @@ void print_medians() {
     speedup[n] = mc / mf;
   }
   // The README's row (scripts/bench_table.sh).
-  std::printf("README-ROW | `bench_qp`: fast QP solve, median (N_i = 1 / 6 / 20), and vs CGAL exact (Gmpzf) | %.2f / %.2f / "
+  std::printf("README-ROW | `bench_qp`: fast QP solve, CPU, median (N_i = 1 / 6 / 20), and vs CGAL exact (Gmpzf) | %.2f / %.2f / "
               "%.2f us; %.0fx / %.0fx / %.0fx faster than CGAL (N_i = 6 / 10 / 20) | <= 0.3 us at N_i = 6, <= 1 us at 20 "
               "| %s |\n",
               fast_med[1], fast_med[6], fast_med[20], speedup[6], speedup[10], speedup[20],

@@ -29,6 +29,8 @@ int run_cli(int argc, char** argv) {
   run_cmd->add_option("--size", run.size, "with --frames: frame size WxH (default 800x800)");
   run_cmd->add_flag("--video", run.video, "with --frames: also encode movie.mp4 with ffmpeg if it is installed");
   run_cmd->add_flag("--no-trace", run.no_trace, "skip trace/*.csv");
+  run_cmd->add_option("--threads", run.threads, "per-agent stages on N threads (same trace for any N; default 1)")
+      ->check(CLI::Range(1, 256));
   run_cmd->add_flag("--no-plots", run.no_plots, "skip final.png and plots/");
   run_cmd->add_flag("--quiet", run.quiet, "no progress and no summary");
 

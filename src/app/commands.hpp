@@ -18,6 +18,7 @@ struct RunCommand {
   std::string size;      ///< "" = not given (800x800); needs --frames
   bool video = false;    ///< needs --frames
   bool no_trace = false;
+  int threads = 1;  ///< per-agent stages on this many threads (the trace does not depend on it)
   bool no_plots = false;
   bool quiet = false;
 };

@@ -46,6 +46,7 @@ int run_command(const RunCommand& cmd) {
   opt.steps = cmd.steps;
   opt.overrides = cmd.overrides;
   opt.write_trace = !cmd.no_trace;
+  opt.threads = cmd.threads;
   opt.progress = !cmd.quiet;
   opt.source_label = cmd.scenario;
   // Validate before touching the output folder: a bad scenario creates nothing.

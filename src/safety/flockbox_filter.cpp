@@ -592,6 +592,9 @@ class FilterCall {
     const bool edge_clipped = best.ok && ((a_nom > best.hi && best.hi < p_.a_max && best.bind_pos >= 0) ||
                                           (a_nom < best.lo && best.lo > p_.a_min && best.bind_neg >= 0));
     auto consider = [&](double omega) {
+      // cost = (a − a_nom)² + (ω − ω_nom)² ≥ (ω − ω_nom)² (also in floating point): a turn that far from
+      // ω_nom cannot beat the best, so it is not evaluated (the same choice, fewer row evaluations).
+      if (best.ok && (omega - omega_nom_) * (omega - omega_nom_) >= best.cost) return;
       const Choice c = rows_at_turn(omega, caps_try.data());
       if (c.ok && (!best.ok || c.cost < best.cost)) {
         best = c;

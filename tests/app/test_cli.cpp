@@ -9,6 +9,8 @@
 #include <tuple>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include <signal.h>
 #include <stdlib.h>
 #include <sys/mount.h>
@@ -203,6 +205,22 @@ TEST(Cli, LargeSeedsAreKeptUnsigned) {
   std::stringstream text;
   text << in.rdbuf();
   EXPECT_NE(text.str().find("\"seed\": 9223372036854775808"), std::string::npos) << text.str().substr(0, 400);
+}
+
+// --threads N runs the per-agent stages on N threads: the same trace as one thread; 0 is refused (exit 2).
+TEST(Cli, ThreadsKeepTheTraceAndZeroIsRefused) {
+  const auto dir = fbtest::scratch_dir("cli_threads");
+  std::ofstream(dir / "s.json") << kGood;
+  auto hash_of = [&](const std::string& threads) {
+    const auto out = dir / ("out" + threads);
+    EXPECT_EQ(run({"run", (dir / "s.json").string(), "--out", out.string(), "--quiet", "--no-plots", "--threads", threads}), 0);
+    std::ifstream in(out / "summary.json");
+    return nlohmann::json::parse(in).at("trace_hash").get<std::string>();
+  };
+  EXPECT_EQ(hash_of("1"), hash_of("2"));
+  const auto [rc, err] = run_capturing({"run", (dir / "s.json").string(), "--threads", "0"});
+  EXPECT_EQ(rc, 2);
+  EXPECT_NE(err.find("--threads"), std::string::npos) << err;
 }
 
 // A re-run into a finished folder that is interrupted (SIGINT, SIGTERM) or killed (SIGKILL) leaves
