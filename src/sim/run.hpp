@@ -13,6 +13,7 @@
 namespace flockbox {
 
 class Simulation;
+struct Scenario;
 
 struct RunOptions {
   /// Run folder. Built in a sibling temporary folder and swapped in only when complete (summary.json
@@ -32,8 +33,9 @@ struct RunOptions {
   /// Called after every step (e.g. to render frames); `last` on the final step.
   std::function<void(const Simulation&, bool last)> observer;
   /// Called after the last step, before summary.json, with the folder being written (e.g. for
-  /// final.png and plots); `finishing_label` names what it writes for the progress line.
-  std::function<void(const Simulation&, const std::filesystem::path& run_dir)> on_finished;
+  /// final.png and plots, read back from the finished trace; the Simulation is gone by then);
+  /// `finishing_label` names what it writes for the progress line.
+  std::function<void(const std::filesystem::path& run_dir)> on_finished;
   std::string finishing_label;
 };
 
@@ -56,5 +58,8 @@ std::string recover_run_folder(const std::filesystem::path& dir);
 /// SIGINT/SIGTERM stop the run at a step boundary: the temporary folder is removed, out_dir is left
 /// as it was and flockbox::Interrupted is thrown (sim/interrupt.hpp).
 nlohmann::json run_scenario(const nlohmann::json& scenario, const RunOptions& options);
+/// The same for a scenario already loaded (options.seed, steps and overrides are not applied again):
+/// a caller that needed the scenario first (e.g. for its name) does not load it twice.
+nlohmann::json run_scenario(const Scenario& scenario, const RunOptions& options);
 
 }  // namespace flockbox
