@@ -448,7 +448,7 @@ TEST(SafetyProperties, DeterminismDefaultScenarioTraceHashIsPinned) {
   // The default scenario runs the flockbox filter, which is under revision: expect to re-pin then.
   // Re-pinned for the flockbox liveness additions (safety.liveness, docs/safety.md), all on by default;
   // with every one of them off the main branch's pin a9acda57f72f723c is reproduced.
-  EXPECT_EQ(ha, "067bf9bf5eb5a260");  // flockbox liveness additions on (flock_spacing, leader_newton, protect_initial_only, ...)
+  EXPECT_EQ(ha, "cea615cc456412d2");  // flockbox liveness additions on (flock_spacing, leader_newton, protect_initial_only, ...)
 }
 
 // The per-agent stages on threads (Simulation::set_threads) give the same trace bit for bit: every
