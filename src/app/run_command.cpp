@@ -43,6 +43,7 @@ int run_command(const RunCommand& cmd) {
   nlohmann::json doc = read_scenario_json(cmd.scenario);
   RunOptions opt;
   opt.write_trace = !cmd.no_trace;
+  opt.threads = cmd.threads;
   opt.progress = !cmd.quiet;
   opt.source_label = cmd.scenario;
   // Loaded (and validated) once, before touching the output folder: a bad scenario creates nothing.

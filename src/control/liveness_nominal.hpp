@@ -150,11 +150,11 @@ class LivenessExtension {
   /// `obstacles` (what the agent senses, nearest first) and its `position` serve obstacle_detour only.
   NominalCommand apply(int agent, const LocalView& view, const NominalCommand& base,
                        std::span<const SensedObstacle> obstacles = {}, const Vec2& position = Vec2::Zero());
-  /// Ends a step: this step's flow broadcasts become what the next step receives.
-  void end_step() {
-    flow_prev_.swap(flow_next_);
-    hops_prev_.swap(hops_next_);
-  }
+  /// apply() for different agents may run on different threads: each touches only its agent's memory,
+  /// flow and hop slots and counters. Ends a step: this step's flow and hop broadcasts become what the
+  /// next step receives, and the agents' counters are summed in agent order.
+  void end_step();
+  /// The counters summed over the steps ended so far.
   const LivenessCounters& counters() const { return counters_; }
   const LivenessOptions& options() const { return opt_; }
 
@@ -164,6 +164,7 @@ class LivenessExtension {
   std::vector<LivenessAgentState> states_;
   std::vector<Vec2> flow_prev_, flow_next_;  // (n) flow broadcasts, previous step / this step
   std::vector<int> hops_prev_, hops_next_;   // (n) hop-count broadcasts, previous step / this step
+  std::vector<LivenessCounters> agent_counters_;  // (n) this step's counters per agent
   LivenessCounters counters_;
 };
 

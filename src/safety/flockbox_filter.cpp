@@ -18,13 +18,19 @@ constexpr double kSigmaTol = 1e-12;  // gradient units; round-off allowance on s
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr int kRotateIters = 6;      // bisection steps rotating a kept half-plane normal toward x/‖x‖
 
-// One agent's shared data (its OwnMeasurement, or the NeighborMessage the partner receives).
+// One agent's shared data (its OwnMeasurement, or the NeighborMessage the partner receives), with its
+// backup direction computed once (it enters every lower-band evaluation of the pair).
 struct Kin {
   Vec2 g;
   Mat2 M;
   double v;
   double theta;
+  Vec2 o;   // o(θ)
+  Vec2 ub;  // backup direction sign(v) o(θ) (v = 0: o(θ))
 };
+Kin make_kin(const Vec2& g, const Mat2& M, double v, double theta, const Vec2& o) {
+  return Kin{g, M, v, theta, o, v < 0.0 ? Vec2(-o) : o};
+}
 
 // A total order on the shared data: both agents of a pair pick the same "first" agent, so every pair
 // quantity is computed by the same expression on the same operands, bit for bit, in both agents.
@@ -65,17 +71,11 @@ Vec2 alpha_vec(const Model& md, const Mat2& M, const Vec2& e) {
 /// ‖centre(u) − centre(u')‖ ≤ spread · ‖u − u'‖.
 double spread(const Model& md, const Mat2& M) { return md.affine ? spectral_norm(M) : md.c_mid; }
 
-/// Backup direction: sign(v) o(θ) (v = 0: o(θ); its commitment is 0 then).
-Vec2 backup_dir(double v, double theta) {
-  const Vec2 o = heading(theta);
-  return v < 0.0 ? Vec2(-o) : o;
-}
-
 /// Q_k(e) = max(0, α_k(e)) c(v_k): the worst approach along e of k's backup (e oriented so that
 /// k approaches when ⟨e, Δ∇J_k⟩ > 0).
 double lower_commit(const Model& md, const Kin& k, const Vec2& e, double c) {
   if (c == 0.0) return 0.0;
-  return std::max(0.0, alpha(md, k.M, e, backup_dir(k.v, k.theta))) * c;
+  return std::max(0.0, alpha(md, k.M, e, k.ub)) * c;
 }
 
 // The pair in canonical order: x = ∇J_b − ∇J_a.
@@ -146,18 +146,19 @@ FlockboxFilter::FlockboxFilter(const SafetyParams& params) : p_(params) {
     os << "need -lipschitz <= curvature_lower <= lipschitz, got " << p_.curvature_lower << "; ";
   }
   if (!os.str().empty()) throw std::invalid_argument("FlockboxFilter: " + os.str());
+  envelope_.emplace(p_.brake, p_.dt);  // once: the rows call it several times per edge
 }
 
 // The braking envelope (safety/braking_envelope.hpp); b and dt were validated by the constructor.
-double FlockboxFilter::commitment(double v) const { return BrakingEnvelope(p_.brake, p_.dt).commitment(v); }
-double FlockboxFilter::next_cost(double v_next) const { return BrakingEnvelope(p_.brake, p_.dt).next_cost(v_next); }
-double FlockboxFilter::speed_cap(double K) const { return BrakingEnvelope(p_.brake, p_.dt).speed_cap(K); }
+double FlockboxFilter::commitment(double v) const { return envelope_->commitment(v); }
+double FlockboxFilter::next_cost(double v_next) const { return envelope_->next_cost(v_next); }
+double FlockboxFilter::speed_cap(double K) const { return envelope_->speed_cap(K); }
 
 double FlockboxFilter::formation_cap() const {
   return p_.kappa * (p_.r - p_.d_r - 2.0 * p_.band_margin) / (2.0 * p_.lipschitz);
 }
 
-double FlockboxFilter::brake_accel(double v) const { return BrakingEnvelope(p_.brake, p_.dt).brake_accel(v); }
+double FlockboxFilter::brake_accel(double v) const { return envelope_->brake_accel(v); }
 
 double FlockboxFilter::disk_reach(const Vec2& y, const Vec2& n, double rho, double R) {
   // τ = 2t. For R − τρ ≥ 0: ‖y − τn‖ + τρ ≤ R ⟺ φ(τ) = −qτ² + 2pτ − c0 ≥ 0 with q = ‖n‖² − ρ²,
@@ -201,10 +202,20 @@ namespace {
 // step by step"). Every step reads the shared data of the call and writes the rows / the result.
 class FilterCall {
  public:
+  // Reused buffers (one set per thread): rows, candidate caps and the next edge memory.
+  struct Scratch {
+    std::vector<EdgeRows> rows;
+    std::vector<double> caps_best, caps_try;  // (2N) per-edge [cap_pos, cap_neg] of the best / tried ω
+    std::vector<int> adopted;
+    std::vector<FlockboxEdgeMemory> edges;
+  };
+
   FilterCall(const FlockboxFilter& f, const LocalView& view, double v_nom, double omega_nom, FlockboxFilterState& state,
-             const FlockboxObstacleInput* obstacles)
+             const FlockboxObstacleInput* obstacles, bool trace_terms, Scratch& scratch)
       : f_(f), p_(f.params()), view_(view), v_nom_(v_nom), omega_nom_(omega_nom), state_(state),
-        me_{view.self.grad, view.self.hess, view.self.v, view.self.theta}, obs_(obstacles) {}
+        me_(make_kin(view.self.grad, view.self.hess, view.self.v, view.self.theta, heading(view.self.theta))),
+        o0_(me_.o),
+        obs_(obstacles), trace_terms_(trace_terms), scratch_(scratch) {}
 
   FilterResult run() {
     if (!step1_inputs_finite()) return std::move(res_);
@@ -248,10 +259,10 @@ class FilterCall {
       if (!present) ++res_.adopted_lost;
     }
     const std::size_t N = view_.neighbors.size();
-    std::vector<int> adopted_next;
-    adopted_next.reserve(N);
-    std::vector<FlockboxEdgeMemory> mem_next;
-    if (p_.directional) mem_next.reserve(N);
+    std::vector<int>& adopted_next = scratch_.adopted;
+    adopted_next.clear();
+    std::vector<FlockboxEdgeMemory>& mem_next = scratch_.edges;
+    mem_next.clear();
     rows_.assign(N, EdgeRows{});
     res_.neighbors.resize(N);
     res_.min_h = view_.neighbors.empty() ? 0.0 : kInf;
@@ -259,7 +270,10 @@ class FilterCall {
     for (std::size_t j = 0; j < N; ++j) {
       const NeighborMessage& nb = view_.neighbors[j];
       NeighborSafetyTerms& n = res_.neighbors[j];
-      const ZcbfTerms t = inter_agent_zcbf(view_.self, nb, zp);  // reporting only
+      // Reporting only (h feeds min_h and the summary; Lf, Lg only the trace rows).
+      const Vec2 o_nb = heading(nb.theta);
+      const ZcbfTerms t =
+          trace_terms_ ? inter_agent_zcbf(view_.self, nb, zp) : inter_agent_zcbf_barrier(view_.self, nb, zp, &o0_, &o_nb);
       n.id = nb.id;
       n.h = t.h;
       n.lf = t.Lf;
@@ -279,7 +293,7 @@ class FilterCall {
         n.adopted = was || !state_.initialized || (p_.adopt_new_edges && n.sigma_up >= 0.0);
         rows_[j].sym_cap = agnostic_cap(n.adopted ? std::min(n.sigma_lo, n.sigma_up) : n.sigma_lo);
       } else {
-        const Pair P = pair_with(nb);
+        const Pair P = pair_with(nb, o_nb);
         const FlockboxEdgeMemory* old = memory_of(nb.id);
         FlockboxEdgeMemory m;
         m.id = nb.id;
@@ -291,10 +305,10 @@ class FilterCall {
       if (n.adopted) adopted_next.insert(std::lower_bound(adopted_next.begin(), adopted_next.end(), nb.id), nb.id);
       else ++res_.tentative;
     }
-    state_.adopted = std::move(adopted_next);
+    state_.adopted.swap(adopted_next);  // the old vectors stay in the scratch for their capacity
     std::sort(mem_next.begin(), mem_next.end(),
               [](const FlockboxEdgeMemory& x, const FlockboxEdgeMemory& y) { return x.id < y.id; });
-    state_.edges = std::move(mem_next);
+    state_.edges.swap(mem_next);
     state_.initialized = true;
   }
 
@@ -326,8 +340,8 @@ class FilterCall {
   }
 
   // Bitwise agreement: the pair in canonical order, with its displacement model (assumption 7).
-  Pair pair_with(const NeighborMessage& nb) {
-    other_ = Kin{nb.grad, nb.hess, nb.v, nb.theta};
+  Pair pair_with(const NeighborMessage& nb, const Vec2& o_nb) {
+    other_ = make_kin(nb.grad, nb.hess, nb.v, nb.theta, o_nb);
     self_a_ = !canon_less(other_, me_);
     Pair P;
     P.a = self_a_ ? &me_ : &other_;
@@ -393,8 +407,8 @@ class FilterCall {
   void step4_upper_band(const Pair& P, const FlockboxEdgeMemory* old, NeighborSafetyTerms& n, EdgeRows& w,
                         FlockboxEdgeMemory& m) {
     const double R = p_.r - p_.band_margin;
-    const Vec2 na = centre(P.md, P.a->M, backup_dir(P.a->v, P.a->theta));
-    const Vec2 nbv = centre(P.md, P.b->M, backup_dir(P.b->v, P.b->theta));
+    const Vec2 na = centre(P.md, P.a->M, P.a->ub);
+    const Vec2 nbv = centre(P.md, P.b->M, P.b->ub);
     const Vec2 splits[2] = {Vec2::Zero(), Vec2(P.ca * na + P.cb * nbv)};
     int fresh = -1;
     const std::uint8_t up_prev = old ? old->up : 0;
@@ -449,7 +463,7 @@ class FilterCall {
   void step4b_obstacle_rows() {
     obs_rows_.clear();
     if (!obs_) return;
-    const Vec2 ub = backup_dir(view_.self.v, view_.self.theta);
+    const Vec2& ub = me_.ub;
     const double c_v = f_.commitment(view_.self.v);
     const Vec2& p = obs_->position;
     auto Q = [&](const Vec2& n) { return c_v == 0.0 ? 0.0 : std::max(0.0, -n.dot(ub)) * c_v; };
@@ -496,10 +510,10 @@ class FilterCall {
 
   // One edge's caps on v' > 0 and on −v' (v' < 0) at the turn θ → θ' = θ + ω dt ("Exactness": every row
   // is an interval in v' once ω is fixed).
-  void edge_caps_at_turn(const EdgeRows& w, double dth, const Vec2& o0, const Vec2& o1, double cap[2]) const {
+  // chord = 2|sin(Δθ/2)|: conv(arc of headings) ⊂ disk(o(θ'), chord).
+  void edge_caps_at_turn(const EdgeRows& w, double dth, double chord, const Vec2& o0, const Vec2& o1, double cap[2]) const {
     cap[0] = cap[1] = w.sym_cap;
     if (!p_.directional) return;
-    const double chord = 2.0 * std::abs(std::sin(0.5 * dth));  // conv(arc of headings) ⊂ disk(o(θ'), chord)
     const Mat2& M = view_.self.hess;
     for (int s = 0; s < 2; ++s) {
       const Vec2 u1 = s == 0 ? o1 : Vec2(-o1);
@@ -515,20 +529,22 @@ class FilterCall {
   }
 
   // All rows at one turn rate: the interval v' ∈ [−cap_neg, cap_pos] ∩ box and the admissible a closest to a_nom.
-  Choice rows_at_turn(double omega, bool fill) {
+  // caps non-null: receives each edge's [cap_pos, cap_neg] (2N).
+  Choice rows_at_turn(double omega, double* caps) {
     Choice c;
     c.omega = omega;
     c.cap_pos = c.cap_neg = f_.speed_cap(f_.formation_cap());
     if (obs_) c.cap_pos = c.cap_neg = std::min(c.cap_pos, f_.speed_cap(obs_->sensing_range - obs_->margin));
     const double dth = omega * p_.dt;
-    const Vec2 o0 = heading(view_.self.theta);
+    const Vec2& o0 = o0_;
     const Vec2 o1 = heading(view_.self.theta + dth);
+    const double chord = 2.0 * std::abs(std::sin(0.5 * dth));
     for (std::size_t j = 0; j < rows_.size(); ++j) {
       double cap[2];
-      edge_caps_at_turn(rows_[j], dth, o0, o1, cap);
-      if (fill) {
-        res_.neighbors[j].cap_pos = cap[0];
-        res_.neighbors[j].cap_neg = cap[1];
+      edge_caps_at_turn(rows_[j], dth, chord, o0, o1, cap);
+      if (caps) {
+        caps[2 * j] = cap[0];
+        caps[2 * j + 1] = cap[1];
       }
       if (cap[0] < c.cap_pos) {
         c.cap_pos = cap[0];
@@ -568,12 +584,22 @@ class FilterCall {
   FilterResult step5_choose_command() {
     const double a_nom = p_.k_a * (v_nom_ - view_.self.v);
     const double omega_c = std::clamp(omega_nom_, p_.omega_min, p_.omega_max);
-    Choice best = rows_at_turn(omega_c, false);
+    std::vector<double>& caps_best = scratch_.caps_best;
+    std::vector<double>& caps_try = scratch_.caps_try;
+    caps_best.resize(2 * rows_.size());
+    caps_try.resize(2 * rows_.size());
+    Choice best = rows_at_turn(omega_c, caps_best.data());
     const bool edge_clipped = best.ok && ((a_nom > best.hi && best.hi < p_.a_max && best.bind_pos >= 0) ||
                                           (a_nom < best.lo && best.lo > p_.a_min && best.bind_neg >= 0));
     auto consider = [&](double omega) {
-      const Choice c = rows_at_turn(omega, false);
-      if (c.ok && (!best.ok || c.cost < best.cost)) best = c;
+      // cost = (a − a_nom)² + (ω − ω_nom)² ≥ (ω − ω_nom)² (also in floating point): a turn that far from
+      // ω_nom cannot beat the best, so it is not evaluated (the same choice, fewer row evaluations).
+      if (best.ok && (omega - omega_nom_) * (omega - omega_nom_) >= best.cost) return;
+      const Choice c = rows_at_turn(omega, caps_try.data());
+      if (c.ok && (!best.ok || c.cost < best.cost)) {
+        best = c;
+        caps_best.swap(caps_try);
+      }
     };
     if (p_.directional && p_.steer_search && (!best.ok || edge_clipped)) {
       // The rows hold for any ω of the box (θ' enters them exactly): a grid keeps the certificate.
@@ -584,7 +610,8 @@ class FilterCall {
       for (int k = 3; k >= 0; --k) consider(omega_c * (0.25 * k));  // ω = 0 always contains braking
     }
     if (!best.ok) return step6_brake();
-    best = rows_at_turn(best.omega, true);
+    // The winner's caps were kept when it was evaluated (rows_at_turn is a function of ω alone).
+    fill_caps(caps_best);
     res_.a = best.a;
     res_.omega = best.omega;
     res_.omega_changed = best.omega != omega_c;
@@ -595,12 +622,22 @@ class FilterCall {
   // Step 6 ("Feasibility"): reached only when an invariant was already violated (assumptions broken):
   // brake with ω = 0, the best available choice for every row at once.
   FilterResult step6_brake() {
-    rows_at_turn(0.0, true);
+    std::vector<double>& caps = scratch_.caps_try;
+    caps.resize(2 * rows_.size());
+    rows_at_turn(0.0, caps.data());
+    fill_caps(caps);
     res_.infeasible = true;
     res_.status = QpStatus::kInfeasible;
     res_.a = f_.brake_accel(view_.self.v);
     res_.omega = 0.0;
     return std::move(res_);
+  }
+
+  void fill_caps(const std::vector<double>& caps) {
+    for (std::size_t j = 0; j < rows_.size(); ++j) {
+      res_.neighbors[j].cap_pos = caps[2 * j];
+      res_.neighbors[j].cap_neg = caps[2 * j + 1];
+    }
   }
 
   // Diagnostics: the binding rows, and Lemma lemma:equil's conflict (a band row holds the agent at v ≈ 0).
@@ -634,14 +671,17 @@ class FilterCall {
   const double v_nom_, omega_nom_;
   FlockboxFilterState& state_;
   const Kin me_;
+  const Vec2 o0_;  // o(θ_i)
   Kin other_{};
   bool self_a_ = true;
-  std::vector<EdgeRows> rows_;
   struct ObstacleRow {
     Vec2 ce;   // −n: approach per metre is ⟨ce, u⟩
     double K;  // budget Q + max(h, 0)
   };
   const FlockboxObstacleInput* obs_ = nullptr;
+  const bool trace_terms_;
+  Scratch& scratch_;
+  std::vector<EdgeRows>& rows_ = scratch_.rows;
   std::vector<ObstacleRow> obs_rows_;
   FilterResult res_;
 };
@@ -649,8 +689,9 @@ class FilterCall {
 }  // namespace
 
 FilterResult FlockboxFilter::filter(const LocalView& view, double v_nom, double omega_nom, FlockboxFilterState& state,
-                                    const FlockboxObstacleInput* obstacles) const {
-  return FilterCall(*this, view, v_nom, omega_nom, state, obstacles).run();
+                                    const FlockboxObstacleInput* obstacles, bool trace_terms) const {
+  thread_local FilterCall::Scratch scratch;  // the per-agent stages may run on several threads
+  return FilterCall(*this, view, v_nom, omega_nom, state, obstacles, trace_terms, scratch).run();
 }
 
 }  // namespace flockbox

@@ -13,10 +13,12 @@
 // Each row is an interval in v' (for the chosen ω); the filter picks the admissible a closest to a_nom.
 // directional = false: the original direction-agnostic rows L(c_i + c_j) ≤ s, g(v_i') ≤ c_i + σ/(2L).
 #include <cstdint>
+#include <optional>
 #include <span>
 #include <vector>
 
 #include "control/local_view.hpp"
+#include "safety/braking_envelope.hpp"
 #include "safety/filter_types.hpp"
 
 namespace flockbox {
@@ -61,8 +63,9 @@ class FlockboxFilter {
   explicit FlockboxFilter(const SafetyParams& params);
 
   /// `obstacles` non-null: one directional row per sensed obstacle plus the sensing cap (docs/safety.md).
+  /// trace_terms = false: the reported ZCBF Lf, Lg stay 0 (h and every decision unchanged).
   FilterResult filter(const LocalView& view, double v_nom, double omega_nom, FlockboxFilterState& state,
-                      const FlockboxObstacleInput* obstacles = nullptr) const;
+                      const FlockboxObstacleInput* obstacles = nullptr, bool trace_terms = true) const;
 
   double commitment(double v) const;       ///< c(v) (m)
   double next_cost(double v_next) const;   ///< g(v') (m)
@@ -81,6 +84,7 @@ class FlockboxFilter {
 
  private:
   SafetyParams p_;
+  std::optional<BrakingEnvelope> envelope_;  // built once b and dt are validated
 };
 
 }  // namespace flockbox

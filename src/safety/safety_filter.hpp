@@ -34,6 +34,9 @@ struct AgentSafetyInput {
   Vec2 position = Vec2::Zero();  ///< m, world frame (obstacle rows only)
   std::span<const SensedObstacle> obstacles;
   ObstacleGuard* guard = nullptr;
+  /// False: the trace-only terms (the ZCBF's Lf, Lg in FilterResult::neighbors) may be left 0; h, μ and
+  /// every decision are unchanged. The simulation clears it on steps no trace row records.
+  bool trace_terms = true;
 };
 
 /// All of the input finite (own measurement, nominal, position, messages, sensed obstacles).
@@ -54,6 +57,9 @@ class SafetyFilter {
   virtual bool bounded_inputs() const { return true; }
   /// True when the filter uses AgentSafetyInput::obstacles (safety.obstacles is refused otherwise).
   virtual bool handles_obstacles() const { return false; }
+  /// True when, without an obstacle guard, filter() for agent i touches only agent i's memory (no shared
+  /// scratch, no shared counters): the stage may then run the agents on several threads.
+  virtual bool independent_agents() const { return false; }
 };
 
 }  // namespace flockbox

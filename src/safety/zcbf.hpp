@@ -43,6 +43,13 @@ inline constexpr double kZcbfTinyMu = 1e-12;       ///< gradient units; below th
 /// h_ij and agent i's share of ḣ_ij. Never returns NaN: see ZcbfDegeneracy for the fallbacks.
 ZcbfTerms inter_agent_zcbf(const OwnMeasurement& self, const NeighborMessage& nb, const ZcbfParams& prm);
 
+/// h_ij alone: mu, D, P_ij, P_ji, h, d_ij and the flags exactly as inter_agent_zcbf gives them, the
+/// Lie-derivative terms left 0 (what a filter needs when they would only fill an unrecorded trace row).
+/// One difference: a finite h whose derivatives overflow is kept here (inter_agent_zcbf reports kZcbfNonFinite).
+/// o_self, o_nb: the headings o(θ_i), o(θ_j) when the caller has them (same values, no second sincos).
+ZcbfTerms inter_agent_zcbf_barrier(const OwnMeasurement& self, const NeighborMessage& nb, const ZcbfParams& prm,
+                                   const Vec2* o_self = nullptr, const Vec2* o_nb = nullptr);
+
 /// The neighbour's drift share Lf_j h_ij = ∂h/∂p_j · v_j o_jᵀ, computable by i from j's message
 /// (used by the discrete-time guard). Same fallbacks as inter_agent_zcbf.
 double inter_agent_zcbf_neighbor_drift(const OwnMeasurement& self, const NeighborMessage& nb,

@@ -136,6 +136,9 @@ nlohmann::json run_scenario(const Scenario& scenario, const RunOptions& options)
   const auto t0 = std::chrono::steady_clock::now();
   auto owned = std::make_unique<Simulation>(scenario);
   Simulation& sim = *owned;
+  sim.set_threads(options.threads);
+  // The trace rows' rule below; an observer (frames, figures) may read any step's terms.
+  sim.set_trace_terms_every(options.observer ? 1 : options.write_trace ? scenario.record_every : 0);
   std::unique_ptr<TraceRecorder> rec;
   if (options.write_trace) rec = std::make_unique<TraceRecorder>(out, scenario.leader);
   if (options.on_started) options.on_started(out);

@@ -38,6 +38,7 @@
 
 #include "field/signal_field.hpp"
 #include "property_scenarios.hpp"
+#include "scenario/bench_scenes.hpp"
 #include "scenario/scenario_loader.hpp"
 #include "sim/run.hpp"
 #include "sim/simulation.hpp"
@@ -447,7 +448,38 @@ TEST(SafetyProperties, DeterminismDefaultScenarioTraceHashIsPinned) {
   // The default scenario runs the flockbox filter, which is under revision: expect to re-pin then.
   // Re-pinned for the flockbox liveness additions (safety.liveness, docs/safety.md), all on by default;
   // with every one of them off the main branch's pin a9acda57f72f723c is reproduced.
-  EXPECT_EQ(ha, "067bf9bf5eb5a260");  // flockbox liveness additions on (flock_spacing, leader_newton, protect_initial_only, ...)
+  EXPECT_EQ(ha, "cea615cc456412d2");  // flockbox liveness additions on (flock_spacing, leader_newton, protect_initial_only, ...)
+}
+
+// The per-agent stages on threads (Simulation::set_threads) give the same trace bit for bit: every
+// filter mode on the default scenario (flockbox with liveness, paper, off; 8 agents: one thread) and a
+// 2100-agent bench scene, enough agents for every stage to split over the threads (parallel_for grains:
+// sensing 1024 agents), 1 thread against 2 and 3.
+TEST(SafetyProperties, DeterminismTraceHashDoesNotDependOnThreads) {
+  const nlohmann::json def = read_scenario_json((source_dir() / "assets/scenarios/default.json").string());
+  nlohmann::json bench = bench_scene(2100, "flockbox", 40);
+  const auto base = std::filesystem::temp_directory_path() /
+                    ("flockbox_threads_" + std::to_string(std::chrono::steady_clock::now().time_since_epoch().count()));
+  auto hash = [&](const nlohmann::json& doc, const std::string& filter, int threads, long steps) {
+    RunOptions o;
+    o.out_dir = base / (filter + std::to_string(threads));
+    o.source_label = "threads.json";
+    o.threads = threads;
+    o.steps = steps;
+    o.overrides = {"safety.filter=" + filter};
+    return run_scenario(doc, o).at("trace_hash").get<std::string>();
+  };
+  for (const char* filter : {"flockbox", "paper", "off"}) {
+    const std::string one = hash(def, filter, 1, 600), two = hash(def, filter, 2, 600);
+    EXPECT_FALSE(one.empty());
+    EXPECT_EQ(one, two) << filter;
+  }
+  for (const char* filter : {"flockbox", "paper", "off"}) {
+    const std::string one = hash(bench, filter, 1, 40);
+    EXPECT_EQ(one, hash(bench, filter, 2, 40)) << filter;
+    EXPECT_EQ(one, hash(bench, filter, 3, 40)) << filter;
+  }
+  std::filesystem::remove_all(base);
 }
 
 }  // namespace
