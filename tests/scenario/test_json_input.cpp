@@ -64,6 +64,14 @@ TEST(JsonInput, DeepNestingIsRefusedWithoutRecursion) {
   EXPECT_EQ(error_of(nested(15, "a")), "");
 }
 
+// Found by the fuzzer in CI: a key with an escaped newline ("a\nb" decodes to a real newline) went into the
+// message as it was, so the message spanned two lines. Control characters are written as \uXXXX.
+TEST(JsonInput, KeysWithControlCharactersStayOnOneLine) {
+  expect_named(error_of("{\"agents\\nx\": {\"density\": 1e400}}"), {"agents\\u000ax.density", "out of range"});
+  expect_named(error_of("{\"a\\tb\": 1, \"a\\tb\": 2}"), {"a\\u0009b", "twice"});
+  EXPECT_EQ(std::string(ScenarioError("line 1\nline 2").what()), "line 1\\u000aline 2");
+}
+
 TEST(JsonInput, NumbersOutsideDoubleRangeNameTheKey) {
   expect_named(error_of(R"({"agents": {"density": 1e400}})"), {"agents.density", "1e400", "out of range"});
   expect_named(error_of(R"({"safety": {"a_max": 1.8e308}})"), {"safety.a_max", "1.8e308", "out of range"});
