@@ -110,6 +110,18 @@ bool planar_velocity(const OwnMeasurement& s, const Vec2& rate, Vec2& q) {
   return q.allFinite();
 }
 
+// The look-ahead point (lookahead ahead of the centre) moving at planar velocity q ↔ the unicycle command:
+// v = ⟨o, q⟩, ω = −⟨o⊥, q⟩/ℓ, and back q = v o − ω ℓ o⊥.
+struct Unicycle {
+  double v, omega;
+};
+Unicycle unicycle_of(double theta, const Vec2& q, double lookahead) {
+  return {heading(theta).dot(q), -heading_perp_cw(theta).dot(q) / lookahead};
+}
+Vec2 planar_of(double theta, double v, double omega, double lookahead) {
+  return v * heading(theta) - omega * lookahead * heading_perp_cw(theta);
+}
+
 // obstacle_detour: the planned planar velocity U with its inward parts turned along the obstacles' tangents.
 Vec2 detoured(const Vec2& U, std::span<const SensedObstacle> obstacles, const Vec2& p, double range,
               LivenessAgentState& state) {
@@ -197,16 +209,18 @@ NominalCommand liveness_nominal(const LocalView& view, const NominalCommand& bas
   if (opt.flock_spacing && !s.is_leader && !view.neighbors.empty()) {
     flow.broadcast = received_flow(view, opt, flow.previous);
     if (planar_velocity(s, flow.broadcast + spacing_rate(view, opt, band, state, flow), q)) {
-      c.v = heading(s.theta).dot(q);
-      c.omega = -heading_perp_cw(s.theta).dot(q) / opt.lookahead;
+      const Unicycle u = unicycle_of(s.theta, q, opt.lookahead);
+      c.v = u.v;
+      c.omega = u.omega;
       ++counters.spacing_steps;
     }
   }
   if (opt.band_restoring && !view.neighbors.empty()) {
     const Vec2 rate = band_restoring_rate(view, opt, band, state);
     if (rate.squaredNorm() > 0.0 && planar_velocity(s, rate, q)) {
-      c.v += heading(s.theta).dot(q);
-      c.omega += -heading_perp_cw(s.theta).dot(q) / opt.lookahead;
+      const Unicycle u = unicycle_of(s.theta, q, opt.lookahead);
+      c.v += u.v;
+      c.omega += u.omega;
       ++counters.restore_steps;
     }
   }
@@ -218,13 +232,12 @@ NominalCommand liveness_nominal(const LocalView& view, const NominalCommand& bas
     }
   }
   if (opt.obstacle_detour && !obstacles.empty()) {
-    // The command as the planar velocity of the look-ahead point, U = v o − ω ℓ o⊥ (inverse of the mapping).
-    const Vec2 o = heading(s.theta), op = heading_perp_cw(s.theta);
-    const Vec2 U = c.v * o - c.omega * opt.lookahead * op;
+    const Vec2 U = planar_of(s.theta, c.v, c.omega, opt.lookahead);
     const Vec2 D = detoured(U, obstacles, position, opt.detour_range, state);
     if (D != U) {
-      c.v = o.dot(D);
-      c.omega = -op.dot(D) / opt.lookahead;
+      const Unicycle u = unicycle_of(s.theta, D, opt.lookahead);
+      c.v = u.v;
+      c.omega = u.omega;
       ++counters.detour_steps;
     }
   }
