@@ -16,6 +16,10 @@ struct NeighborMessage {
   double theta = 0.0;         ///< j's heading (rad)
   Vec2 rel_pos = Vec2::Zero();///< p_j − p_i (m); bearing b_ij = rel_pos / ‖rel_pos‖
   bool is_leader = false;
+  /// Steps since j broadcast what grad, hess, v and theta hold (0: this step's; comm models). kNever: j is in
+  /// range but nothing from it has arrived yet: the fields are i's own estimate (own ∇J + ∇²J_i rel_pos).
+  int age = 0;
+  static constexpr int kNever = 1 << 30;
 };
 
 /// Agent i's own sensing.

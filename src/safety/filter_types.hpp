@@ -44,6 +44,9 @@ struct SafetyParams {
   bool adopt_new_edges = true;  ///< upper band also for edges formed after the first call (false: initial edges only)
   bool steer_search = true;     ///< directional: when an edge row binds, search ω over a grid of [ω_min, ω_max]
   int steer_candidates = 13;    ///< grid points of the steering search (≥ 2)
+  // Robust margins (docs/safety.md §Robust margins). Both 0/false: the exact filter, bit for bit.
+  double meas_error = 0.0;      ///< E (gradient units): every reading obeys ‖measured ∇J − ∇J‖ ≤ E (ε + β + kσ)
+  bool one_sided = false;       ///< messages may be old or lost (NeighborMessage::age): one-sided agnostic rows
 };
 
 /// The one source of the safety defaults: the scenario loader (SafetySpec, Scenario::r, k_a, dt) reads them here.

@@ -87,13 +87,14 @@ struct Pair {
   Model md;
 };
 
-/// Lower half-plane surplus h(e) = ⟨e, x⟩ − d_r − δ − (Q_a(e) + Q_b(−e)).
+/// Lower half-plane surplus h(e) = ⟨e, x⟩ − 2E − d_r − δ − (Q_a(e) + Q_b(−e)): with measured x (‖x − x_true‖ ≤ 2E)
+/// a lower bound of the true surplus (§Robust margins; E = 0: the exact one).
 double lower_h(const SafetyParams& p, const Pair& P, const Vec2& e, double* qa_out = nullptr, double* qb_out = nullptr) {
   const double qa = lower_commit(P.md, *P.a, e, P.ca);
   const double qb = lower_commit(P.md, *P.b, Vec2(-e), P.cb);
   if (qa_out) *qa_out = qa;
   if (qb_out) *qb_out = qb;
-  return (e.dot(P.x) - p.d_r - p.band_margin) - (qa + qb);
+  return (e.dot(P.x) - 2.0 * p.meas_error - p.d_r - p.band_margin) - (qa + qb);
 }
 
 /// Virtual-point certificate of one agent: y − 2·conv(0, D·disk(n, ρ)) inside ‖·‖ ≤ R (convex: two ends).
@@ -119,6 +120,7 @@ struct EdgeRows {
   std::uint8_t up = 0;        // 0 none, 1 virtual point, 2 direction-agnostic
   Vec2 y_own = Vec2::Zero();  // own virtual point
   double sym_cap = kInf;      // direction-agnostic rows (directional = false, or up = 2): |v'| ≤ sym_cap
+  bool one_sided = false;     // step 2b's rows (sym_cap only)
   Vec2 ce = Vec2::Zero();     // ⟨e_own, centre(o(φ))⟩ = ⟨ce, o(φ)⟩
   double spread = 0.0;        // spread(md, ∇²J_i)
 };
@@ -135,8 +137,11 @@ FlockboxFilter::FlockboxFilter(const SafetyParams& params) : p_(params) {
   }
   if (!(p_.band_margin > 0.0)) os << "band_margin=" << p_.band_margin << " <= 0; ";
   if (!(p_.kappa > 0.0 && p_.kappa <= 1.0)) os << "kappa=" << p_.kappa << " not in (0, 1]; ";
-  if (!(p_.r - p_.d_r - 2.0 * p_.band_margin > 0.0)) {
-    os << "r - d_r - 2*band_margin = " << p_.r - p_.d_r - 2.0 * p_.band_margin << " <= 0; ";
+  if (!(p_.meas_error >= 0.0) || !std::isfinite(p_.meas_error)) os << "meas_error=" << p_.meas_error << " not finite >= 0; ";
+  if (!(p_.r - p_.d_r - 2.0 * p_.band_margin - 6.0 * p_.meas_error > 0.0)) {
+    os << "r - d_r - 2*band_margin - 6*meas_error = " << p_.r - p_.d_r - 2.0 * p_.band_margin - 6.0 * p_.meas_error
+       << " <= 0 (r=" << p_.r << " d_r=" << p_.d_r << " band_margin=" << p_.band_margin << " meas_error=" << p_.meas_error
+       << "); ";
   }
   if (!(p_.omega_min <= 0.0 && 0.0 <= p_.omega_max)) {
     os << "need omega_min <= 0 <= omega_max (the backup turns with omega = 0), got omega_min=" << p_.omega_min
@@ -155,7 +160,8 @@ double FlockboxFilter::next_cost(double v_next) const { return envelope_->next_c
 double FlockboxFilter::speed_cap(double K) const { return envelope_->speed_cap(K); }
 
 double FlockboxFilter::formation_cap() const {
-  return p_.kappa * (p_.r - p_.d_r - 2.0 * p_.band_margin) / (2.0 * p_.lipschitz);
+  // 6E: a pair outside the graph has a measured μ ≥ r; its fresh lower bound one step later loses 2E + 2E + 2E.
+  return p_.kappa * (p_.r - p_.d_r - 2.0 * p_.band_margin - 6.0 * p_.meas_error) / (2.0 * p_.lipschitz);
 }
 
 double FlockboxFilter::brake_accel(double v) const { return envelope_->brake_accel(v); }
@@ -282,14 +288,18 @@ class FilterCall {
       n.zcbf_flag = t.flag;
       if (t.flag & (kZcbfCoincident | kZcbfMuZero)) ++res_.coincident;
       res_.min_h = std::min(res_.min_h, t.h);
-      // Direction-agnostic surpluses from shared data only: μ (‖a − b‖ = ‖b − a‖ bitwise) and the speeds.
+      // Direction-agnostic surpluses from shared data only: μ (‖a − b‖ = ‖b − a‖ bitwise) and the speeds;
+      // with measurement error E lower bounds of the true ones (upper band kept at r − δ − 2E, §Robust margins).
       const double mu = (nb.grad - view_.self.grad).norm();
       const double csum = f_.commitment(view_.self.v) + f_.commitment(nb.v);
+      const double E2 = 2.0 * p_.meas_error;
       n.mu = mu;
-      n.sigma_lo = (mu - p_.d_r - p_.band_margin) - p_.lipschitz * csum;
-      n.sigma_up = (p_.r - p_.band_margin - mu) - p_.lipschitz * csum;
+      n.sigma_lo = (mu - E2 - p_.d_r - p_.band_margin) - p_.lipschitz * csum;
+      n.sigma_up = (p_.r - p_.band_margin - E2 - (mu + E2)) - p_.lipschitz * csum;
       const bool was = std::binary_search(state_.adopted.begin(), state_.adopted.end(), nb.id);
-      if (!p_.directional) {
+      if (p_.one_sided) {
+        step2b_one_sided_rows(nb, was, n, rows_[j]);
+      } else if (!p_.directional) {
         n.adopted = was || !state_.initialized || (p_.adopt_new_edges && n.sigma_up >= 0.0);
         rows_[j].sym_cap = agnostic_cap(n.adopted ? std::min(n.sigma_lo, n.sigma_up) : n.sigma_lo);
       } else {
@@ -316,6 +326,12 @@ class FilterCall {
   // negative: σ ∈ [−tol, 0) counts as 0 (braking stays feasible); δ absorbs the accumulated round-off.
   double agnostic_cap(double sigma) {
     const double c_i = f_.commitment(view_.self.v);
+    if (robust() && sigma < -tol()) {
+      // σ is a lower bound: below 0 the truth may still hold (then braking keeps it), so the budget is c_i.
+      // Evidence of a broken invariant only past the whole uncertainty 4E.
+      if (sigma < -4.0 * p_.meas_error - tol()) ++res_.band_edge;
+      return f_.speed_cap(c_i);
+    }
     if (sigma < -tol()) {
       ++res_.band_edge;
       return f_.speed_cap(c_i + sigma / (2.0 * p_.lipschitz));
@@ -324,14 +340,58 @@ class FilterCall {
   }
 
   double tol() const { return std::max(kSigmaTol, p_.roundoff_tol); }
+  bool robust() const { return p_.meas_error > 0.0 || p_.one_sided; }
+
+  // Step 2b (§Robust margins, "One-sided rows"): messages may be old or lost, so the two agents of a pair
+  // no longer share data. Each agent bounds the true agnostic surpluses from below with what it knows:
+  // j's last message is `age` steps old, so j moved at most D_j and its speed is at most v̄_j (the
+  // formation cap and the acceleration box bound both). Row g(v') ≤ c_i + max(σ_lb, 0)/(2L): the two
+  // rows sum to at most L(c_i + c_j) + σ_true, which is the exact proof's step. Nothing heard: σ_lb = −∞.
+  void step2b_one_sided_rows(const NeighborMessage& nb, bool was, NeighborSafetyTerms& n, EdgeRows& w) {
+    const double L = p_.lipschitz;
+    const double c_i = f_.commitment(view_.self.v);
+    n.adopted = was || !state_.initialized;  // initial edges only: adoption later cannot be agreed on
+    double s_lo = -kInf, s_up = -kInf;
+    if (nb.age != NeighborMessage::kNever) {
+      const double V = f_.speed_cap(f_.formation_cap());
+      const double acc = std::max(p_.a_max, -p_.a_min) * p_.dt;
+      const double v0 = std::abs(nb.v);
+      double D = 0.0;  // Σ_{k=1..age} min(V, |v_j| + k·acc)·dt: j's path since the message
+      const int age = std::max(0, nb.age);
+      for (int k = 1; k <= age; ++k) {
+        const double vk = std::min(V, v0 + k * acc);
+        if (vk >= V) {
+          D += (age - k + 1) * V * p_.dt;
+          break;
+        }
+        D += vk * p_.dt;
+      }
+      const double vbar = std::min(std::max(V, v0), v0 + age * acc);
+      const double E2 = 2.0 * p_.meas_error;
+      const double csum = c_i + f_.commitment(vbar);
+      s_lo = (n.mu - E2 - L * D - p_.d_r - p_.band_margin) - L * csum;
+      s_up = (p_.r - p_.band_margin - E2 - (n.mu + E2 + L * D)) - L * csum;
+    }
+    n.sigma_lo = s_lo;
+    n.sigma_up = s_up;
+    const double s = n.adopted ? std::min(s_lo, s_up) : s_lo;
+    w.sym_cap = f_.speed_cap(c_i + std::max(s, 0.0) / (2.0 * L));
+    w.up = 0;
+    w.one_sided = true;
+  }
 
   // The virtual-point disk radius of the rows: R, or ‖y‖ when round-off (≤ tol) put y just outside
   // (then ‖y‖ must not grow: the lower band's h' ≥ h in that regime, mirrored).
   double upper_radius(const Vec2& y) const {
-    const double R = p_.r - p_.band_margin;
+    const double R = check_radius();
     const double ny = y.norm();
     return ny > R && ny <= R + tol() ? ny : R;
   }
+
+  // The virtual points are tested against r − δ − 4E: the true point is within 2E of the measured one
+  // (its anchor and its tracking use measured gradients), and the true band top is r − δ − 2E, so that a
+  // kept edge stays in the measured graph (μ_measured ≤ μ + 2E < r).
+  double check_radius() const { return p_.r - p_.band_margin - 4.0 * p_.meas_error; }
 
   const FlockboxEdgeMemory* memory_of(int id) const {
     auto it = std::lower_bound(state_.edges.begin(), state_.edges.end(), id,
@@ -382,8 +442,8 @@ class FilterCall {
           else hi = mid;
         }
         e = lo == 0.0 ? e_kept : heading(phi_s + lo * dphi);
-      } else if (h_s > h) {
-        e = e_kept;
+      } else if (h_s > h || robust()) {
+        e = e_kept;  // robust: only the kept e is known valid (by preservation of the true surplus)
       }
       if (e != e_fresh) n.cert |= kCertLowerKept;
     }
@@ -396,6 +456,8 @@ class FilterCall {
     w.spread = spread(P.md, view_.self.hess);
     if (h >= -tl) {
       w.K_lo = q_self + 0.5 * std::max(h, 0.0);
+    } else if (robust() && h >= -4.0 * p_.meas_error - tl) {
+      w.K_lo = q_self;  // a lower bound below 0: the truth may hold; braking keeps it, nothing more
     } else {  // invariant broken (assumptions violated): no approach at all, separation allowed
       ++res_.band_edge;
       w.K_lo = std::max(0.0, q_self + 0.5 * h);
@@ -406,7 +468,7 @@ class FilterCall {
   // ŷ_b = x − u), else the tracked point, else the agnostic row; adoption.
   void step4_upper_band(const Pair& P, const FlockboxEdgeMemory* old, NeighborSafetyTerms& n, EdgeRows& w,
                         FlockboxEdgeMemory& m) {
-    const double R = p_.r - p_.band_margin;
+    const double R = check_radius();
     const Vec2 na = centre(P.md, P.a->M, P.a->ub);
     const Vec2 nbv = centre(P.md, P.b->M, P.b->ub);
     const Vec2 splits[2] = {Vec2::Zero(), Vec2(P.ca * na + P.cb * nbv)};
@@ -447,7 +509,7 @@ class FilterCall {
       }
       w.y_own = m.y_anchor - 2.0 * (view_.self.grad - m.g_anchor);
       n.vp_slack = R - w.y_own.norm();
-      if (n.vp_slack < -tol()) ++res_.band_edge;
+      if (n.vp_slack < -4.0 * p_.meas_error - tol()) ++res_.band_edge;  // past the uncertainty: truth broken
     } else if (m.up == 2) {
       n.cert |= kCertUpperAgnostic;
       w.sym_cap = agnostic_cap(n.sigma_up);
@@ -513,7 +575,7 @@ class FilterCall {
   // chord = 2|sin(Δθ/2)|: conv(arc of headings) ⊂ disk(o(θ'), chord).
   void edge_caps_at_turn(const EdgeRows& w, double dth, double chord, const Vec2& o0, const Vec2& o1, double cap[2]) const {
     cap[0] = cap[1] = w.sym_cap;
-    if (!p_.directional) return;
+    if (!p_.directional || w.one_sided) return;
     const Mat2& M = view_.self.hess;
     for (int s = 0; s < 2; ++s) {
       const Vec2 u1 = s == 0 ? o1 : Vec2(-o1);
@@ -523,7 +585,12 @@ class FilterCall {
         // Upper: y − 2(step set + new backup set) inside the disk; the turn widens the step disk.
         const double rho = w.md.rho + chord * w.spread;
         const double T = FlockboxFilter::disk_reach(w.y_own, centre(w.md, M, u1), rho, upper_radius(w.y_own));
-        cap[s] = std::min(cap[s], f_.speed_cap(T));
+        double vp_cap = f_.speed_cap(T);
+        // Robust: the measured test may fail while the true certificate holds; the backup (ω = 0, same
+        // side, g(v') ≤ c(v)) keeps the true one by the previous step's row (§Robust margins).
+        if (robust() && dth == 0.0 && (s == 0 ? view_.self.v > 0.0 : view_.self.v < 0.0))
+          vp_cap = std::max(vp_cap, f_.speed_cap(f_.commitment(view_.self.v)));
+        cap[s] = std::min(cap[s], vp_cap);
       }
     }
   }

@@ -12,6 +12,7 @@
 #include "control/orientation_based_law.hpp"
 #include "control/orientation_free_law.hpp"
 #include "core/math_types.hpp"
+#include "field/gradient_sensor.hpp"
 #include "safety/filter_types.hpp"
 #include "world/world_defs.hpp"
 
@@ -96,6 +97,15 @@ struct SafetySpec {
     bool exact_turn_rate = true;  ///< force mode: the body's angular velocity is set to the commanded ω
     bool roundoff_allowance = true;  ///< certificates within 0.1 δ below 0 count as 0 (float32 positions)
   } liveness;
+  /// flockbox filter: robust margins for measured gradients and old or lost messages (docs/safety.md
+  /// §Robust margins). A bound < 0 means "the declared model's" (sensing.*); ignored by other filters.
+  struct Robust {
+    bool enabled = true;        ///< false: the exact filter whatever the models (flockbox, exact margins)
+    double noise_bound = -1.0;  ///< ε assumed (signal/m); < 0: sensing.noise_bound
+    double bias_bound = -1.0;   ///< β assumed (signal/m); < 0: sensing.bias_bound
+    double noise_std = -1.0;    ///< σ assumed (signal/m); < 0: sensing.noise_std
+    double gaussian_k = 4.0;    ///< Gaussian noise certified at ‖n‖ ≤ kσ
+  } robust;
 };
 
 /// "render": how frames look. Read by viz; validated at load with every other section.
@@ -166,8 +176,14 @@ struct Scenario {
 
   RenderSpec render;
 
-  double noise_std = 0.0;    ///< gradient measurement noise (signal/m), beyond the paper
-  std::uint64_t noise_seed = 7;
+  /// "sensing": gradient noise models, beyond the paper (seed: sensing.noise_seed, else derived from `seed`).
+  GradientNoiseDef sensing = DefaultGradientNoiseDef();
+  /// "comm": the radio (delay, jitter, loss, bursts), beyond the paper (seed derived from `seed`).
+  int comm_delay_steps = 0;
+  int comm_jitter_steps = 0;
+  double comm_loss = 0.0;
+  double comm_p_gb = 0.0, comm_p_bg = 1.0;  ///< comm.burst_loss {p_gb, p_bg}
+  std::uint64_t comm_seed = 7;
 
   double source_tolerance = 0.1;  ///< m
   double deadlock_speed = 1e-3;   ///< m/s

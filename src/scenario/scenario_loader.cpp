@@ -451,6 +451,17 @@ Scenario load_scenario(const nlohmann::json& doc, const std::string& source) {
         lv->finish();
         o->resolved()["liveness"] = lv->resolved();
       }
+      if (auto rb = o->object("robust")) {  // robust margins (flockbox): the declared models' bounds by default
+        auto& b = q.robust;
+        b.enabled = rb->boolean("enabled", b.enabled);
+        // Absent: the declared model's bound (sensing.*); given: what the user knows of the sensor.
+        for (auto [key, x] : {std::pair<const char*, double*>{"noise_bound", &b.noise_bound}, {"bias_bound", &b.bias_bound},
+                              {"noise_std", &b.noise_std}})
+          if (rb->has(key)) *x = rb->number_in(key, 0.0, 0.0, kMaxMagnitude);
+        b.gaussian_k = rb->number_in("gaussian_k", b.gaussian_k, 0.0, 100.0);
+        rb->finish();
+        o->resolved()["robust"] = rb->resolved();
+      }
       positive(*o, "epsilon", q.epsilon);
       positive(*o, "alpha_gain", q.alpha_gain);
       if (q.gamma_ref < 0) o->fail("gamma_ref", q.gamma_ref, "must be >= 0");
@@ -541,11 +552,33 @@ Scenario load_scenario(const nlohmann::json& doc, const std::string& source) {
   }
 
   // --- sensing and metrics ---
+  // The noise and radio streams follow the run's seed unless sensing.noise_seed is given.
+  s.sensing.seed = splitmix64(s.seed ^ 0x6e6f697365ull);
+  s.comm_seed = splitmix64(s.seed ^ 0x636f6d6dull);
   if (auto o = root.object("sensing")) {
-    s.noise_std = o->number_in("noise_std", 0.0, 0.0, kMaxMagnitude);
-    s.noise_seed = o->seed("noise_seed", 7);
+    GradientNoiseDef& g = s.sensing;
+    g.noise_std = o->number_in("noise_std", 0.0, 0.0, kMaxMagnitude);
+    g.noise_bound = o->number_in("noise_bound", 0.0, 0.0, kMaxMagnitude);
+    g.bias_bound = o->number_in("bias_bound", 0.0, 0.0, kMaxMagnitude);
+    g.hessian_noise = o->number_in("hessian_noise", 0.0, 0.0, 0.99);
+    if (o->has("noise_seed")) g.seed = o->seed("noise_seed", 7);
     o->finish();
     root.resolved()["sensing"] = o->resolved();
+  }
+  if (auto o = root.object("comm")) {
+    s.comm_delay_steps = static_cast<int>(o->integer("delay_steps", 0, 0, 1000));
+    s.comm_jitter_steps = static_cast<int>(o->integer("delay_jitter_steps", 0, 0, 1000));
+    s.comm_loss = o->number_in("loss", 0.0, 0.0, 0.99);
+    if (auto b = o->object("burst_loss")) {
+      s.comm_p_gb = b->number_in("p_gb", 0.0, 0.0, 1.0);
+      s.comm_p_bg = b->number_in("p_bg", 1.0, 0.0, 1.0);
+      if (s.comm_p_gb > 0.0 && !(s.comm_p_bg > 0.0))
+        b->fail("p_bg", s.comm_p_bg, "must be > 0 when p_gb > 0 (a link would stay lost for ever)");
+      b->finish();
+      o->resolved()["burst_loss"] = b->resolved();
+    }
+    o->finish();
+    root.resolved()["comm"] = o->resolved();
   }
   if (auto o = root.object("metrics")) {
     s.source_tolerance = o->number("source_tolerance", s.source_tolerance);

@@ -39,13 +39,15 @@ MissionResult evaluate_mission(const Simulation& sim, double leader_alone_time, 
 
   double fe = 0.0;
   m.gather_radius = def.gather_factor * (1.0 + std::sqrt(static_cast<double>(s.n))) * s.d_star;
-  const Vec2 g_leader = d.agents[static_cast<std::size_t>(s.leader)].grad;
+  // Judged on the truth: the noise-free ∇J at the true positions (the measured one when readings are exact).
+  const SignalField& field = sim.field();
+  const Vec2 g_leader = field.gradient(d.agents[static_cast<std::size_t>(s.leader)].p);
   for (int i = 0; i < s.n; ++i) {
     if (i == s.leader) continue;
     const AgentData& a = d.agents[static_cast<std::size_t>(i)];
     const bool alone = a.no_neighbors || a.n_neighbors == 0;
     fe = std::max(fe, a.flock_err);
-    const double spread = (a.grad - g_leader).norm();
+    const double spread = (field.gradient(a.p) - g_leader).norm();
     m.final_spread = std::max(m.final_spread, spread);
     if (alone || !(a.flock_err <= def.flock_tolerance * s.d_star)) ++m.followers_law_not_flocked;
     if (alone || !(spread <= m.gather_radius)) ++m.followers_not_flocked;
@@ -54,8 +56,9 @@ MissionResult evaluate_mission(const Simulation& sim, double leader_alone_time, 
   m.flocked = d.connected && m.followers_not_flocked == 0;
   m.law_flocked = d.connected && m.followers_law_not_flocked == 0;
 
-  m.collision_free = sim.world().contacts().agent_agent_begins == 0 && st.steps_mu_below_dr == 0;
-  m.connected = st.initial_edges_exited_lower == 0 && st.initial_edges_broken == 0 && st.stayed_connected;
+  const TruthStats& tr = sim.truth();
+  m.collision_free = sim.world().contacts().agent_agent_begins == 0 && tr.steps_mu_below_d_r == 0;
+  m.connected = tr.initial_edges_exited_lower == 0 && tr.initial_edges_broken == 0 && tr.stayed_connected;
   m.success = m.reached && m.flocked && m.collision_free && m.connected;
 
   const double start = st.leader_distance_window_start >= 0 ? st.leader_distance_window_start : st.leader_final_distance;

@@ -4,6 +4,26 @@
 
 namespace flockbox {
 
+void apply_robust_margins(const Scenario& s, SafetyParams& p) {
+  const SafetySpec::Robust& b = s.safety.robust;
+  if (s.safety.filter != FilterKind::kFlockbox || !b.enabled) return;
+  const GradientNoiseDef& g = s.sensing;
+  auto pick = [](double assumed, double declared) { return assumed >= 0.0 ? assumed : declared; };
+  p.meas_error = pick(b.noise_bound, g.noise_bound) + pick(b.bias_bound, g.bias_bound) + b.gaussian_k * pick(b.noise_std, g.noise_std);
+  p.one_sided = !CommChannel(comm_def_of(s), 0).ideal();
+}
+
+CommDef comm_def_of(const Scenario& s) {
+  CommDef c = DefaultCommDef();
+  c.delay_steps = s.comm_delay_steps;
+  c.delay_jitter_steps = s.comm_jitter_steps;
+  c.loss = s.comm_loss;
+  c.p_gb = s.comm_p_gb;
+  c.p_bg = s.comm_p_bg;
+  c.seed = s.comm_seed;
+  return c;
+}
+
 SafetyParams safety_params_of(const Scenario& s, double lipschitz, double curvature_lower) {
   const SafetySpec& q = s.safety;
   SafetyParams p = DefaultSafetyParamsDef();
@@ -24,7 +44,8 @@ SafetyParams safety_params_of(const Scenario& s, double lipschitz, double curvat
   p.lipschitz = lipschitz;
   // The flockbox filter's exact (affine) model needs constant Hessians; other fields use the
   // curvature-bound model (docs/safety.md).
-  p.affine_gradient = s.field.type == "quadratic";
+  // Noisy measured Hessians are not trusted either: the curvature-bound model needs only the field's bounds.
+  p.affine_gradient = s.field.type == "quadratic" && !(s.sensing.hessian_noise > 0.0);
   p.curvature_lower = p.affine_gradient ? 0.0 : std::min(curvature_lower, lipschitz);
   p.brake = q.braking > 0 ? q.braking : std::min(-q.a_min, q.a_max);
   p.steer_search = q.liveness.steer_search;
@@ -34,6 +55,7 @@ SafetyParams safety_params_of(const Scenario& s, double lipschitz, double curvat
   // Box2D stores positions in float32: sliding along a margin, per-step rounding (~1e-7 m) random-walks
   // the certificates by ~1e-5 gradient units. Treated as 0 up to 10 % of δ (docs/safety.md §Floating point).
   p.roundoff_tol = q.liveness.roundoff_allowance ? 0.1 * p.band_margin : 0.0;
+  apply_robust_margins(s, p);
   return p;
 }
 

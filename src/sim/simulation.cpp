@@ -23,7 +23,9 @@
 #include "scenario/scenario_error.hpp"
 #include "sim/band_exits.hpp"
 #include "sim/obstacle_sensing.hpp"
+#include "sim/comm_channel.hpp"
 #include "sim/safety_params.hpp"
+#include "sim/truth_monitor.hpp"
 #include "world/world.hpp"
 
 namespace flockbox {
@@ -68,6 +70,14 @@ void copy_liveness_counters(const LivenessCounters& c, RunStats& st) {
 struct Simulation::Impl {
   std::unique_ptr<SignalField> field;
   std::unique_ptr<GradientSensor> sensor;
+  std::unique_ptr<CommChannel> radio;              // messages: delay, jitter, loss (ideal: this step's)
+  std::vector<Broadcast> sent;                     // (n) this step's broadcasts (non-ideal radio)
+  std::vector<std::vector<double>> rx_v;           // (n x N_i) the received speeds (non-ideal radio)
+  std::vector<Vec2> true_grad;                     // (n) noise-free ∇J at the true centres
+  std::vector<Edge> true_edges;                    // the graph of true_grad
+  std::vector<long> outside_bound;                 // (n) readings this step beyond the certified bound
+  double certified_error = 0.0;                    // E the readings are judged against (ε + β + kσ)
+  TruthMonitor truth;
   std::unique_ptr<World> world;
   ProximityGraphBuilder graph_builder;
   Adjacency adj;
@@ -99,7 +109,13 @@ Simulation::Simulation(const Scenario& scenario) : scenario_(scenario), impl_(st
   const Scenario& s = scenario_;
   auto& m = *impl_;
   m.field = make_field(s.field);
-  m.sensor = std::make_unique<GradientSensor>(*m.field, s.noise_std, s.noise_seed);
+  try {
+    m.sensor = std::make_unique<GradientSensor>(*m.field, s.sensing, s.n);
+    m.radio = std::make_unique<CommChannel>(comm_def_of(s), s.n);
+  } catch (const std::invalid_argument& e) {
+    throw ScenarioError(s.source_file + ": sensing/comm: " + e.what());
+  }
+  m.certified_error = s.sensing.noise_bound + s.sensing.bias_bound + s.safety.robust.gaussian_k * s.sensing.noise_std;
 
   WorldDef wd = DefaultWorldDef();
   wd.mode = s.actuation;
@@ -137,6 +153,10 @@ Simulation::Simulation(const Scenario& scenario) : scenario_(scenario), impl_(st
   const int n = s.n;
   data_.agents.resize(n);
   m.grad_points.resize(n);
+  m.true_grad.resize(n);
+  m.outside_bound.assign(n, 0);
+  m.sent.resize(n);
+  m.rx_v.resize(n);
   m.selves.resize(n);
   m.msgs.resize(n);
   m.nominal.resize(n);
@@ -159,6 +179,9 @@ const SignalField& Simulation::field() const { return *impl_->field; }
 const World& Simulation::world() const { return *impl_->world; }
 const ObstacleStageStats* Simulation::obstacle_stats() const { return impl_->safety->obstacle_stats(); }
 bool Simulation::done() const { return steps_done_ >= scenario_.steps; }
+const TruthStats& Simulation::truth() const { return impl_->truth.stats(); }
+long Simulation::messages_offered() const { return impl_->radio->sent(); }
+long Simulation::messages_delivered() const { return impl_->radio->delivered(); }
 
 // Stage 3b (optional): a user's controller replaces the laws' commands; a_nom follows from v_nom as in nominal().
 void Simulation::override_nominal() {
@@ -230,8 +253,9 @@ void Simulation::sense() {
   data_.step = steps_done_;
   data_.t = static_cast<double>(steps_done_) * s.dt;
   const bool senses = m.safety->senses_obstacles();
-  // One RNG stream (noise) and the sensing scratch are shared: those runs sense on one thread.
-  const int threads = s.noise_std > 0.0 || senses ? 1 : threads_;
+  // The sensing scratch is shared: those runs sense on one thread (the noise streams are per agent).
+  const int threads = senses ? 1 : threads_;
+  const bool exact = m.sensor->exact();
   parallel_for(s.n, threads, kSenseGrain, [&](int i) {
     const AgentKinematics k = m.world->agent(i);
     AgentData& a = data_.agents[i];
@@ -239,19 +263,21 @@ void Simulation::sense() {
     a.theta = k.theta;
     a.v = k.v;
     a.omega = k.omega;
-    a.grad = m.sensor->gradient(a.p);
+    a.grad = m.sensor->gradient(i, a.p);
     m.grad_points[i] = a.grad;
+    m.true_grad[i] = exact ? a.grad : m.field->gradient(a.p);
+    m.outside_bound[i] = (a.grad - m.true_grad[i]).norm() > m.certified_error ? 1 : 0;
     OwnMeasurement& o = m.selves[i];
     o.id = i;
     o.grad = a.grad;
-    o.hess = m.sensor->hessian(a.p);
+    o.hess = m.sensor->hessian(i, a.p);
     o.theta = a.theta;
     o.v = a.v;
     o.is_leader = (i == s.leader);
     if (s.law == FlockingLaw::kOrientationFree) {
       const Vec2 off = a.p + s.d_o * heading(a.theta);
-      o.grad_offset = m.sensor->gradient(off);
-      o.hess_offset = m.sensor->hessian(off);
+      o.grad_offset = m.sensor->gradient(i, off);
+      o.hess_offset = m.sensor->hessian(i, off);
     } else {
       o.grad_offset = o.grad;
       o.hess_offset = o.hess;
@@ -265,21 +291,35 @@ void Simulation::sense() {
 void Simulation::build_graph() {
   auto& m = *impl_;
   const Scenario& s = scenario_;
-  if (s.graph == GraphMode::kComplete) {
-    complete_graph_edges(s.n, data_.edges);
-  } else {
-    m.graph_builder.build(m.grad_points, s.r, data_.edges);
-    if (s.comm == CommModel::kLineOfSight) {
-      std::erase_if(data_.edges, [&](const Edge& e) {
-        return !m.world->line_of_sight(data_.agents[e.i].p, data_.agents[e.j].p);
-      });
+  // Who is in range: the same rule on the measured gradients (the agents' graph) and on the true ones.
+  auto graph_of = [&](std::span<const Vec2> grads, std::vector<Edge>& out) {
+    if (s.graph == GraphMode::kComplete) {
+      complete_graph_edges(s.n, out);
+      return;
     }
-  }
+    m.graph_builder.build(grads, s.r, out);
+    if (s.comm == CommModel::kLineOfSight) {
+      std::erase_if(out, [&](const Edge& e) { return !m.world->line_of_sight(data_.agents[e.i].p, data_.agents[e.j].p); });
+    }
+  };
+  graph_of(m.grad_points, data_.edges);
   build_adjacency(s.n, data_.edges, m.adj);
   const Connectivity c = analyze_connectivity(s.n, data_.edges);
   data_.connected = c.connected;
   data_.components = c.components;
-  // Each neighbour's broadcast plus the relative position i measures.
+  // The truth: with exact readings the true graph is the measured one.
+  if (m.sensor->exact()) {
+    m.truth.update(steps_done_, data_.edges, m.true_grad, c.connected, s.r, s.safety.d_r);
+  } else {
+    graph_of(m.true_grad, m.true_edges);
+    m.truth.update(steps_done_, m.true_edges, m.true_grad, analyze_connectivity(s.n, m.true_edges).connected, s.r,
+                   s.safety.d_r);
+  }
+  long outside = 0;
+  for (long k : m.outside_bound) outside += k;
+  m.truth.count_readings(s.law == FlockingLaw::kOrientationFree ? 2L * s.n : s.n, outside);
+  // This step's broadcast (measured state), and each neighbour's message as i holds it plus the relative
+  // position i measures.
   auto message = [&](int i, int j) {
     NeighborMessage msg;
     msg.id = j;
@@ -289,6 +329,30 @@ void Simulation::build_graph() {
     msg.theta = m.selves[j].theta;
     msg.rel_pos = data_.agents[j].p - data_.agents[i].p;
     msg.is_leader = (j == s.leader);
+    return msg;
+  };
+  const bool ideal = m.radio->ideal();
+  if (!ideal) {
+    for (int j = 0; j < s.n; ++j) m.sent[j] = Broadcast{m.selves[j].grad, m.selves[j].hess, m.selves[j].v, m.selves[j].theta};
+    m.radio->broadcast(steps_done_, m.sent);
+  }
+  auto received = [&](int i, int j) {
+    NeighborMessage msg = message(i, j);
+    if (ideal) return msg;
+    int age = 0;
+    if (const Broadcast* b = m.radio->receive(steps_done_, i, j, age)) {
+      msg.grad = b->grad;
+      msg.hess = b->hess;
+      msg.v = b->v;
+      msg.theta = b->theta;
+      msg.age = age;
+    } else {  // in range, nothing heard yet: i's own estimate (its filter gives the edge no budget)
+      msg.grad = m.selves[i].grad + m.selves[i].hess * msg.rel_pos;
+      msg.hess = m.selves[i].hess;
+      msg.v = 0.0;
+      msg.theta = 0.0;
+      msg.age = NeighborMessage::kNever;
+    }
     return msg;
   };
   m.exit_min_h = 1e300;
@@ -313,7 +377,11 @@ void Simulation::build_graph() {
   parallel_for(s.n, threads_, kMessageGrain, [&](int i) {
     auto& box = m.msgs[i];
     box.clear();
-    for (int j : m.adj.of(i)) box.push_back(message(i, j));
+    for (int j : m.adj.of(i)) box.push_back(received(i, j));
+    if (!ideal) {
+      m.rx_v[i].clear();
+      for (const NeighborMessage& msg : box) m.rx_v[i].push_back(msg.v);
+    }
     data_.agents[i].n_neighbors = static_cast<int>(box.size());
   });
 }
@@ -425,7 +493,11 @@ void Simulation::filter() {
   parallel_for(s.n, threads_, kSenseGrain, [&](int i) {
     // One state for every filter: each neighbour's message carries its recorded v (in the kinematic
     // setting nominal() leaves the fixed-point speeds there), so h_ij and h_ji agree.
-    for (NeighborMessage& msg : m.msgs[i]) msg.v = m.selves[msg.id].v;
+    if (m.radio->ideal()) {
+      for (NeighborMessage& msg : m.msgs[i]) msg.v = m.selves[msg.id].v;
+    } else {
+      for (std::size_t k = 0; k < m.msgs[i].size(); ++k) m.msgs[i][k].v = m.rx_v[i][k];
+    }
     const AgentData& a = data_.agents[i];
     m.safety_nominal[i] = SafetyNominal{a.v_nom, a.omega_nom};
     m.positions[i] = a.p;

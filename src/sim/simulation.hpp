@@ -8,6 +8,7 @@
 
 #include "scenario/scenario.hpp"
 #include "sim/run_stats.hpp"
+#include "sim/truth_monitor.hpp"
 #include "sim/sim_data.hpp"
 
 namespace flockbox {
@@ -38,6 +39,11 @@ class Simulation {
   long steps_done() const { return steps_done_; }
   /// Obstacle-safety counters; null unless safety.obstacles is on with a filter.
   const ObstacleStageStats* obstacle_stats() const;
+  /// The run judged on the true state (noise-free ∇J at the true positions; sim/truth_monitor.hpp).
+  const TruthStats& truth() const;
+  /// Radio counters: messages that reached their arrival step, and of them delivered (0, 0 when ideal).
+  long messages_offered() const;
+  long messages_delivered() const;
 
   /// A user's controller in place of the paper's nominal laws (the Python API): called in every step
   /// after the laws, with the step's data and v_omega (n x 2, row-major) pre-filled with the laws'
@@ -57,7 +63,7 @@ class Simulation {
 
   /// Threads for the per-agent stages (sense, messages, nominal, filter; ≥ 1, default 1). The trace is
   /// bit-identical for any count: each agent's work runs on one thread and reductions run in agent order.
-  /// Sensing stays on one thread with gradient noise (one RNG stream) or obstacle sensing.
+  /// Sensing stays on one thread with obstacle sensing (shared scratch); noise streams are per agent.
   void set_threads(int threads);
   int threads() const { return threads_; }
 

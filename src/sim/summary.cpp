@@ -106,7 +106,23 @@ nlohmann::json make_summary(const Simulation& sim, const std::vector<std::string
                                 {"refiltered_steps", o->refiltered},
                                 {"margin_violated_steps", o->violated},
                                 {"min_slack", finite_or_null(o->min_slack)}};
-  j["mission"] = mission_json(evaluate_mission(sim, leader_alone_time_to_source(s)));
+  const MissionResult mission = evaluate_mission(sim, leader_alone_time_to_source(s));
+  j["mission"] = mission_json(mission);
+  // The run judged on the true state (the mission's success is computed from it); "graph" and "safety"
+  // above are what the agents measured. Equal when every sensing and radio model is off.
+  const TruthStats& tr = sim.truth();
+  j["truth"] = {{"steps_mu_below_d_r", tr.steps_mu_below_d_r},
+                {"min_mu", finite_or_null(tr.min_mu)},
+                {"initial_edges", tr.initial_edges},
+                {"initial_edges_exited_lower", tr.initial_edges_exited_lower},
+                {"initial_edges_exited_upper", tr.initial_edges_exited_upper},
+                {"initial_edges_broken", tr.initial_edges_broken},
+                {"steps_disconnected", tr.steps_disconnected},
+                {"collision_free", mission.collision_free},
+                {"connected", mission.connected},
+                {"readings", tr.readings},
+                {"readings_outside_bound", tr.readings_outside_bound}};
+  j["comm"] = {{"messages_arrived_or_lost", sim.messages_offered()}, {"messages_delivered", sim.messages_delivered()}};
   j["deadlock"] = {{"detected", st.deadlock}, {"time", st.deadlock ? nlohmann::json(st.deadlock_time) : nlohmann::json()}};
   j["liveness"] = {{"deadlocks_detected", st.deadlocks_detected}, {"deadlocks_resolved", st.deadlocks_resolved},
                    {"escape_steps", st.escape_steps},             {"restore_steps", st.restore_steps},

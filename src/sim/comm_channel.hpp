@@ -1,0 +1,80 @@
+#pragma once
+// The radio between agents (beyond the paper, whose messages are exact and instantaneous). Every agent
+// broadcasts its state each step; the message from j to i broadcast at step s arrives at s + d + J_s
+// (J_s uniform in {0..J}) unless it is lost (iid with probability `loss`, or while the directed link's
+// Gilbert–Elliott chain is in its bad state). The receiver keeps the newest message it got and knows
+// its age. Links in range at step 0 hold the step-0 message (the set-up exchange before the run).
+// Randomness is counter-based (seed, link, stamp): the outcome does not depend on threads or query order.
+#include <cstdint>
+#include <vector>
+
+#include "core/math_types.hpp"
+
+namespace flockbox {
+
+struct CommDef {
+  int delay_steps = 0;         ///< d ≥ 0: every message is at least d steps old
+  int delay_jitter_steps = 0;  ///< J ≥ 0: an extra delay uniform in {0..J} per message
+  double loss = 0.0;           ///< iid probability that a message is lost, [0, 1)
+  double p_gb = 0.0;           ///< Gilbert–Elliott: P(good → bad) per step and directed link; 0 = no bursts
+  double p_bg = 1.0;           ///< Gilbert–Elliott: P(bad → good); the bad state loses every message
+  std::uint64_t seed = 7;
+};
+
+/// The ideal radio: every message arrives in the step it was sent.
+inline CommDef DefaultCommDef() { return CommDef{}; }
+
+/// What one agent broadcasts (the NeighborMessage fields that come from the sender).
+struct Broadcast {
+  Vec2 grad = Vec2::Zero();
+  Mat2 hess = Mat2::Zero();
+  double v = 0.0;
+  double theta = 0.0;
+};
+
+class CommChannel {
+ public:
+  /// Throws std::invalid_argument for d, J < 0, loss ∉ [0, 1), p_gb, p_bg ∉ [0, 1] or p_bg = 0 with p_gb > 0.
+  CommChannel(const CommDef& def, int agents);
+
+  /// True when every message arrives in the step it was sent (no delay, jitter or loss).
+  bool ideal() const { return ideal_; }
+  /// Long-run fraction of messages lost: 1 − (1 − loss)(1 − π_bad), π_bad = p_gb/(p_gb + p_bg).
+  double mean_loss() const;
+
+  /// Step `step`'s broadcasts, one per agent (call once per step, steps 0, 1, 2, ...).
+  void broadcast(long step, const std::vector<Broadcast>& sent);
+  /// What receiver i holds from sender j at step `step` (after broadcast(step)): the newest message that
+  /// has arrived, or null if none has. `age` receives step − stamp. Receivers own their link state: calls
+  /// for different i may run on different threads.
+  const Broadcast* receive(long step, int i, int j, int& age);
+
+  long sent() const;       ///< messages offered to links (receive() calls that looked at a new stamp)
+  long delivered() const;  ///< of them, delivered (not lost)
+
+ private:
+  struct Link {
+    int from = -1;
+    long stamp = -1;        // newest stamp received (−1: none)
+    Broadcast msg;
+    long chain_stamp = -1;  // Gilbert–Elliott: stamps evaluated so far
+    bool bad = false;
+    std::uint64_t lost_bits = 0;  // bit k: stamp chain_stamp − k was lost
+    long offered = 0, arrived = 0;
+    long checked = -1;      // newest stamp whose arrival was already decided
+  };
+  Link& link(int i, int j);
+  bool lost(int i, Link& l, long stamp);
+  double u01(int i, int j, long stamp, std::uint64_t salt) const;
+
+  CommDef def_;
+  bool ideal_ = true;
+  int n_ = 0;
+  int window_ = 1;                         // d + J + 1 broadcasts kept per agent
+  std::vector<std::vector<Broadcast>> history_;  // (agents x window) ring by stamp
+  std::vector<Broadcast> initial_;         // (agents) step-0 broadcasts (the set-up exchange)
+  long last_step_ = -1;
+  std::vector<std::vector<Link>> links_;   // (agents) receiver i's links, sorted by sender
+};
+
+}  // namespace flockbox

@@ -1,0 +1,44 @@
+#include "sim/truth_monitor.hpp"
+
+#include <algorithm>
+
+#include "graph/graph_analysis.hpp"
+
+namespace flockbox {
+
+void TruthMonitor::update(long step, std::span<const Edge> edges, std::span<const Vec2> grads, bool connected, double r,
+                          double d_r) {
+  if (step == 0) {
+    exits_.start(edges, grads, d_r, exit_stats_);
+    st_.initial_edges = static_cast<long>(edges.size());
+  } else {
+    broken_.clear();
+    std::set_difference(prev_.begin(), prev_.end(), edges.begin(), edges.end(), std::back_inserter(broken_));
+    exits_.update(edges, broken_, grads, r, d_r, exit_stats_);
+    for (const Edge& e : broken_)
+      if (std::binary_search(initial_.begin(), initial_.end(), e)) ++st_.initial_edges_broken;
+  }
+  if (step == 0) initial_.assign(edges.begin(), edges.end());
+  prev_.assign(edges.begin(), edges.end());
+  st_.initial_edges_exited_lower = exit_stats_.initial_edges_exited_lower;
+  st_.initial_edges_exited_upper = exit_stats_.initial_edges_exited_upper;
+  bool below = false;
+  for (const Edge& e : edges) {
+    // Both directions, as the measured figure takes them from the directed rows (‖a − b‖ = ‖b − a‖ bitwise).
+    const double mu = (grads[static_cast<std::size_t>(e.j)] - grads[static_cast<std::size_t>(e.i)]).norm();
+    st_.min_mu = std::min(st_.min_mu, mu);
+    if (mu <= d_r) below = true;
+  }
+  if (below) ++st_.steps_mu_below_d_r;
+  if (!connected) {
+    st_.stayed_connected = false;
+    ++st_.steps_disconnected;
+  }
+}
+
+void TruthMonitor::count_readings(long readings, long outside) {
+  st_.readings += readings;
+  st_.readings_outside_bound += outside;
+}
+
+}  // namespace flockbox

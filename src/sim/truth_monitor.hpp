@@ -1,0 +1,45 @@
+#pragma once
+// The run judged on the true state (issue: sensors and radios). Under gradient noise or an imperfect
+// radio the agents' own figures (μ from measured gradients and old messages) judge themselves; these are
+// computed from the noise-free ∇J at the true positions, on the graph those gradients make, with the
+// same rules as the measured figures. With every model off the two agree exactly (tests/sim).
+#include <span>
+#include <vector>
+
+#include "core/math_types.hpp"
+#include "graph/edge.hpp"
+#include "sim/band_exits.hpp"
+#include "sim/run_stats.hpp"
+
+namespace flockbox {
+
+struct TruthStats {
+  long steps_mu_below_d_r = 0;           ///< steps with a true edge at μ ≤ d_r
+  double min_mu = 1e300;                 ///< over true edges and steps
+  long initial_edges = 0;                ///< true edges at t = 0
+  long initial_edges_exited_lower = 0;   ///< distinct initial edges that reached μ ≤ d_r
+  long initial_edges_exited_upper = 0;   ///< distinct initial edges that reached μ ≥ r
+  long initial_edges_broken = 0;         ///< initial edges that left the true graph (any cause)
+  long steps_disconnected = 0;           ///< steps whose true graph is disconnected
+  bool stayed_connected = true;
+  long readings = 0;                     ///< gradient readings taken (centres and offset points)
+  long readings_outside_bound = 0;       ///< of them, with ‖reading − ∇J‖ > the certified E (Gaussian tails)
+};
+
+class TruthMonitor {
+ public:
+  /// Step `step` (0, 1, ...): `edges` the graph of the true gradients `grads` (n), sorted; `connected`
+  /// whether that graph is connected.
+  void update(long step, std::span<const Edge> edges, std::span<const Vec2> grads, bool connected, double r,
+              double d_r);
+  void count_readings(long readings, long outside);
+  const TruthStats& stats() const { return st_; }
+
+ private:
+  TruthStats st_;
+  BandExitCounter exits_;
+  RunStats exit_stats_;  // BandExitCounter's counters (only its band-exit fields are used)
+  std::vector<Edge> initial_, prev_, broken_;  // sorted
+};
+
+}  // namespace flockbox
