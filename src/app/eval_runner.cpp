@@ -49,7 +49,16 @@ void print_scorecard(const std::string& name, const std::vector<ScorecardRow>& r
 
 json eval_scenario(const FamilyDef& family, std::uint64_t seed, const std::string& filter) {
   json doc = family_scenario(family, seed);
-  doc["safety"]["filter"] = filter;
+  // "flockbox:exact": the flockbox filter without its robust margins (what it certifies with exact
+  // gradients and messages), measured under the same models.
+  const auto colon = filter.find(':');
+  doc["safety"]["filter"] = filter.substr(0, colon);
+  if (colon != std::string::npos) {
+    const std::string variant = filter.substr(colon + 1);
+    if (filter.substr(0, colon) != "flockbox" || variant != "exact")
+      throw ScenarioError("eval: filter '" + filter + "': the only variant is 'flockbox:exact' (robust margins off)");
+    doc["safety"]["robust"] = {{"enabled", false}};
+  }
   return doc;
 }
 

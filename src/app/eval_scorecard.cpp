@@ -64,6 +64,10 @@ void add(ScorecardRow& row, const RunRecord& r, std::vector<double>& ratios, dou
   row.initial_exit_lower += count(m, "/band_exits/initial_edges_exited_lower") > 0;
   row.initial_exit_upper += count(m, "/band_exits/initial_edges_exited_upper") > 0;
   row.disconnected += count(m, "/steps_disconnected") > 0;
+  row.infeasible += count(m, "/infeasible") > 0;
+  row.measured_violation += count(m, "/measured/steps_mu_below_d_r") + count(m, "/measured/initial_edges_exited_lower") +
+                                count(m, "/measured/initial_edges_exited_upper") >
+                            0;
   const double tr = number(m, "/time_ratio");
   if (std::isfinite(tr)) ratios.push_back(tr);
   steps += static_cast<double>(r.steps);
@@ -114,7 +118,8 @@ std::string eval_results_csv(const SweepSpec& plan, const std::vector<RunRecord>
       "run,family,filter,seed,status,error,success,reached,flocked,collision_free,connected,deadlock,time_to_source,"
       "leader_alone_time,time_ratio,final_flock_error,followers_not_flocked,agent_agent_contacts,"
       "agent_obstacle_contacts,steps_mu_below_d_r,initial_edges,initial_edges_exited_lower,"
-      "initial_edges_exited_upper,band_exits_lower,band_exits_upper,steps_disconnected,steps\n";
+      "initial_edges_exited_upper,band_exits_lower,band_exits_upper,steps_disconnected,steps,law_flocked,final_spread,"
+      "infeasible,measured_steps_mu_below_d_r\n";
   for (const RunRecord& r : records) {
     const auto& cell = plan.cells.at(static_cast<std::size_t>(r.cell));
     out.append(fmt(r.run));
@@ -137,8 +142,10 @@ std::string eval_results_csv(const SweepSpec& plan, const std::vector<RunRecord>
       col(out, fmt(r.steps));
       col(out, flag(m, "/law_flocked") ? "1" : "0");
       col(out, fmt(number(m, "/final_spread")));
+      col(out, fmt(count(m, "/infeasible")));
+      col(out, fmt(count(m, "/measured/steps_mu_below_d_r")));
     } else {
-      out.append(std::string(23, ','));
+      out.append(std::string(25, ','));
     }
     out.push_back('\n');
   }
@@ -149,7 +156,7 @@ std::string scorecard_csv(const std::vector<ScorecardRow>& rows) {
   std::string out =
       "family,filter,runs,failed,ok,success,success_rate,success_lo,success_hi,reached,flocked,collision_free,connected,"
       "deadlock,runs_agent_contact,runs_mu_below_d_r,runs_initial_exit_lower,runs_initial_exit_upper,runs_disconnected,"
-      "runs_obstacle_contact,median_time_ratio,steps_per_second,law_flocked\n";
+      "runs_obstacle_contact,median_time_ratio,steps_per_second,law_flocked,runs_infeasible,runs_measured_violation\n";
   for (const ScorecardRow& r : rows) {
     out.append(csv_field(r.family));
     col(out, csv_field(r.filter));
@@ -163,6 +170,8 @@ std::string scorecard_csv(const std::vector<ScorecardRow>& rows) {
     col(out, fmt(r.median_time_ratio));
     col(out, fmt(r.steps_per_second));
     col(out, fmt(r.law_flocked));
+    col(out, fmt(r.infeasible));
+    col(out, fmt(r.measured_violation));
     out.push_back('\n');
   }
   return out;
@@ -171,8 +180,8 @@ std::string scorecard_csv(const std::vector<ScorecardRow>& rows) {
 std::string scorecard_table_md(const std::vector<ScorecardRow>& rows) {
   std::string out =
       "| family | filter | runs | success [95 % CI] | reached | flocked | law-flocked | collision-free | connected | "
-      "deadlock | contact | mu<=d_r | init. exit lo/up | disconn. | obst. contact | median time ratio | steps/s |\n"
-      "| --- | --- | ---: | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |\n";
+      "deadlock | contact | mu<=d_r | init. exit lo/up | disconn. | obst. contact | infeasible | measured viol. | median time ratio | steps/s |\n"
+      "| --- | --- | ---: | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |\n";
   for (const ScorecardRow& r : rows) {
     char buf[512];
     const double rate = r.runs > 0 ? static_cast<double>(r.success) / static_cast<double>(r.runs) : 0.0;
@@ -191,7 +200,8 @@ std::string scorecard_table_md(const std::vector<ScorecardRow>& rows) {
            pct(r.flocked, r.runs) + " | " + pct(r.law_flocked, r.runs) + " | " + pct(r.collision_free, r.runs) + " | " + pct(r.connected, r.runs) + " | " +
            pct(r.deadlock, r.runs) + " | " + pct(r.agent_contact, r.runs) + " | " + pct(r.mu_below_d_r, r.runs) + " | " +
            pct(r.initial_exit_lower, r.runs) + " / " + pct(r.initial_exit_upper, r.runs) + " | " + pct(r.disconnected, r.runs) +
-           " | " + pct(r.obstacle_contact, r.runs) + " | " + ratio + " | " + sps + " |\n";
+           " | " + pct(r.obstacle_contact, r.runs) + " | " + pct(r.infeasible, r.runs) + " | " +
+           pct(r.measured_violation, r.runs) + " | " + ratio + " | " + sps + " |\n";
   }
   return out;
 }

@@ -18,6 +18,8 @@ struct ScorecardRow {
   long law_flocked = 0;  ///< runs whose followers also met their own law's error tolerance (diagnostic)
   WilsonInterval success_ci;
   // Violations by kind: runs with at least one.
+  long infeasible = 0;  ///< runs with at least one infeasible filter call (the filter braked)
+  long measured_violation = 0;  ///< runs whose *measured* μ or initial edges left the band (the agents' own view)
   long violated = 0;  ///< runs not collision-free or not connected (the safety parts)
   long agent_contact = 0, mu_below_d_r = 0, initial_exit_lower = 0, initial_exit_upper = 0, disconnected = 0,
        obstacle_contact = 0;

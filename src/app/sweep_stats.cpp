@@ -76,10 +76,22 @@ void fill_metrics(RunRecord& r, const json& s) {
     r.reached = bool_or(*m, "/reached", false);
     r.mission["agent_agent_contacts"] = r.agent_agent_contacts;
     r.mission["agent_obstacle_contacts"] = r.agent_obstacle_contacts;
-    r.mission["steps_mu_below_d_r"] = int_or(s, "/graph/steps_mu_below_d_r", 0);
-    r.mission["steps_disconnected"] = int_or(s, "/graph/steps_disconnected", 0);
-    r.mission["initial_edges"] = int_or(s, "/graph/initial_edges", 0);
+    // Violations are judged on the truth (summary "truth": noise-free gradients at the true positions);
+    // what the agents measured stays beside it under "measured".
+    const bool truth = at(s, "/truth") != nullptr;
+    auto judged = [&](const char* t, const char* g) { return int_or(s, truth ? t : g, 0); };
+    r.mission["steps_mu_below_d_r"] = judged("/truth/steps_mu_below_d_r", "/graph/steps_mu_below_d_r");
+    r.mission["steps_disconnected"] = judged("/truth/steps_disconnected", "/graph/steps_disconnected");
+    r.mission["initial_edges"] = judged("/truth/initial_edges", "/graph/initial_edges");
     if (const json* b = at(s, "/graph/band_exits")) r.mission["band_exits"] = *b;
+    if (truth) {
+      r.mission["band_exits"]["initial_edges_exited_lower"] = int_or(s, "/truth/initial_edges_exited_lower", 0);
+      r.mission["band_exits"]["initial_edges_exited_upper"] = int_or(s, "/truth/initial_edges_exited_upper", 0);
+    }
+    r.mission["measured"] = {{"steps_mu_below_d_r", int_or(s, "/graph/steps_mu_below_d_r", 0)},
+                             {"initial_edges_exited_lower", int_or(s, "/graph/band_exits/initial_edges_exited_lower", 0)},
+                             {"initial_edges_exited_upper", int_or(s, "/graph/band_exits/initial_edges_exited_upper", 0)}};
+    r.mission["infeasible"] = int_or(s, "/safety/degenerate/infeasible", 0);
   }
 }
 

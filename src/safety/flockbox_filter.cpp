@@ -16,7 +16,8 @@ namespace flockbox {
 namespace {
 constexpr double kSigmaTol = 1e-12;  // gradient units; round-off allowance on surpluses and ‖y‖ ≤ R
 constexpr double kInf = std::numeric_limits<double>::infinity();
-constexpr int kRotateIters = 6;      // bisection steps rotating a kept half-plane normal toward x/‖x‖
+constexpr int kRotateIters = 6;
+constexpr int kPolygonFaces = 32;    // one-sided upper band: inradius cos(π/32) = 0.995 of the band top      // bisection steps rotating a kept half-plane normal toward x/‖x‖
 
 // One agent's shared data (its OwnMeasurement, or the NeighborMessage the partner receives), with its
 // backup direction computed once (it enters every lower-band evaluation of the pair).
@@ -120,7 +121,8 @@ struct EdgeRows {
   std::uint8_t up = 0;        // 0 none, 1 virtual point, 2 direction-agnostic
   Vec2 y_own = Vec2::Zero();  // own virtual point
   double sym_cap = kInf;      // direction-agnostic rows (directional = false, or up = 2): |v'| ≤ sym_cap
-  bool one_sided = false;     // step 2b's rows (sym_cap only)
+  bool one_sided = false;     // step 2b's rows: sym_cap and the polygon faces [face_begin, face_end)
+  int face_begin = 0, face_end = 0;
   Vec2 ce = Vec2::Zero();     // ⟨e_own, centre(o(φ))⟩ = ⟨ce, o(φ)⟩
   double spread = 0.0;        // spread(md, ∇²J_i)
 };
@@ -270,6 +272,7 @@ class FilterCall {
     std::vector<FlockboxEdgeMemory>& mem_next = scratch_.edges;
     mem_next.clear();
     rows_.assign(N, EdgeRows{});
+    faces_.clear();
     res_.neighbors.resize(N);
     res_.min_h = view_.neighbors.empty() ? 0.0 : kInf;
     const ZcbfParams zp{p_.r, p_.d_r, p_.epsilon};
@@ -298,7 +301,10 @@ class FilterCall {
       n.sigma_up = (p_.r - p_.band_margin - E2 - (mu + E2)) - p_.lipschitz * csum;
       const bool was = std::binary_search(state_.adopted.begin(), state_.adopted.end(), nb.id);
       if (p_.one_sided) {
-        step2b_one_sided_rows(nb, was, n, rows_[j]);
+        FlockboxEdgeMemory m;
+        m.id = nb.id;
+        step2b_one_sided_rows(nb, was, memory_of(nb.id), n, rows_[j], m);
+        if (n.adopted) mem_next.push_back(m);
       } else if (!p_.directional) {
         n.adopted = was || !state_.initialized || (p_.adopt_new_edges && n.sigma_up >= 0.0);
         rows_[j].sym_cap = agnostic_cap(n.adopted ? std::min(n.sigma_lo, n.sigma_up) : n.sigma_lo);
@@ -347,7 +353,8 @@ class FilterCall {
   // j's last message is `age` steps old, so j moved at most D_j and its speed is at most v̄_j (the
   // formation cap and the acceleration box bound both). Row g(v') ≤ c_i + max(σ_lb, 0)/(2L): the two
   // rows sum to at most L(c_i + c_j) + σ_true, which is the exact proof's step. Nothing heard: σ_lb = −∞.
-  void step2b_one_sided_rows(const NeighborMessage& nb, bool was, NeighborSafetyTerms& n, EdgeRows& w) {
+  void step2b_one_sided_rows(const NeighborMessage& nb, bool was, const FlockboxEdgeMemory* old, NeighborSafetyTerms& n,
+                             EdgeRows& w, FlockboxEdgeMemory& m) {
     const double L = p_.lipschitz;
     const double c_i = f_.commitment(view_.self.v);
     n.adopted = was || !state_.initialized;  // initial edges only: adoption later cannot be agreed on
@@ -369,15 +376,65 @@ class FilterCall {
       const double vbar = std::min(std::max(V, v0), v0 + age * acc);
       const double E2 = 2.0 * p_.meas_error;
       const double csum = c_i + f_.commitment(vbar);
+      age_error_ = E2 + L * D;
+      age_cbar_ = f_.commitment(vbar);
       s_lo = (n.mu - E2 - L * D - p_.d_r - p_.band_margin) - L * csum;
       s_up = (p_.r - p_.band_margin - E2 - (n.mu + E2 + L * D)) - L * csum;
+    } else {
+      age_error_ = kInf;
+      age_cbar_ = kInf;
     }
     n.sigma_lo = s_lo;
     n.sigma_up = s_up;
-    const double s = n.adopted ? std::min(s_lo, s_up) : s_lo;
-    w.sym_cap = f_.speed_cap(c_i + std::max(s, 0.0) / (2.0 * L));
+    (void)s_up;  // reported; the upper band is held by the polygon faces (step2c), which let a pair close in
     w.up = 0;
     w.one_sided = true;
+    w.face_begin = w.face_end = static_cast<int>(faces_.size());
+    if (!n.adopted || nb.age == NeighborMessage::kNever) {  // a later edge: the agnostic lower row
+      w.sym_cap = f_.speed_cap(c_i + std::max(s_lo, 0.0) / (2.0 * L));
+      return;
+    }
+    // An initial edge: the lower band on the half-plane fixed at the first call (the set-up exchange gives
+    // both agents the same x̃(0), and x̃_j = −x̃_i exactly), the upper band on the polygon (step 2c).
+    const Vec2 xt = nb.grad - view_.self.grad;
+    const double mu0 = xt.norm();
+    m.e_lo = old ? old->e_lo : (mu0 > 0.0 ? Vec2(xt / mu0) : Vec2(1.0, 0.0));
+    step2c_polygon_faces(nb, w);
+    const Vec2& e = m.e_lo;
+    const double q_i = c_i == 0.0 ? 0.0 : std::max(0.0, alpha(w.md, view_.self.hess, e, me_.ub)) * c_i;
+    const double h = (e.dot(xt) - age_error_ - p_.d_r - p_.band_margin) - q_i - L * age_cbar_;
+    n.h_dir = h;
+    if (h < 2.0 * L * f_.formation_cap())
+      faces_.push_back(FaceRow{alpha_vec(w.md, view_.self.hess, e), w.md.rho, q_i + 0.5 * std::max(h, 0.0)});
+    w.face_end = static_cast<int>(faces_.size());
+  }
+
+  // Step 2c (§Robust margins, "Polygon faces"): the upper band of an initial edge under an imperfect radio.
+  // μ ≤ R' = r − δ − 2E follows from x inside the regular K-gon of inradius ρ = R' cos(π/K) with fixed,
+  // global normals e_k — fixed normals need no agreement and do not drift. Each face is a half-plane
+  // certificate h_k = ρ − ⟨e_k, x⟩ − Q_i − Q_j ≥ 0 with the lower band's row; i bounds h_k from below with
+  // j's age bounds (‖x − x̃‖ ≤ 2E + L·D_j, Q_j ≤ L c(v̄_j)). Closing motion is never limited.
+  void step2c_polygon_faces(const NeighborMessage& nb, EdgeRows& w) {
+    constexpr int K = kPolygonFaces;
+    const double L = p_.lipschitz;
+    const Model md = p_.affine_gradient ? Model{true, 0.0, 0.0}
+                                        : Model{false, 0.5 * (L + p_.curvature_lower), 0.5 * (L - p_.curvature_lower)};
+    w.md = md;
+    w.spread = spread(md, view_.self.hess);
+    const double rho = (p_.r - p_.band_margin - 2.0 * p_.meas_error) * std::cos(std::numbers::pi / K);
+    const double c_i = f_.commitment(view_.self.v);
+    const double skip = 2.0 * L * f_.formation_cap();  // K ≥ L·C: the face cannot bind under the formation cap
+    const Vec2 xt = nb.grad - view_.self.grad;
+    for (int k = 0; k < K; ++k) {
+      const double ang = 2.0 * std::numbers::pi * k / K;
+      const Vec2 e(std::cos(ang), std::sin(ang));
+      const Vec2 e_own = -e;  // i approaches the face when ⟨−e_k, Δ∇J_i⟩ > 0
+      const double q_i = c_i == 0.0 ? 0.0 : std::max(0.0, alpha(md, view_.self.hess, e_own, me_.ub)) * c_i;
+      const double h = rho - (e.dot(xt) + age_error_) - q_i - L * age_cbar_;
+      if (h >= skip) continue;
+      faces_.push_back(FaceRow{alpha_vec(md, view_.self.hess, e_own), md.rho, q_i + 0.5 * std::max(h, 0.0)});
+    }
+    w.face_end = static_cast<int>(faces_.size());
   }
 
   // The virtual-point disk radius of the rows: R, or ‖y‖ when round-off (≤ tol) put y just outside
@@ -575,7 +632,12 @@ class FilterCall {
   // chord = 2|sin(Δθ/2)|: conv(arc of headings) ⊂ disk(o(θ'), chord).
   void edge_caps_at_turn(const EdgeRows& w, double dth, double chord, const Vec2& o0, const Vec2& o1, double cap[2]) const {
     cap[0] = cap[1] = w.sym_cap;
-    if (!p_.directional || w.one_sided) return;
+    if (w.one_sided) {
+      for (int f = w.face_begin; f < w.face_end; ++f)
+        for (int s = 0; s < 2; ++s) cap[s] = std::min(cap[s], halfplane_cap(faces_[f].ce, faces_[f].rho, faces_[f].K, s, dth, o0, o1));
+      return;
+    }
+    if (!p_.directional) return;
     const Mat2& M = view_.self.hess;
     for (int s = 0; s < 2; ++s) {
       const Vec2 u1 = s == 0 ? o1 : Vec2(-o1);
@@ -750,6 +812,14 @@ class FilterCall {
   Scratch& scratch_;
   std::vector<EdgeRows>& rows_ = scratch_.rows;
   std::vector<ObstacleRow> obs_rows_;
+  struct FaceRow {
+    Vec2 ce;     // approach per metre along u is ⟨ce, u⟩ + rho
+    double rho;
+    double K;    // budget Q_i + max(h_lb, 0)/2
+  };
+  std::vector<FaceRow> faces_;  // step 2c, all edges of the call
+  double age_error_ = 0.0;      // step 2b → 2c: bound on ‖x − x̃‖ for the current neighbour
+  double age_cbar_ = 0.0;       // step 2b → 2c: bound on the neighbour's commitment now
   FilterResult res_;
 };
 

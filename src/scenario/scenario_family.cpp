@@ -139,7 +139,7 @@ constexpr double kInf = 1e300;
 FamilyDef parse_family(const json& f, const std::string& path, const std::string& file) {
   Section s(f, path, file,
             {"name", "description", "n", "law", "actuation", "field", "source", "band", "agents", "leader", "followers",
-             "clutter", "duration", "dt", "overrides"});
+             "clutter", "sensing", "comm", "duration", "dt", "overrides"});
   FamilyDef d;
   if (!s.has("name")) s.fail("name", json(), "is required (a family name)");
   d.name = s.string("name", "");
@@ -204,6 +204,22 @@ FamilyDef parse_family(const json& f, const std::string& path, const std::string
     c.min_gap = o.number("min_gap", c.min_gap, 0.0, false);
     c.extent = o.range("extent", c.extent, 0.0, 2.0, true, "clutter square side / source distance");
     d.clutter = c;
+  }
+  if (s.has("sensing")) {
+    Section o(s.at("sensing"), s.key("sensing"), file, {"noise_bound", "bias_bound", "noise_std", "hessian_noise"});
+    d.noise_bound = o.range("noise_bound", d.noise_bound, 0.0, 1.0, false, "epsilon / d_r");
+    d.bias_bound = o.range("bias_bound", d.bias_bound, 0.0, 1.0, false, "beta / d_r");
+    d.noise_std = o.range("noise_std", d.noise_std, 0.0, 1.0, false, "sigma / d_r");
+    d.hessian_noise = o.range("hessian_noise", d.hessian_noise, 0.0, 0.99, false, "eta, relative Hessian error");
+  }
+  if (s.has("comm")) {
+    Section o(s.at("comm"), s.key("comm"), file, {"delay_steps", "delay_jitter_steps", "loss", "burst_length"});
+    std::tie(d.delay_lo, d.delay_hi) = o.int_range("delay_steps", {d.delay_lo, d.delay_hi}, 0, 1000, "steps");
+    std::tie(d.jitter_lo, d.jitter_hi) = o.int_range("delay_jitter_steps", {d.jitter_lo, d.jitter_hi}, 0, 1000, "steps");
+    d.loss = o.range("loss", d.loss, 0.0, 0.99, false, "mean fraction of messages lost");
+    d.burst_length = o.range("burst_length", d.burst_length, 0.0, 1e6, false, "mean burst length, steps; 0 = iid");
+    if (d.burst_length.lo > 0.0 && d.burst_length.lo < 1.0)
+      o.fail("burst_length", o.at("burst_length"), "must be 0 (iid loss) or >= 1 step");
   }
   d.duration = s.number("duration", d.duration, 0.0, true);
   d.dt = s.number("dt", d.dt, 0.0, true);
@@ -356,6 +372,27 @@ json family_scenario(const FamilyDef& f, std::uint64_t seed) {
       clutter["half_extent_max"] = c.radius.hi;
     }
   }
+  // Sensing and radio draws come last (files without these axes draw what they drew before).
+  const double eps = draw(rng, f.noise_bound) * d_r, bias = draw(rng, f.bias_bound) * d_r;
+  const double sigma = draw(rng, f.noise_std) * d_r, eta = draw(rng, f.hessian_noise);
+  const int delay = draw_int(rng, f.delay_lo, f.delay_hi), jitter = draw_int(rng, f.jitter_lo, f.jitter_hi);
+  const double loss = draw(rng, f.loss), burst = draw(rng, f.burst_length);
+  json sensing, comm;
+  if (eps > 0) sensing["noise_bound"] = eps;
+  if (bias > 0) sensing["bias_bound"] = bias;
+  if (sigma > 0) sensing["noise_std"] = sigma;
+  if (eta > 0) sensing["hessian_noise"] = eta;
+  if (delay > 0) comm["delay_steps"] = delay;
+  if (jitter > 0) comm["delay_jitter_steps"] = jitter;
+  if (loss > 0 && burst >= 1.0) {  // Gilbert–Elliott with the same mean: π_bad = p_gb/(p_gb + p_bg) = loss
+    const double p_bg = 1.0 / burst;
+    comm["burst_loss"] = {{"p_gb", std::min(1.0, loss * p_bg / (1.0 - loss))}, {"p_bg", p_bg}};
+  } else if (loss > 0) {
+    comm["loss"] = loss;
+  }
+  // The robust filter assumes the measured initial edges 6E below r (docs/safety.md §Robust margins, A5').
+  const double E = eps + bias + 4.0 * sigma;
+  const double clearance = std::min(0.5, 0.02 + 6.0 * E / (r - d_r));
   const double side = std::max(1.5, f.start_side_factor * std::sqrt(static_cast<double>(n)) * r / std::sqrt(A * B));
 
   json d;
@@ -383,6 +420,8 @@ json family_scenario(const FamilyDef& f, std::uint64_t seed) {
   d["graph"] = {{"type", "dynamic"}, {"r", r}};
   d["safety"] = {{"filter", "paper"}, {"d_r", d_r}};
   d["actuation"] = {{"mode", actuation}, {"k_a", 5.0}};
+  if (!sensing.is_null()) d["sensing"] = sensing;
+  if (!comm.is_null()) d["comm"] = comm;
   auto apply = [&](json& doc) {
     for (auto it = f.overrides.begin(); it != f.overrides.end(); ++it) set_dotted(doc, it.key(), it.value());
   };
@@ -390,7 +429,7 @@ json family_scenario(const FamilyDef& f, std::uint64_t seed) {
   // Pass 1: the loader grows the start (connected, every edge inside the band: some filter is on; no edge
   // within 2 % of r − d_r below r, so every filter, the flockbox filter's margin δ included, starts inside).
   json first = d;
-  first["agents"]["random"]["upper_clearance"] = 0.02;
+  first["agents"]["random"]["upper_clearance"] = clearance;
   apply(first);
   const Scenario drawn = load_scenario(first, "family '" + f.name + "' seed " + std::to_string(seed));
   // Pass 2: the start listed, so every filter gets the same one; clutter keeps out of it.

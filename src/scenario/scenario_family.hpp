@@ -54,6 +54,16 @@ struct FamilyDef {
   DrawRange K_f{5.0, 5.0}, d_o{0.1, 0.1};          ///< orientation-free followers
   DrawRange k_fv{0.1, 0.1}, k_fomega{0.2, 0.2};    ///< orientation-based followers
   std::optional<FamilyClutterDef> clutter;
+  // Sensing and radio axes (issue: sensors and radios); drawn after every other axis, so files without
+  // them draw the same scenarios as before. Noise bounds are fractions of the drawn d_r.
+  DrawRange noise_bound{0.0, 0.0};         ///< ε / d_r (sensing.noise_bound)
+  DrawRange bias_bound{0.0, 0.0};          ///< β / d_r (sensing.bias_bound)
+  DrawRange noise_std{0.0, 0.0};           ///< σ / d_r (sensing.noise_std)
+  DrawRange hessian_noise{0.0, 0.0};       ///< η (sensing.hessian_noise)
+  int delay_lo = 0, delay_hi = 0;          ///< comm.delay_steps
+  int jitter_lo = 0, jitter_hi = 0;        ///< comm.delay_jitter_steps
+  DrawRange loss{0.0, 0.0};                ///< mean message loss
+  DrawRange burst_length{0.0, 0.0};        ///< mean burst length (steps); 0 = iid loss, ≥ 1 = Gilbert–Elliott
   double duration = 40.0;                  ///< s
   double dt = 0.01;                        ///< s
   nlohmann::json overrides = nlohmann::json::object();  ///< {"dotted.key": value}, applied last
