@@ -50,6 +50,11 @@ void add(ScorecardRow& row, const RunRecord& r, std::vector<double>& ratios, dou
   }
   ++row.ok;
   const json& m = r.mission;
+  if (flag(m, "/unreachable")) {  // no test of the controller: counted on its own
+    ++row.unreachable;
+    return;
+  }
+  row.blocked_by_band += flag(m, "/blocked_by_band");
   row.success += flag(m, "/success");
   row.reached += flag(m, "/reached");
   row.flocked += flag(m, "/flocked");
@@ -72,7 +77,7 @@ void add(ScorecardRow& row, const RunRecord& r, std::vector<double>& ratios, dou
 
 void finish(ScorecardRow& row, std::vector<double>& ratios, double steps, double wall) {
   // A failed run (error, crash, timeout) is a mission not achieved: every rate is over all runs.
-  row.success_ci = wilson_interval(row.success, row.runs);
+  row.success_ci = wilson_interval(row.success, row.scored());
   row.median_time_ratio = median(ratios);
   if (wall > 0) row.steps_per_second = steps / wall;
 }
@@ -114,7 +119,8 @@ std::string eval_results_csv(const SweepSpec& plan, const std::vector<RunRecord>
       "run,family,filter,seed,status,error,success,reached,flocked,collision_free,connected,deadlock,time_to_source,"
       "leader_alone_time,time_ratio,final_flock_error,followers_not_flocked,agent_agent_contacts,"
       "agent_obstacle_contacts,steps_mu_below_d_r,initial_edges,initial_edges_exited_lower,"
-      "initial_edges_exited_upper,band_exits_lower,band_exits_upper,steps_disconnected,steps\n";
+      "initial_edges_exited_upper,band_exits_lower,band_exits_upper,steps_disconnected,steps,law_flocked,final_spread,"
+      "unreachable,blocked_by_band\n";
   for (const RunRecord& r : records) {
     const auto& cell = plan.cells.at(static_cast<std::size_t>(r.cell));
     out.append(fmt(r.run));
@@ -137,8 +143,10 @@ std::string eval_results_csv(const SweepSpec& plan, const std::vector<RunRecord>
       col(out, fmt(r.steps));
       col(out, flag(m, "/law_flocked") ? "1" : "0");
       col(out, fmt(number(m, "/final_spread")));
+      col(out, flag(m, "/unreachable") ? "1" : "0");
+      col(out, flag(m, "/blocked_by_band") ? "1" : "0");
     } else {
-      out.append(std::string(23, ','));
+      out.append(std::string(25, ','));
     }
     out.push_back('\n');
   }
@@ -149,12 +157,12 @@ std::string scorecard_csv(const std::vector<ScorecardRow>& rows) {
   std::string out =
       "family,filter,runs,failed,ok,success,success_rate,success_lo,success_hi,reached,flocked,collision_free,connected,"
       "deadlock,runs_agent_contact,runs_mu_below_d_r,runs_initial_exit_lower,runs_initial_exit_upper,runs_disconnected,"
-      "runs_obstacle_contact,median_time_ratio,steps_per_second,law_flocked\n";
+      "runs_obstacle_contact,median_time_ratio,steps_per_second,law_flocked,unreachable,blocked_by_band\n";
   for (const ScorecardRow& r : rows) {
     out.append(csv_field(r.family));
     col(out, csv_field(r.filter));
     for (long v : {r.runs, r.failed, r.ok, r.success}) col(out, fmt(v));
-    col(out, fmt(r.runs > 0 ? static_cast<double>(r.success) / static_cast<double>(r.runs) : std::nan("")));
+    col(out, fmt(r.scored() > 0 ? static_cast<double>(r.success) / static_cast<double>(r.scored()) : std::nan("")));
     col(out, fmt(r.success_ci.lo));
     col(out, fmt(r.success_ci.hi));
     for (long v : {r.reached, r.flocked, r.collision_free, r.connected, r.deadlock, r.agent_contact, r.mu_below_d_r,
@@ -163,6 +171,8 @@ std::string scorecard_csv(const std::vector<ScorecardRow>& rows) {
     col(out, fmt(r.median_time_ratio));
     col(out, fmt(r.steps_per_second));
     col(out, fmt(r.law_flocked));
+    col(out, fmt(r.unreachable));
+    col(out, fmt(r.blocked_by_band));
     out.push_back('\n');
   }
   return out;
@@ -175,8 +185,9 @@ std::string scorecard_table_md(const std::vector<ScorecardRow>& rows) {
       "| --- | --- | ---: | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |\n";
   for (const ScorecardRow& r : rows) {
     char buf[512];
-    const double rate = r.runs > 0 ? static_cast<double>(r.success) / static_cast<double>(r.runs) : 0.0;
-    std::snprintf(buf, sizeof buf, "%s%ld/%ld = %.0f%% [%.0f, %.0f]", r.family == "all" ? "**" : "", r.success, r.runs,
+    const long n = r.scored();  // unreachable runs are excluded from every rate
+    const double rate = n > 0 ? static_cast<double>(r.success) / static_cast<double>(n) : 0.0;
+    std::snprintf(buf, sizeof buf, "%s%ld/%ld = %.0f%% [%.0f, %.0f]", r.family == "all" ? "**" : "", r.success, n,
                   100.0 * rate, 100.0 * r.success_ci.lo, 100.0 * r.success_ci.hi);
     std::string success = buf;
     if (r.family == "all") success += "**";
@@ -186,12 +197,13 @@ std::string scorecard_table_md(const std::vector<ScorecardRow>& rows) {
       return std::string(b);
     }();
     std::string sps = std::isnan(r.steps_per_second) ? "–" : std::to_string(std::lround(r.steps_per_second));
-    std::string runs = std::to_string(r.runs) + (r.failed ? " (" + std::to_string(r.failed) + " failed)" : "");
-    out += "| " + r.family + " | " + r.filter + " | " + runs + " | " + success + " | " + pct(r.reached, r.runs) + " | " +
-           pct(r.flocked, r.runs) + " | " + pct(r.law_flocked, r.runs) + " | " + pct(r.collision_free, r.runs) + " | " + pct(r.connected, r.runs) + " | " +
-           pct(r.deadlock, r.runs) + " | " + pct(r.agent_contact, r.runs) + " | " + pct(r.mu_below_d_r, r.runs) + " | " +
-           pct(r.initial_exit_lower, r.runs) + " / " + pct(r.initial_exit_upper, r.runs) + " | " + pct(r.disconnected, r.runs) +
-           " | " + pct(r.obstacle_contact, r.runs) + " | " + ratio + " | " + sps + " |\n";
+    std::string runs = std::to_string(r.runs) + (r.failed ? " (" + std::to_string(r.failed) + " failed)" : "") +
+                       (r.unreachable ? " (" + std::to_string(r.unreachable) + " unreachable)" : "");
+    out += "| " + r.family + " | " + r.filter + " | " + runs + " | " + success + " | " + pct(r.reached, n) + " | " +
+           pct(r.flocked, n) + " | " + pct(r.law_flocked, n) + " | " + pct(r.collision_free, n) + " | " + pct(r.connected, n) + " | " +
+           pct(r.deadlock, n) + " | " + pct(r.agent_contact, n) + " | " + pct(r.mu_below_d_r, n) + " | " +
+           pct(r.initial_exit_lower, n) + " / " + pct(r.initial_exit_upper, n) + " | " + pct(r.disconnected, n) +
+           " | " + pct(r.obstacle_contact, n) + " | " + ratio + " | " + sps + " |\n";
   }
   return out;
 }

@@ -16,6 +16,11 @@ struct ScorecardRow {
   long runs = 0, failed = 0, ok = 0;
   long success = 0, reached = 0, flocked = 0, collision_free = 0, connected = 0, deadlock = 0;
   long law_flocked = 0;  ///< runs whose followers also met their own law's error tolerance (diagnostic)
+  /// Runs whose source no agent-sized disc can reach (mission.unreachable): counted here only, excluded from
+  /// every rate; scored() = runs − unreachable is the denominator.
+  long unreachable = 0;
+  long blocked_by_band = 0;  ///< scored runs diagnosed mission.blocked_by_band
+  long scored() const { return runs - unreachable; }
   WilsonInterval success_ci;
   // Violations by kind: runs with at least one.
   long violated = 0;  ///< runs not collision-free or not connected (the safety parts)

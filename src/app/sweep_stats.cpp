@@ -62,7 +62,7 @@ void fill_metrics(RunRecord& r, const json& s) {
   r.agent_obstacle_contacts = int_or(s, "/contacts/agent_obstacle", 0);
   r.collided = r.agent_agent_contacts > 0;
   r.connected = bool_or(s, "/graph/stayed_connected", false);
-  r.deadlock = bool_or(s, "/deadlock/detected", false);
+  r.deadlock = bool_or(s, "/mission/deadlock", false);  // the one deadlock definition (docs/mission.md)
   r.final_distance = num_or(s, "/leader/final_distance_to_source", std::nan(""));
   r.min_surface_gap = num_or(s, "/contacts/min_surface_gap", std::nan(""));
   r.min_h = num_or(s, "/safety/min_h", std::nan(""));

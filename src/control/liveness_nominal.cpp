@@ -35,7 +35,11 @@ void validate(const LivenessOptions& o) {
   need(o.newton_radius > 0.0 && std::isfinite(o.newton_radius), "newton_radius", o.newton_radius, "must be > 0");
   need(o.detour_range > 0.0 && std::isfinite(o.detour_range), "detour_range", o.detour_range, "must be > 0");
   need(o.resolve_time > 0.0, "resolve_time", o.resolve_time, "must be > 0");
+  need(o.corridor_length > 0.0 && std::isfinite(o.corridor_length), "corridor_length", o.corridor_length, "must be > 0");
+  need(o.corridor_width > 0.0 && std::isfinite(o.corridor_width), "corridor_width", o.corridor_width, "must be > 0");
+  need(o.corridor_gain >= 0.0 && std::isfinite(o.corridor_gain), "corridor_gain", o.corridor_gain, "must be >= 0");
   if (!os.str().empty()) throw std::invalid_argument("liveness: " + os.str());
+  validate(o.navigation);
 }
 
 double smoothstep01(double s) {
@@ -152,6 +156,19 @@ Vec2 detoured(const Vec2& U, std::span<const SensedObstacle> obstacles, const Ve
   return out;
 }
 
+// right_of_way: planar velocity out of the leader's corridor (zero outside it, or without the leader in view).
+Vec2 corridor_clearing(const LocalView& view, const LivenessOptions& opt) {
+  for (const NeighborMessage& nb : view.neighbors) {
+    if (!nb.is_leader) continue;
+    const Vec2 o = heading(nb.theta), side = perp_ccw(o);
+    const Vec2 s = -nb.rel_pos;  // p_i − p_L
+    const double along = s.dot(o), lat = s.dot(side);
+    if (!(along > 0.0 && along < opt.corridor_length && std::abs(lat) < opt.corridor_width)) return Vec2::Zero();
+    return opt.corridor_gain * (opt.corridor_width - std::abs(lat)) * (lat >= 0.0 ? side : Vec2(-side));
+  }
+  return Vec2::Zero();
+}
+
 // The leader's speed cap: every edge's μ grows at most at k_p (μ_pace − μ) (neighbour's motion included).
 double leader_pace_cap(const LocalView& view, double v, const LivenessOptions& opt, const LivenessBand& band,
                        const LivenessAgentState& state) {
@@ -195,6 +212,24 @@ NominalCommand liveness_nominal(const LocalView& view, const NominalCommand& bas
     c.v = dist > 0.0 ? std::min(opt.newton_gain * dist, band.flow_speed) * o.dot(q) / dist : 0.0;
     c.omega = opt.newton_turn_gain * perp_ccw(o).dot(q) / std::max(q.norm(), opt.newton_radius);
   }
+  bool following = false;
+  if (opt.boundary_following && s.is_leader) {
+    // The goal direction of the leader's own law: the Newton offset, or ∇J (eq:SS).
+    Vec2 d = s.grad;
+    if (opt.leader_newton && planar_velocity(s, Vec2(-s.grad), q)) d = q;
+    const long hits = state.nav.hits;
+    Vec2 U;
+    if (d.norm() > 0.0 &&
+        navigate(d / d.norm(), s.grad, position, obstacles, std::min(opt.navigation.follow_speed, band.flow_speed),
+                 band.dt, opt.navigation, state.nav, U)) {
+      const Unicycle u = unicycle_of(s.theta, U, opt.lookahead);
+      c.v = u.v;
+      c.omega = u.omega;
+      following = true;
+      ++counters.follow_steps;
+    }
+    counters.boundary_hits += state.nav.hits - hits;
+  }
   if (s.is_leader) {
     flow.hops = 0;
   } else if (!flow.hops_previous.empty()) {
@@ -224,6 +259,15 @@ NominalCommand liveness_nominal(const LocalView& view, const NominalCommand& bas
       ++counters.restore_steps;
     }
   }
+  if (opt.right_of_way && !s.is_leader) {
+    const Vec2 clear = corridor_clearing(view, opt);
+    if (clear.squaredNorm() > 0.0) {
+      const Unicycle u = unicycle_of(s.theta, clear, opt.lookahead);
+      c.v += u.v;
+      c.omega += u.omega;
+      ++counters.yield_steps;
+    }
+  }
   if (opt.leader_pacing && s.is_leader && c.v != 0.0) {
     const double cap = leader_pace_cap(view, c.v, opt, band, state);
     if (std::abs(c.v) > cap) {
@@ -231,7 +275,7 @@ NominalCommand liveness_nominal(const LocalView& view, const NominalCommand& bas
       ++counters.paced_steps;
     }
   }
-  if (opt.obstacle_detour && !obstacles.empty()) {
+  if (opt.obstacle_detour && !obstacles.empty() && !following) {
     const Vec2 U = planar_of(s.theta, c.v, c.omega, opt.lookahead);
     const Vec2 D = detoured(U, obstacles, position, opt.detour_range, state);
     if (D != U) {
@@ -291,6 +335,9 @@ void LivenessExtension::end_step() {
     counters_.paced_steps += c.paced_steps;
     counters_.spacing_steps += c.spacing_steps;
     counters_.detour_steps += c.detour_steps;
+    counters_.follow_steps += c.follow_steps;
+    counters_.boundary_hits += c.boundary_hits;
+    counters_.yield_steps += c.yield_steps;
     c = LivenessCounters{};
   }
 }

@@ -50,9 +50,18 @@
 //                    obstacle at its speed instead of stopping at the filter's obstacle rows. The side chosen for
 //                    an obstacle is kept while the agent is passing it (a nearly head-on U would otherwise flip
 //                    sides from step to step and make the turn chatter).
+//   boundary_following  the leader escapes local minima at obstacles (control/leader_navigation.hpp): after
+//                    stall_time without progress while an obstacle lies across its goal direction it follows
+//                    the sensed boundary, and leaves once it is beyond the hit point and the goal direction
+//                    is free; while following it skips obstacle_detour. Nothing changes without obstacles.
+//   right_of_way     a follower that is the leader's neighbour and inside its corridor (ahead of it along its
+//                    heading o_L, 0 < ⟨p_i − p_L, o_L⟩ < corridor_length, |lateral| < corridor_width) adds the
+//                    planar velocity corridor_gain (corridor_width − |lateral|) toward its nearer side: the
+//                    flock makes way for the leader instead of holding the gap ahead of it.
 #include <span>
 #include <vector>
 
+#include "control/leader_navigation.hpp"
 #include "control/local_view.hpp"
 
 namespace flockbox {
@@ -64,6 +73,12 @@ struct LivenessOptions {
   bool flock_spacing = true;
   bool obstacle_detour = true;
   bool leader_newton = true;
+  bool boundary_following = true;
+  bool right_of_way = true;
+  NavigationOptions navigation = DefaultNavigationOptionsDef();
+  double corridor_length = 1.5;  ///< m ahead of the leader
+  double corridor_width = 0.6;   ///< m, half width
+  double corridor_gain = 2.0;    ///< 1/s
   double newton_gain = 1.0;        ///< k_N (1/s)
   double newton_turn_gain = 2.0;   ///< k_Nω (rad/s)
   double newton_radius = 0.05;     ///< m: below it the turn rate scales down with ‖Δ‖
@@ -111,6 +126,7 @@ struct LivenessAgentState {
   int detour_id = -1;    ///< obstacle_detour: the obstacle being passed (−1: none)
   double detour_side = 0.0;  ///< +1: passing it on the right of its normal (n turned clockwise), −1: on the left
   std::vector<int> initial;  ///< sorted ids of the neighbours at the first call (the initial edges)
+  NavigationState nav;       ///< boundary_following (the leader)
 };
 
 struct LivenessCounters {
@@ -121,6 +137,9 @@ struct LivenessCounters {
   long paced_steps = 0;    ///< leader steps with the pacing cap binding
   long spacing_steps = 0;  ///< follower steps run by flock_spacing
   long detour_steps = 0;   ///< agent-steps with an obstacle detour
+  long follow_steps = 0;   ///< leader steps following a boundary
+  long boundary_hits = 0;  ///< boundary-following episodes started
+  long yield_steps = 0;    ///< follower steps making way (right_of_way)
 };
 
 /// Validates the options; throws std::invalid_argument naming the field and the value.

@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "control/leader_law.hpp"
+#include "control/leader_navigation.hpp"
 #include "control/orientation_based_law.hpp"
 #include "control/orientation_free_law.hpp"
 #include "core/math_types.hpp"
@@ -95,7 +96,16 @@ struct SafetySpec {
     bool steer_search = true;     ///< the filter searches the turn rate over [ω_min, ω_max]
     bool exact_turn_rate = true;  ///< force mode: the body's angular velocity is set to the commanded ω
     bool roundoff_allowance = true;  ///< certificates within 0.1 δ below 0 count as 0 (float32 positions)
+    bool boundary_following = true;  ///< the leader follows obstacle boundaries out of local minima
+    bool right_of_way = true;     ///< followers leave the leader's corridor
   } liveness;
+  /// "safety.navigation": the parameters of boundary_following and right_of_way (flockbox mode).
+  struct Navigation {
+    NavigationOptions leader = DefaultNavigationOptionsDef();
+    double corridor_length = 1.5;  ///< m ahead of the leader
+    double corridor_width = 0.6;   ///< m, half width
+    double corridor_gain = 2.0;    ///< 1/s
+  } navigation;
 };
 
 /// "render": how frames look. Read by viz; validated at load with every other section.

@@ -196,13 +196,28 @@ FamilyDef parse_family(const json& f, const std::string& path, const std::string
     d.k_fomega = o.range("k_fomega", d.k_fomega, 0.0, kInf, true, "orientation-based gain");
   }
   if (s.has("clutter")) {
-    Section o(s.at("clutter"), s.key("clutter"), file, {"type", "density", "radius", "min_gap", "extent"});
+    const json& cj = s.at("clutter");
+    const bool walls = cj.is_object() && cj.contains("type") && cj["type"].is_string() &&
+                       (cj["type"] == "trap" || cj["type"] == "doorway");
+    const std::vector<std::string> keys =
+        walls ? std::vector<std::string>{"type", "shape", "at", "width", "depth", "length", "offset", "thickness"}
+              : std::vector<std::string>{"type", "density", "radius", "min_gap", "extent"};
+    Section o(cj, s.key("clutter"), file, keys);
     FamilyClutterDef c;
-    c.type = o.choices("type", {c.type}, {"forest", "uniform"}).at(0);
+    c.type = o.choices("type", {c.type}, {"forest", "uniform", "trap", "doorway"}).at(0);
     c.density = o.range("density", c.density, 0.0, 0.5, false, "covered fraction");
     c.radius = o.range("radius", c.radius, 0.0, kInf, true, "m");
     c.min_gap = o.number("min_gap", c.min_gap, 0.0, false);
     c.extent = o.range("extent", c.extent, 0.0, 2.0, true, "clutter square side / source distance");
+    c.shapes = o.choices("shape", c.shapes, {"U", "L"});
+    c.at = o.range("at", c.at, 0.0, 1.0, true, "wall position along the start-source line / source distance");
+    c.width = o.range("width", c.width, 0.0, kInf, true, "m, trap base or doorway gap");
+    c.depth = o.range("depth", c.depth, 0.0, kInf, true, "m, trap arm length");
+    c.length = o.range("length", c.length, 0.0, kInf, true, "m, doorway wall length");
+    c.offset = o.range("offset", c.offset, -kInf, kInf, false, "fraction of width off the line");
+    c.thickness = o.number("thickness", c.thickness, 0.0, true);
+    if (c.type == "doorway" && c.length.lo <= c.width.hi)
+      o.fail("length", json{c.length.lo, c.length.hi}, "must exceed the gap width (doorway)");
     d.clutter = c;
   }
   d.duration = s.number("duration", d.duration, 0.0, true);
@@ -269,6 +284,37 @@ std::vector<std::uint64_t> parse_seeds(const json& v, const std::string& file) {
 double draw(Rng& rng, const DrawRange& r) { return r.lo == r.hi ? r.lo : rng.uniform(r.lo, r.hi); }
 int draw_int(Rng& rng, int lo, int hi) { return lo + static_cast<int>(rng.index(static_cast<std::uint64_t>(hi - lo + 1))); }
 const std::string& pick(Rng& rng, const std::vector<std::string>& v) { return v[rng.index(v.size())]; }
+
+// A trap (U or L, opening toward the start at the origin) or a doorway across the start–source line, as
+// world.clutter "corridor" walls. Walls are perpendicular to the line: u along it, w across it.
+json wall_clutter(const FamilyClutterDef& c, const Vec2& src, Rng& rng) {
+  const double dist = src.norm();
+  const Vec2 u = src / dist, w(-u.y(), u.x());
+  const double at = draw(rng, c.at) * dist, width = draw(rng, c.width), offset = draw(rng, c.offset);
+  auto pt = [&](double along, double across) {
+    const Vec2 p = along * u + across * w;
+    return json{p.x(), p.y()};
+  };
+  json walls = json::array();
+  if (c.type == "trap") {
+    const std::string& shape = pick(rng, c.shapes);
+    const double depth = draw(rng, c.depth), mid = offset * width, h = 0.5 * width;
+    walls.push_back({{"from", pt(at, mid - h)}, {"to", pt(at, mid + h)}});
+    walls.push_back({{"from", pt(at, mid + h)}, {"to", pt(at - depth, mid + h)}});
+    if (shape == "U") walls.push_back({{"from", pt(at, mid - h)}, {"to", pt(at - depth, mid - h)}});
+  } else {
+    const double length = draw(rng, c.length);
+    // The gap's centre as a fraction of the wall (from −length/2 to +length/2 across the line).
+    const double gap_at = std::clamp(0.5 + offset * width / length, 0.0, 1.0);
+    walls.push_back({{"from", pt(at, -0.5 * length)}, {"to", pt(at, 0.5 * length)},
+                     {"gaps", json::array({{{"at", gap_at}, {"width", width}}})}});
+  }
+  const double reach = 0.5 * std::max(width, c.length.hi) + c.depth.hi + dist;
+  return {{"type", "corridor"},
+          {"region", {{"min", {-reach, -reach}}, {"max", {reach, reach}}}},
+          {"thickness", c.thickness},
+          {"walls", walls}};
+}
 
 }  // namespace
 
@@ -338,7 +384,9 @@ json family_scenario(const FamilyDef& f, std::uint64_t seed) {
   const double k_v = draw(rng, f.k_v), k_omega = draw(rng, f.k_omega);
   const double K_f = draw(rng, f.K_f), d_o = draw(rng, f.d_o), k_fv = draw(rng, f.k_fv), k_fomega = draw(rng, f.k_fomega);
   json clutter;
-  if (f.clutter) {
+  if (f.clutter && (f.clutter->type == "trap" || f.clutter->type == "doorway")) {
+    clutter = wall_clutter(*f.clutter, src, rng);
+  } else if (f.clutter) {
     const FamilyClutterDef& c = *f.clutter;
     const double half = 0.5 * draw(rng, c.extent) * dist;
     const double density = draw(rng, c.density);

@@ -21,11 +21,21 @@ struct DrawRange {
 };
 
 struct FamilyClutterDef {
-  std::string type = "forest";  ///< "forest" or "uniform" (scenario world.clutter types)
+  /// "forest" or "uniform" (a clutter square), "trap" (a U or L of walls across the way, opening toward the
+  /// start) or "doorway" (a wall across the way with one gap); the last two are world.clutter "corridor" walls.
+  std::string type = "forest";
   DrawRange density{0.03, 0.03};  ///< covered fraction of the clutter square
   DrawRange radius{0.1, 0.25};    ///< m, obstacle radius / half extent
   double min_gap = 0.8;           ///< m, surface gap between obstacles
   DrawRange extent{0.4, 0.4};     ///< side of the clutter square / start–source distance
+  // trap, doorway: walls perpendicular to the start–source line
+  std::vector<std::string> shapes{"U"};  ///< trap: "U" (base + two arms) or "L" (base + one arm)
+  DrawRange at{0.55, 0.55};       ///< wall (trap: base) position along the line / source distance
+  DrawRange width{3.0, 3.0};      ///< m: trap base length, doorway gap width
+  DrawRange depth{1.5, 1.5};      ///< m: trap arm length (toward the start)
+  DrawRange length{12.0, 12.0};   ///< m: doorway wall length
+  DrawRange offset{0.0, 0.0};     ///< trap centre / doorway gap off the line, fraction of width (signed)
+  double thickness = 0.3;         ///< m, wall thickness
 };
 
 struct FamilyDef {

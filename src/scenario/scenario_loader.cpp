@@ -448,8 +448,37 @@ Scenario load_scenario(const nlohmann::json& doc, const std::string& source) {
         l.steer_search = lv->boolean("steer_search", l.steer_search);
         l.exact_turn_rate = lv->boolean("exact_turn_rate", l.exact_turn_rate);
         l.roundoff_allowance = lv->boolean("roundoff_allowance", l.roundoff_allowance);
+        l.boundary_following = lv->boolean("boundary_following", l.boundary_following);
+        l.right_of_way = lv->boolean("right_of_way", l.right_of_way);
         lv->finish();
         o->resolved()["liveness"] = lv->resolved();
+      }
+      {  // boundary_following / right_of_way parameters: always resolved
+        static const nlohmann::json kNone = nlohmann::json::object();
+        auto given = o->object("navigation");
+        JsonReader absent(kNone, o->key_path("navigation"), o->file());
+        JsonReader* nv = given ? &*given : &absent;
+        auto& n = q.navigation;
+        n.leader.stall_time = nv->number("stall_time", n.leader.stall_time);
+        n.leader.progress_distance = nv->number("progress_distance", n.leader.progress_distance);
+        n.leader.hit_range = nv->number("hit_range", n.leader.hit_range);
+        n.leader.follow_distance = nv->number("follow_distance", n.leader.follow_distance);
+        n.leader.follow_gain = nv->number("follow_gain", n.leader.follow_gain);
+        n.leader.follow_speed = nv->number("follow_speed", n.leader.follow_speed);
+        n.leader.follow_timeout = nv->number("follow_timeout", n.leader.follow_timeout);
+        n.corridor_length = nv->number("corridor_length", n.corridor_length);
+        n.corridor_width = nv->number("corridor_width", n.corridor_width);
+        n.corridor_gain = nv->number("corridor_gain", n.corridor_gain);
+        try {
+          validate(n.leader);
+        } catch (const std::invalid_argument& e) {
+          nv->fail_rule(e.what());
+        }
+        positive(*nv, "corridor_length", n.corridor_length);
+        positive(*nv, "corridor_width", n.corridor_width);
+        if (!(n.corridor_gain >= 0.0 && std::isfinite(n.corridor_gain))) nv->fail("corridor_gain", n.corridor_gain, "must be >= 0");
+        nv->finish();
+        o->resolved()["navigation"] = nv->resolved();
       }
       positive(*o, "epsilon", q.epsilon);
       positive(*o, "alpha_gain", q.alpha_gain);

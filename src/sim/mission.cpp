@@ -12,14 +12,13 @@ namespace flockbox {
 MissionDef DefaultMissionDef() { return MissionDef{0.25, 1.0}; }
 
 double leader_alone_time_to_source(const Scenario& scenario) {
-  // The same model with the followers removed: what the leader's law alone needs from this start.
+  // The same model with the followers removed: what the leader's own law, navigation and obstacle handling
+  // (the run's filter and obstacle rows) need from this start.
   Scenario solo = scenario;
   solo.n = 1;
   solo.initial = {scenario.initial.at(static_cast<std::size_t>(scenario.leader))};
   solo.leader = 0;
   solo.random_init.enabled = false;
-  solo.safety.filter = FilterKind::kOff;
-  solo.safety.obstacles = false;
   solo.graph = GraphMode::kDynamic;
   Simulation sim(solo);
   while (!sim.done() && sim.stats().time_to_source < 0) sim.step();
@@ -61,7 +60,7 @@ MissionResult evaluate_mission(const Simulation& sim, double leader_alone_time, 
   const double start = st.leader_distance_window_start >= 0 ? st.leader_distance_window_start : st.leader_final_distance;
   m.leader_progress_end = start - st.leader_final_distance;
   const double still = s.deadlock_speed * std::min(s.deadlock_time, static_cast<double>(st.steps) * s.dt);
-  m.deadlock = !at_end && (m.leader_progress_end < still || st.deadlock);
+  m.deadlock = !at_end && m.leader_progress_end < still;
   return m;
 }
 

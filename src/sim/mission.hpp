@@ -40,7 +40,8 @@ struct MissionResult {
 };
 
 /// First time (s) the leader alone reaches the source: the scenario with only the leader (same
-/// initial state, same world and obstacles), no filter, the same dt and horizon. −1 when it does not.
+/// initial state, same world and obstacles, the same filter, obstacle handling and leader law), the same dt
+/// and horizon. −1 when it does not.
 double leader_alone_time_to_source(const Scenario& scenario);
 
 /// The mission of a finished run. `leader_alone_time` from leader_alone_time_to_source().

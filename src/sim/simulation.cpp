@@ -32,7 +32,7 @@ namespace {
 std::unique_ptr<LivenessExtension> make_liveness_extension(const Scenario& s, const SafetyParams& p) {
   const auto& q = s.safety.liveness;
   if (!q.band_restoring && !q.leader_pacing && !q.deadlock_escape && !q.flock_spacing &&
-      !q.obstacle_detour && !q.leader_newton)
+      !q.obstacle_detour && !q.leader_newton && !q.boundary_following && !q.right_of_way)
     return nullptr;
   LivenessOptions o = DefaultLivenessOptionsDef();
   o.band_restoring = q.band_restoring;
@@ -42,6 +42,12 @@ std::unique_ptr<LivenessExtension> make_liveness_extension(const Scenario& s, co
   o.obstacle_detour = q.obstacle_detour;
   o.leader_newton = q.leader_newton;
   o.initial_edges_only = q.protect_initial_only;
+  o.boundary_following = q.boundary_following;
+  o.right_of_way = q.right_of_way;
+  o.navigation = s.safety.navigation.leader;
+  o.corridor_length = s.safety.navigation.corridor_length;
+  o.corridor_width = s.safety.navigation.corridor_width;
+  o.corridor_gain = s.safety.navigation.corridor_gain;
   // The flow's speed cap: what the formation cap lets any agent do (safety/flockbox_filter.hpp).
   const FlockboxFilter f(p);
   const double flow_speed = f.speed_cap(f.formation_cap());
@@ -62,6 +68,9 @@ void copy_liveness_counters(const LivenessCounters& c, RunStats& st) {
   st.paced_steps = c.paced_steps;
   st.spacing_steps = c.spacing_steps;
   st.detour_steps = c.detour_steps;
+  st.follow_steps = c.follow_steps;
+  st.boundary_hits = c.boundary_hits;
+  st.yield_steps = c.yield_steps;
 }
 }  // namespace
 

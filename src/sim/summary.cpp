@@ -6,6 +6,7 @@
 
 #include "safety/obstacle_guard.hpp"
 #include "sim/mission.hpp"
+#include "sim/mission_diagnosis.hpp"
 #include "sim/simulation.hpp"
 #include "world/world.hpp"
 
@@ -106,12 +107,17 @@ nlohmann::json make_summary(const Simulation& sim, const std::vector<std::string
                                 {"refiltered_steps", o->refiltered},
                                 {"margin_violated_steps", o->violated},
                                 {"min_slack", finite_or_null(o->min_slack)}};
-  j["mission"] = mission_json(evaluate_mission(sim, leader_alone_time_to_source(s)));
-  j["deadlock"] = {{"detected", st.deadlock}, {"time", st.deadlock ? nlohmann::json(st.deadlock_time) : nlohmann::json()}};
+  const MissionResult mission = evaluate_mission(sim, leader_alone_time_to_source(s));
+  j["mission"] = mission_json(mission);
+  add_mission_diagnosis(j["mission"], diagnose_mission(sim, mission));
+  // Every agent nearly still for deadlock_time (a diagnostic; the deadlock is mission.deadlock).
+  j["all_still"] = {{"detected", st.deadlock}, {"time", st.deadlock ? nlohmann::json(st.deadlock_time) : nlohmann::json()}};
   j["liveness"] = {{"deadlocks_detected", st.deadlocks_detected}, {"deadlocks_resolved", st.deadlocks_resolved},
                    {"escape_steps", st.escape_steps},             {"restore_steps", st.restore_steps},
                    {"paced_steps", st.paced_steps},               {"steer_changed", st.steer_changed},
-                   {"spacing_steps", st.spacing_steps},           {"detour_steps", st.detour_steps}};
+                   {"spacing_steps", st.spacing_steps},           {"detour_steps", st.detour_steps},
+                   {"follow_steps", st.follow_steps},             {"boundary_hits", st.boundary_hits},
+                   {"yield_steps", st.yield_steps}};
   j["wall_seconds"] = st.wall_seconds;
   j["steps_per_second"] = st.wall_seconds > 0 ? static_cast<double>(st.steps) / st.wall_seconds : 0.0;
   j["warnings"] = warnings;
@@ -142,7 +148,8 @@ std::string format_summary(const nlohmann::json& j) {
   const long contacts = count("/contacts/agent_agent"), obstacle_contacts = count("/contacts/agent_obstacle");
   const long broken = count("/graph/edges_broken"), initial_broken = count("/graph/initial_edges_broken");
   const bool connected = !at("/graph/stayed_connected").is_boolean() || at("/graph/stayed_connected").get<bool>();
-  const bool deadlock = flag("/deadlock/detected");
+  const bool deadlock = flag("/mission/deadlock");
+  const bool all_still = flag("/all_still/detected");
 
   std::vector<std::string> problems;
   if (!reached) problems.push_back("the leader did NOT reach the source");
@@ -219,11 +226,16 @@ std::string format_summary(const nlohmann::json& j) {
       << " moved less than commanded; the first: agent " << at("/step_cap/first_agent") << " at t = "
       << num(at("/step_cap/first_time")) << " s asked for " << num(at("/step_cap/first_move")) << " m and "
       << num(at("/step_cap/first_turn")) << " rad in one step (Box2D's cap: 2 m, 1.571 rad)\n";
-  if (deadlock)
-    o << "  deadlock         WARNING: from t = " << num(at("/deadlock/time"))
-      << " s every agent stayed nearly still away from the source\n";
-  else
+  if (deadlock) {
+    o << "  deadlock         WARNING: the leader stalled away from the source (progress over the final window "
+      << num(at("/mission/leader_progress_final_window")) << " m)";
+    if (all_still) o << "; from t = " << num(at("/all_still/time")) << " s every agent stayed nearly still";
+    o << "\n";
+  } else {
     o << "  deadlock         none\n";
+  }
+  if (flag("/mission/unreachable")) o << "  reachability     the source is UNREACHABLE for one agent-sized disc\n";
+  if (flag("/mission/blocked_by_band")) o << "  band             BLOCKED: a taut edge of the leader holds the flock\n";
   if (at("/filter") != "off") {
     const long hneg = count("/safety/steps_h_nonpositive");
     o << "  safety           " << (hneg > 0 ? "WARNING: h <= 0 on " + plural(hneg, "step", "steps") : "h > 0 throughout");

@@ -34,14 +34,17 @@ TEST(Summary, TextSaysWhatHappened) {
   j["contacts"]["first_agent_agent_time"] = 1.25;
   j["graph"]["edges_broken"] = 4;
   j["graph"]["initial_edges_broken"] = 3;
-  j["deadlock"] = {{"detected", true}, {"time", 6.5}};
+  j["all_still"] = {{"detected", true}, {"time", 6.5}};
+  j["mission"]["deadlock"] = true;
+  j["mission"]["leader_progress_final_window"] = 0.0;
   j["mission"]["flocked"] = false;
   const std::string t = format_summary(j);
   EXPECT_FALSE(has(t, "= -")) << t;
   EXPECT_TRUE(has(t, "did not reach the source")) << t;
   EXPECT_TRUE(has(t, "WARNING: 8 agent-agent contacts, the first at t = 1.25 s")) << t;
   EXPECT_TRUE(has(t, "WARNING: 4 edges broke (3 of them initial)")) << t;
-  EXPECT_TRUE(has(t, "deadlock         WARNING: from t = 6.5 s")) << t;
+  EXPECT_TRUE(has(t, "deadlock         WARNING: the leader stalled")) << t;
+  EXPECT_TRUE(has(t, "from t = 6.5 s every agent stayed nearly still")) << t;
   EXPECT_TRUE(has(t, "result           the leader did NOT reach the source; the followers did NOT end as a flock; "
                      "DEADLOCK; 8 agent-agent CONTACTS; "
                      "3 initial edges BROKE"))
@@ -52,7 +55,8 @@ TEST(Summary, TextSaysWhatHappened) {
   j["contacts"]["agent_agent"] = 0;
   j["graph"]["edges_broken"] = 0;
   j["graph"]["initial_edges_broken"] = 0;
-  j["deadlock"] = {{"detected", false}, {"time", nullptr}};
+  j["all_still"] = {{"detected", false}, {"time", nullptr}};
+  j["mission"]["deadlock"] = false;
   j["mission"]["flocked"] = true;
   j["mission"]["success"] = true;
   const std::string ok = format_summary(j);
