@@ -74,7 +74,7 @@ struct LivenessOptions {
   bool obstacle_detour = true;
   bool leader_newton = true;
   bool boundary_following = true;
-  bool right_of_way = true;
+  bool right_of_way = false;  // off by default: measured no gain (docs/safety.md)
   NavigationOptions navigation = DefaultNavigationOptionsDef();
   double corridor_length = 1.5;  ///< m ahead of the leader
   double corridor_width = 0.6;   ///< m, half width

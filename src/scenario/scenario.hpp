@@ -97,7 +97,7 @@ struct SafetySpec {
     bool exact_turn_rate = true;  ///< force mode: the body's angular velocity is set to the commanded ω
     bool roundoff_allowance = true;  ///< certificates within 0.1 δ below 0 count as 0 (float32 positions)
     bool boundary_following = true;  ///< the leader follows obstacle boundaries out of local minima
-    bool right_of_way = true;     ///< followers leave the leader's corridor
+    bool right_of_way = false;    ///< followers leave the leader's corridor (off: measured worse on clutter_flock50)
   } liveness;
   /// "safety.navigation": the parameters of boundary_following and right_of_way (flockbox mode).
   struct Navigation {
