@@ -10,7 +10,7 @@ namespace flockbox {
 struct RunCommand {
   std::string scenario;
   std::string out;
-  std::optional<unsigned long long> seed;
+  std::optional<std::string> seed;  ///< text: checked by the one seed rule (scenario/seed.hpp), never wrapped
   std::optional<long> steps;
   std::vector<std::string> overrides;
   bool frames = false;

@@ -109,36 +109,82 @@ std::vector<ScorecardRow> scorecard_rows(const SweepSpec& plan, const std::vecto
   return rows;
 }
 
+namespace {
+
+// results.csv's columns: the header and every row come from this one list, so they cannot slip.
+// A failed run fills the run columns and leaves the metric columns (from summary.json) empty.
+enum class Kind { kRun, kFlag, kNumber, kCount, kSteps };
+struct ResultColumn {
+  const char* name;
+  Kind kind;
+  const char* pointer;  ///< into the run's "mission" block (kFlag, kNumber, kCount)
+};
+constexpr ResultColumn kResultColumns[] = {
+    {"run", Kind::kRun, nullptr},
+    {"family", Kind::kRun, nullptr},
+    {"filter", Kind::kRun, nullptr},
+    {"seed", Kind::kRun, nullptr},
+    {"status", Kind::kRun, nullptr},
+    {"error", Kind::kRun, nullptr},
+    {"success", Kind::kFlag, "/success"},
+    {"reached", Kind::kFlag, "/reached"},
+    {"flocked", Kind::kFlag, "/flocked"},
+    {"collision_free", Kind::kFlag, "/collision_free"},
+    {"connected", Kind::kFlag, "/connected"},
+    {"deadlock", Kind::kFlag, "/deadlock"},
+    {"time_to_source", Kind::kNumber, "/time_to_source"},
+    {"leader_alone_time", Kind::kNumber, "/leader_alone_time"},
+    {"time_ratio", Kind::kNumber, "/time_ratio"},
+    {"final_flock_error", Kind::kNumber, "/final_flock_error"},
+    {"followers_not_flocked", Kind::kCount, "/followers_not_flocked"},
+    {"agent_agent_contacts", Kind::kCount, "/agent_agent_contacts"},
+    {"agent_obstacle_contacts", Kind::kCount, "/agent_obstacle_contacts"},
+    {"steps_mu_below_d_r", Kind::kCount, "/steps_mu_below_d_r"},
+    {"initial_edges", Kind::kCount, "/initial_edges"},
+    {"initial_edges_exited_lower", Kind::kCount, "/band_exits/initial_edges_exited_lower"},
+    {"initial_edges_exited_upper", Kind::kCount, "/band_exits/initial_edges_exited_upper"},
+    {"band_exits_lower", Kind::kCount, "/band_exits/lower"},
+    {"band_exits_upper", Kind::kCount, "/band_exits/upper"},
+    {"steps_disconnected", Kind::kCount, "/steps_disconnected"},
+    {"steps", Kind::kSteps, nullptr},
+    {"law_flocked", Kind::kFlag, "/law_flocked"},
+    {"final_spread", Kind::kNumber, "/final_spread"},
+};
+
+std::string run_cell(const std::string& name, const SweepCell& cell, const RunRecord& r) {
+  if (name == "run") return fmt(r.run);
+  if (name == "family") return csv_field(format_axis_value(cell.values.at(0)));
+  if (name == "filter") return csv_field(format_axis_value(cell.values.at(1)));
+  if (name == "seed") return std::to_string(r.seed);
+  if (name == "status") return r.ok ? "ok" : "failed";
+  return csv_field(r.error);
+}
+
+std::string result_cell(const ResultColumn& c, const SweepCell& cell, const RunRecord& r) {
+  switch (c.kind) {
+    case Kind::kRun: return run_cell(c.name, cell, r);
+    case Kind::kFlag: return flag(r.mission, c.pointer) ? "1" : "0";
+    case Kind::kNumber: return fmt(number(r.mission, c.pointer));
+    case Kind::kCount: return fmt(count(r.mission, c.pointer));
+    case Kind::kSteps: return fmt(r.steps);
+  }
+  return {};
+}
+
+}  // namespace
+
 std::string eval_results_csv(const SweepSpec& plan, const std::vector<RunRecord>& records) {
-  std::string out =
-      "run,family,filter,seed,status,error,success,reached,flocked,collision_free,connected,deadlock,time_to_source,"
-      "leader_alone_time,time_ratio,final_flock_error,followers_not_flocked,agent_agent_contacts,"
-      "agent_obstacle_contacts,steps_mu_below_d_r,initial_edges,initial_edges_exited_lower,"
-      "initial_edges_exited_upper,band_exits_lower,band_exits_upper,steps_disconnected,steps\n";
+  std::string out;
+  for (const ResultColumn& c : kResultColumns) {
+    if (&c != kResultColumns) out.push_back(',');
+    out.append(c.name);
+  }
+  out.push_back('\n');
   for (const RunRecord& r : records) {
     const auto& cell = plan.cells.at(static_cast<std::size_t>(r.cell));
-    out.append(fmt(r.run));
-    col(out, csv_field(format_axis_value(cell.values.at(0))));
-    col(out, csv_field(format_axis_value(cell.values.at(1))));
-    col(out, std::to_string(r.seed));
-    col(out, r.ok ? "ok" : "failed");
-    col(out, csv_field(r.error));
-    if (r.ok) {
-      const json& m = r.mission;
-      for (const char* k : {"/success", "/reached", "/flocked", "/collision_free", "/connected", "/deadlock"})
-        col(out, flag(m, k) ? "1" : "0");
-      for (const char* k : {"/time_to_source", "/leader_alone_time", "/time_ratio", "/final_flock_error"})
-        col(out, fmt(number(m, k)));
-      for (const char* k : {"/followers_not_flocked", "/agent_agent_contacts", "/agent_obstacle_contacts",
-                            "/steps_mu_below_d_r", "/initial_edges", "/band_exits/initial_edges_exited_lower",
-                            "/band_exits/initial_edges_exited_upper", "/band_exits/lower", "/band_exits/upper",
-                            "/steps_disconnected"})
-        col(out, fmt(count(m, k)));
-      col(out, fmt(r.steps));
-      col(out, flag(m, "/law_flocked") ? "1" : "0");
-      col(out, fmt(number(m, "/final_spread")));
-    } else {
-      out.append(std::string(23, ','));
+    for (const ResultColumn& c : kResultColumns) {
+      if (&c != kResultColumns) out.push_back(',');
+      if (r.ok || c.kind == Kind::kRun) out.append(result_cell(c, cell, r));
     }
     out.push_back('\n');
   }

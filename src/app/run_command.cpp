@@ -5,6 +5,8 @@
 #include "app/commands.hpp"
 #include "app/visual_outputs.hpp"
 #include "scenario/scenario_loader.hpp"
+#include "scenario/scenario_error.hpp"
+#include "scenario/seed.hpp"
 #include "sim/interrupt.hpp"
 #include "sim/run.hpp"
 #include "sim/summary.hpp"
@@ -40,6 +42,14 @@ int run_command(const RunCommand& cmd) {
     std::cerr << "flockbox run: error: --every " << cmd.frame_every << ": must be >= 1 (steps between frames)\n";
     return 2;
   }
+  std::optional<std::uint64_t> seed;
+  if (cmd.seed) {
+    seed = seed_from_text(*cmd.seed);
+    if (!seed) {
+      std::cerr << "flockbox run: error: --seed \"" << one_line(*cmd.seed) << "\": " << kSeedRule << "\n";
+      return 2;
+    }
+  }
   nlohmann::json doc = read_scenario_json(cmd.scenario);
   RunOptions opt;
   opt.write_trace = !cmd.no_trace;
@@ -48,7 +58,7 @@ int run_command(const RunCommand& cmd) {
   opt.source_label = cmd.scenario;
   // Loaded (and validated) once, before touching the output folder: a bad scenario creates nothing.
   apply_overrides(doc, cmd.overrides);
-  if (cmd.seed) doc["seed"] = *cmd.seed;
+  if (seed) doc["seed"] = *seed;
   if (cmd.steps) doc["steps"] = *cmd.steps;
   const Scenario scenario = load_scenario(doc, cmd.scenario);
   opt.out_dir = cmd.out.empty() ? std::filesystem::path("renders") / scenario.name : std::filesystem::path(cmd.out);

@@ -5,6 +5,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -359,10 +360,18 @@ class Pool {
       } else if (w < 0) {
         throw std::runtime_error(std::string("sweep: waitpid: ") + std::strerror(errno));
       }
-      const RunRecord r = finish(spec_, it->second, status, timed_out, timeout_, opts_.out);
-      write_result(spec_, r, opts_.out, it->second.run);
-      done.push_back(r);
+      // Reaped: forget the child before anything can throw, or stop_all() would wait for it for ever.
+      const Child c = it->second;
       it = active_.erase(it);
+      const RunRecord r = finish(spec_, c, status, timed_out, timeout_, opts_.out);
+      try {
+        write_result(spec_, r, opts_.out, c.run);
+      } catch (const std::exception& e) {
+        throw std::runtime_error("cannot record run " + std::to_string(c.run.index) + " (" + r.cell_id + " seed " +
+                                 std::to_string(r.seed) + "): " + e.what() +
+                                 "; stopped, the same command resumes once the cause is fixed");
+      }
+      done.push_back(r);
     }
     return done;
   }
@@ -374,7 +383,8 @@ class Pool {
     while (!active_.empty()) {
       for (auto it = active_.begin(); it != active_.end();) {
         int status = 0;
-        if (::waitpid(it->first, &status, WNOHANG) == it->first) {
+        const pid_t w = ::waitpid(it->first, &status, WNOHANG);
+        if (w == it->first || (w < 0 && errno == ECHILD)) {  // ECHILD: already reaped elsewhere
           it = active_.erase(it);
         } else {
           if (Clock::now() - t0 > std::chrono::seconds(5)) ::kill(it->first, SIGKILL);

@@ -8,6 +8,7 @@
 
 #include "scenario/json_input.hpp"
 #include "scenario/json_reader.hpp"
+#include "scenario/seed.hpp"
 #include "scenario/scenario_error.hpp"
 #include "scenario/scenario_loader.hpp"
 
@@ -264,15 +265,16 @@ SweepSpec parse_sweep_spec(const ordered_json& doc, const std::string& source) {
   // Seeds.
   if (!doc.contains("seeds")) {
     const json& bs = s.base.contains("seed") ? s.base["seed"] : json(1);
-    if (!bs.is_number_unsigned()) bad(source, "base.seed", short_dump(bs), "must be a non-negative integer");
-    s.seeds = {bs.get<std::uint64_t>()};
+    const auto seed = seed_from_json(bs);
+    if (!seed) bad(source, "base.seed", short_dump(bs), kSeedRule);
+    s.seeds = {*seed};
   } else if (doc["seeds"].is_array()) {
     std::set<std::uint64_t> seen;
     for (const auto& v : doc["seeds"]) {
-      if (!v.is_number_unsigned() && !(v.is_number_integer() && v.get<long long>() >= 0))
-        bad(source, "seeds", short_dump(json(doc["seeds"])), "seeds must be integers in [0, 2^64 - 1]");
-      if (!seen.insert(v.get<std::uint64_t>()).second) bad(source, "seeds", short_dump(json(doc["seeds"])), "seeds must be distinct");
-      s.seeds.push_back(v.get<std::uint64_t>());
+      const auto seed = seed_from_json(json(v));
+      if (!seed) bad(source, "seeds", short_dump(json(doc["seeds"])), "element " + short_dump(json(v)) + ": " + kSeedRule);
+      if (!seen.insert(*seed).second) bad(source, "seeds", short_dump(json(doc["seeds"])), "seeds must be distinct");
+      s.seeds.push_back(*seed);
     }
     if (s.seeds.empty()) bad(source, "seeds", "[]", "needs at least one seed");
   } else if (doc["seeds"].is_object()) {
@@ -287,9 +289,9 @@ SweepSpec parse_sweep_spec(const ordered_json& doc, const std::string& source) {
     const std::uint64_t count = o["count"].get<std::uint64_t>();
     if (o.contains("start")) {
       const ordered_json& st = o["start"];
-      if (!st.is_number_unsigned() && !(st.is_number_integer() && st.get<long long>() >= 0))
-        bad(source, "seeds.start", short_dump(json(st)), "must be an integer in [0, 2^64 - 1]");
-      start = st.get<std::uint64_t>();
+      const auto seed = seed_from_json(json(st));
+      if (!seed) bad(source, "seeds.start", short_dump(json(st)), kSeedRule);
+      start = *seed;
       if (start > std::numeric_limits<std::uint64_t>::max() - (count - 1))
         bad(source, "seeds.start", short_dump(json(st)), "start + count - 1 must be <= 2^64 - 1");
     }

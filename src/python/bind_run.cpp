@@ -65,7 +65,7 @@ py::dict run(const fs::path& scenario, const fs::path& out, std::optional<unsign
   RunCommand cmd;
   cmd.scenario = scenario.string();
   cmd.out = out.string();
-  cmd.seed = seed;
+  if (seed) cmd.seed = std::to_string(*seed);
   cmd.steps = steps;
   if (overrides)
     for (auto kv : *overrides)  // --set key=value, the value as JSON

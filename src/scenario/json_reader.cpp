@@ -1,5 +1,7 @@
 #include "scenario/json_reader.hpp"
 
+#include "scenario/seed.hpp"
+
 #include <cmath>
 #include <sstream>
 
@@ -109,11 +111,11 @@ std::uint64_t JsonReader::seed(const std::string& key, std::uint64_t def) {
     return def;
   }
   const auto& v = (*obj_)[key];
-  if (v.is_number_unsigned() || (v.is_number_integer() && v.get<std::int64_t>() >= 0)) {
+  if (const auto s = seed_from_json(v)) {
     resolved_[key] = v;
-    return v.get<std::uint64_t>();
+    return *s;
   }
-  fail(key, v, "must be an integer in [0, 18446744073709551615] (2^64 - 1)");
+  fail(key, v, kSeedRule);
 }
 
 bool JsonReader::boolean(const std::string& key, bool def) {

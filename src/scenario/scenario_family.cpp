@@ -13,6 +13,7 @@
 #include "core/random.hpp"
 #include "scenario/json_input.hpp"
 #include "scenario/json_reader.hpp"
+#include "scenario/seed.hpp"
 #include "scenario/scenario_error.hpp"
 #include "scenario/scenario_loader.hpp"
 
@@ -239,10 +240,10 @@ std::vector<std::uint64_t> parse_seeds(const json& v, const std::string& file) {
   if (v.is_array()) {
     std::set<std::uint64_t> seen;
     for (const auto& e : v) {
-      if (!e.is_number_unsigned() && !(e.is_number_integer() && e.get<long long>() >= 0))
-        bad("seeds must be integers in [0, 2^64 - 1]");
-      if (!seen.insert(e.get<std::uint64_t>()).second) bad("seeds must be distinct");
-      out.push_back(e.get<std::uint64_t>());
+      const auto seed = seed_from_json(e);
+      if (!seed) bad(std::string("element ") + short_json(e) + ": " + kSeedRule);
+      if (!seen.insert(*seed).second) bad("seeds must be distinct");
+      out.push_back(*seed);
     }
   } else if (v.is_object()) {
     for (auto it = v.begin(); it != v.end(); ++it)
@@ -252,9 +253,9 @@ std::vector<std::uint64_t> parse_seeds(const json& v, const std::string& file) {
       bad("count must be an integer in [1, 100000]");
     std::uint64_t start = 1;
     if (v.contains("start")) {
-      if (!v["start"].is_number_unsigned() && !(v["start"].is_number_integer() && v["start"].get<long long>() >= 0))
-        bad("start must be an integer in [0, 2^64 - 1]");
-      start = v["start"].get<std::uint64_t>();
+      const auto s = seed_from_json(v["start"]);
+      if (!s) bad(std::string("start ") + short_json(v["start"]) + ": " + kSeedRule);
+      start = *s;
     }
     const std::uint64_t count = v["count"].get<std::uint64_t>();
     if (start > std::numeric_limits<std::uint64_t>::max() - (count - 1)) bad("start + count - 1 must be <= 2^64 - 1");
@@ -279,9 +280,9 @@ std::vector<std::uint64_t> parse_seed_list(const std::string& text, const std::s
   std::set<std::uint64_t> seen;
   auto bad = [&](const std::string& rule) { throw ScenarioError(what + " = \"" + text + "\": " + rule); };
   auto parse_u = [&](const std::string& t) -> std::uint64_t {
-    if (t.empty() || t.find_first_not_of("0123456789") != std::string::npos || t.size() > 12)
-      bad("must be seeds like 1-50, 7 or 1,4,9 (non-negative integers)");
-    return std::stoull(t);
+    const auto s = seed_from_text(t);
+    if (!s) bad("'" + t + "' is not a seed: must be seeds like 1-50, 7 or 1,4,9 where " + kSeedRule);
+    return *s;
   };
   std::size_t start = 0;
   while (start <= text.size()) {
@@ -289,16 +290,17 @@ std::vector<std::uint64_t> parse_seed_list(const std::string& text, const std::s
     const std::string part = text.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
     const std::size_t dash = part.find('-');
     std::uint64_t lo = 0, hi = 0;
-    if (dash == std::string::npos) lo = hi = parse_u(part);
+    if (dash == std::string::npos || dash == 0) lo = hi = parse_u(part);  // "-1" is a negative seed, not a range
     else {
       lo = parse_u(part.substr(0, dash));
       hi = parse_u(part.substr(dash + 1));
     }
     if (lo > hi) bad("a range a-b needs a <= b");
     if (hi - lo > 100000 || out.size() > 100000) bad("at most 100000 seeds");
-    for (std::uint64_t k = lo; k <= hi; ++k) {
+    for (std::uint64_t k = lo;; ++k) {  // stops at hi itself: k <= hi never fails for hi = 2^64 - 1
       if (!seen.insert(k).second) bad("seeds must be distinct");
       out.push_back(k);
+      if (k == hi) break;
     }
     if (comma == std::string::npos) break;
     start = comma + 1;

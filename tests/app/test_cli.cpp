@@ -22,6 +22,7 @@
 #include <sstream>
 #include <thread>
 
+#include "strict_csv.hpp"
 #include "test_paths.hpp"
 
 namespace fs = std::filesystem;
@@ -360,4 +361,80 @@ TEST(Cli, RunHelpSaysWhichOptionsNeedFrames) {
     ASSERT_NE(at, std::string::npos) << opt << "\n" << help;
     EXPECT_NE(help.substr(at, help.find('\n', at) - at).find("with --frames"), std::string::npos) << opt;
   }
+}
+
+// Every CSV the commands write (run traces, a sweep's tables, eval's tables with ok and failed rows)
+// parses as RFC 4180 with one field per header name in every row. eval's results.csv had 27 header
+// names and 29 fields per row (issue 24).
+TEST(Cli, EveryCsvWrittenHasOneFieldPerHeaderNameInEveryRow) {
+  const auto dir = fbtest::scratch_dir("cli_csv");
+  std::ofstream(dir / "s.json") << kGood;
+  ASSERT_EQ(run({"run", (dir / "s.json").string(), "--out", (dir / "run").string(), "--no-plots", "--quiet"}), 0);
+  nlohmann::json sweep = {{"name", "csv"},
+                          {"base", nlohmann::json::parse(kGood)},
+                          {"axes", {{"safety.filter", {"off", "paper"}}}},
+                          {"seeds", {1, 2}}};
+  std::ofstream(dir / "sweep.json") << sweep.dump();
+  const std::string families = (fbtest::source_dir() / "assets/families/mission_quick.json").string();
+  testing::internal::CaptureStderr();
+  const int sweep_rc = run({"sweep", (dir / "sweep.json").string(), "--out", (dir / "sweep").string(), "--jobs", "2"});
+  const int eval_rc = run({"eval", families, "--seeds", "1", "--jobs", "2", "--no-plots", "--out", (dir / "eval").string()});
+  // A timeout no run meets: every row is a failed one.
+  const int failed_rc = run({"eval", families, "--seeds", "1", "--jobs", "2", "--no-plots", "--timeout", "0.001",
+                             "--out", (dir / "eval_failed").string()});
+  const std::string err = testing::internal::GetCapturedStderr();
+  ASSERT_EQ(sweep_rc, 0) << err;
+  ASSERT_EQ(eval_rc, 0) << err;
+  ASSERT_EQ(failed_rc, 0) << err;
+  std::vector<std::string> checked;
+  for (const auto& e : fs::recursive_directory_iterator(dir)) {
+    if (e.path().extension() != ".csv") continue;
+    SCOPED_TRACE(e.path().string());
+    const fbtest::CsvRecords records = fbtest::parse_csv_strict(slurp(e.path()));
+    ASSERT_GE(records.size(), 2u) << "a header and at least one row";
+    for (std::size_t i = 1; i < records.size(); ++i)
+      ASSERT_EQ(records[i].size(), records[0].size()) << "row " << i << " of " << records.size() - 1;
+    checked.push_back(fs::relative(e.path(), dir).string());
+  }
+  for (const char* must : {"run/trace/agents.csv", "run/trace/edges.csv", "sweep/results.csv", "sweep/aggregate.csv",
+                           "eval/results.csv", "eval/scorecard.csv", "eval_failed/results.csv"})
+    EXPECT_NE(std::find(checked.begin(), checked.end(), must), checked.end()) << must << " was not written";
+  const auto failed = fbtest::parse_csv_strict(slurp(dir / "eval_failed" / "results.csv"));
+  ASSERT_GE(failed.size(), 2u);
+  const auto status = std::find(failed[0].begin(), failed[0].end(), "status") - failed[0].begin();
+  EXPECT_EQ(failed[1].at(static_cast<std::size_t>(status)), "failed");
+  fs::remove_all(dir);
+}
+
+// --seed, --set seed= and eval --seeds share one rule: an integer in [0, 2^64 - 1]. --seed -1 used to
+// run seed 2^64 - 1 and --seed 2^64 was capped, silently (issue 24).
+TEST(Cli, SeedsOutsideZeroToTwoToTheSixtyFourAreRefusedByValue) {
+  const auto dir = fbtest::scratch_dir("cli_seed");
+  std::ofstream(dir / "s.json") << kGood;
+  const std::string rule = "a seed must be an integer in [0, 18446744073709551615] (2^64 - 1)";
+  for (const char* bad : {"-1", "18446744073709551616", "1.5", "7x"}) {
+    SCOPED_TRACE(bad);
+    const auto out = dir / "out";
+    auto [rc, err] = run_capturing({"run", (dir / "s.json").string(), "--out", out.string(), "--quiet", "--seed", bad});
+    EXPECT_EQ(rc, 2) << err;
+    EXPECT_EQ(err, "flockbox run: error: --seed \"" + std::string(bad) + "\": " + rule + "\n");
+    std::tie(rc, err) =
+        run_capturing({"run", (dir / "s.json").string(), "--out", out.string(), "--quiet", "--set", std::string("seed=") + bad});
+    EXPECT_EQ(rc, 2) << err;
+    EXPECT_NE(err.find("'seed'"), std::string::npos) << err;
+    EXPECT_NE(err.find(rule), std::string::npos) << err;
+    EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+    std::tie(rc, err) = run_capturing({"eval", (fbtest::source_dir() / "assets/families/mission_quick.json").string(),
+                                       "--seeds", bad, "--out", (dir / "eval").string()});
+    EXPECT_EQ(rc, 2) << err;
+    EXPECT_NE(err.find(bad), std::string::npos) << err;
+    EXPECT_NE(err.find(rule), std::string::npos) << err;
+    EXPECT_FALSE(fs::exists(out));
+    EXPECT_FALSE(fs::exists(dir / "eval"));
+  }
+  const auto [rc, err] = run_capturing(
+      {"run", (dir / "s.json").string(), "--out", (dir / "max").string(), "--quiet", "--no-plots", "--seed", "18446744073709551615"});
+  ASSERT_EQ(rc, 0) << err;
+  EXPECT_EQ(nlohmann::json::parse(slurp(dir / "max" / "summary.json"))["seed"].get<std::uint64_t>(), 18446744073709551615ull);
+  fs::remove_all(dir);
 }

@@ -6,6 +6,8 @@
 
 #include <gtest/gtest.h>
 #include <signal.h>
+#include <sched.h>
+#include <sys/mount.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -15,8 +17,10 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <sstream>
 #include <thread>
+#include <vector>
 
 namespace flockbox {
 namespace {
@@ -255,6 +259,95 @@ TEST(SweepRunner, InterruptedSweepStopsCleanlyAndResumes) {
   EXPECT_EQ(slurp(cut / "results.csv"), slurp(full / "results.csv"));
   fs::remove_all(full);
   fs::remove_all(cut);
+}
+
+// Runs sweep_main(o) in a forked child with stderr captured, killed after `limit` (a hang fails
+// the test instead of hanging it). Returns the exit status (-1: it hung) and the stderr lines.
+struct ChildResult {
+  int code = -1;
+  std::vector<std::string> lines;
+};
+ChildResult sweep_main_in_child(const SweepOptions& o, const fs::path& err_file,
+                                const std::function<void()>& setup = {},
+                                std::chrono::seconds limit = std::chrono::seconds(60)) {
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    std::FILE* f = std::freopen(err_file.c_str(), "w", stderr);
+    if (!f) ::_exit(90);
+    if (setup) setup();
+    const int rc = sweep_main(o);
+    std::fflush(stderr);
+    ::_exit(rc);
+  }
+  ChildResult res;
+  int status = 0;
+  const auto t0 = std::chrono::steady_clock::now();
+  while (::waitpid(pid, &status, WNOHANG) == 0) {
+    if (std::chrono::steady_clock::now() - t0 > limit) {
+      ::kill(pid, SIGKILL);
+      ::waitpid(pid, &status, 0);
+      return res;  // hung
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  res.code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  std::istringstream in(slurp(err_file));
+  for (std::string l; std::getline(in, l);) res.lines.push_back(l);
+  return res;
+}
+
+// A result.json that cannot be written (here: its name is taken by a folder, which fails as root
+// too) stops the sweep with one line and exit 1. It used to hang for ever: the reaped child stayed
+// in the pool, and the clean-up waited for it (issue 24).
+TEST(SweepRunner, UnwritableResultStopsWithOneLineInsteadOfHanging) {
+  const fs::path dir = temp_dir("unwritable");
+  fs::create_directories(dir);
+  std::ofstream(dir / "s.json") << tiny_sweep().dump();
+  SweepOptions o = quiet(dir / "out", 2);
+  o.spec = (dir / "s.json").string();
+  o.before_run = [out = o.out](const SweepRun& r) {
+    if (r.index == 0) {
+      fs::create_directories(out / r.folder / "result.json" / "taken");
+      ::_exit(0);
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));  // one run still in flight
+  };
+  const ChildResult res = sweep_main_in_child(o, dir / "err.txt");
+  ASSERT_NE(res.code, -1) << "the sweep hung after a failed write of result.json";
+  EXPECT_EQ(res.code, 1);
+  ASSERT_EQ(res.lines.size(), 1u) << slurp(dir / "err.txt");
+  EXPECT_NE(res.lines[0].find("cannot record run 0"), std::string::npos) << res.lines[0];
+  EXPECT_NE(res.lines[0].find("result.json"), std::string::npos) << res.lines[0];
+  fs::remove_all(dir);
+}
+
+// The issue's reproduction: a sweep on a small tmpfs that fills up (a private mount namespace, so
+// nothing outside the test sees it). Skipped where mounting is not permitted.
+TEST(SweepRunner, FullDiskStopsWithOneLineInsteadOfHanging) {
+  const fs::path dir = temp_dir("fulldisk");
+  fs::create_directories(dir / "mnt");
+  std::ofstream(dir / "s.json") << tiny_sweep().dump();
+  SweepOptions o = quiet(dir / "mnt" / "out", 1);
+  o.spec = (dir / "s.json").string();
+  o.before_run = [mnt = dir / "mnt"](const SweepRun& r) {
+    if (r.index != 2) return;
+    std::ofstream fill(mnt / "filler", std::ios::binary);  // the disk fills up during the sweep
+    const std::string block(64 * 1024, 'x');
+    while (fill.write(block.data(), static_cast<std::streamsize>(block.size())) && fill.flush()) {
+    }
+  };
+  const fs::path mnt = dir / "mnt";
+  const ChildResult res = sweep_main_in_child(o, dir / "err.txt", [mnt] {
+    if (::unshare(CLONE_NEWNS) != 0 || ::mount(nullptr, "/", nullptr, MS_REC | MS_PRIVATE, nullptr) != 0 ||
+        ::mount("tmpfs", mnt.c_str(), "tmpfs", 0, "size=1m") != 0)
+      ::_exit(77);
+  });
+  fs::remove_all(dir);
+  if (res.code == 77) GTEST_SKIP() << "cannot mount a private tmpfs here (needs CAP_SYS_ADMIN)";
+  ASSERT_NE(res.code, -1) << "the sweep hung on a full disk";
+  EXPECT_EQ(res.code, 1);
+  ASSERT_EQ(res.lines.size(), 1u);
+  EXPECT_NE(res.lines[0].find(std::strerror(ENOSPC)), std::string::npos) << res.lines[0];
 }
 
 TEST(SweepRunner, SweepMainExitCodesAndOptions) {

@@ -4,6 +4,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <utility>
 #include <unistd.h>
 
 namespace flockbox {
@@ -201,6 +202,29 @@ TEST(SweepSpec, NamesSeedsAndStepsAreCheckedWithoutWrapping) {
   s = spec_with(ok_axes);
   s["steps"] = 18446744073709551615ull;
   EXPECT_NE(error_of(s).find("key 'steps'"), std::string::npos) << error_of(s);
+}
+
+// One seed rule (scenario/seed.hpp) for the seed list, its start and the base scenario's seed.
+TEST(SweepSpec, SeedsFollowTheOneSeedRule) {
+  ojson ok_axes;
+  ok_axes["safety.filter"] = {"off"};
+  const std::string rule = "a seed must be an integer in [0, 18446744073709551615]";
+  // {value, as the message shows it (2^64 is a JSON float)}
+  for (const auto& [bad, shown] : {std::pair{"-1", "-1"}, std::pair{"18446744073709551616", "1.8446744073709552e+19"},
+                                   std::pair{"1.5", "1.5"}}) {
+    SCOPED_TRACE(bad);
+    ojson s = spec_with(ok_axes);
+    s["seeds"] = ojson::array({1, ojson::parse(bad)});
+    EXPECT_NE(error_of(s).find(std::string("element ") + shown + ": " + rule), std::string::npos) << error_of(s);
+    s["seeds"] = {{"count", 2}, {"start", ojson::parse(bad)}};
+    EXPECT_NE(error_of(s).find("'seeds.start' = " + std::string(shown) + ": " + rule), std::string::npos) << error_of(s);
+    s.erase("seeds");
+    s["base"]["seed"] = ojson::parse(bad);
+    EXPECT_NE(error_of(s).find("'base.seed' = " + std::string(shown) + ": " + rule), std::string::npos) << error_of(s);
+  }
+  ojson s = spec_with(ok_axes);
+  s["seeds"] = {18446744073709551615ull};
+  EXPECT_EQ(parse_sweep_spec(s, "t.json").seeds.front(), 18446744073709551615ull);
 }
 
 TEST(SweepSpec, SpecFilesAreReadUnderTheInputBounds) {
