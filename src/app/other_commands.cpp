@@ -38,6 +38,10 @@ int render_command(const RenderCommand& cmd) {
               << "' is not a finished run folder (no summary.json): `flockbox run` writes one\n";
     return 2;
   }
+  if (const std::string link = symlinked_output_folder(dir); !link.empty()) {
+    std::cerr << "flockbox render: error: " << link << "\n";
+    return 2;
+  }
   // New frames go into an empty frames/: the old ones (maybe at another interval or size) are moved
   // aside and removed once the new set is complete, or put back if rendering fails.
   const fs::path frames = dir / "frames", old_frames = dir / (".frames.old-" + std::to_string(::getpid()));

@@ -8,6 +8,8 @@
 #include <cerrno>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
+#include <stdexcept>
 #include <iostream>
 #include <memory>
 #include <string>
@@ -66,22 +68,38 @@ int default_frame_every(long steps) { return std::max<int>(1, static_cast<int>(s
 void encode_video(const std::filesystem::path& run_dir) {
   // Absolute paths: a folder named "-x" must not read as an ffmpeg option.
   const auto dir = std::filesystem::absolute(run_dir);
-  const auto tmp = dir / "movie.mp4.tmp.mp4";
+  // ffmpeg writes into a fresh private folder (mkdtemp, mode 0700), so no planted name is written through.
+  std::string stage = (dir / ".movie-XXXXXX").string();
+  if (!::mkdtemp(stage.data())) {
+    std::cerr << "note: cannot create a folder for movie.mp4 in " << run_dir.string() << " (" << std::strerror(errno)
+              << "); no movie.mp4 written\n";
+    return;
+  }
+  const auto tmp = std::filesystem::path(stage) / "movie.mp4";
   const int rc = spawn_and_wait({"ffmpeg", "-y", "-loglevel", "error", "-framerate", "30", "-i",
                                  (dir / "frames" / "frame_%06d.png").string(), "-pix_fmt", "yuv420p", "-vf",
                                  "pad=ceil(iw/2)*2:ceil(ih/2)*2", tmp.string()});
+  std::error_code ec;
   if (rc == 0) {
     std::filesystem::rename(tmp, dir / "movie.mp4");
   } else if (rc == -1) {
     std::cerr << "note: --video needs ffmpeg (apt-get install ffmpeg); frames are in " << (run_dir / "frames").string()
               << "\n";
   } else {
-    std::filesystem::remove(tmp);
     std::cerr << "note: ffmpeg failed; no movie.mp4 written (the run itself is fine)\n";
   }
+  std::filesystem::remove_all(stage, ec);
+}
+
+std::string symlinked_output_folder(const std::filesystem::path& run_dir) {
+  for (const char* sub : {"frames", "plots"})
+    if (std::filesystem::is_symlink(run_dir / sub))
+      return "'" + (run_dir / sub).string() + "' is a symbolic link: render writes only into the run folder itself; remove the link";
+  return {};
 }
 
 void render_run_folder(const std::filesystem::path& run_dir, const RenderFolderOptions& o) {
+  if (const std::string link = symlinked_output_folder(run_dir); !link.empty()) throw std::invalid_argument(link);
   // The trace streams through twice, one step in memory at a time: positions only for the camera
   // (it must fit the whole run before the first frame), then every step for trails, frames and plots.
   viz::RecordedStepReader reader(run_dir);

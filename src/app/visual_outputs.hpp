@@ -1,6 +1,7 @@
 #pragma once
 // Frames, final.png, plots and the optional movie of a run, hooked onto RunOptions.
 #include <filesystem>
+#include <string>
 #include <utility>
 
 #include "sim/run.hpp"
@@ -25,7 +26,12 @@ struct RenderFolderOptions {
   bool plots = true;
 };
 
+/// "" or the error naming the first of <run_dir>/frames and <run_dir>/plots that is a symbolic link:
+/// render writes only into folders of the run folder itself, never through a link planted there.
+std::string symlinked_output_folder(const std::filesystem::path& run_dir);
+
 /// `flockbox render`: frames, final.png and plots from a recorded run folder, no simulation.
+/// Throws std::invalid_argument when frames/ or plots/ is a symbolic link (nothing is written).
 void render_run_folder(const std::filesystem::path& run_dir, const RenderFolderOptions& options);
 
 /// movie.mp4 from frames/ with ffmpeg if installed; a clear note (not an error) otherwise.

@@ -1,19 +1,21 @@
 #include "io/atomic_file.hpp"
 
 #include <fcntl.h>
+#include <sys/random.h>
 #include <unistd.h>
 
 #include <cerrno>
+#include <cstdint>
+#include <cstdio>
 #include <cstring>
+#include <fstream>
 #include <sstream>
 #include <stdexcept>
 
 namespace flockbox {
 namespace {
 
-std::filesystem::path temp_name(const std::filesystem::path& path) {
-  return path.string() + ".tmp." + std::to_string(::getpid());
-}
+std::string why() { return std::strerror(errno); }
 
 void ensure_parent(const std::filesystem::path& path) {
   const auto parent = path.parent_path();
@@ -23,69 +25,97 @@ void ensure_parent(const std::filesystem::path& path) {
   if (ec) throw std::runtime_error("cannot create folder '" + parent.string() + "': " + ec.message());
 }
 
-void fsync_path(const std::filesystem::path& p) {
-  const int fd = ::open(p.c_str(), O_RDONLY);
-  if (fd >= 0) {
-    ::fsync(fd);
-    ::close(fd);
+// 64 random bits as hex: a temporary's name cannot be planted in advance.
+std::string random_suffix() {
+  std::uint64_t r = 0;
+  if (::getrandom(&r, sizeof r, 0) != static_cast<ssize_t>(sizeof r)) {
+    static std::uint64_t counter = 0;  // no entropy: still unique per process; O_EXCL keeps it safe
+    r = (static_cast<std::uint64_t>(::getpid()) << 32) ^ ++counter ^ reinterpret_cast<std::uintptr_t>(&r);
+  }
+  char buf[17];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(r));
+  return buf;
+}
+
+// Creates a new temporary beside `path`; O_EXCL fails on any existing name, a symlink included.
+int create_temp(const std::filesystem::path& path, std::filesystem::path& tmp, bool create_parents = true) {
+  if (create_parents) ensure_parent(path);
+  for (int attempt = 0; attempt < 16; ++attempt) {
+    tmp = path.string() + ".tmp-" + random_suffix();
+    const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0666);
+    if (fd >= 0) return fd;
+    if (errno != EEXIST) break;
+  }
+  throw std::runtime_error("cannot create '" + tmp.string() + "': " + why());
+}
+
+void write_all(int fd, std::string_view bytes, const std::filesystem::path& tmp) {
+  while (!bytes.empty()) {
+    const ssize_t n = ::write(fd, bytes.data(), bytes.size());
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) throw std::runtime_error("write failed for '" + tmp.string() + "': " + why());
+    bytes.remove_prefix(static_cast<std::size_t>(n));
   }
 }
 
-void rename_or_throw(const std::filesystem::path& from, const std::filesystem::path& to) {
-  if (std::rename(from.c_str(), to.c_str()) != 0) {
-    const std::string why = std::strerror(errno);
-    std::remove(from.c_str());
-    throw std::runtime_error("cannot move '" + from.string() + "' to '" + to.string() + "': " + why);
+// fsync (optional), close and rename over `path`; removes the temporary on any failure.
+void finish(int fd, bool sync, const std::filesystem::path& tmp, const std::filesystem::path& path) {
+  const bool synced = !sync || ::fsync(fd) == 0;
+  const int e1 = errno;
+  const bool closed = ::close(fd) == 0;
+  if (!synced || !closed) {
+    const std::string reason = std::strerror(!synced ? e1 : errno);
+    std::remove(tmp.c_str());
+    throw std::runtime_error("write failed for '" + tmp.string() + "': " + reason);
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+    const std::string reason = why();
+    std::remove(tmp.c_str());
+    throw std::runtime_error("cannot move '" + tmp.string() + "' to '" + path.string() + "': " + reason);
   }
 }
 
 }  // namespace
 
-void write_file_atomic(const std::filesystem::path& path, std::string_view content) {
-  ensure_parent(path);
-  const auto tmp = temp_name(path);
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw std::runtime_error("cannot write '" + tmp.string() + "': " + std::strerror(errno));
-    out.write(content.data(), static_cast<std::streamsize>(content.size()));
-    out.flush();
-    if (!out) {
-      const std::string why = std::strerror(errno);
-      std::remove(tmp.c_str());
-      throw std::runtime_error("write failed for '" + tmp.string() + "': " + why);
-    }
+void write_file_atomic(const std::filesystem::path& path, std::string_view content, const AtomicWriteOptions& options) {
+  std::filesystem::path tmp;
+  const int fd = create_temp(path, tmp, options.create_parents);
+  try {
+    write_all(fd, content, tmp);
+  } catch (...) {
+    ::close(fd);
+    std::remove(tmp.c_str());
+    throw;
   }
-  fsync_path(tmp);
-  rename_or_throw(tmp, path);
+  finish(fd, options.fsync, tmp, path);
 }
 
 AtomicOutputFile::AtomicOutputFile(std::filesystem::path path) : path_(std::move(path)) {
-  ensure_parent(path_);
-  tmp_ = temp_name(path_);
-  out_.open(tmp_, std::ios::binary | std::ios::trunc);
-  if (!out_) throw std::runtime_error("cannot write '" + tmp_.string() + "': " + std::strerror(errno));
+  fd_ = create_temp(path_, tmp_);
 }
 
 AtomicOutputFile::~AtomicOutputFile() {
   if (!committed_) {
-    out_.close();
+    ::close(fd_);
     std::remove(tmp_.c_str());
   }
 }
 
+void AtomicOutputFile::write(std::string_view bytes) {
+  buf_.append(bytes);
+  if (buf_.size() >= (1u << 16)) drain();
+}
+
+void AtomicOutputFile::drain() {
+  write_all(fd_, buf_, tmp_);
+  buf_.clear();
+}
+
 void AtomicOutputFile::commit() {
   if (committed_) return;
-  out_.flush();
-  const bool ok = static_cast<bool>(out_);
-  out_.close();
-  if (!ok) {
-    const std::string why = std::strerror(errno);
-    std::remove(tmp_.c_str());
-    throw std::runtime_error("write failed for '" + tmp_.string() + "': " + why);
-  }
-  fsync_path(tmp_);
-  rename_or_throw(tmp_, path_);
-  committed_ = true;
+  drain();
+  committed_ = true;  // finish() closes the descriptor and removes the temporary on failure
+  finish(fd_, true, tmp_, path_);
 }
 
 std::string read_file(const std::filesystem::path& path) {

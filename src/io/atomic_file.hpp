@@ -1,19 +1,25 @@
 #pragma once
-// Atomic outputs: write to "<path>.tmp.<pid>", flush, fsync, then rename over <path>. A killed run
-// never leaves a half file under the final name.
+// Atomic outputs: write to a fresh "<path>.tmp-<random>" created with O_EXCL | O_NOFOLLOW (never an
+// existing file, never through a planted symlink, a name nobody can guess in advance), flush, fsync,
+// then rename over <path> (rename replaces a link at <path> itself, it does not follow it). A killed
+// run never leaves a half file under the final name.
 #include <filesystem>
-#include <fstream>
 #include <string>
 #include <string_view>
 
 namespace flockbox {
 
-/// Writes `content` to `path` atomically. Creates parent folders. Throws std::runtime_error with
-/// the path and the OS reason on failure.
-void write_file_atomic(const std::filesystem::path& path, std::string_view content);
+struct AtomicWriteOptions {
+  bool fsync = true;           ///< false: atomic against a kill, not a power cut (frames: one fsync each was slow)
+  bool create_parents = true;  ///< false: a missing folder is an error
+};
 
-/// A stream that lands at `path` only when commit() is called; destroyed uncommitted, it removes
-/// its temporary file. For large outputs (traces) written incrementally.
+/// Writes `content` to `path` atomically. Throws std::runtime_error with the path and the OS reason
+/// on failure.
+void write_file_atomic(const std::filesystem::path& path, std::string_view content, const AtomicWriteOptions& options = {});
+
+/// A file that lands at `path` only when commit() is called; destroyed uncommitted, it removes its
+/// temporary file. For large outputs (traces) written incrementally.
 class AtomicOutputFile {
  public:
   explicit AtomicOutputFile(std::filesystem::path path);
@@ -21,14 +27,17 @@ class AtomicOutputFile {
   AtomicOutputFile(const AtomicOutputFile&) = delete;
   AtomicOutputFile& operator=(const AtomicOutputFile&) = delete;
 
-  std::ofstream& stream() { return out_; }
+  /// Appends bytes (buffered). Throws std::runtime_error with the path and the OS reason.
+  void write(std::string_view bytes);
   void commit();
   const std::filesystem::path& path() const { return path_; }
 
  private:
+  void drain();
   std::filesystem::path path_;
   std::filesystem::path tmp_;
-  std::ofstream out_;
+  int fd_ = -1;
+  std::string buf_;
   bool committed_ = false;
 };
 

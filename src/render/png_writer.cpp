@@ -1,5 +1,7 @@
 #include "render/png_writer.hpp"
 
+#include "io/atomic_file.hpp"
+
 #include <libdeflate.h>
 #include <png.h>
 #include <zlib.h>
@@ -278,25 +280,14 @@ std::vector<std::uint8_t> encode_png(const Image& img, const PngMetadata& meta, 
 
 void write_png(const std::string& path, const Image& img, const PngMetadata& meta, const PngDef& def) {
   const std::vector<std::uint8_t> bytes = encode_png(img, meta, def);
-  const std::string tmp = path + ".tmp";
-  std::FILE* f = std::fopen(tmp.c_str(), "wb");
-  if (!f) throw std::runtime_error("write_png: cannot create '" + tmp + "': " + std::strerror(errno));
-  const bool wrote = std::fwrite(bytes.data(), 1, bytes.size(), f) == bytes.size();
-  const int e1 = errno;
   // No fsync: the rename alone keeps a killed run from leaving a half PNG under the final name, and a
   // run's frames live in its staging folder until the whole folder is swapped in (io/staged_folder.hpp).
   // An fsync per frame only made every frame wait for the disk.
-  const bool flushed = std::fflush(f) == 0;
-  const int e2 = errno;
-  const bool closed = std::fclose(f) == 0;
-  if (!wrote || !flushed || !closed) {
-    std::remove(tmp.c_str());
-    throw std::runtime_error("write_png: writing '" + tmp + "' failed: " + std::strerror(!wrote ? e1 : e2));
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    const int e = errno;
-    std::remove(tmp.c_str());
-    throw std::runtime_error("write_png: rename '" + tmp + "' -> '" + path + "' failed: " + std::strerror(e));
+  try {
+    write_file_atomic(path, std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()),
+                      AtomicWriteOptions{.fsync = false, .create_parents = false});
+  } catch (const std::runtime_error& e) {
+    throw std::runtime_error(std::string("write_png: ") + e.what());
   }
 }
 

@@ -35,7 +35,7 @@ PngDef DefaultPngDef();
 
 /// Encodes to memory. Throws std::invalid_argument for a malformed image or key.
 std::vector<std::uint8_t> encode_png(const Image& img, const PngMetadata& meta = {}, const PngDef& def = DefaultPngDef());
-/// Atomic write: `<path>.tmp` then rename (no fsync: atomic against a kill, not a power cut). Throws std::runtime_error with the path and strerror.
+/// Atomic write through io/atomic_file (a fresh exclusive temporary, then rename; no fsync: atomic against a kill, not a power cut). Throws std::runtime_error with the path and strerror.
 void write_png(const std::string& path, const Image& img, const PngMetadata& meta = {}, const PngDef& def = DefaultPngDef());
 /// Reads any 8/16-bit PNG as RGBA8. Throws std::runtime_error with the path.
 Image read_png(const std::string& path);

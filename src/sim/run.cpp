@@ -84,6 +84,23 @@ std::string recover_run_folder(const std::filesystem::path& dir) {
 
 namespace {
 
+// A link as --out is refused before anything runs: the swap renames the link, not the folder it
+// points to, so such a run could never be replaced (and a link loop could never be written).
+void check_not_a_link(const std::filesystem::path& given) {
+  namespace fs = std::filesystem;
+  const fs::path out = normalized_folder(given);  // "link/" names the link too
+  std::error_code ec;
+  const fs::file_status st = fs::symlink_status(out, ec);
+  if (ec && ec != std::errc::no_such_file_or_directory)
+    throw RunFolderError("run folder '" + given.string() + "': " + ec.message() + ": choose another --out");
+  if (!fs::is_symlink(st)) return;
+  const fs::path target = fs::read_symlink(out, ec);
+  (void)fs::status(out, ec);  // only for ec: ELOOP marks a loop
+  throw RunFolderError("run folder '" + given.string() + "' is a symbolic link" +
+                       (ec == std::errc::too_many_symbolic_link_levels ? std::string(" loop") : "") + " (to '" +
+                       target.string() + "'): a run replaces its folder, so give the folder itself as --out");
+}
+
 // Refuses to replace something that is not a run folder (a re-run replaces the whole folder).
 void check_replaceable(const std::filesystem::path& out) {
   namespace fs = std::filesystem;
@@ -125,6 +142,7 @@ nlohmann::json run_scenario(const Scenario& scenario, const RunOptions& options)
     for (const auto& w : warnings) std::cerr << "warning: " << label << ": " << w << "\n";
 
   InterruptGuard interrupts;
+  check_not_a_link(options.out_dir);
   const std::string recovered = recover_run_folder(options.out_dir);
   if (options.progress && !recovered.empty()) std::cerr << "note: " << recovered << "\n";
   check_replaceable(normalized_folder(options.out_dir));

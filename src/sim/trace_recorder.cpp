@@ -27,7 +27,7 @@ TraceRecorder::~TraceRecorder() = default;
 
 void TraceRecorder::flush(AtomicOutputFile& f) {
   hash_ = fnv1a(hash_, buf_);
-  f.stream() << buf_;
+  f.write(buf_);
   buf_.clear();
 }
 

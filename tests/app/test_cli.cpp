@@ -376,6 +376,7 @@ TEST(Cli, EveryCsvWrittenHasOneFieldPerHeaderNameInEveryRow) {
                           {"seeds", {1, 2}}};
   std::ofstream(dir / "sweep.json") << sweep.dump();
   const std::string families = (fbtest::source_dir() / "assets/families/mission_quick.json").string();
+  testing::internal::CaptureStdout();  // eval prints its scorecard
   testing::internal::CaptureStderr();
   const int sweep_rc = run({"sweep", (dir / "sweep.json").string(), "--out", (dir / "sweep").string(), "--jobs", "2"});
   const int eval_rc = run({"eval", families, "--seeds", "1", "--jobs", "2", "--no-plots", "--out", (dir / "eval").string()});
@@ -383,6 +384,7 @@ TEST(Cli, EveryCsvWrittenHasOneFieldPerHeaderNameInEveryRow) {
   const int failed_rc = run({"eval", families, "--seeds", "1", "--jobs", "2", "--no-plots", "--timeout", "0.001",
                              "--out", (dir / "eval_failed").string()});
   const std::string err = testing::internal::GetCapturedStderr();
+  testing::internal::GetCapturedStdout();
   ASSERT_EQ(sweep_rc, 0) << err;
   ASSERT_EQ(eval_rc, 0) << err;
   ASSERT_EQ(failed_rc, 0) << err;
@@ -436,5 +438,63 @@ TEST(Cli, SeedsOutsideZeroToTwoToTheSixtyFourAreRefusedByValue) {
       {"run", (dir / "s.json").string(), "--out", (dir / "max").string(), "--quiet", "--no-plots", "--seed", "18446744073709551615"});
   ASSERT_EQ(rc, 0) << err;
   EXPECT_EQ(nlohmann::json::parse(slurp(dir / "max" / "summary.json"))["seed"].get<std::uint64_t>(), 18446744073709551615ull);
+  fs::remove_all(dir);
+}
+
+// Links planted in a finished run folder are never written through by `render` (issue 24): a plots/ or
+// frames/ that is a link is refused (exit 2, one line, the target untouched), a link at the old
+// temporary name final.png.tmp keeps its target's bytes.
+TEST(Cli, RenderNeverWritesThroughPlantedLinks) {
+  const auto dir = fbtest::scratch_dir("cli_links");
+  std::ofstream(dir / "s.json") << kGood;
+  const auto out = dir / "out";
+  ASSERT_EQ(run({"run", (dir / "s.json").string(), "--out", out.string(), "--quiet", "--no-plots"}), 0);
+  std::ofstream(dir / "victim") << "precious";
+  fs::create_directories(dir / "elsewhere");
+  for (const char* sub : {"plots", "frames"}) {
+    SCOPED_TRACE(sub);
+    fs::remove_all(out / sub);
+    fs::create_directory_symlink(dir / "elsewhere", out / sub);
+    const auto [rc, err] = run_capturing({"render", out.string(), "--size", "64x64"});
+    EXPECT_EQ(rc, 2) << err;
+    EXPECT_EQ(err, "flockbox render: error: '" + (out / sub).string() +
+                       "' is a symbolic link: render writes only into the run folder itself; remove the link\n");
+    EXPECT_TRUE(fs::is_empty(dir / "elsewhere"));
+    fs::remove(out / sub);
+  }
+  fs::create_symlink(dir / "victim", out / "final.png.tmp");
+  testing::internal::CaptureStdout();
+  const auto [rc, err] = run_capturing({"render", out.string(), "--size", "64x64"});
+  testing::internal::GetCapturedStdout();
+  ASSERT_EQ(rc, 0) << err;
+  EXPECT_EQ(slurp(dir / "victim"), "precious");
+  EXPECT_TRUE(fs::is_regular_file(out / "final.png"));
+  EXPECT_TRUE(fs::is_empty(dir / "elsewhere"));
+  fs::remove_all(dir);
+}
+
+// --out that is a link to a run folder, or a link loop, is refused before the simulation: exit 2, one
+// line (it used to fail with exit 1 after the whole run; issue 24).
+TEST(Cli, OutThatIsASymlinkOrALinkLoopIsRefusedAtStart) {
+  const auto dir = fbtest::scratch_dir("cli_outlink");
+  std::ofstream(dir / "s.json") << kGood;
+  ASSERT_EQ(run({"run", (dir / "s.json").string(), "--out", (dir / "real").string(), "--quiet", "--no-plots"}), 0);
+  const std::string before = slurp(dir / "real" / "summary.json");
+  fs::create_directory_symlink(dir / "real", dir / "link");
+  fs::create_symlink(dir / "loop", dir / "loop");
+  // {--out, what the line says}
+  for (const auto& [out, says] : {std::pair{dir / "link", std::string("is a symbolic link (to '")},
+                                  std::pair{fs::path((dir / "link").string() + "/"), std::string("is a symbolic link (to '")},
+                                  std::pair{dir / "loop", std::string("is a symbolic link loop")},
+                                  std::pair{dir / "loop" / "sub", std::string("Too many levels of symbolic links")}}) {
+    SCOPED_TRACE(out.string());
+    // 10^7 steps: had the check come after the simulation, this test would not finish.
+    const auto [rc, err] = run_capturing({"run", (dir / "s.json").string(), "--out", out.string(), "--quiet",
+                                          "--no-plots", "--steps", "10000000"});
+    EXPECT_EQ(rc, 2) << err;
+    EXPECT_NE(err.find(says), std::string::npos) << err;
+    EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+  }
+  EXPECT_EQ(slurp(dir / "real" / "summary.json"), before);
   fs::remove_all(dir);
 }

@@ -167,3 +167,18 @@ TEST(PngWriter, EncoderSettingsAreValidated) {
   def.compression_level = 10;  // zlib: 0..9
   EXPECT_THROW(encode_png(pattern(2, 2), {}, def), std::invalid_argument);
 }
+
+// A link planted at the old temporary name "<path>.tmp" (render, reproduce) or at the PNG's own name
+// is not written through: the victim keeps its bytes (issue 24).
+TEST(PngWriter, PlantedSymlinksAreNotWrittenThrough) {
+  const fs::path d = temp_dir("links");
+  { std::ofstream(d / "victim") << "precious"; }
+  fs::create_symlink(d / "victim", d / "final.png.tmp");
+  fs::create_symlink(d / "victim", d / "fig3.png");
+  write_png((d / "final.png").string(), pattern(8, 8));
+  write_png((d / "fig3.png").string(), pattern(8, 8));
+  EXPECT_EQ(slurp(d / "victim"), "precious");
+  EXPECT_FALSE(fs::is_symlink(d / "fig3.png"));
+  EXPECT_EQ(read_png((d / "final.png").string()).width, 8);
+  fs::remove_all(d);
+}
