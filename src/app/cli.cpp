@@ -5,9 +5,11 @@
 #include <CLI/CLI.hpp>
 #include <filesystem>
 #include <iostream>
+#include <new>
 
 #include "app/commands.hpp"
 #include "app/eval_runner.hpp"
+#include "scenario/memory_estimate.hpp"
 #include "scenario/scenario_error.hpp"
 
 namespace flockbox {
@@ -112,6 +114,9 @@ int run_cli(int argc, char** argv) {
   } catch (const ScenarioError& e) {
     std::cerr << "flockbox: error: " << e.what() << "\n";
     return 2;
+  } catch (const std::bad_alloc&) {
+    std::cerr << "flockbox: error: " << kOutOfMemory << "\n";
+    return 1;
   } catch (const std::exception& e) {
     std::cerr << "flockbox: error: " << e.what() << "\n";
     return 1;

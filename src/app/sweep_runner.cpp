@@ -19,6 +19,7 @@
 #include <tuple>
 
 #include "io/atomic_file.hpp"
+#include "scenario/memory_estimate.hpp"
 #include "scenario/scenario_error.hpp"
 #include "scenario/scenario_loader.hpp"
 #include "sim/interrupt.hpp"
@@ -629,6 +630,9 @@ int sweep_session(const std::string& command, bool use_mpi, const std::function<
   } catch (const ScenarioError& e) {
     std::cerr << "flockbox " << command << ": error: " << e.what() << "\n";
     code = 2;
+  } catch (const std::bad_alloc&) {
+    std::cerr << "flockbox " << command << ": error: " << kOutOfMemory << "\n";
+    code = 1;
   } catch (const std::exception& e) {
     std::cerr << "flockbox " << command << ": error: " << e.what() << "\n";
     code = 1;

@@ -12,6 +12,7 @@
 #include "scenario/field_factory.hpp"
 #include "scenario/initial_conditions.hpp"
 #include "scenario/input_limits.hpp"
+#include "scenario/memory_estimate.hpp"
 #include "scenario/json_input.hpp"
 #include "scenario/json_reader.hpp"
 
@@ -278,6 +279,7 @@ Scenario load_scenario(const nlohmann::json& doc, const std::string& source) {
   if (!(s.dt > 0 && s.dt <= 0.1)) root.fail("dt", s.dt, "must be in (0, 0.1] s");
   s.steps = root.integer("steps", 2000, 1, 100000000);
   s.record_every = static_cast<int>(root.integer("record_every", 1, 1, 100000000));
+  const long memory_limit_mb = root.integer("memory_limit_mb", kDefaultMemoryLimitMb, 1, 1L << 30);
 
   s.field = read_field(root);
 
@@ -564,6 +566,10 @@ Scenario load_scenario(const nlohmann::json& doc, const std::string& source) {
   // --- derived: obstacles from clutter/map generators, then initial states ---
   add_generated_obstacles(s, clutter_spec);
   resolve_initial_conditions(s);
+  // Last: the estimate needs the initial states (the edges of the initial graph).
+  const MemoryEstimate memory = estimate_memory(s, static_cast<double>(memory_limit_mb));
+  if (const std::string why = memory_refusal(memory, memory_limit_mb); !why.empty())
+    throw ScenarioError(source + ": scenario '" + s.name + "' (" + std::to_string(s.n) + " agents) " + why);
   return s;
 }
 

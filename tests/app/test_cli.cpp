@@ -14,6 +14,7 @@
 #include <signal.h>
 #include <stdlib.h>
 #include <sys/mount.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -496,5 +497,39 @@ TEST(Cli, OutThatIsASymlinkOrALinkLoopIsRefusedAtStart) {
     EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
   }
   EXPECT_EQ(slurp(dir / "real" / "summary.json"), before);
+  fs::remove_all(dir);
+}
+
+// A std::bad_alloc that reaches the top (here: the address space capped below what a dense scenario
+// needs, with memory_limit_mb raised past it) is one line and exit 1, not a raw "std::bad_alloc".
+TEST(Cli, OutOfMemoryIsOneLineAndExitOne) {
+  const auto dir = fbtest::scratch_dir("cli_oom");
+  const int n = 16000, k = 127;
+  nlohmann::json init = nlohmann::json::array();
+  for (int i = 0; i < n; ++i) init.push_back({(i % k - 63) * 0.3, (i / k - 63) * 0.3, 0.0});
+  const nlohmann::json doc = {{"name", "dense"}, {"steps", 3}, {"memory_limit_mb", 1000000},
+                              {"agents", {{"count", n}, {"radius", 0.05}, {"leader", 63 * k + 63}, {"initial", init}}},
+                              {"followers", {{"law", "orientation_based"}, {"d_star", 1.0}}},
+                              {"graph", {{"type", "dynamic"}, {"r", 8.0}}},
+                              {"safety", {{"filter", "flockbox"}, {"d_r", 0.5}}}};
+  std::ofstream(dir / "dense.json") << doc.dump();
+  const pid_t pid = ::fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    if (!std::freopen((dir / "err.txt").c_str(), "w", stderr)) ::_exit(90);
+    const rlimit cap{800u << 20, 800u << 20};  // about 4 GB would be needed
+    if (::setrlimit(RLIMIT_AS, &cap) != 0) ::_exit(91);
+    const int rc = run({"run", (dir / "dense.json").string(), "--out", (dir / "out").string(), "--quiet", "--no-plots"});
+    std::fflush(stderr);
+    ::_exit(rc);
+  }
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  const std::string err = slurp(dir / "err.txt");
+  ASSERT_TRUE(WIFEXITED(status)) << "killed by signal " << WTERMSIG(status) << "\n" << err;
+  EXPECT_EQ(WEXITSTATUS(status), 1) << err;
+  EXPECT_EQ(err.rfind("flockbox: error: out of memory (std::bad_alloc): ", 0), 0u) << err;
+  EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+  EXPECT_FALSE(fs::exists(dir / "out"));
   fs::remove_all(dir);
 }

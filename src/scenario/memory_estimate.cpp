@@ -1,0 +1,87 @@
+#include "scenario/memory_estimate.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <unordered_map>
+#include <vector>
+
+#include "scenario/field_factory.hpp"
+
+namespace flockbox {
+namespace {
+
+constexpr double kMb = 1024.0 * 1024.0;
+
+std::string mb(double x) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.0f MB", x);
+  return buf;
+}
+
+// Pairs with |g_i - g_j| < r on a uniform grid of cell r (only the count leaves this function, so
+// the hash map's order never reaches an output). Stops once `cap` is passed.
+long long count_edges(const std::vector<Vec2>& g, double r, long long cap, bool& at_least) {
+  at_least = false;
+  if (!(r > 0)) return 0;
+  const auto key = [r](const Vec2& p) {
+    const auto cx = static_cast<std::int64_t>(std::floor(p.x() / r)), cy = static_cast<std::int64_t>(std::floor(p.y() / r));
+    return std::pair{cx, cy};
+  };
+  const auto pack = [](std::int64_t x, std::int64_t y) { return (static_cast<std::uint64_t>(x) << 32) ^ static_cast<std::uint32_t>(y); };
+  std::unordered_map<std::uint64_t, std::vector<int>> cells;
+  for (int i = 0; i < static_cast<int>(g.size()); ++i) {
+    const auto [cx, cy] = key(g[i]);
+    cells[pack(cx, cy)].push_back(i);
+  }
+  long long edges = 0;
+  for (int i = 0; i < static_cast<int>(g.size()); ++i) {
+    const auto [cx, cy] = key(g[i]);
+    for (std::int64_t dx = -1; dx <= 1; ++dx)
+      for (std::int64_t dy = -1; dy <= 1; ++dy) {
+        const auto it = cells.find(pack(cx + dx, cy + dy));
+        if (it == cells.end()) continue;
+        for (const int j : it->second)
+          if (j > i && (g[j] - g[i]).squaredNorm() < r * r) ++edges;
+      }
+    if (edges > cap) {
+      at_least = true;
+      return edges;
+    }
+  }
+  return edges;
+}
+
+}  // namespace
+
+MemoryEstimate estimate_memory(const Scenario& s, double limit_mb) {
+  MemoryEstimate e;
+  const auto n = static_cast<long long>(s.n);
+  e.agents_mb = static_cast<double>(n) * kMemoryPerAgentBytes / kMb;
+  e.trace_mb = static_cast<double>(n) * kMemoryPerTraceRowBytes / kMb;
+  if (s.graph == GraphMode::kComplete) {
+    e.edges = n * (n - 1) / 2;
+  } else {
+    const auto field = make_field(s.field);
+    std::vector<Vec2> g;
+    g.reserve(s.initial.size());
+    for (const InitialAgentState& a : s.initial) g.push_back(field->gradient(a.p));
+    const double cap = std::max(0.0, limit_mb) * kMb / kMemoryPerEdgeBytes;
+    e.edges = count_edges(g, s.r, static_cast<long long>(std::min(cap, 9e18)), e.edges_at_least);
+  }
+  e.edges_mb = static_cast<double>(e.edges) * kMemoryPerEdgeBytes / kMb;
+  return e;
+}
+
+std::string memory_refusal(const MemoryEstimate& e, long limit_mb) {
+  if (e.total_mb() <= static_cast<double>(limit_mb)) return "";
+  const bool edges_lead = e.edges_mb >= e.agents_mb;
+  return std::string(e.edges_at_least ? "needs more than " : "needs about ") + mb(e.total_mb()) +
+         " of memory (agents " + mb(e.agents_mb) + ", " + (e.edges_at_least ? "at least " : "") +
+         std::to_string(e.edges) + " initial edges " + mb(e.edges_mb) + ", trace rows " + mb(e.trace_mb) +
+         "), above memory_limit_mb = " + std::to_string(limit_mb) + ": lower " +
+         (edges_lead ? "graph.r or the agents' density" : "agents.count") +
+         ", or raise memory_limit_mb if the machine has the memory";
+}
+
+}  // namespace flockbox
