@@ -4,6 +4,8 @@
 #include <pybind11/stl.h>
 
 #include <algorithm>
+#include <cstdint>
+#include <limits>
 #include <thread>
 
 #include "field/signal_field.hpp"
@@ -12,6 +14,8 @@
 #include "python/py_json.hpp"
 #include "python/sim_handle.hpp"
 #include "python/thread_pool.hpp"
+#include "scenario/scenario_error.hpp"
+#include "scenario/seed.hpp"
 #include "world/world.hpp"
 
 namespace py = pybind11;
@@ -87,7 +91,14 @@ struct PyBatch {
   }
 };
 
-PyBatch make_batch(const PyScenario& scenario, std::vector<unsigned long long> seeds, std::optional<int> threads) {
+std::vector<unsigned long long> seed_list(py::handle list, const std::string& what) {
+  std::vector<unsigned long long> out;
+  for (auto s : list) out.push_back(seed_arg(s, what + "[" + std::to_string(out.size()) + "]"));
+  return out;
+}
+
+PyBatch make_batch(const PyScenario& scenario, py::iterable seed_values, std::optional<int> threads) {
+  std::vector<unsigned long long> seeds = seed_list(seed_values, "BatchSimulation: seeds");
   if (seeds.empty()) throw py::value_error("BatchSimulation: seeds is empty, need at least one");
   PyBatch b;
   b.base = scenario;
@@ -110,15 +121,18 @@ py::tuple reset(PyBatch& b, py::object seed, std::optional<int> index) {
     if (*index < 0 || *index >= b.size())
       throw py::index_error("reset: index " + std::to_string(*index) + " outside [0, " + std::to_string(b.size()) + ")");
     which.push_back(*index);
-    if (!seed.is_none()) b.seeds[static_cast<size_t>(*index)] = seed.cast<unsigned long long>();
+    if (!seed.is_none()) b.seeds[static_cast<size_t>(*index)] = seed_arg(seed, "reset: seed");
   } else {
     for (int k = 0; k < b.size(); ++k) which.push_back(k);
     if (py::isinstance<py::int_>(seed)) {
       // Gymnasium's vector convention: one int seeds member k with seed + k.
-      const auto s0 = seed.cast<unsigned long long>();
+      const auto s0 = seed_arg(seed, "reset: seed");
+      if (s0 > std::numeric_limits<std::uint64_t>::max() - (b.seeds.size() - 1))  // never wrap past 2^64 - 1
+        throw ScenarioError("reset: seed = " + std::to_string(s0) + ": seed + " + std::to_string(b.seeds.size() - 1) +
+                            " (the last member's) breaks the rule: " + kSeedRule);
       for (size_t k = 0; k < b.seeds.size(); ++k) b.seeds[k] = s0 + k;
     } else if (!seed.is_none()) {
-      const auto list = seed.cast<std::vector<unsigned long long>>();
+      const auto list = seed_list(seed, "reset: seed");
       if (static_cast<py::ssize_t>(list.size()) != b.size())
         throw py::value_error("reset: " + std::to_string(list.size()) + " seeds for " + std::to_string(b.size()) + " members");
       b.seeds = list;

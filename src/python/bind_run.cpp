@@ -59,13 +59,13 @@ void call_cli(const std::string& command, bool quiet, const std::function<int()>
   throw std::runtime_error("flockbox " + command + " failed (exit " + std::to_string(code) + "): " + line);
 }
 
-py::dict run(const fs::path& scenario, const fs::path& out, std::optional<unsigned long long> seed,
+py::dict run(const fs::path& scenario, const fs::path& out, py::object seed,
              std::optional<long> steps, std::optional<py::dict> overrides, bool frames, int every,
              std::optional<std::pair<int, int>> size, bool video, bool trace, bool plots, bool quiet) {
   RunCommand cmd;
   cmd.scenario = scenario.string();
   cmd.out = out.string();
-  if (seed) cmd.seed = std::to_string(*seed);
+  if (!seed.is_none()) cmd.seed = std::to_string(seed_arg(seed, "run: seed"));
   cmd.steps = steps;
   if (overrides)
     for (auto kv : *overrides)  // --set key=value, the value as JSON

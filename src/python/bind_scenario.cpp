@@ -5,7 +5,9 @@
 #include "python/bindings.hpp"
 #include "python/py_json.hpp"
 #include "scenario/bench_scenes.hpp"
+#include "scenario/scenario_error.hpp"
 #include "scenario/scenario_loader.hpp"
+#include "scenario/seed.hpp"
 
 namespace py = pybind11;
 
@@ -25,12 +27,21 @@ PyScenario with_seed(const PyScenario& s, unsigned long long seed) {
   return make_scenario(std::move(doc), s.source);
 }
 
+std::uint64_t seed_arg(py::handle value, const std::string& what) {
+  // Through the decimal text, so -1 and 2**64 meet the same check as `flockbox run --seed`.
+  if (!PyBool_Check(value.ptr()) && PyIndex_Check(value.ptr())) {
+    const std::string text = py::str(py::reinterpret_steal<py::object>(PyNumber_Index(value.ptr())));
+    if (const auto s = seed_from_text(text)) return *s;
+  }
+  throw ScenarioError(what + " = " + std::string(py::repr(value)) + ": " + kSeedRule);
+}
+
 namespace {
 
 const std::string& filter_name(const std::string& f) { return f; }  // the registered name
 
 // The CLI's order: overrides (--set), then --seed, then --steps (run_command / run_scenario).
-PyScenario load(py::object source, std::optional<unsigned long long> seed, std::optional<long> steps,
+PyScenario load(py::object source, py::object seed, std::optional<long> steps,
                 std::optional<py::dict> overrides) {
   nlohmann::json doc;
   std::string label;
@@ -46,7 +57,7 @@ PyScenario load(py::object source, std::optional<unsigned long long> seed, std::
       const std::string key = py::str(kv.first);
       set_dotted(doc, key, to_json(kv.second, key));
     }
-  if (seed) doc["seed"] = *seed;
+  if (!seed.is_none()) doc["seed"] = seed_arg(seed, "load_scenario: seed");
   if (steps) doc["steps"] = *steps;
   return make_scenario(std::move(doc), label);
 }
@@ -84,7 +95,8 @@ seed at load, exactly as ``flockbox run`` does.)doc")
           "(n, 2) float64, m: the initial positions (drawn from the seed for agents.random)")
       .def("to_dict", [](const PyScenario& s) { return from_json(s.model->json); },
            "The resolved document (defaults filled in), as written to scenario.resolved.json.")
-      .def("with_seed", &with_seed, py::arg("seed"), "The same document re-drawn with another seed.")
+      .def("with_seed", [](const PyScenario& s, py::handle seed) { return with_seed(s, seed_arg(seed, "with_seed: seed")); },
+           py::arg("seed"), "The same document re-drawn with another seed.")
       .def("__repr__", [](const PyScenario& s) {
         return "<flockbox.Scenario '" + s.model->name + "' n=" + std::to_string(s.model->n) +
                " seed=" + std::to_string(s.model->seed) + " filter=" + filter_name(s.model->safety.filter) + ">";

@@ -2,6 +2,7 @@
 // The pieces of the `flockbox` Python module, one bind_* per concept (module.cpp calls them).
 #include <pybind11/pybind11.h>
 
+#include <cstdint>
 #include <memory>
 #include <string>
 
@@ -22,6 +23,9 @@ struct PyScenario {
 /// Validates doc (throws ScenarioError); seed/steps as `flockbox run --seed/--steps`.
 PyScenario make_scenario(nlohmann::json doc, const std::string& source);
 PyScenario with_seed(const PyScenario& s, unsigned long long seed);
+/// A seed given from Python under the one seed rule (scenario/seed.hpp): an int (or anything with
+/// __index__, not a bool) in [0, 2^64 - 1]; else ScenarioError "<what> = <repr>: <rule>".
+std::uint64_t seed_arg(pybind11::handle value, const std::string& what);
 
 class SimHandle;
 /// The SimHandle inside a flockbox.Simulation (throws TypeError for anything else).

@@ -87,3 +87,10 @@ def test_reset_per_member_and_with_seeds():
         batch.reset(seed=[1, 2])
     with pytest.raises(ValueError, match="seeds"):
         flockbox.BatchSimulation(scenario(), seeds=[])
+    # One seed rule (issue 24): never negative, never wrapped past 2**64 - 1 by seed + k.
+    with pytest.raises(flockbox.ScenarioError, match="reset: seed = -1: a seed must be"):
+        batch.reset(seed=-1)
+    with pytest.raises(flockbox.ScenarioError, match="the last member's"):
+        batch.reset(seed=2**64 - 2)
+    with pytest.raises(flockbox.ScenarioError, match=r"reset: seed\[2\] = 18446744073709551616"):
+        batch.reset(seed=[1, 2, 2**64])

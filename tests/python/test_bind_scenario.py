@@ -1,5 +1,6 @@
 """flockbox.load_scenario / Scenario / ScenarioError (src/python/bind_scenario.cpp)."""
 import json
+import re
 
 import numpy as np
 import pytest
@@ -66,3 +67,21 @@ def test_missing_file_and_bad_values():
 def test_bench_scene_is_a_scenario():
     s = flockbox.load_scenario(flockbox.bench_scene(50, "off", 10))
     assert (s.n, s.filter, s.steps) == (50, "off", 10)
+
+
+# One seed rule, as the CLI's: an integer in [0, 2**64 - 1]; -1 used to say "Unable to cast" (issue 24).
+@pytest.mark.parametrize("bad", [-1, 2**64, 1.5, True, "7"])
+def test_seeds_follow_the_one_seed_rule(bad):
+    sc = flockbox.load_scenario(DEFAULT)
+    rule = "a seed must be an integer in [0, 18446744073709551615]"
+    with pytest.raises(flockbox.ScenarioError, match=r"load_scenario: seed = .*" + re.escape(rule)):
+        flockbox.load_scenario(DEFAULT, seed=bad)
+    with pytest.raises(flockbox.ScenarioError, match=re.escape(repr(bad)) + ": " + re.escape(rule)):
+        sc.with_seed(bad)
+    with pytest.raises(flockbox.ScenarioError, match=r"seeds\[1\]"):
+        flockbox.BatchSimulation(sc, seeds=[1, bad])
+
+
+def test_the_largest_seed_is_kept():
+    assert flockbox.load_scenario(DEFAULT, seed=2**64 - 1).seed == 2**64 - 1
+    assert flockbox.load_scenario(DEFAULT).with_seed(2**64 - 1).seed == 2**64 - 1
