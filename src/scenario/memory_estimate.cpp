@@ -24,10 +24,9 @@ std::string mb(double x) {
 long long count_edges(const std::vector<Vec2>& g, double r, long long cap, bool& at_least) {
   at_least = false;
   if (!(r > 0)) return 0;
-  const auto key = [r](const Vec2& p) {
-    const auto cx = static_cast<std::int64_t>(std::floor(p.x() / r)), cy = static_cast<std::int64_t>(std::floor(p.y() / r));
-    return std::pair{cx, cy};
-  };
+  // Clamped: a tiny r must not turn p / r into a value no int64 holds (cells that far apart never meet).
+  const auto cell = [r](double x) { return static_cast<std::int64_t>(std::clamp(std::floor(x / r), -1e15, 1e15)); };
+  const auto key = [&cell](const Vec2& p) { return std::pair{cell(p.x()), cell(p.y())}; };
   const auto pack = [](std::int64_t x, std::int64_t y) { return (static_cast<std::uint64_t>(x) << 32) ^ static_cast<std::uint32_t>(y); };
   std::unordered_map<std::uint64_t, std::vector<int>> cells;
   for (int i = 0; i < static_cast<int>(g.size()); ++i) {
