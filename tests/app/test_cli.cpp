@@ -14,6 +14,7 @@
 #include <signal.h>
 #include <stdlib.h>
 #include <sys/mount.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -22,6 +23,7 @@
 #include <sstream>
 #include <thread>
 
+#include "strict_csv.hpp"
 #include "test_paths.hpp"
 
 namespace fs = std::filesystem;
@@ -360,4 +362,174 @@ TEST(Cli, RunHelpSaysWhichOptionsNeedFrames) {
     ASSERT_NE(at, std::string::npos) << opt << "\n" << help;
     EXPECT_NE(help.substr(at, help.find('\n', at) - at).find("with --frames"), std::string::npos) << opt;
   }
+}
+
+// Every CSV the commands write (run traces, a sweep's tables, eval's tables with ok and failed rows)
+// parses as RFC 4180 with one field per header name in every row. eval's results.csv had 27 header
+// names and 29 fields per row (issue 24).
+TEST(Cli, EveryCsvWrittenHasOneFieldPerHeaderNameInEveryRow) {
+  const auto dir = fbtest::scratch_dir("cli_csv");
+  std::ofstream(dir / "s.json") << kGood;
+  ASSERT_EQ(run({"run", (dir / "s.json").string(), "--out", (dir / "run").string(), "--no-plots", "--quiet"}), 0);
+  nlohmann::json sweep = {{"name", "csv"},
+                          {"base", nlohmann::json::parse(kGood)},
+                          {"axes", {{"safety.filter", {"off", "paper"}}}},
+                          {"seeds", {1, 2}}};
+  std::ofstream(dir / "sweep.json") << sweep.dump();
+  const std::string families = (fbtest::source_dir() / "assets/families/mission_quick.json").string();
+  testing::internal::CaptureStdout();  // eval prints its scorecard
+  testing::internal::CaptureStderr();
+  const int sweep_rc = run({"sweep", (dir / "sweep.json").string(), "--out", (dir / "sweep").string(), "--jobs", "2"});
+  const int eval_rc = run({"eval", families, "--seeds", "1", "--jobs", "2", "--no-plots", "--out", (dir / "eval").string()});
+  // A timeout no run meets: every row is a failed one.
+  const int failed_rc = run({"eval", families, "--seeds", "1", "--jobs", "2", "--no-plots", "--timeout", "0.001",
+                             "--out", (dir / "eval_failed").string()});
+  const std::string err = testing::internal::GetCapturedStderr();
+  testing::internal::GetCapturedStdout();
+  ASSERT_EQ(sweep_rc, 0) << err;
+  ASSERT_EQ(eval_rc, 0) << err;
+  ASSERT_EQ(failed_rc, 0) << err;
+  std::vector<std::string> checked;
+  for (const auto& e : fs::recursive_directory_iterator(dir)) {
+    if (e.path().extension() != ".csv") continue;
+    SCOPED_TRACE(e.path().string());
+    const fbtest::CsvRecords records = fbtest::parse_csv_strict(slurp(e.path()));
+    ASSERT_GE(records.size(), 2u) << "a header and at least one row";
+    for (std::size_t i = 1; i < records.size(); ++i)
+      ASSERT_EQ(records[i].size(), records[0].size()) << "row " << i << " of " << records.size() - 1;
+    checked.push_back(fs::relative(e.path(), dir).string());
+  }
+  for (const char* must : {"run/trace/agents.csv", "run/trace/edges.csv", "sweep/results.csv", "sweep/aggregate.csv",
+                           "eval/results.csv", "eval/scorecard.csv", "eval_failed/results.csv"})
+    EXPECT_NE(std::find(checked.begin(), checked.end(), must), checked.end()) << must << " was not written";
+  const auto failed = fbtest::parse_csv_strict(slurp(dir / "eval_failed" / "results.csv"));
+  ASSERT_GE(failed.size(), 2u);
+  const auto status = std::find(failed[0].begin(), failed[0].end(), "status") - failed[0].begin();
+  EXPECT_EQ(failed[1].at(static_cast<std::size_t>(status)), "failed");
+  fs::remove_all(dir);
+}
+
+// --seed, --set seed= and eval --seeds share one rule: an integer in [0, 2^64 - 1]. --seed -1 used to
+// run seed 2^64 - 1 and --seed 2^64 was capped, silently (issue 24).
+TEST(Cli, SeedsOutsideZeroToTwoToTheSixtyFourAreRefusedByValue) {
+  const auto dir = fbtest::scratch_dir("cli_seed");
+  std::ofstream(dir / "s.json") << kGood;
+  const std::string rule = "a seed must be an integer in [0, 18446744073709551615] (2^64 - 1)";
+  for (const char* bad : {"-1", "18446744073709551616", "1.5", "7x"}) {
+    SCOPED_TRACE(bad);
+    const auto out = dir / "out";
+    auto [rc, err] = run_capturing({"run", (dir / "s.json").string(), "--out", out.string(), "--quiet", "--seed", bad});
+    EXPECT_EQ(rc, 2) << err;
+    EXPECT_EQ(err, "flockbox run: error: --seed \"" + std::string(bad) + "\": " + rule + "\n");
+    std::tie(rc, err) =
+        run_capturing({"run", (dir / "s.json").string(), "--out", out.string(), "--quiet", "--set", std::string("seed=") + bad});
+    EXPECT_EQ(rc, 2) << err;
+    EXPECT_NE(err.find("'seed'"), std::string::npos) << err;
+    EXPECT_NE(err.find(rule), std::string::npos) << err;
+    EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+    std::tie(rc, err) = run_capturing({"eval", (fbtest::source_dir() / "assets/families/mission_quick.json").string(),
+                                       "--seeds", bad, "--out", (dir / "eval").string()});
+    EXPECT_EQ(rc, 2) << err;
+    EXPECT_NE(err.find(bad), std::string::npos) << err;
+    EXPECT_NE(err.find(rule), std::string::npos) << err;
+    EXPECT_FALSE(fs::exists(out));
+    EXPECT_FALSE(fs::exists(dir / "eval"));
+  }
+  const auto [rc, err] = run_capturing(
+      {"run", (dir / "s.json").string(), "--out", (dir / "max").string(), "--quiet", "--no-plots", "--seed", "18446744073709551615"});
+  ASSERT_EQ(rc, 0) << err;
+  EXPECT_EQ(nlohmann::json::parse(slurp(dir / "max" / "summary.json"))["seed"].get<std::uint64_t>(), 18446744073709551615ull);
+  fs::remove_all(dir);
+}
+
+// Links planted in a finished run folder are never written through by `render` (issue 24): a plots/ or
+// frames/ that is a link is refused (exit 2, one line, the target untouched), a link at the old
+// temporary name final.png.tmp keeps its target's bytes.
+TEST(Cli, RenderNeverWritesThroughPlantedLinks) {
+  const auto dir = fbtest::scratch_dir("cli_links");
+  std::ofstream(dir / "s.json") << kGood;
+  const auto out = dir / "out";
+  ASSERT_EQ(run({"run", (dir / "s.json").string(), "--out", out.string(), "--quiet", "--no-plots"}), 0);
+  std::ofstream(dir / "victim") << "precious";
+  fs::create_directories(dir / "elsewhere");
+  for (const char* sub : {"plots", "frames"}) {
+    SCOPED_TRACE(sub);
+    fs::remove_all(out / sub);
+    fs::create_directory_symlink(dir / "elsewhere", out / sub);
+    const auto [rc, err] = run_capturing({"render", out.string(), "--size", "64x64"});
+    EXPECT_EQ(rc, 2) << err;
+    EXPECT_EQ(err, "flockbox render: error: '" + (out / sub).string() +
+                       "' is a symbolic link: render writes only into the run folder itself; remove the link\n");
+    EXPECT_TRUE(fs::is_empty(dir / "elsewhere"));
+    fs::remove(out / sub);
+  }
+  fs::create_symlink(dir / "victim", out / "final.png.tmp");
+  testing::internal::CaptureStdout();
+  const auto [rc, err] = run_capturing({"render", out.string(), "--size", "64x64"});
+  testing::internal::GetCapturedStdout();
+  ASSERT_EQ(rc, 0) << err;
+  EXPECT_EQ(slurp(dir / "victim"), "precious");
+  EXPECT_TRUE(fs::is_regular_file(out / "final.png"));
+  EXPECT_TRUE(fs::is_empty(dir / "elsewhere"));
+  fs::remove_all(dir);
+}
+
+// --out that is a link to a run folder, or a link loop, is refused before the simulation: exit 2, one
+// line (it used to fail with exit 1 after the whole run; issue 24).
+TEST(Cli, OutThatIsASymlinkOrALinkLoopIsRefusedAtStart) {
+  const auto dir = fbtest::scratch_dir("cli_outlink");
+  std::ofstream(dir / "s.json") << kGood;
+  ASSERT_EQ(run({"run", (dir / "s.json").string(), "--out", (dir / "real").string(), "--quiet", "--no-plots"}), 0);
+  const std::string before = slurp(dir / "real" / "summary.json");
+  fs::create_directory_symlink(dir / "real", dir / "link");
+  fs::create_symlink(dir / "loop", dir / "loop");
+  // {--out, what the line says}
+  for (const auto& [out, says] : {std::pair{dir / "link", std::string("is a symbolic link (to '")},
+                                  std::pair{fs::path((dir / "link").string() + "/"), std::string("is a symbolic link (to '")},
+                                  std::pair{dir / "loop", std::string("is a symbolic link loop")},
+                                  std::pair{dir / "loop" / "sub", std::string("Too many levels of symbolic links")}}) {
+    SCOPED_TRACE(out.string());
+    // 10^7 steps: had the check come after the simulation, this test would not finish.
+    const auto [rc, err] = run_capturing({"run", (dir / "s.json").string(), "--out", out.string(), "--quiet",
+                                          "--no-plots", "--steps", "10000000"});
+    EXPECT_EQ(rc, 2) << err;
+    EXPECT_NE(err.find(says), std::string::npos) << err;
+    EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+  }
+  EXPECT_EQ(slurp(dir / "real" / "summary.json"), before);
+  fs::remove_all(dir);
+}
+
+// A std::bad_alloc that reaches the top (here: the address space capped below what a dense scenario
+// needs, with memory_limit_mb raised past it) is one line and exit 1, not a raw "std::bad_alloc".
+TEST(Cli, OutOfMemoryIsOneLineAndExitOne) {
+  const auto dir = fbtest::scratch_dir("cli_oom");
+  const int n = 16000, k = 127;
+  nlohmann::json init = nlohmann::json::array();
+  for (int i = 0; i < n; ++i) init.push_back({(i % k - 63) * 0.3, (i / k - 63) * 0.3, 0.0});
+  const nlohmann::json doc = {{"name", "dense"}, {"steps", 3}, {"memory_limit_mb", 1000000},
+                              {"agents", {{"count", n}, {"radius", 0.05}, {"leader", 63 * k + 63}, {"initial", init}}},
+                              {"followers", {{"law", "orientation_based"}, {"d_star", 1.0}}},
+                              {"graph", {{"type", "dynamic"}, {"r", 8.0}}},
+                              {"safety", {{"filter", "flockbox"}, {"d_r", 0.5}}}};
+  std::ofstream(dir / "dense.json") << doc.dump();
+  const pid_t pid = ::fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    if (!std::freopen((dir / "err.txt").c_str(), "w", stderr)) ::_exit(90);
+    const rlimit cap{800u << 20, 800u << 20};  // about 4 GB would be needed
+    if (::setrlimit(RLIMIT_AS, &cap) != 0) ::_exit(91);
+    const int rc = run({"run", (dir / "dense.json").string(), "--out", (dir / "out").string(), "--quiet", "--no-plots"});
+    std::fflush(stderr);
+    ::_exit(rc);
+  }
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  const std::string err = slurp(dir / "err.txt");
+  ASSERT_TRUE(WIFEXITED(status)) << "killed by signal " << WTERMSIG(status) << "\n" << err;
+  EXPECT_EQ(WEXITSTATUS(status), 1) << err;
+  EXPECT_EQ(err.rfind("flockbox: error: out of memory (std::bad_alloc): ", 0), 0u) << err;
+  EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+  EXPECT_FALSE(fs::exists(dir / "out"));
+  fs::remove_all(dir);
 }
