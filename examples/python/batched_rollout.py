@@ -36,4 +36,4 @@ while not done.all():
     done |= terminated | truncated
 for b, s in enumerate(env.summaries()):
     print(f"seed {env.seeds[b]}: return {ret[b]:8.1f}  leader reached source {s['leader']['reached_source']!s:5}  "
-          f"agent-agent contacts {s['contacts']['agent_agent']}  deadlock {s['deadlock']['detected']}")
+          f"agent-agent contacts {s['contacts']['agent_agent']}  deadlock {s['mission']['deadlock']}")
