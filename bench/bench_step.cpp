@@ -72,9 +72,10 @@ std::string load_average() {
   return a + " " + b + " " + c;
 }
 
-Scenario load(int n, const char* filter) {
+Scenario load(int n, const char* filter, const nlohmann::json& extra = nlohmann::json::object()) {
   // Many steps so that done() never ends the benchmark.
-  const nlohmann::json doc = bench_scene(n, filter, 10000000);
+  nlohmann::json doc = bench_scene(n, filter, 10000000);
+  for (auto it = extra.begin(); it != extra.end(); ++it) doc[it.key()] = it.value();
   return load_scenario(doc, doc["name"].get<std::string>());
 }
 
@@ -182,6 +183,7 @@ struct SizeResult {
   Window w;
   Stats bare;
   ModeResult modes[3];
+  ModeResult robust[2];  // flockbox with the robust margins: bounded noise (ideal radio); a 2-step radio delay
   double load_s = 0;
   int threads = 1;
   ThreadRun run1, runT;  // flockbox step, 1 and T threads
@@ -207,6 +209,14 @@ SizeResult measure(int n, const Window& w, int threads) {
   for (int f = 0; f < 3; ++f) {
     std::fprintf(stderr, "  n = %d, %s ...\n", n, filters[f]);
     R.modes[f] = measure_mode(sc[f], filters[f], w);
+  }
+  {  // the robust margins' cost beside the exact filter (docs/safety.md §Robust margins)
+    const double d_r = sc[2].safety.d_r;
+    const Scenario noisy = load(n, "flockbox", {{"sensing", {{"noise_bound", 0.02 * d_r}}}});
+    const Scenario late = load(n, "flockbox", {{"comm", {{"delay_steps", 2}}}});
+    std::fprintf(stderr, "  n = %d, flockbox robust (noise, delay) ...\n", n);
+    R.robust[0] = measure_mode(noisy, "flockbox, noise 2 % d_r", w);
+    R.robust[1] = measure_mode(late, "flockbox, delay 2 steps", w);
   }
   R.threads = threads;
   if (threads > 1) {
@@ -252,6 +262,16 @@ void print(const std::vector<SizeResult>& rows) {
                 per(fb, fb.stages.safety_update), per(fb, fb.stages.graph), fb.graph_cgal.mean / b,
                 fb.graph_grid.mean / b, per(pa, pa.stages.safety_update + pa.stages.graph),
                 per(fb, fb.stages.safety_update + fb.stages.graph), fb.mean_degree, R.load_s);
+  }
+  std::printf("\nrobust margins: the flockbox safety update per agent-step (CPU, us) beside the exact filter, same scene\n\n"
+              "| n | exact | noise 2 %% d_r (robust, ideal radio) | x exact | delay 2 steps (one-sided rows) | x exact |\n"
+              "|---|---|---|---|---|---|\n");
+  for (const SizeResult& R : rows) {
+    auto us = [&](const ModeResult& m) {
+      return 1e6 * m.stages.safety_update / static_cast<double>(std::max(1L, m.stages.steps)) / R.n;
+    };
+    const double ex = us(R.modes[2]), no = us(R.robust[0]), de = us(R.robust[1]);
+    std::printf("| %d | %.3f | %.3f | %.2f | %.3f | %.2f |\n", R.n, ex, no, no / ex, de, de / ex);
   }
   bool any_threads = false;
   for (const SizeResult& R : rows) any_threads = any_threads || R.threads > 1;

@@ -5,6 +5,7 @@
 #include <iostream>
 #include <map>
 
+#include "app/robustness_figure.hpp"
 #include "io/atomic_file.hpp"
 #include "render/colormap.hpp"
 #include "render/plot.hpp"
@@ -175,6 +176,7 @@ int eval_main(const EvalOptions& in) {
   so.command = "eval";
   so.timeout = opts.timeout;
   std::vector<ScorecardRow> rows;
+  std::vector<FamilyLevel> levels;  // families on a robustness axis (plots/robustness.png)
   std::string name;
   so.write_tables = [&rows](const SweepSpec& plan, const std::vector<RunRecord>& records, const fs::path& out) {
     rows = write_eval_tables(plan, records, out);
@@ -195,6 +197,8 @@ int eval_main(const EvalOptions& in) {
       throw std::invalid_argument("eval: key '--jobs' = " + std::to_string(opts.jobs) + ": must be in [1, 1024]");
     if (!opts.shard.empty()) parse_shard(opts.shard);
     const FamilySet set = load_families(opts.families);
+    for (const FamilyDef& f : set.families)
+      if (!f.level_axis.empty()) levels.push_back(FamilyLevel{f.name, f.level_axis, f.level_value});
     const std::vector<std::string> filters = opts.filters.empty() ? set.filters : parse_filters(opts.filters);
     const std::vector<std::uint64_t> seeds =
         opts.seeds.empty() ? set.seeds : parse_seed_list(opts.seeds, "eval: key '--seeds'");
@@ -215,6 +219,8 @@ int eval_main(const EvalOptions& in) {
   if (opts.plots) {
     try {
       for (const auto& f : write_eval_plots(so.out, rows)) std::cerr << "wrote " << (so.out / "plots" / f).string() << "\n";
+      const std::string fig = write_robustness_figure(so.out, rows, levels);
+      if (!fig.empty()) std::cerr << "wrote " << (so.out / "plots" / fig).string() << "\n";
     } catch (const std::exception& e) {
       std::cerr << "flockbox eval: error: plots: " << e.what() << "\n";
       return 1;

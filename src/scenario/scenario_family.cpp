@@ -140,7 +140,7 @@ constexpr double kInf = 1e300;
 FamilyDef parse_family(const json& f, const std::string& path, const std::string& file) {
   Section s(f, path, file,
             {"name", "description", "n", "law", "actuation", "field", "source", "band", "agents", "leader", "followers",
-             "clutter", "sensing", "comm", "duration", "dt", "overrides"});
+             "clutter", "sensing", "comm", "level", "duration", "dt", "overrides"});
   FamilyDef d;
   if (!s.has("name")) s.fail("name", json(), "is required (a family name)");
   d.name = s.string("name", "");
@@ -236,6 +236,15 @@ FamilyDef parse_family(const json& f, const std::string& path, const std::string
     d.burst_length = o.range("burst_length", d.burst_length, 0.0, 1e6, false, "mean burst length, steps; 0 = iid");
     if (d.burst_length.lo > 0.0 && d.burst_length.lo < 1.0)
       o.fail("burst_length", o.at("burst_length"), "must be 0 (iid loss) or >= 1 step");
+  }
+  if (s.has("level")) {
+    Section o(s.at("level"), s.key("level"), file, {"axis", "value"});
+    if (!o.has("axis") || !o.at("axis").is_string() || o.at("axis").get<std::string>().empty())
+      o.fail("axis", o.has("axis") ? o.at("axis") : json(), "is required: a non-empty axis label (a string)");
+    if (!o.has("value") || !o.at("value").is_number() || !std::isfinite(o.at("value").get<double>()))
+      o.fail("value", o.has("value") ? o.at("value") : json(), "is required: a finite number (the level on the axis)");
+    d.level_axis = o.at("axis").get<std::string>();
+    d.level_value = o.at("value").get<double>();
   }
   d.duration = s.number("duration", d.duration, 0.0, true);
   d.dt = s.number("dt", d.dt, 0.0, true);

@@ -77,6 +77,10 @@ struct FamilyDef {
   double duration = 40.0;                  ///< s
   double dt = 0.01;                        ///< s
   nlohmann::json overrides = nlohmann::json::object();  ///< {"dotted.key": value}, applied last
+  /// "level": {"axis", "value"}: where the family sits on a robustness axis (eval's plots/robustness.png
+  /// draws success and violation rates against `value`, one panel per axis). Empty axis: none.
+  std::string level_axis;
+  double level_value = 0.0;
 };
 
 struct FamilySet {

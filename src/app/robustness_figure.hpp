@@ -1,0 +1,24 @@
+#pragma once
+// The robustness figure of an eval (plots/robustness.png): for families that declare a "level" on an axis
+// (assets/families/robustness.json: gradient noise, message delay, message loss), the success rate and the
+// violation rate (judged on the true state) against the level, one line per filter, 95 % Wilson intervals
+// dashed. One column of panels per axis: success on top, violations below.
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "app/eval_scorecard.hpp"
+
+namespace flockbox {
+
+struct FamilyLevel {
+  std::string family;  ///< family name (ScorecardRow::family)
+  std::string axis;    ///< axis label, e.g. "gradient noise eps / d_r"
+  double value = 0.0;  ///< the family's level on it
+};
+
+/// Writes `out`/plots/robustness.png and returns its name; nothing (empty) when no family has a level.
+std::string write_robustness_figure(const std::filesystem::path& out, const std::vector<ScorecardRow>& rows,
+                                    const std::vector<FamilyLevel>& levels);
+
+}  // namespace flockbox
