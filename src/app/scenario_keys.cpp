@@ -22,7 +22,7 @@ json base_probe() {
     "agents": {"initial": [[1, 0, 0], [2, 0, 0], [3, 0, 0], [4, 0, 0], [5, 0, 0]]},
     "followers": {"d_star": 1.0},
     "field": {}, "leader": {}, "graph": {}, "safety": {}, "actuation": {}, "sensing": {}, "metrics": {},
-    "world": {}, "render": {}
+    "world": {}, "render": {}, "comm": {}
   })");
 }
 
@@ -41,6 +41,10 @@ std::vector<Variant> variants() {
        {{"agents", {{"initial", nullptr}, {"random", {{"region", {0.0, 0.0, 4.0, 4.0}}}}}}}},
       {"world.arena given", {{"world", {{"arena", {{"xmin", -20.0}, {"ymin", -20.0}, {"xmax", 20.0}, {"ymax", 20.0}}}}}}},
       {"world.obstacles given", {{"world", {{"obstacles", json::array()}}}}},
+      {"sensing.noise_seed given (absent: the noise follows the run's seed)", {{"sensing", {{"noise_seed", 7}}}}},
+      {"comm.burst_loss given (a Gilbert-Elliott channel per directed link)", {{"comm", {{"burst_loss", json::object()}}}}},
+      {"safety.robust given (flockbox filter; a bound given replaces the declared sensing.* one)",
+       {{"safety", {{"robust", {{"noise_bound", 0.0}, {"bias_bound", 0.0}, {"noise_std", 0.0}}}}}}},
   };
 }
 
