@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <set>
+
 #include "field/signal_field.hpp"
 #include "scenario/field_factory.hpp"
 #include "scenario/json_input.hpp"
@@ -168,4 +170,138 @@ TEST(ScenarioFamily, SeedsAndNamesAreCheckedWithoutWrapping) {
   doc["seeds"] = {1};
   doc["name"] = "x';touch INJECTED;'";
   EXPECT_TRUE(has(error_of(doc), "[A-Za-z0-9_.-]")) << error_of(doc);
+}
+
+// ---------------------------------------------------------------- sensing and radio axes
+
+namespace {
+
+const ordered_json kRadioBase = {{"name", "rb"}, {"n", {4, 6}}, {"band", {{"d_r", {0.4, 0.8}}}}};
+
+ordered_json with(ordered_json f, const char* key, const ordered_json& value) {
+  f[key] = value;
+  return f;
+}
+
+FamilyDef family_of(const ordered_json& f) { return parse_families(one_family(f), "fam.json").families.at(0); }
+
+}  // namespace
+
+// The drawn sensing and comm sections are written into the scenario; noise bounds are fractions of the
+// drawn d_r; every draw loads.
+TEST(ScenarioFamily, SensingAndCommAxesWriteTheDrawnSections) {
+  ordered_json f = with(kRadioBase, "sensing",
+                        {{"noise_bound", {0.02, 0.05}}, {"bias_bound", 0.01}, {"noise_std", {0.005, 0.01}}, {"hessian_noise", 0.05}});
+  f["comm"] = {{"delay_steps", {1, 5}}, {"delay_jitter_steps", {0, 2}}, {"loss", {0.1, 0.3}}};
+  const FamilyDef fam = family_of(f);
+  std::set<double> d_rs;
+  std::set<long> delays;
+  for (std::uint64_t seed = 1; seed <= 8; ++seed) {
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    json doc = family_scenario(fam, seed);
+    const double d_r = doc.at("safety").at("d_r").get<double>();
+    d_rs.insert(d_r);
+    ASSERT_TRUE(doc.contains("sensing")) << doc.dump();
+    const json& s = doc.at("sensing");
+    EXPECT_GE(s.at("noise_bound").get<double>(), 0.02 * d_r * (1 - 1e-12));
+    EXPECT_LE(s.at("noise_bound").get<double>(), 0.05 * d_r * (1 + 1e-12));
+    EXPECT_DOUBLE_EQ(s.at("bias_bound").get<double>(), 0.01 * d_r) << "a constant fraction of the drawn d_r";
+    EXPECT_GE(s.at("noise_std").get<double>(), 0.005 * d_r * (1 - 1e-12));
+    EXPECT_LE(s.at("noise_std").get<double>(), 0.01 * d_r * (1 + 1e-12));
+    EXPECT_DOUBLE_EQ(s.at("hessian_noise").get<double>(), 0.05) << "eta is not scaled";
+    ASSERT_TRUE(doc.contains("comm")) << doc.dump();
+    const json& c = doc.at("comm");
+    const long delay = c.at("delay_steps").get<long>();
+    delays.insert(delay);
+    EXPECT_GE(delay, 1);
+    EXPECT_LE(delay, 5);
+    const long jitter = c.value("delay_jitter_steps", 0L);
+    EXPECT_GE(jitter, 0);
+    EXPECT_LE(jitter, 2);
+    EXPECT_GE(c.at("loss").get<double>(), 0.1);
+    EXPECT_LE(c.at("loss").get<double>(), 0.3);
+    EXPECT_FALSE(c.contains("burst_loss")) << "no burst_length: iid loss";
+    doc["safety"]["filter"] = "flockbox";
+    const Scenario sc = load_scenario(doc, "generated");
+    EXPECT_EQ(sc.sensing.noise_bound, s.at("noise_bound").get<double>());
+    EXPECT_EQ(sc.comm_delay_steps, delay);
+  }
+  EXPECT_GT(d_rs.size(), 1u) << "d_r was not drawn: the scaling is not exercised";
+  EXPECT_GT(delays.size(), 1u);
+}
+
+// burst_length >= 1: a Gilbert–Elliott burst_loss whose stationary loss p_gb/(p_gb + p_bg) is the asked
+// loss, with mean burst length 1/p_bg = burst_length; burst_length 0 is iid loss; (0, 1) is refused.
+TEST(ScenarioFamily, BurstLengthGivesBurstLossWithTheAskedMeanLoss) {
+  auto check = [](double loss, const ordered_json& burst) {
+    const FamilyDef fam = family_of(with(kRadioBase, "comm", {{"loss", loss}, {"burst_length", burst}}));
+    for (std::uint64_t seed = 1; seed <= 4; ++seed) {
+      SCOPED_TRACE("loss " + std::to_string(loss) + " burst " + burst.dump() + " seed " + std::to_string(seed));
+      const json doc = family_scenario(fam, seed);
+      ASSERT_TRUE(doc.contains("comm") && doc["comm"].contains("burst_loss")) << doc.dump();
+      EXPECT_FALSE(doc["comm"].contains("loss")) << "the loss is all in the bursts";
+      const double p_gb = doc["comm"]["burst_loss"]["p_gb"].get<double>(), p_bg = doc["comm"]["burst_loss"]["p_bg"].get<double>();
+      const double lo = burst.is_array() ? burst[0].get<double>() : burst.get<double>();
+      const double hi = burst.is_array() ? burst[1].get<double>() : burst.get<double>();
+      EXPECT_GE(1.0 / p_bg, lo * (1 - 1e-12));
+      EXPECT_LE(1.0 / p_bg, hi * (1 + 1e-12));
+      EXPECT_NEAR(p_gb / (p_gb + p_bg), loss, 1e-12) << "p_gb " << p_gb << " p_bg " << p_bg;
+      (void)load_scenario(doc, "generated");
+    }
+  };
+  check(0.3, {3, 10});
+  check(0.1, 1);
+  check(0.5, 1);
+
+  const json iid = family_scenario(family_of(with(kRadioBase, "comm", {{"loss", 0.2}, {"burst_length", 0}})), 1);
+  EXPECT_EQ(iid.at("comm").at("loss"), 0.2);
+  EXPECT_FALSE(iid.at("comm").contains("burst_loss"));
+  const std::string e = error_of(one_family(with(kRadioBase, "comm", {{"loss", 0.2}, {"burst_length", 0.5}})));
+  EXPECT_TRUE(has(e, "families[0].comm.burst_length") && has(e, "0.5") && has(e, "must be 0 (iid loss) or >= 1 step")) << e;
+}
+
+// A loss no chain of that mean burst length can give (loss / (1 − loss) > burst_length: bursts of mean
+// length 1 lose at most half the messages) must be refused at parse, not silently drawn at another loss.
+TEST(ScenarioFamily, AnUnreachableBurstLossIsRefusedNotDrawnAtAnotherLoss) {
+  const ordered_json f = with(kRadioBase, "comm", {{"loss", 0.6}, {"burst_length", 1}});
+  const std::string e = error_of(one_family(f));
+  if (!e.empty()) {
+    EXPECT_TRUE(has(e, "families[0].comm")) << e;
+    return;
+  }
+  const json doc = family_scenario(family_of(f), 1);
+  const double p_gb = doc["comm"]["burst_loss"]["p_gb"].get<double>(), p_bg = doc["comm"]["burst_loss"]["p_bg"].get<double>();
+  EXPECT_NEAR(p_gb / (p_gb + p_bg), 0.6, 1e-12) << "asked loss 0.6, drawn " << doc["comm"].dump();
+}
+
+// A family without the new axes draws what it drew before: the same document as with axes that are all
+// zero, and, with comm axes only, the same document less its comm section (the radio draws come last and
+// move nothing else). Sensing axes change only the sensing section and the start (its clearance below r
+// grows with the noise).
+TEST(ScenarioFamily, FilesWithoutTheNewAxesDrawTheSameScenarios) {
+  const FamilyDef plain = family_of(kRadioBase);
+  ordered_json zero = with(kRadioBase, "sensing", {{"noise_bound", 0}, {"bias_bound", 0}, {"noise_std", 0}, {"hessian_noise", 0}});
+  zero["comm"] = {{"delay_steps", 0}, {"delay_jitter_steps", 0}, {"loss", 0}, {"burst_length", 0}};
+  const FamilyDef zeros = family_of(zero);
+  const FamilyDef radio = family_of(with(kRadioBase, "comm", {{"delay_steps", {1, 5}}, {"loss", {0.1, 0.3}}, {"burst_length", {0, 4}}}));
+  const FamilyDef noisy = family_of(with(kRadioBase, "sensing", {{"noise_bound", {0.02, 0.05}}, {"bias_bound", 0.01}}));
+  for (std::uint64_t seed = 1; seed <= 6; ++seed) {
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    const json a = family_scenario(plain, seed);
+    EXPECT_FALSE(a.contains("sensing"));
+    EXPECT_FALSE(a.contains("comm"));
+    EXPECT_EQ(family_scenario(zeros, seed), a);
+    json b = family_scenario(radio, seed);
+    ASSERT_TRUE(b.contains("comm"));
+    b.erase("comm");
+    EXPECT_EQ(b, a);
+    json c = family_scenario(noisy, seed);
+    ASSERT_TRUE(c.contains("sensing"));
+    c.erase("sensing");
+    json a2 = a;
+    a2["agents"].erase("initial");
+    c["agents"].erase("initial");
+    EXPECT_EQ(c, a2);
+  }
+  // The shipped file's pin (SameFamilyAndSeedGiveTheSameScenario) holds the generator to its old draws.
 }

@@ -4,7 +4,10 @@
 
 #include <fstream>
 
+#include "field/gradient_sensor.hpp"
+#include "field/signal_field.hpp"
 #include "safety/safety_filter_registry.hpp"
+#include "scenario/field_factory.hpp"
 #include "test_paths.hpp"
 
 using namespace flockbox;
@@ -350,4 +353,110 @@ TEST(ScenarioLoader, ObstacleCountsAreBounded) {
   d["world"] = {{"obstacles", json::array()}};
   d["world"]["obstacles"].get_ref<json::array_t&>().resize(100001);  // counted before any entry is read
   expect_error(d, {"world.obstacles", "100000"});
+}
+
+// The sensing, comm and safety.robust keys (issue: sensors and radios): each rule is one line naming the
+// key, the value and the rule.
+TEST(ScenarioLoader, SensingCommAndRobustKeysNameKeyValueAndRule) {
+  json d = minimal();
+  d["sensing"] = {{"noise_bound", -0.1}};
+  expect_error(d, {"sensing.noise_bound", "-0.1", "must be in [0,"});
+  d = minimal();
+  d["sensing"] = {{"bias_bound", -2}};
+  expect_error(d, {"sensing.bias_bound", "-2", "must be in [0,"});
+  d = minimal();
+  d["sensing"] = {{"noise_std", -0.5}};
+  expect_error(d, {"sensing.noise_std", "-0.5", "must be in [0,"});
+  d = minimal();
+  d["sensing"] = {{"hessian_noise", 1.0}};
+  expect_error(d, {"sensing.hessian_noise", "1", "must be in [0, 0.99]"});
+  d = minimal();
+  d["sensing"] = {{"noise_bund", 0.1}};
+  expect_error(d, {"sensing.noise_bund", "unknown key"});
+  d = minimal();
+  d["comm"] = {{"loss", 1}};
+  expect_error(d, {"comm.loss", "1", "must be in [0, 0.99]"});
+  d = minimal();
+  d["comm"] = {{"delay_steps", -1}};
+  expect_error(d, {"comm.delay_steps", "-1"});
+  d = minimal();
+  d["comm"] = {{"delay_jitter_steps", 1.5}};
+  expect_error(d, {"comm.delay_jitter_steps", "1.5", "integer"});
+  d = minimal();
+  d["comm"] = {{"burst_loss", {{"p_gb", 0.1}, {"p_bg", 0}}}};
+  expect_error(d, {"comm.burst_loss.p_bg", "= 0", "must be > 0 when p_gb > 0"});
+  d = minimal();
+  d["comm"] = {{"burst_loss", {{"p_gb", 1.5}}}};
+  expect_error(d, {"comm.burst_loss.p_gb", "1.5", "must be in [0, 1]"});
+  d = minimal();
+  d["comm"] = {{"burst_loss", {{"p_gb", 0.1}, {"len", 3}}}};
+  expect_error(d, {"comm.burst_loss.len", "unknown key"});
+  d = minimal();
+  d["comm"] = {{"delay", 2}};
+  expect_error(d, {"comm.delay", "2", "unknown key"});
+  d = minimal();
+  d["safety"]["robust"] = {{"enabled", true}, {"noise_bond", 0.1}};
+  expect_error(d, {"safety.robust.noise_bond", "0.1", "unknown key"});
+  d = minimal();
+  d["safety"]["robust"] = {{"noise_bound", -1}};
+  expect_error(d, {"safety.robust.noise_bound", "-1", "must be in [0,"});
+  d = minimal();
+  d["safety"]["robust"] = {{"gaussian_k", 101}};
+  expect_error(d, {"safety.robust.gaussian_k", "101", "must be in [0, 100]"});
+  d = minimal();
+  d["safety"]["robust"] = {{"enabled", "yes"}};
+  expect_error(d, {"safety.robust.enabled", "\"yes\""});
+
+  // The valid values load and reach the scenario.
+  d = minimal();
+  d["sensing"] = {{"noise_bound", 0.02}, {"bias_bound", 0.01}, {"noise_std", 0.005}, {"hessian_noise", 0.1}};
+  d["comm"] = {{"delay_steps", 3}, {"delay_jitter_steps", 2}, {"loss", 0.1}, {"burst_loss", {{"p_gb", 0.05}, {"p_bg", 0.2}}}};
+  d["safety"]["robust"] = {{"enabled", true}, {"noise_bound", 0.03}, {"gaussian_k", 3}};
+  const Scenario s = load_scenario(d, "case.json");
+  EXPECT_EQ(s.sensing.noise_bound, 0.02);
+  EXPECT_EQ(s.sensing.bias_bound, 0.01);
+  EXPECT_EQ(s.sensing.noise_std, 0.005);
+  EXPECT_EQ(s.sensing.hessian_noise, 0.1);
+  EXPECT_EQ(s.comm_delay_steps, 3);
+  EXPECT_EQ(s.comm_jitter_steps, 2);
+  EXPECT_EQ(s.comm_loss, 0.1);
+  EXPECT_EQ(s.comm_p_gb, 0.05);
+  EXPECT_EQ(s.comm_p_bg, 0.2);
+  EXPECT_TRUE(s.safety.robust.enabled);
+  EXPECT_EQ(s.safety.robust.noise_bound, 0.03);
+  EXPECT_EQ(s.safety.robust.gaussian_k, 3.0);
+  EXPECT_EQ(s.json["comm"]["burst_loss"]["p_bg"], 0.2) << "written back into the resolved document";
+}
+
+// The noise stream follows the run's seed unless sensing.noise_seed is given: two seeds give different
+// readings (the start is listed, so the seed changes nothing else), the same noise_seed the same readings.
+TEST(ScenarioLoader, NoiseFollowsTheSeedUnlessNoiseSeedIsGiven) {
+  auto readings = [](json d, std::uint64_t seed) {
+    d["seed"] = seed;
+    const Scenario s = load_scenario(d, "case.json");
+    const auto field = make_field(s.field);
+    GradientSensor sensor(*field, s.sensing, s.n);
+    std::vector<double> out;
+    for (int k = 0; k < 20; ++k)
+      for (int i = 0; i < s.n; ++i) {
+        const Vec2 g = sensor.gradient(i, s.initial[static_cast<std::size_t>(i)].p);
+        out.push_back(g.x());
+        out.push_back(g.y());
+      }
+    return out;
+  };
+  json d = minimal();
+  d["sensing"] = {{"noise_bound", 0.05}};
+  EXPECT_NE(readings(d, 1), readings(d, 2)) << "noise_bound > 0, no noise_seed: the seed must move the noise";
+  EXPECT_EQ(readings(d, 1), readings(d, 1));
+  d["sensing"]["noise_seed"] = 99;
+  EXPECT_EQ(readings(d, 1), readings(d, 2)) << "the same noise_seed: one noise stream whatever the run seed";
+  EXPECT_EQ(load_scenario(d, "case.json").sensing.seed, 99u);
+  json off = minimal();
+  EXPECT_EQ(readings(off, 1), readings(off, 2)) << "no noise: exact readings whatever the seed";
+  // The radio's stream follows the seed too.
+  off["seed"] = 1;
+  const auto c1 = load_scenario(off, "case.json").comm_seed;
+  off["seed"] = 2;
+  EXPECT_NE(c1, load_scenario(off, "case.json").comm_seed);
 }
