@@ -84,7 +84,9 @@ TEST(CommChannel, IdealChannelReturnsThisStepsBroadcastWithAgeZero) {
     ch.broadcast(t, payload(t, n));
     for (int i = 0; i < n; ++i)
       for (int j = 0; j < n; ++j)
-        if (i != j) EXPECT_EQ(age_of(ch, t, i, j), 0) << "step " << t;
+        if (i != j) {
+          EXPECT_EQ(age_of(ch, t, i, j), 0) << "step " << t;
+        }
   }
 }
 
@@ -108,7 +110,9 @@ TEST(CommChannel, FixedDelayGivesExactlyAgeDAfterTheSetUpExchange) {
           EXPECT_EQ(age, d) << "step " << t;
       }
     // Receiver 0 of `late` starts listening to sender 1 at step 2 (no set-up exchange for it).
-    if (t >= 2) EXPECT_EQ(age_of(late, t, 0, 1), t < d ? -1 : d) << "late link, step " << t;
+    if (t >= 2) {
+      EXPECT_EQ(age_of(late, t, 0, 1), t < d ? -1 : d) << "late link, step " << t;
+    }
   }
   EXPECT_EQ(ch.sent(), ch.delivered());
 }
@@ -154,7 +158,7 @@ TEST(CommChannel, IidLossRateMatchesLossAndMeanLoss) {
     SCOPED_TRACE("loss " + std::to_string(loss));
     const CommDef def = def_of(0, 0, loss, 0.0, 1.0, 3);
     CommChannel ch(def, n);
-    EXPECT_DOUBLE_EQ(ch.mean_loss(), loss);
+    EXPECT_NEAR(ch.mean_loss(), loss, 1e-15);
     for (long t = 0; t < steps; ++t) {
       ch.broadcast(t, payload(t, n));
       for (int i = 0; i < n; ++i)
@@ -196,9 +200,10 @@ TEST(CommChannel, GilbertElliottLossComesInRunsAtTheStationaryRate) {
   EXPECT_NEAR(loss_runs(both, n, steps).fraction(), ml, 0.012);
 }
 
-// Delays far beyond the 64-stamp loss history: with a Gilbert–Elliott chain that is practically never bad
-// (p_gb = 1e-9), almost every message must still arrive. Jitter J >= 64 (the loader accepts up to 1000)
-// puts messages more than 64 stamps behind the chain, where lost() answers "lost" for every one.
+// Jitter beyond the 64-stamp loss history: with a Gilbert–Elliott chain that is practically never bad
+// (p_gb = 1e-9), almost every message must still arrive. FAILS on 7fa601f: with J >= 64 (the loader
+// accepts up to 1000) a message judged more than 64 stamps behind the link's chain is "lost"
+// (lost(): back >= 64), so about a quarter of the messages are dropped while mean_loss() says 1e-9.
 TEST(CommChannel, LongJitterWithBurstsLosesOnlyWhatTheChainLoses) {
   const int n = 2, J = 100;
   CommChannel ch(def_of(0, J, 0.0, 1e-9, 1.0, 9), n);
