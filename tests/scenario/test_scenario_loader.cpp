@@ -370,9 +370,10 @@ TEST(ScenarioLoader, SensingCommAndRobustKeysNameKeyValueAndRule) {
   d = minimal();
   d["sensing"] = {{"hessian_noise", 1.0}};
   expect_error(d, {"sensing.hessian_noise", "1", "must be in [0, 0.99]"});
+  // Unknown keys: the loader's convention names the key and the keys allowed there (not the value).
   d = minimal();
   d["sensing"] = {{"noise_bund", 0.1}};
-  expect_error(d, {"sensing.noise_bund", "unknown key"});
+  expect_error(d, {"unknown key 'sensing.noise_bund'", "allowed here:", "noise_bound", "noise_seed"});
   d = minimal();
   d["comm"] = {{"loss", 1}};
   expect_error(d, {"comm.loss", "1", "must be in [0, 0.99]"});
@@ -390,13 +391,14 @@ TEST(ScenarioLoader, SensingCommAndRobustKeysNameKeyValueAndRule) {
   expect_error(d, {"comm.burst_loss.p_gb", "1.5", "must be in [0, 1]"});
   d = minimal();
   d["comm"] = {{"burst_loss", {{"p_gb", 0.1}, {"len", 3}}}};
-  expect_error(d, {"comm.burst_loss.len", "unknown key"});
+  expect_error(d, {"unknown key 'comm.burst_loss.len'", "allowed here: p_bg, p_gb"});
   d = minimal();
   d["comm"] = {{"delay", 2}};
-  expect_error(d, {"comm.delay", "2", "unknown key"});
+  expect_error(d, {"unknown key 'comm.delay'", "allowed here: burst_loss, delay_jitter_steps, delay_steps, loss"});
   d = minimal();
   d["safety"]["robust"] = {{"enabled", true}, {"noise_bond", 0.1}};
-  expect_error(d, {"safety.robust.noise_bond", "0.1", "unknown key"});
+  expect_error(d, {"unknown key 'safety.robust.noise_bond'", "allowed here:", "bias_bound", "enabled", "gaussian_k",
+                   "noise_bound", "noise_std"});
   d = minimal();
   d["safety"]["robust"] = {{"noise_bound", -1}};
   expect_error(d, {"safety.robust.noise_bound", "-1", "must be in [0,"});
