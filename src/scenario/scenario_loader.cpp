@@ -461,7 +461,7 @@ Scenario load_scenario(const nlohmann::json& doc, const std::string& source) {
         // Absent: the declared model's bound (sensing.*); given: what the user knows of the sensor.
         for (auto [key, x] : {std::pair<const char*, double*>{"noise_bound", &b.noise_bound}, {"bias_bound", &b.bias_bound},
                               {"noise_std", &b.noise_std}})
-          if (rb->has(key)) *x = rb->number_in(key, 0.0, 0.0, kMaxMagnitude);
+          if (rb->raw(key)) *x = rb->number_in(key, 0.0, 0.0, kMaxMagnitude);
         b.gaussian_k = rb->number_in("gaussian_k", b.gaussian_k, 0.0, 100.0);
         rb->finish();
         o->resolved()["robust"] = rb->resolved();
@@ -592,7 +592,7 @@ Scenario load_scenario(const nlohmann::json& doc, const std::string& source) {
     g.noise_bound = o->number_in("noise_bound", 0.0, 0.0, kMaxMagnitude);
     g.bias_bound = o->number_in("bias_bound", 0.0, 0.0, kMaxMagnitude);
     g.hessian_noise = o->number_in("hessian_noise", 0.0, 0.0, 0.99);
-    if (o->has("noise_seed")) g.seed = o->seed("noise_seed", 7);
+    if (o->raw("noise_seed")) g.seed = o->seed("noise_seed", 7);
     o->finish();
     root.resolved()["sensing"] = o->resolved();
   }
