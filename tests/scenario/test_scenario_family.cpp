@@ -262,6 +262,7 @@ TEST(ScenarioFamily, BurstLengthGivesBurstLossWithTheAskedMeanLoss) {
 
 // A loss no chain of that mean burst length can give (loss / (1 − loss) > burst_length: bursts of mean
 // length 1 lose at most half the messages) must be refused at parse, not silently drawn at another loss.
+// FAILS on 7fa601f: p_gb = loss·p_bg/(1 − loss) is clamped to 1, so loss 0.6, burst_length 1 draws loss 0.5.
 TEST(ScenarioFamily, AnUnreachableBurstLossIsRefusedNotDrawnAtAnotherLoss) {
   const ordered_json f = with(kRadioBase, "comm", {{"loss", 0.6}, {"burst_length", 1}});
   const std::string e = error_of(one_family(f));
