@@ -236,6 +236,11 @@ FamilyDef parse_family(const json& f, const std::string& path, const std::string
     d.burst_length = o.range("burst_length", d.burst_length, 0.0, 1e6, false, "mean burst length, steps; 0 = iid");
     if (d.burst_length.lo > 0.0 && d.burst_length.lo < 1.0)
       o.fail("burst_length", o.at("burst_length"), "must be 0 (iid loss) or >= 1 step");
+    // Bursts of mean length b reach a mean loss of at most b/(1 + b) (p_gb = loss/(b (1 − loss)) ≤ 1).
+    if (d.burst_length.lo >= 1.0 && d.loss.hi > d.burst_length.lo / (1.0 + d.burst_length.lo))
+      o.fail("loss", o.at("loss"),
+             "bursts of mean length " + fmt(d.burst_length.lo) + " reach a mean loss of at most " +
+                 fmt(d.burst_length.lo / (1.0 + d.burst_length.lo)) + " (burst_length / (1 + burst_length))");
   }
   if (s.has("level")) {
     Section o(s.at("level"), s.key("level"), file, {"axis", "value"});

@@ -64,23 +64,27 @@ bool CommChannel::lost(int i, Link& l, long stamp) {
   const int j = l.from;
   bool out = def_.loss > 0.0 && u01(i, j, stamp, 1) < def_.loss;
   if (!(def_.p_gb > 0.0)) return out;
-  // The link's Gilbert–Elliott chain, one transition per stamp; a long unused gap restarts it from its
-  // stationary law 64 stamps back (the chain has mixed by then for any useful p_gb, p_bg).
+  // The link's Gilbert–Elliott chain, one transition per stamp, its outcomes kept for the J + 65 newest
+  // stamps (receive() asks for stamps at most J behind the newest). A long unused gap restarts the chain
+  // from its stationary law 64 stamps back (it has mixed by then for any useful p_gb, p_bg).
+  const long ring = static_cast<long>(def_.delay_jitter_steps) + 65;
+  if (l.lost_ring.empty()) l.lost_ring.assign(static_cast<std::size_t>(ring), 0);
+  auto slot = [&](long s) -> std::uint8_t& { return l.lost_ring[static_cast<std::size_t>(s % ring)]; };
   if (stamp > l.chain_stamp) {
     if (stamp - l.chain_stamp > 64) {
       l.chain_stamp = stamp - 64;
       l.bad = u01(i, j, l.chain_stamp, 3) < def_.p_gb / (def_.p_gb + def_.p_bg);
-      l.lost_bits = l.bad ? 1u : 0u;
+      slot(l.chain_stamp) = l.bad ? 1 : 0;
     }
     while (l.chain_stamp < stamp) {
       ++l.chain_stamp;
       const double u = u01(i, j, l.chain_stamp, 2);
       l.bad = l.bad ? !(u < def_.p_bg) : u < def_.p_gb;
-      l.lost_bits = (l.lost_bits << 1) | (l.bad ? 1u : 0u);
+      slot(l.chain_stamp) = l.bad ? 1 : 0;
     }
   }
   const long back = l.chain_stamp - stamp;
-  return out || back >= 64 || ((l.lost_bits >> back) & 1u) != 0;
+  return out || back >= ring || slot(stamp) != 0;
 }
 
 const Broadcast* CommChannel::receive(long step, int i, int j, int& age) {

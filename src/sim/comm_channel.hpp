@@ -59,7 +59,7 @@ class CommChannel {
     Broadcast msg;
     long chain_stamp = -1;  // Gilbert–Elliott: stamps evaluated so far
     bool bad = false;
-    std::uint64_t lost_bits = 0;  // bit k: stamp chain_stamp − k was lost
+    std::vector<std::uint8_t> lost_ring;  // (J + 65) the chain's loss of stamp s at s % size (bursts only)
     long offered = 0, arrived = 0;
     long checked = -1;      // newest stamp whose arrival was already decided
   };
