@@ -27,7 +27,7 @@ def policy(obs, leader=0, speed=0.5, gap=1.0, gain_w=2.0):
 
 sc = flockbox.load_scenario("assets/scenarios/default.json", steps=2000)
 env = flockbox.BatchSimulation(sc, seeds=list(range(1, 9)), threads=2)
-obs, info = env.reset()
+obs, info = env.reset(seed=1)  # members get seeds 1..8 (Gymnasium's vector rule)
 ret = np.zeros(len(env))
 done = np.zeros(len(env), dtype=bool)
 while not done.all():
@@ -36,4 +36,4 @@ while not done.all():
     done |= terminated | truncated
 for b, s in enumerate(env.summaries()):
     print(f"seed {env.seeds[b]}: return {ret[b]:8.1f}  leader reached source {s['leader']['reached_source']!s:5}  "
-          f"agent-agent contacts {s['contacts']['agent_agent']}  deadlock {s['deadlock']['detected']}")
+          f"agent-agent contacts {s['contacts']['agent_agent']}  deadlocks {s['liveness']['deadlocks_detected']}")

@@ -2,6 +2,7 @@
 // NumPy arrays in and out of the bindings.
 #include <pybind11/numpy.h>
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 #include <vector>
@@ -35,6 +36,33 @@ inline DoubleArray checked_commands(pybind11::handle obj, std::vector<pybind11::
   for (pybind11::ssize_t k = 0; k < a.size(); ++k)
     if (!std::isfinite(a.data()[k])) throw pybind11::value_error(what + ": non-finite value at flat index " + std::to_string(k));
   return a;
+}
+
+}  // namespace flockbox::python
+
+#include <chrono>
+
+namespace flockbox::python {
+
+/// Runs `steps` steps as run(c) calls of c steps each, without the GIL, and between calls takes the GIL
+/// back to run Python's signal handlers (Ctrl-C: KeyboardInterrupt) so a long call can be stopped at a
+/// step boundary. c starts at 1 and doubles while a call takes under ~50 ms: a few checks per second.
+template <class F>
+void run_interruptible(long steps, F&& run) {
+  using clock = std::chrono::steady_clock;
+  long chunk = 1;
+  pybind11::gil_scoped_release nogil;
+  for (long done = 0; done < steps;) {
+    const long c = std::min(chunk, steps - done);
+    const auto t0 = clock::now();
+    run(c);
+    done += c;
+    if (clock::now() - t0 < std::chrono::milliseconds(50)) chunk *= 2;
+    if (done < steps) {
+      pybind11::gil_scoped_acquire gil;
+      if (PyErr_CheckSignals() != 0) throw pybind11::error_already_set();
+    }
+  }
 }
 
 }  // namespace flockbox::python

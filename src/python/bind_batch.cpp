@@ -29,6 +29,8 @@ struct PyBatch {
   std::vector<std::unique_ptr<SimHandle>> sims;  // (B)
   std::unique_ptr<ThreadPool> pool;
   int n = 0;
+  bool stepping = false;
+  std::uint64_t seed_state = 0;  // reset(seed=None) draws fresh seeds from here
 
   py::ssize_t size() const { return static_cast<py::ssize_t>(sims.size()); }
 
@@ -91,6 +93,19 @@ struct PyBatch {
   }
 };
 
+// Each member's last-step edge arrays: what = 0 the (E_b, 2) pairs, 1 mu, 2 h.
+py::list edge_lists(const PyBatch& b, int what) {
+  py::list l;
+  for (const auto& h : b.sims) {
+    const py::ssize_t e = h->edge_count();
+    py::array_t<std::int32_t> ij({e, py::ssize_t{2}});
+    py::array_t<double> mu(e), hh(e);
+    h->edges(ij.mutable_data(), mu.mutable_data(), hh.mutable_data());
+    l.append(what == 0 ? py::object(ij) : what == 1 ? py::object(mu) : py::object(hh));
+  }
+  return l;
+}
+
 std::vector<unsigned long long> seed_list(py::handle list, const std::string& what) {
   std::vector<unsigned long long> out;
   for (auto s : list) out.push_back(seed_arg(s, what + "[" + std::to_string(out.size()) + "]"));
@@ -104,6 +119,7 @@ PyBatch make_batch(const PyScenario& scenario, py::iterable seed_values, std::op
   b.base = scenario;
   b.n = scenario.model->n;
   b.seeds = std::move(seeds);
+  b.seed_state = b.seeds.front();
   b.sims.resize(b.seeds.size());
   const int hw = std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
   const int t = threads ? *threads : std::min(hw, static_cast<int>(b.seeds.size()));
@@ -116,12 +132,13 @@ PyBatch make_batch(const PyScenario& scenario, py::iterable seed_values, std::op
 }
 
 py::tuple reset(PyBatch& b, py::object seed, std::optional<int> index) {
+  if (b.stepping) throw std::runtime_error("reset: this BatchSimulation is being stepped (another thread?)");
   std::vector<int> which;
   if (index) {
     if (*index < 0 || *index >= b.size())
       throw py::index_error("reset: index " + std::to_string(*index) + " outside [0, " + std::to_string(b.size()) + ")");
     which.push_back(*index);
-    if (!seed.is_none()) b.seeds[static_cast<size_t>(*index)] = seed_arg(seed, "reset: seed");
+    b.seeds[static_cast<size_t>(*index)] = seed.is_none() ? next_seed(b.seed_state) : seed_arg(seed, "reset: seed");
   } else {
     for (int k = 0; k < b.size(); ++k) which.push_back(k);
     if (py::isinstance<py::int_>(seed)) {
@@ -131,11 +148,15 @@ py::tuple reset(PyBatch& b, py::object seed, std::optional<int> index) {
         throw ScenarioError("reset: seed = " + std::to_string(s0) + ": seed + " + std::to_string(b.seeds.size() - 1) +
                             " (the last member's) breaks the rule: " + kSeedRule);
       for (size_t k = 0; k < b.seeds.size(); ++k) b.seeds[k] = s0 + k;
-    } else if (!seed.is_none()) {
+      b.seed_state = s0;
+    } else if (seed.is_none()) {
+      for (auto& sd : b.seeds) sd = next_seed(b.seed_state);
+    } else {
       const auto list = seed_list(seed, "reset: seed");
       if (static_cast<py::ssize_t>(list.size()) != b.size())
         throw py::value_error("reset: " + std::to_string(list.size()) + " seeds for " + std::to_string(b.size()) + " members");
       b.seeds = list;
+      b.seed_state = list.front();
     }
   }
   b.build(which);
@@ -144,29 +165,49 @@ py::tuple reset(PyBatch& b, py::object seed, std::optional<int> index) {
 
 py::tuple step(PyBatch& b, py::object actions, long k) {
   if (k < 0) throw py::value_error("step: k = " + std::to_string(k) + ", need >= 0");
+  if (b.stepping) throw std::runtime_error("step: this BatchSimulation is already being stepped (another thread?)");
   DoubleArray a;
   const bool have = !actions.is_none();
   if (have) a = checked_commands(actions, {b.size(), b.n, 2}, "actions");
-  {
-    py::gil_scoped_release nogil;
-    const double* base = have ? a.data() : nullptr;
-    const size_t stride = 2 * static_cast<size_t>(b.n);
+  struct Flag {
+    bool& f;
+    ~Flag() { f = false; }
+  } flag{b.stepping = true};
+  // Rewards and the filter's intervention are summed over the steps taken, so a call of k steps returns
+  // what k calls of one step return in total. A member stops at its horizon (scenario.steps).
+  std::vector<double> reward(static_cast<size_t>(b.size()), 0.0), cost(static_cast<size_t>(b.size()), 0.0);
+  std::vector<long> active(static_cast<size_t>(b.size()), 0), taken(static_cast<size_t>(b.size()), 0);
+  const double* base = have ? a.data() : nullptr;
+  const size_t stride = 2 * static_cast<size_t>(b.n);
+  run_interruptible(k, [&](long c) {
     b.pool->parallel_for(static_cast<int>(b.size()), [&](int m) {
+      SimHandle& h = *b.sims[static_cast<size_t>(m)];
       const auto span = base ? std::span<const double>(base + static_cast<size_t>(m) * stride, stride) : std::span<const double>{};
-      b.sims[static_cast<size_t>(m)]->step(k, span);
+      for (long q = 0; q < c && !h.sim().done(); ++q) {
+        h.step(1, span);
+        const Simulation& s = h.sim();
+        reward[static_cast<size_t>(m)] -= (s.world().agent(s.scenario().leader).position - s.field().source()).norm();
+        for (const AgentData& ad : s.data().agents) {
+          const double da = ad.a_cmd - ad.a_nom, dw = ad.omega_cmd - ad.omega_nom;
+          cost[static_cast<size_t>(m)] += da * da + dw * dw;
+          active[static_cast<size_t>(m)] += ad.qp_active > 0 ? 1 : 0;
+        }
+        ++taken[static_cast<size_t>(m)];
+      }
     });
-  }
-  const auto dist = b.leader_distance();
-  py::array_t<double> reward(b.size());
+  });
   py::array_t<bool> terminated(b.size()), truncated(b.size());
   for (py::ssize_t m = 0; m < b.size(); ++m) {
     const Simulation& s = b.sims[static_cast<size_t>(m)]->sim();
-    reward.mutable_data()[m] = -dist[static_cast<size_t>(m)];
     const bool reached = s.stats().time_to_source >= 0;
     terminated.mutable_data()[m] = reached;
     truncated.mutable_data()[m] = !reached && s.done();
   }
-  return py::make_tuple(b.obs(), reward, terminated, truncated, b.info());
+  py::dict info = b.info();
+  info["filter_cost"] = py::array_t<double>(b.size(), cost.data());
+  info["filter_active"] = py::array_t<long>(b.size(), active.data());
+  info["steps_taken"] = py::array_t<long>(b.size(), taken.data());
+  return py::make_tuple(b.obs(), py::array_t<double>(b.size(), reward.data()), terminated, truncated, info);
 }
 
 }  // namespace
@@ -182,24 +223,41 @@ reset() and step() follow Gymnasium's conventions without importing it:
   obs, reward, terminated, truncated, info = batch.step(actions)
 obs = {"positions": (B, n, 2) m, "headings": (B, n) rad, "speeds": (B, n) m/s,
        "gradients": (B, n, 2) signal/m}, the bodies now; reward (B,) = -(leader's distance to the
-source, m); terminated (B,) bool = the leader has reached the source; truncated (B,) bool = the
+source, m) summed over the steps of the call; terminated (B,) bool = the leader has reached the source; truncated (B,) bool = the
 scenario's steps are used up without it. Members are not reset automatically.)doc")
       .def(py::init(&make_batch), py::arg("scenario"), py::kw_only(), py::arg("seeds"), py::arg("threads") = py::none(),
            "scenario: a Scenario; seeds: one seed per member (B = len(seeds)); threads: pool size "
            "(default min(B, cores)).")
-      .def("__len__", &PyBatch::size)
+      .def("__len__", &PyBatch::size, "B, the number of members")
       .def_property_readonly("size", &PyBatch::size, "B, the number of members")
       .def_property_readonly("n", [](const PyBatch& b) { return b.n; }, "agents per member")
-      .def_property_readonly("threads", [](const PyBatch& b) { return b.pool->threads(); })
-      .def_property_readonly("seeds", [](const PyBatch& b) { return b.seeds; })
+      .def_property_readonly("threads", [](const PyBatch& b) { return b.pool->threads(); }, "worker threads of the pool")
+      .def_property_readonly("seeds", [](const PyBatch& b) { return b.seeds; }, "each member's seed now (list of B ints)")
+      .def_property_readonly("edges", [](const PyBatch& b) { return edge_lists(b, 0); },
+        "list of B (E_b, 2) int32: each member's last-step directed edges (i, j) (Simulation.edges)")
+      .def_property_readonly("mu", [](const PyBatch& b) { return edge_lists(b, 1); },
+        "list of B (E_b,) signal/m: mu_ij per directed edge, in the order of edges")
+      .def_property_readonly("h", [](const PyBatch& b) { return edge_lists(b, 2); },
+        "list of B (E_b,): the ZCBF value h_ij per directed edge, in the order of edges")
+      .def_property_readonly("filter_active", [](const PyBatch& b) {
+        return b.stacked<std::int32_t>(1, [](const SimHandle& h, std::int32_t* p) { h.filter_active(p); }); },
+        "(B, n) int32 last step's binding constraint rows per agent (0: the filter left the command alone)")
       .def("reset", &reset, py::arg("seed") = py::none(), py::kw_only(), py::arg("index") = py::none(), R"doc(
-Rebuild members from the scenario: all of them, or only member `index`. seed: None keeps each
-member's seed; an int gives member k seed + k (with index: that member gets the int); a list gives
-one seed per member. Returns (obs, info).)doc")
+Rebuild members from the scenario: all of them, or only member `index`. seed: None draws a fresh
+seed for each rebuilt member from the batch's own generator (SplitMix64, re-started by each explicit
+seed: new episodes, reproducibly; Gymnasium's rule); an int gives member k seed + k (with index:
+that member gets the int); a list gives one seed per member. Seeds follow the one seed rule (ints
+in [0, 2^64 - 1]; else ScenarioError). `seeds` shows the seeds in use. Returns (obs, info).)doc")
       .def("step", &step, py::arg("actions") = py::none(), py::kw_only(), py::arg("k") = 1, R"doc(
-Advance every member k steps. actions: (B, n, 2) float64 (v m/s, omega rad/s) replacing the paper's
-nominal laws in every member (the scenario's safety filter still applies), or None for the paper's
-laws. Returns (obs, reward, terminated, truncated, info).)doc")
+Advance every member k steps (a member stops at its horizon, scenario.steps). actions: (B, n, 2)
+float64 (v m/s, omega rad/s) replacing the paper's nominal laws in every member for each of the k
+steps (the scenario's safety filter still applies), or None for the paper's laws. Returns (obs,
+reward, terminated, truncated, info). reward (B,) is summed over the steps taken, -(leader's distance
+to the source, m) after each, so it does not depend on how the steps are split into calls; info adds
+'filter_cost' (B,) = sum over those steps and agents of (a - a_nom)^2 + (omega - omega_nom)^2 (the
+filter's intervention, a safe-RL cost; 0 with the filter off), 'filter_active' (B,) agent-steps with
+a binding constraint row, 'steps_taken' (B,). Ctrl-C raises KeyboardInterrupt with every member at
+the same step boundary.)doc")
       .def_property_readonly("positions", [](const PyBatch& b) {
         return b.stacked<double>(2, [](const SimHandle& h, double* p) { h.positions(p); }); }, "(B, n, 2) m")
       .def_property_readonly("headings", [](const PyBatch& b) {

@@ -36,17 +36,20 @@ nlohmann::json read_json_file(const fs::path& p) {
 // one line "flockbox <command>: error: ..." and exit code 2: that line (without the prefix) becomes
 // a ScenarioError; other non-zero codes a RuntimeError. Output is shown unless quiet.
 void call_cli(const std::string& command, bool quiet, const std::function<int()>& f) {
-  std::ostringstream err;
+  std::ostringstream err, out;
   int code = 0;
   {
     py::gil_scoped_release nogil;
     struct Restore {
+      std::ostream& s;
       std::streambuf* old;
-      ~Restore() { std::cerr.rdbuf(old); }
-    } restore{std::cerr.rdbuf(err.rdbuf())};
+      ~Restore() { s.rdbuf(old); }
+    } restore_err{std::cerr, std::cerr.rdbuf(err.rdbuf())}, restore_out{std::cout, std::cout.rdbuf(out.rdbuf())};
     code = f();
   }
+  // Both streams are captured (eval prints its scorecard on std::cout): quiet shows neither.
   const std::string text = err.str();
+  if (!quiet && !out.str().empty()) py::print(out.str(), py::arg("end") = "");
   if (!quiet && !text.empty()) py::print(text, py::arg("end") = "", py::arg("file") = py::module_::import("sys").attr("stderr"));
   if (code == 0) return;
   const std::string prefix = "flockbox " + command + ": error: ";

@@ -18,6 +18,23 @@ namespace {
 struct PySimulation {
   PyScenario scenario;
   std::unique_ptr<SimHandle> handle;
+  std::optional<std::filesystem::path> trace_dir;
+  bool trails = true;
+  bool stepping = false;          // inside step(): re-entrant and concurrent calls are refused
+  std::uint64_t seed_state = 0;   // reset(seed=None) draws the next episode's seed from here
+
+  void build() { handle = std::make_unique<SimHandle>(*scenario.model, trace_dir, trails); }
+};
+
+struct SteppingGuard {
+  bool& flag;
+  explicit SteppingGuard(bool& f, const char* what) : flag(f) {
+    if (flag)
+      throw std::runtime_error(std::string(what) + ": this Simulation is already inside step() (a controller must "
+                               "return commands, not step or reset the simulation; or another thread is stepping it)");
+    flag = true;
+  }
+  ~SteppingGuard() { flag = false; }
 };
 
 py::tuple last_commands(const SimHandle& h) {
@@ -28,28 +45,64 @@ py::tuple last_commands(const SimHandle& h) {
 
 py::tuple step(py::object self, long k, py::object nominal, py::object controller) {
   auto& s = self.cast<PySimulation&>();
+  SteppingGuard guard(s.stepping, "step");
   SimHandle& h = *s.handle;
   const py::ssize_t n = h.n();
   if (k < 0) throw py::value_error("step: k = " + std::to_string(k) + ", need >= 0");
   if (!nominal.is_none() && !controller.is_none()) throw py::value_error("step: give nominal or controller, not both");
-  if (!nominal.is_none()) {
-    const DoubleArray a = checked_commands(nominal, {n, 2}, "nominal");
-    py::gil_scoped_release nogil;
-    h.step(k, std::span<const double>(a.data(), static_cast<size_t>(a.size())));
-  } else if (!controller.is_none()) {
-    // Called inside each step, after the laws and before the filter: the GIL is taken back for it.
-    const Simulation::NominalOverride hook = [&](const SimData&, std::span<double> vw) {
-      py::gil_scoped_acquire gil;
-      const DoubleArray a = checked_commands(controller(self), {n, 2}, "controller(sim)");
-      std::copy(a.data(), a.data() + a.size(), vw.begin());
-    };
-    py::gil_scoped_release nogil;
-    h.step(k, {}, hook);
-  } else {
-    py::gil_scoped_release nogil;
-    h.step(k);
-  }
+  const long total = h.sim().scenario().steps;
+  const long left = std::max(0L, total - h.steps_done());
+  if (k > 0 && left == 0)
+    throw std::runtime_error("step: the run is over (step_index = scenario.steps = " + std::to_string(total) +
+                             "); reset() starts a new episode");
+  k = std::min(k, left);  // never past the horizon: the trace stays the CLI's
+  DoubleArray a;
+  if (!nominal.is_none()) a = checked_commands(nominal, {n, 2}, "nominal");
+  // Called inside each step, after the laws and before the filter: the GIL is taken back for it.
+  const Simulation::NominalOverride hook = [&](const SimData&, std::span<double> vw) {
+    py::gil_scoped_acquire gil;
+    const DoubleArray c = checked_commands(controller(self), {n, 2}, "controller(sim)");
+    std::copy(c.data(), c.data() + c.size(), vw.begin());
+  };
+  const std::span<const double> fixed = nominal.is_none() ? std::span<const double>{}
+                                                          : std::span<const double>(a.data(), static_cast<size_t>(a.size()));
+  const Simulation::NominalOverride none;
+  run_interruptible(k, [&](long c) { h.step(c, fixed, controller.is_none() ? none : hook); });
   return last_commands(h);
+}
+
+py::dict sensed_state(const SimHandle& h) {
+  if (h.steps_done() == 0) throw std::runtime_error("sensed_state: no step taken yet (it is a step's sensed input)");
+  const Simulation& sim = h.sim();
+  const auto& ag = sim.data().agents;
+  const auto& me = sim.measurements();
+  const py::ssize_t n = h.n();
+  py::dict d;
+  d["positions"] = make_array<double>({n, 2}, [&](double* q) {
+    for (py::ssize_t i = 0; i < n; ++i) { q[2 * i] = ag[i].p.x(); q[2 * i + 1] = ag[i].p.y(); } });
+  d["headings"] = make_array<double>({n}, [&](double* q) { for (py::ssize_t i = 0; i < n; ++i) q[i] = me[i].theta; });
+  d["speeds"] = make_array<double>({n}, [&](double* q) { for (py::ssize_t i = 0; i < n; ++i) q[i] = me[i].v; });
+  d["gradients"] = make_array<double>({n, 2}, [&](double* q) {
+    for (py::ssize_t i = 0; i < n; ++i) { q[2 * i] = me[i].grad.x(); q[2 * i + 1] = me[i].grad.y(); } });
+  d["hessians"] = make_array<double>({n, 2, 2}, [&](double* q) {
+    for (py::ssize_t i = 0; i < n; ++i) {
+      const Mat2& H = me[i].hess;
+      q[4 * i] = H(0, 0); q[4 * i + 1] = H(0, 1); q[4 * i + 2] = H(1, 0); q[4 * i + 3] = H(1, 1);
+    } });
+  const auto& edges = sim.data().edges;
+  d["edges"] = make_array<std::int32_t>({static_cast<py::ssize_t>(edges.size()), 2}, [&](std::int32_t* q) {
+    for (size_t e = 0; e < edges.size(); ++e) { q[2 * e] = edges[e].i; q[2 * e + 1] = edges[e].j; } });
+  d["leader"] = sim.scenario().leader;
+  return d;
+}
+
+template <class F>
+py::array_t<double> kinematics(const SimHandle& h, py::ssize_t width, F&& f) {
+  std::vector<py::ssize_t> shape{h.n()};
+  if (width > 1) shape.push_back(width);
+  return make_array<double>(shape, [&](double* q) {
+    for (int i = 0; i < h.n(); ++i) f(h.sim().world().agent(i), q + width * i);
+  });
 }
 
 }  // namespace
@@ -63,8 +116,9 @@ State arrays (positions, headings, speeds, gradients) are the bodies *now*: befo
 the initial state. Command, status and edge arrays are the decisions of the *last* step taken.
 Every property returns a fresh array (float64 unless stated).)doc")
       .def(py::init([](const PyScenario& sc, std::optional<std::filesystem::path> trace_dir, bool trails) {
-             PySimulation s{sc, nullptr};
-             s.handle = std::make_unique<SimHandle>(*sc.model, trace_dir, trails);
+             PySimulation s{sc, nullptr, trace_dir, trails};
+             s.seed_state = sc.model->seed;
+             s.build();
              return s;
            }),
            py::arg("scenario"), py::kw_only(), py::arg("trace_dir") = py::none(), py::arg("trails") = true, R"doc(
@@ -83,15 +137,48 @@ controller: callable controller(sim) -> (n, 2) array, called inside every step a
   before the filter; during the call the state arrays are the step's sensed state and
   nominal_commands are the paper's laws' commands for it.
 
+k is cut at the horizon: step(k) never runs past scenario.steps (so a traced run's hash is the CLI's);
+stepping a finished run (done) raises RuntimeError. Ctrl-C (SIGINT) interrupts a long call with
+KeyboardInterrupt at a step boundary (within ~0.1 s; the steps taken are kept). Calling step() or
+reset() from inside a controller raises RuntimeError.
+
 Returns (filtered_commands, filter_status) of the last step: (n, 2) float64 (a m/s^2, omega rad/s)
 and (n,) int32; compare with nominal_commands / nominal_accel to see what the filter changed.)doc")
+      .def("reset", [](PySimulation& s, py::object seed) {
+             SteppingGuard guard(s.stepping, "reset");
+             const std::uint64_t sd = seed.is_none() ? next_seed(s.seed_state) : seed_arg(seed, "reset: seed");
+             if (!seed.is_none()) s.seed_state = sd;
+             s.scenario = with_seed(s.scenario, sd);
+             s.build();
+           }, py::arg("seed") = py::none(), R"doc(
+Start a new episode: rebuild the run from the scenario re-drawn with a seed (random initial states,
+sensing noise and radio follow it, as ``flockbox run --seed``). seed: an int in [0, 2^64 - 1]
+(anything else raises ScenarioError naming the rule); None: the next seed of this Simulation's own
+generator (SplitMix64 started at the scenario's seed, re-started by each explicit seed), so repeated
+reset() calls give new, reproducible episodes. A scenario without random draws (listed starts, exact
+sensing, ideal radio) is the same episode for every seed. scenario.seed shows the seed in use.
+With trace_dir the run folder is started again.)doc")
+      .def("sensed_state", [](const PySimulation& s) { return sensed_state(*s.handle); }, R"doc(
+The last step's input to its safety filter, as SafetyFilter takes it: {'positions' (n, 2) m,
+'headings' (n,) rad, 'speeds' (n,) m/s, 'gradients' (n, 2) measured grad J (noise included),
+'hessians' (n, 2, 2) measured, 'edges' (E, 2) int32 undirected pairs (i < j), 'leader' int}, all as
+sensed at the start of that step. Raises RuntimeError before the first step.)doc")
+      .def_property_readonly("velocities", [](const PySimulation& s) {
+        return kinematics(*s.handle, 2, [](const AgentKinematics& k, double* q) { q[0] = k.velocity.x(); q[1] = k.velocity.y(); }); },
+        "(n, 2) m/s: world-frame body velocities now (Box2D)")
+      .def_property_readonly("omegas", [](const PySimulation& s) {
+        return kinematics(*s.handle, 1, [](const AgentKinematics& k, double* q) { q[0] = k.omega; }); },
+        "(n,) rad/s: turn rates now (velocity mode: the last applied command; force mode: the body's)")
+      .def_property_readonly("radius", [](const PySimulation& s) { return s.handle->sim().scenario().radius; },
+                             "agent body radius (m)")
       .def_property_readonly("t", [](const PySimulation& s) { return static_cast<double>(s.handle->steps_done()) * s.handle->sim().scenario().dt; },
                              "current time (s) = step_index * dt")
       .def_property_readonly("step_index", [](const PySimulation& s) { return s.handle->steps_done(); }, "steps taken")
       .def_property_readonly("done", [](const PySimulation& s) { return s.handle->sim().done(); },
-                             "step_index >= scenario.steps (stepping further is allowed)")
-      .def_property_readonly("n", [](const PySimulation& s) { return s.handle->n(); })
-      .def_property_readonly("scenario", [](const PySimulation& s) { return s.scenario; })
+                             "step_index >= scenario.steps: the run is over (step() then raises; reset() starts again)")
+      .def_property_readonly("n", [](const PySimulation& s) { return s.handle->n(); }, "number of agents")
+      .def_property_readonly("scenario", [](const PySimulation& s) { return s.scenario; },
+                             "the Scenario being run (after reset(): re-drawn with the episode's seed)")
       .def_property_readonly("positions", [](const PySimulation& s) {
         return make_array<double>({s.handle->n(), 2}, [&](double* p) { s.handle->positions(p); }); },
         "(n, 2) m: body centres now")

@@ -11,4 +11,5 @@ PYBIND11_MODULE(_flockbox, m) {
   flockbox::python::bind_simulation(m);
   flockbox::python::bind_batch(m);
   flockbox::python::bind_run(m);
+  flockbox::python::bind_safety(m);
 }

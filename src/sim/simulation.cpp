@@ -191,6 +191,8 @@ bool Simulation::done() const { return steps_done_ >= scenario_.steps; }
 const TruthStats& Simulation::truth() const { return impl_->truth.stats(); }
 long Simulation::messages_offered() const { return impl_->radio->sent(); }
 long Simulation::messages_delivered() const { return impl_->radio->delivered(); }
+const std::vector<OwnMeasurement>& Simulation::measurements() const { return impl_->selves; }
+const std::vector<std::vector<NeighborMessage>>& Simulation::messages() const { return impl_->msgs; }
 
 // Stage 3b (optional): a user's controller replaces the laws' commands; a_nom follows from v_nom as in nominal().
 void Simulation::override_nominal() {

@@ -6,6 +6,7 @@
 #include <memory>
 #include <span>
 
+#include "control/local_view.hpp"
 #include "scenario/scenario.hpp"
 #include "sim/run_stats.hpp"
 #include "sim/truth_monitor.hpp"
@@ -44,6 +45,10 @@ class Simulation {
   /// Radio counters: messages that reached their arrival step, and of them delivered (0, 0 when ideal).
   long messages_offered() const;
   long messages_delivered() const;
+  /// The last step's own measurements (n; measured ∇J, ∇²J, θ, v as sensed at its start) and each agent's
+  /// neighbour messages as its filter received them (n x N_i). Read-only views for the Python API.
+  const std::vector<OwnMeasurement>& measurements() const;
+  const std::vector<std::vector<NeighborMessage>>& messages() const;
 
   /// A user's controller in place of the paper's nominal laws (the Python API): called in every step
   /// after the laws, with the step's data and v_omega (n x 2, row-major) pre-filled with the laws'

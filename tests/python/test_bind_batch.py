@@ -44,7 +44,7 @@ def test_one_thread_and_two_threads_agree():
 
 def test_gymnasium_conventions():
     batch = flockbox.BatchSimulation(scenario(steps=20), seeds=SEEDS)
-    obs, info = batch.reset()
+    obs, info = batch.reset(seed=1)
     assert set(obs) == {"positions", "headings", "speeds", "gradients"}
     assert obs["positions"].shape == (3, 8, 2) and obs["headings"].shape == (3, 8)
     assert obs["speeds"].shape == (3, 8) and obs["gradients"].shape == (3, 8, 2)

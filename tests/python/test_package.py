@@ -36,4 +36,4 @@ def test_the_stub_covers_every_public_name():
         if issubclass(getattr(flockbox, cls), BaseException):
             continue
         public = {n for n in dir(getattr(flockbox, cls)) if not n.startswith("_")}
-        assert public == names - {"__init__", "__len__"}, cls
+        assert public == names - {"__init__", "__len__", "__call__"}, cls

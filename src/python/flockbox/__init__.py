@@ -6,6 +6,7 @@ Everything runs in the compiled C++ module (_flockbox); this file only re-export
 from ._flockbox import (  # noqa: F401
     BatchSimulation,
     RunData,
+    SafetyFilter,
     Scenario,
     ScenarioError,
     Simulation,
@@ -14,11 +15,12 @@ from ._flockbox import (  # noqa: F401
     eval,
     load_scenario,
     read_png,
+    filter,
     read_run,
     render,
     run,
-    save_png,
 )
+from ._flockbox import save_png as _save_png_uint8
 
 
 def _to_pandas(self):
@@ -31,14 +33,40 @@ def _to_pandas(self):
 
 RunData.to_pandas = _to_pandas
 
+
+def save_png(image, path):
+    """Write an (H, W, 3) RGB or (H, W, 4) RGBA image as PNG (atomically: temporary file, then rename).
+
+    The conversion rule, by dtype: uint8 is written as is; floating point is intensity in [0, 1]:
+    round(255 * x) clipped to [0, 255] (so 0.5 -> 128, 1.7 -> 255, -0.2 -> 0); any other integer or
+    bool dtype is clipped to [0, 255] (300 -> 255, -4 -> 0). NaN raises ValueError.
+    """
+    import numpy as np
+
+    a = np.asarray(image)
+    if a.ndim != 3 or a.shape[2] not in (3, 4):
+        raise ValueError(f"save_png: image has shape {a.shape}, need (H, W, 3) or (H, W, 4)")
+    if a.dtype != np.uint8:
+        if np.issubdtype(a.dtype, np.floating):
+            if np.isnan(a).any():
+                raise ValueError("save_png: image has NaN values (a float image must be intensities in [0, 1])")
+            a = np.clip(np.rint(a * 255.0), 0, 255).astype(np.uint8)
+        elif np.issubdtype(a.dtype, np.integer) or a.dtype == np.bool_:
+            a = np.clip(a.astype(np.int64), 0, 255).astype(np.uint8)
+        else:
+            raise ValueError(f"save_png: image dtype {a.dtype} is neither integer nor floating point")
+    _save_png_uint8(np.ascontiguousarray(a), path)
+
 __all__ = [
     "BatchSimulation",
     "RunData",
+    "SafetyFilter",
     "Scenario",
     "ScenarioError",
     "Simulation",
     "bench_scene",
     "eval",
+    "filter",
     "load_scenario",
     "read_png",
     "read_run",

@@ -28,11 +28,22 @@ class Scenario:
     @property
     def seed(self) -> int: ...
     @property
-    def filter(self) -> str: ...  # "off" | "paper" | "flockbox"
+    def filter(self) -> str: ...  # "off" | "paper" | "flockbox" | "si_barrier" | "dcbf"
     @property
     def source(self) -> str: ...
     @property
     def initial_positions(self) -> F64: ...  # (n, 2) m
+    @property
+    def radius(self) -> float: ...  # m
+    @property
+    def source_position(self) -> F64: ...  # (2,) m, argmax J
+    @property
+    def obstacles(self) -> list[dict[str, Any]]: ...  # {'kind': 'circle'|'box'|'polygon', ...} m
+    @property
+    def arena(self) -> dict[str, float] | None: ...
+    def J(self, points: npt.ArrayLike) -> F64: ...  # (m, 2) -> (m,)
+    def grad_J(self, points: npt.ArrayLike) -> F64: ...  # (m, 2) -> (m, 2)
+    def hessian_J(self, points: npt.ArrayLike) -> F64: ...  # (m, 2) -> (m, 2, 2)
     def to_dict(self) -> dict[str, Any]: ...
     def with_seed(self, seed: int) -> Scenario: ...
 
@@ -54,6 +65,14 @@ class Simulation:
         nominal: npt.ArrayLike | None = None,  # (n, 2): v m/s, omega rad/s
         controller: Callable[[Simulation], npt.ArrayLike] | None = None,  # -> (n, 2)
     ) -> tuple[F64, I32]: ...  # filtered commands (n, 2) a m/s^2, omega rad/s; status (n,)
+    def reset(self, seed: int | None = None) -> None: ...
+    def sensed_state(self) -> dict[str, Any]: ...  # SafetyFilter's state: positions, headings, speeds, gradients, hessians, edges, leader
+    @property
+    def velocities(self) -> F64: ...  # (n, 2) m/s world frame
+    @property
+    def omegas(self) -> F64: ...  # (n,) rad/s
+    @property
+    def radius(self) -> float: ...  # m
     @property
     def t(self) -> float: ...  # s
     @property
@@ -88,7 +107,7 @@ class Simulation:
     def mu(self) -> F64: ...  # (E,) signal/m
     @property
     def h(self) -> F64: ...  # (E,)
-    def contacts(self) -> dict[str, float]: ...
+    def contacts(self) -> dict[str, int | float]: ...  # agent_agent, agent_obstacle, touching_agent_pairs: int; min_surface_gap: float (m, now)
     def summary(self) -> dict[str, Any]: ...
     def finish_trace(self) -> str: ...
 
@@ -123,7 +142,39 @@ class BatchSimulation:
     def filtered_commands(self) -> F64: ...  # (B, n, 2)
     @property
     def filter_status(self) -> I32: ...  # (B, n)
+    @property
+    def filter_active(self) -> I32: ...  # (B, n)
+    @property
+    def edges(self) -> list[I32]: ...  # B x (E_b, 2)
+    @property
+    def mu(self) -> list[F64]: ...  # B x (E_b,)
+    @property
+    def h(self) -> list[F64]: ...  # B x (E_b,)
     def summaries(self) -> list[dict[str, Any]]: ...
+
+class SafetyFilter:
+    def __init__(self, scenario: Scenario | None = None, *, n: int | None = None) -> None: ...
+    def __call__(
+        self, state: Mapping[str, Any], nominal: npt.ArrayLike  # (n, 2) v m/s, omega rad/s
+    ) -> tuple[F64, I32]: ...  # safe (n, 2) a m/s^2, omega rad/s; status (n,)
+    @property
+    def n(self) -> int: ...
+    @property
+    def name(self) -> str: ...
+    @property
+    def calls(self) -> int: ...
+    @property
+    def active(self) -> I32: ...  # (n,)
+    @property
+    def v_next(self) -> F64: ...  # (n,) m/s
+    @property
+    def min_h(self) -> F64: ...  # (n,)
+    @property
+    def edges(self) -> I32: ...  # (E, 2) undirected, i < j
+
+def filter(
+    state: Mapping[str, Any], nominal: npt.ArrayLike, *, scenario: Scenario | None = None
+) -> tuple[F64, I32]: ...
 
 class RunData:
     dir: PathLike[str]
@@ -168,4 +219,4 @@ def eval(
 ) -> list[dict[str, float | str]]: ...
 def render(sim: Simulation, *, size: tuple[int, int] = (800, 800), title: str = "") -> npt.NDArray[np.uint8]: ...  # (H, W, 3)
 def read_png(path: str | PathLike[str]) -> npt.NDArray[np.uint8]: ...  # (H, W, 4)
-def save_png(image: npt.ArrayLike, path: str | PathLike[str]) -> None: ...
+def save_png(image: npt.ArrayLike, path: str | PathLike[str]) -> None: ...  # uint8 as is; float: round(255 x) clipped; other ints clipped to [0, 255]

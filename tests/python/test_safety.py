@@ -1,0 +1,71 @@
+"""flockbox.SafetyFilter / flockbox.filter: the simulation's safety stage on arrays (src/python/bind_safety.cpp)."""
+import numpy as np
+import pytest
+
+import flockbox
+from conftest import DEFAULT
+
+
+@pytest.mark.parametrize("name", ["flockbox", "paper", "off"])
+def test_the_array_filter_is_bit_identical_to_the_simulations_filter_stage(name):
+    sc = flockbox.load_scenario(DEFAULT, steps=150, overrides={"safety.filter": name})
+    sim = flockbox.Simulation(sc, trails=False)
+    filt = flockbox.SafetyFilter(sc)  # one per run: the flockbox filter keeps per-agent memory
+    assert (filt.name, filt.n) == (name, sc.n)
+    changed = 0
+    for _ in range(sc.steps):
+        sim.step()
+        state = sim.sensed_state()  # what the step's filter received ...
+        safe, status = filt(state, sim.nominal_commands)  # ... and what the step's laws asked
+        assert np.array_equal(safe, sim.filtered_commands)
+        assert np.array_equal(status, sim.filter_status)
+        assert np.array_equal(filt.active, sim.filter_active)
+        changed += int(np.any(filt.active > 0))
+    if name != "off":
+        assert changed > 0  # the comparison covered steps where the filter did something
+
+
+def test_edges_default_to_the_scenarios_graph_rule():
+    sc = flockbox.load_scenario(DEFAULT, steps=20)
+    sim = flockbox.Simulation(sc, trails=False)
+    sim.step(k=5)
+    state = sim.sensed_state()
+    a = flockbox.SafetyFilter(sc)
+    b = flockbox.SafetyFilter(sc)
+    given = a(state, sim.nominal_commands)
+    derived = b({k: v for k, v in state.items() if k not in ("edges", "hessians")}, sim.nominal_commands)
+    assert np.array_equal(a.edges, b.edges) and np.array_equal(a.edges, state["edges"])
+    assert np.array_equal(given[0], derived[0])
+
+
+def test_filter_on_arrays_from_outside_any_simulation():
+    # Two robots of another simulator closing head-on at 1 m/s each (the defaults: unit quadratic field,
+    # so mu = distance, d_r = 0.5): left alone at 1.2 m, braked at 0.7 m.
+    def state(d):
+        return {"positions": np.array([[0.0, 0.0], [d, 0.0]]), "headings": np.array([0.0, np.pi]),
+                "speeds": np.array([1.0, 1.0]), "leader": 0}
+    nominal = np.array([[1.0, 0.0], [1.0, 0.0]])  # keep going: a_nom = k_a (v_nom - v) = 0
+    safe, status = flockbox.filter(state(1.2), nominal)
+    assert safe.shape == (2, 2) and status.dtype == np.int32 and np.array_equal(safe, np.zeros((2, 2)))
+    safe, status = flockbox.filter(state(0.7), nominal)
+    assert np.all(safe[:, 0] < 0)  # both brake
+    f = flockbox.SafetyFilter(flockbox.load_scenario(DEFAULT), n=2)
+    assert f.n == 2 and f(state(1.2), nominal)[0].shape == (2, 2) and f.calls == 1
+
+
+def test_bad_inputs_name_the_value_and_the_rule():
+    f = flockbox.SafetyFilter(flockbox.load_scenario(DEFAULT))
+    n = f.n
+    good = {"positions": np.zeros((n, 2)) + np.arange(n)[:, None], "headings": np.zeros(n), "speeds": np.zeros(n)}
+    with pytest.raises(KeyError, match="'headings'"):
+        f({"positions": good["positions"]}, np.zeros((n, 2)))
+    with pytest.raises(ValueError, match=r"state\['speeds'\] has shape \(3,\), need \(8,\)"):
+        f({**good, "speeds": np.zeros(3)}, np.zeros((n, 2)))
+    with pytest.raises(ValueError, match=r"edges'\]\[0\] = \(0, 0\)"):
+        f({**good, "edges": [[0, 0]]}, np.zeros((n, 2)))
+    with pytest.raises(ValueError, match="nominal"):
+        f(good, np.zeros((n, 3)))
+    with pytest.raises(RuntimeError, match="no call yet"):
+        flockbox.SafetyFilter(flockbox.load_scenario(DEFAULT)).active
+    with pytest.raises(ValueError, match="safety.obstacles"):
+        flockbox.SafetyFilter(flockbox.load_scenario(DEFAULT, overrides={"safety.obstacles": True}))
