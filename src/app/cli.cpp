@@ -81,10 +81,14 @@ int run_cli(int argc, char** argv) {
   if (argc >= 2 && argv[1][0] != '-') {
     const std::string sub = argv[1];
     bool known = false;
-    for (const auto* c : app.get_subcommands({})) known = known || c->check_name(sub);
+    std::string names;  // every subcommand, from the app itself (a new one is never left out)
+    for (const auto* c : app.get_subcommands({})) {
+      known = known || c->check_name(sub);
+      names += (names.empty() ? "" : ", ") + c->get_name();
+    }
     if (!known) {
-      std::cerr << "flockbox: error: unknown subcommand '" << sub
-                << "': expected one of run, render, reproduce, sweep (flockbox --help lists them)\n";
+      std::cerr << "flockbox: error: unknown subcommand '" << sub << "': expected one of " << names
+                << " (flockbox --help lists them)\n";
       return 2;
     }
   }
@@ -105,6 +109,14 @@ int run_cli(int argc, char** argv) {
     if (*repro_cmd) return reproduce_command(repro);
     if (*sweep_cmd) return sweep_command(sweep, argc, argv);
     if (*eval_cmd) {
+      // A given option is never silently dropped: an empty list or a negative timeout is an error.
+      if (eval_cmd->count("--filters") > 0 && eval.filters.empty())
+        throw ScenarioError("eval: key '--filters' = \"\": must be a non-empty comma list of safety.filter names");
+      if (eval_cmd->count("--seeds") > 0 && eval.seeds.empty())
+        throw ScenarioError("eval: key '--seeds' = \"\": must be a non-empty seed list (1-50 or 1,4,9)");
+      if (eval_cmd->count("--timeout") > 0 && !(eval.timeout >= 0.0))
+        throw ScenarioError("eval: key '--timeout' = " + eval_cmd->get_option("--timeout")->as<std::string>() +
+                            ": must be a number >= 0 (s per run, 0 = none)");
       eval.out = eval_out;
       eval.plots = !eval_no_plots;
       return eval_main(eval);

@@ -405,8 +405,9 @@ class Pool {
   std::map<pid_t, Child> active_;
 };
 
-[[noreturn]] void throw_interrupted(const std::string& name, int sig, long recorded, long total, long discarded) {
-  throw Interrupted(sig, "sweep " + name + " interrupted by " + signal_name(sig) + ": " + std::to_string(recorded) +
+[[noreturn]] void throw_interrupted(const std::string& command, const std::string& name, int sig, long recorded,
+                                    long total, long discarded) {
+  throw Interrupted(sig, command + " " + name + " interrupted by " + signal_name(sig) + ": " + std::to_string(recorded) +
                              " of " + std::to_string(total) + " runs recorded, " + std::to_string(discarded) +
                              " in flight discarded; the same command resumes");
 }
@@ -425,7 +426,7 @@ SweepReport run_local(const SweepSpec& spec, const SweepOptions& opts) {
     if (const int sig = interrupt_signal()) {
       const long discarded = pool.active();
       pool.stop_all();
-      throw_interrupted(spec.name, sig, progress.recorded(), static_cast<long>(sel.selected.size()), discarded);
+      throw_interrupted(opts.command, spec.name, sig, progress.recorded(), static_cast<long>(sel.selected.size()), discarded);
     }
     while (!pending.empty() && pool.has_room()) {
       pool.start(pending.front());
@@ -491,7 +492,7 @@ SweepReport run_mpi_master(const SweepSpec& spec, const SweepOptions& opts, int 
     }
     if (!busy) std::this_thread::sleep_for(std::chrono::milliseconds(2));
   }
-  if (sig) throw_interrupted(spec.name, sig, progress.recorded(), static_cast<long>(sel.selected.size()), discarded);
+  if (sig) throw_interrupted(opts.command, spec.name, sig, progress.recorded(), static_cast<long>(sel.selected.size()), discarded);
   SweepReport rep = write_outputs(spec, out, opts);
   rep.selected = static_cast<long>(sel.selected.size());
   rep.skipped = static_cast<long>(sel.selected.size() - sel.todo.size());

@@ -21,6 +21,10 @@ inline constexpr long kMaxAttempts = 10000000;
 /// Box2D 2.4's per-step caps (b2_maxTranslation = 2 m, b2_maxRotation = π/2): an initial speed or a
 /// leader's first step that would exceed half of them is refused at load; a later command that exceeds
 /// them (an unbounded unfiltered law, a far-away follower) is held by the world and counted (StepCapStats).
+/// The smallest time step (s): below it a step does nothing measurable in float32 and 1e8 steps
+/// cover under 100 s (a denormal such as 1e-320 was accepted).
+inline constexpr double kMinDt = 1e-6;
+inline constexpr double kMaxDt = 0.1;
 inline constexpr double kBox2dMaxTranslation = 2.0;
 inline constexpr double kBox2dMaxRotation = 1.5707963267948966;
 

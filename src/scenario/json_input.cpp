@@ -164,6 +164,10 @@ JsonInputLimits DefaultJsonInputLimits() { return {}; }
 std::string read_json_file_text(const std::string& path, const std::string& what, const JsonInputLimits& limits) {
   std::error_code ec;
   const fs::file_status st = fs::status(path, ec);
+  if (ec && ec != std::errc::no_such_file_or_directory) {  // a symlink loop (ELOOP), a denied folder: say which
+    const std::string why = ec == std::errc::too_many_symbolic_link_levels ? "a symlink loop" : ec.message();
+    throw ScenarioError(path + ": cannot open the " + what + ": " + why);
+  }
   if (ec || !fs::exists(st)) throw ScenarioError(path + ": cannot open the " + what + ": no such file");
   if (fs::is_directory(st)) throw ScenarioError(path + ": cannot read the " + what + ": it is a directory, not a JSON file");
   if (!fs::is_regular_file(st)) throw ScenarioError(path + ": cannot read the " + what + ": not a regular file");

@@ -39,6 +39,8 @@ const nlohmann::json* JsonReader::raw(const std::string& key) {
 
 double JsonReader::number(const std::string& key, double def) {
   used_.insert(key);
+  if (obj_->contains(key) && (*obj_)[key].is_null())  // null is not "the default": leave the key out for that
+    fail(key, nullptr, "must be a number, not null (leave the key out for the default)");
   if (!has(key)) {
     resolved_[key] = def;
     return def;

@@ -1,5 +1,7 @@
 #include "scenario/scenario_family.hpp"
 
+#include "scenario/input_limits.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -253,7 +255,7 @@ FamilyDef parse_family(const json& f, const std::string& path, const std::string
   }
   d.duration = s.number("duration", d.duration, 0.0, true);
   d.dt = s.number("dt", d.dt, 0.0, true);
-  if (d.dt > 0.1) s.fail("dt", d.dt, "must be in (0, 0.1] s");
+  if (!(d.dt >= kMinDt && d.dt <= kMaxDt)) s.fail("dt", d.dt, "must be in [1e-06, 0.1] s");
   if (d.duration / d.dt > 1e7) s.fail("duration", d.duration, "more than 1e7 steps");
   if (s.has("overrides")) {
     if (!s.at("overrides").is_object()) s.fail("overrides", s.at("overrides"), "must be an object {\"dotted.key\": value}");

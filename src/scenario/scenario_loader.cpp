@@ -12,6 +12,7 @@
 #include "scenario/field_factory.hpp"
 #include "scenario/initial_conditions.hpp"
 #include "scenario/input_limits.hpp"
+#include "scenario/reachability.hpp"
 #include "scenario/memory_estimate.hpp"
 #include "scenario/json_input.hpp"
 #include "scenario/json_reader.hpp"
@@ -259,8 +260,11 @@ void apply_overrides(nlohmann::json& doc, const std::vector<std::string>& assign
     nlohmann::json v;
     try {
       v = parse_json_bounded(val, "--set " + key);
-    } catch (const ScenarioError&) {
+    } catch (const ScenarioError& e) {
       if (!val.empty() && (val.front() == '{' || val.front() == '[')) throw;  // meant as JSON: say why not
+      if (std::string(e.what()).find("number out of range") != std::string::npos)  // 1e999: a number, too big
+        throw ScenarioError("--set: key '" + key + "' = " + val +
+                            ": number out of range (a JSON number must be a finite double, |x| <= 1.8e308)");
       v = val;  // bare words are strings: --set safety.filter=paper
     }
     set_dotted(doc, key, v);
@@ -276,7 +280,7 @@ Scenario load_scenario(const nlohmann::json& doc, const std::string& source) {
   s.description = root.string("description", "");
   s.seed = root.seed("seed", 1);
   s.dt = root.number("dt", 0.01);
-  if (!(s.dt > 0 && s.dt <= 0.1)) root.fail("dt", s.dt, "must be in (0, 0.1] s");
+  if (!(s.dt >= kMinDt && s.dt <= kMaxDt)) root.fail("dt", s.dt, "must be in [1e-06, 0.1] s");
   s.steps = root.integer("steps", 2000, 1, 100000000);
   s.record_every = static_cast<int>(root.integer("record_every", 1, 1, 100000000));
   const long memory_limit_mb = root.integer("memory_limit_mb", kDefaultMemoryLimitMb, 1, 1L << 30);
@@ -640,6 +644,25 @@ std::vector<std::string> scenario_warnings(const Scenario& s) {
   // Clutter layers and maps that could not meet their target (the generator says so instead of hanging).
   for (const ObstacleReport& r : s.obstacle_reports)
     if (!r.met) w.push_back(r.message);
+  // The source: inside an obstacle, or out of reach of one disc of the agents' radius from the leader's
+  // start (the grid of scenario/reachability.hpp). Such a run is no test of a controller; it is kept
+  // runnable (a blocked source is a scenario of its own) but said by name here.
+  const Vec2 src = s.field.center;
+  const std::string at = "key 'field.center' = [" + fmt(src.x()) + ", " + fmt(src.y()) + "]";
+  bool inside = false;
+  for (std::size_t k = 0; k < s.obstacles.size() && !inside; ++k)
+    if (distance_to_obstacle(s.obstacles[k], src) < 0.0) {
+      inside = true;
+      w.push_back(at + ": the source lies inside obstacle " + std::to_string(k) +
+                  " (listed and generated obstacles, in order): no agent can reach it");
+    }
+  if (!inside && !s.initial.empty() && (!s.obstacles.empty() || s.arena.enabled)) {
+    const Vec2 start = s.initial.at(static_cast<std::size_t>(s.leader)).p;
+    const Reachability r = disc_reachable(s.obstacles, s.arena, s.radius, start, src, s.source_tolerance);
+    if (r.decided && !r.reachable)
+      w.push_back(at + ": the source is unreachable for a disc of radius " + fmt(s.radius) +
+                  " m from the leader's start (within metrics.source_tolerance = " + fmt(s.source_tolerance) + " m)");
+  }
   const auto field = make_field(s.field);
   const double A = field->curvature_upper();
   const double need = 2.0 * s.radius * A;

@@ -27,7 +27,8 @@ class TraceRecorder {
   TraceRecorder(const std::filesystem::path& run_dir, int leader);
   ~TraceRecorder();
   void record(const SimData& data);
-  /// Renames the temporaries into place. Returns a 64-bit FNV-1a hash of both files' bytes.
+  /// Renames the temporaries into place. Returns the 64-bit FNV-1a hash of both files' bytes in write order
+  /// (headers, then per step its agents rows and its edges rows: docs/outputs.md, trace_hash).
   std::uint64_t finish();
 
  private:

@@ -197,6 +197,47 @@ TEST(Cli, UnknownSubcommandIsNamed) {
   EXPECT_EQ(std::count(err2.begin(), err2.end(), '\n'), 1) << err2;
 }
 
+// Issue 24 item 10: nothing given is silently dropped or misnamed. Each is one line, exit 2, naming
+// the key, the value and the rule; nothing is written.
+TEST(Cli, GivenValuesAreNeverSilentlyDroppedOrMisnamed) {
+  const auto dir = fbtest::scratch_dir("cli_item10");
+  std::ofstream(dir / "s.json") << kGood;
+  const std::string families = (fbtest::source_dir() / "assets/families/mission_quick.json").string();
+  const std::string good = kGood;
+  auto with = [&](const std::string& from, const std::string& to) {
+    std::string s = good;
+    s.replace(s.find(from), from.size(), to);
+    return s;
+  };
+  std::ofstream(dir / "dt_tiny.json") << with("\"steps\": 50", "\"steps\": 50, \"dt\": 1e-320");
+  std::ofstream(dir / "dt_null.json") << with("\"steps\": 50", "\"steps\": 50, \"dt\": null");
+  fs::create_symlink(dir / "loop.json", dir / "loop.json");
+  const std::string s = (dir / "s.json").string(), out = (dir / "out").string(), ev = (dir / "ev").string();
+  // {args, parts the one line must contain}
+  const std::vector<std::pair<std::vector<std::string>, std::vector<std::string>>> cases = {
+      {{"eval", families, "--out", ev, "--timeout", "-5"}, {"'--timeout' = -5", ">= 0"}},
+      {{"eval", families, "--out", ev, "--filters", ""}, {"'--filters' = \"\"", "non-empty"}},
+      {{"eval", families, "--out", ev, "--seeds", ""}, {"'--seeds' = \"\"", "non-empty"}},
+      {{"run", s, "--out", out, "--quiet", "--set", "dt=1e999"}, {"'dt' = 1e999", "out of range"}},
+      {{"run", (dir / "loop.json").string(), "--out", out, "--quiet"}, {"loop.json", "a symlink loop"}},
+      {{"run", (dir / "dt_tiny.json").string(), "--out", out, "--quiet"}, {"'dt' = 1e-320", "[1e-06, 0.1]"}},
+      {{"run", (dir / "dt_null.json").string(), "--out", out, "--quiet"}, {"'dt' = null", "not null"}},
+      {{"frobnicate"}, {"run, render, reproduce, sweep, eval, list, keys"}},
+  };
+  for (const auto& [args, parts] : cases) {
+    SCOPED_TRACE(args[0] + " " + args.back());
+    const auto [rc, err] = run_capturing(args);
+    EXPECT_EQ(rc, 2) << err;
+    for (const auto& p : parts) EXPECT_NE(err.find(p), std::string::npos) << "'" << p << "' missing in: " << err;
+    EXPECT_EQ(err.find("no such file"), std::string::npos) << err;
+    EXPECT_EQ(err.find("must be a number\n"), std::string::npos) << err;
+    EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+    EXPECT_FALSE(fs::exists(out));
+    EXPECT_FALSE(fs::exists(ev));
+  }
+  fs::remove_all(dir);
+}
+
 TEST(Cli, LargeSeedsAreKeptUnsigned) {
   const auto dir = fbtest::scratch_dir("cli_seed");
   std::ofstream(dir / "s.json") << kGood;

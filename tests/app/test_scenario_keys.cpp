@@ -23,7 +23,7 @@ TEST(ScenarioKeys, TypesDefaultsAndRulesComeFromTheLoader) {
   ASSERT_TRUE(keys.count("dt"));
   EXPECT_EQ(keys.at("dt").type, "number");
   EXPECT_EQ(keys.at("dt").def, "0.01");
-  EXPECT_NE(keys.at("dt").rule.find("(0, 0.1]"), std::string::npos) << keys.at("dt").rule;
+  EXPECT_NE(keys.at("dt").rule.find("[1e-06, 0.1]"), std::string::npos) << keys.at("dt").rule;
   EXPECT_EQ(keys.at("steps").type, "integer");
   EXPECT_EQ(keys.at("safety.filter").def, "\"off\"");
   EXPECT_NE(keys.at("safety.filter").rule.find("\"flockbox\""), std::string::npos);

@@ -232,10 +232,12 @@ TEST(SweepRunner, InterruptedSweepStopsCleanlyAndResumes) {
   ASSERT_GE(pid, 0);
   if (pid == 0) {
     SweepOptions o = quiet(cut, 2);
+    o.command = "eval";  // the message names the command that was interrupted (it said "sweep" for an eval)
     o.before_run = [](const SweepRun&) { std::this_thread::sleep_for(std::chrono::milliseconds(300)); };
     try {
       run_sweep(spec, o);
     } catch (const Interrupted& e) {
+      std::ofstream(cut.string() + ".what") << e.what();
       ::_exit(e.exit_code());
     } catch (...) {
       ::_exit(1);
@@ -250,6 +252,9 @@ TEST(SweepRunner, InterruptedSweepStopsCleanlyAndResumes) {
   ::waitpid(pid, &status, 0);
   ASSERT_TRUE(WIFEXITED(status));
   EXPECT_EQ(WEXITSTATUS(status), 130);
+  const std::string what = slurp(cut.string() + ".what");
+  EXPECT_EQ(what.rfind("eval " + spec.name + " interrupted by SIGINT", 0), 0u) << what;
+  fs::remove(cut.string() + ".what");
   const int done = count_results(spec, cut);
   EXPECT_GE(done, 1);
   EXPECT_LT(done, 6);

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <tuple>
+
 #include <fstream>
 
 #include "field/gradient_sensor.hpp"
@@ -461,4 +463,39 @@ TEST(ScenarioLoader, NoiseFollowsTheSeedUnlessNoiseSeedIsGiven) {
   const auto c1 = load_scenario(off, "case.json").comm_seed;
   off["seed"] = 2;
   EXPECT_NE(c1, load_scenario(off, "case.json").comm_seed);
+}
+
+// Issue 24 item 8: an agent start inside an obstacle (circle, box, polygon) is refused by name; a source
+// inside an obstacle, or out of reach of a disc of the agents' radius, is a warning naming field.center.
+TEST(ScenarioLoader, StartsInsideObstaclesAreRefusedAndBlockedSourcesWarnByName) {
+  for (const char* obstacle : {R"({"type": "circle", "center": [2, 0], "radius": 0.3})",
+                               R"({"type": "box", "center": [2, 0.1], "half_extents": [0.2, 0.4]})",
+                               R"({"type": "polygon", "vertices": [[1.8, -0.3], [2.3, -0.3], [2.0, 0.4]]})"}) {
+    SCOPED_TRACE(obstacle);
+    json d = minimal();
+    d["world"]["obstacles"] = json::array({json::parse(obstacle)});
+    expect_error(d, {"agents.initial[1]", "overlaps an obstacle"});
+  }
+  auto warnings_of = [](const json& d) { return scenario_warnings(load_scenario(d, "case.json")); };
+  json d = minimal();
+  d["field"] = {{"center", {6, 0}}};
+  EXPECT_TRUE(warnings_of(d).empty());
+  d["world"]["obstacles"] = json::array({{{"type", "circle"}, {"center", {6, 0}}, {"radius", 1.0}}});
+  auto w = warnings_of(d);
+  ASSERT_EQ(w.size(), 1u);
+  EXPECT_NE(w[0].find("'field.center' = [6, 0]"), std::string::npos) << w[0];
+  EXPECT_NE(w[0].find("inside obstacle 0"), std::string::npos) << w[0];
+  // A closed ring of boxes around a free source: not inside anything, but no disc gets in.
+  json ring = json::array();
+  for (const auto& [cx, cy, hx, hy] : {std::tuple{6.0, 1.0, 1.2, 0.2}, std::tuple{6.0, -1.0, 1.2, 0.2},
+                                       std::tuple{7.0, 0.0, 0.2, 1.2}, std::tuple{5.0, 0.0, 0.2, 1.2}})
+    ring.push_back({{"type", "box"}, {"center", {cx, cy}}, {"half_extents", {hx, hy}}});
+  d["world"]["obstacles"] = ring;
+  w = warnings_of(d);
+  ASSERT_EQ(w.size(), 1u);
+  EXPECT_NE(w[0].find("'field.center' = [6, 0]"), std::string::npos) << w[0];
+  EXPECT_NE(w[0].find("unreachable for a disc of radius 0.05"), std::string::npos) << w[0];
+  ring.erase(ring.begin() + 3);  // open the ring on the agents' side: reachable again
+  d["world"]["obstacles"] = ring;
+  EXPECT_TRUE(warnings_of(d).empty());
 }

@@ -7,6 +7,8 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <string>
+#include <vector>
 
 #include "io/csv.hpp"
 #include "test_paths.hpp"
@@ -112,4 +114,48 @@ TEST(TraceRecorder, HashFollowsTheBytes) {
   // mistyped offset basis (1469598103934665603, a digit short), so its "FNV-1a" was not FNV-1a.
   EXPECT_EQ(kFnvOffsetBasis, 0xcbf29ce484222325ull);
   EXPECT_EQ(fnv1a(kFnvOffsetBasis, "a"), 0xaf63dc4c8601ec8cull);
+}
+
+namespace {
+
+// trace_hash recomputed from the two files alone, as docs/outputs.md defines it: FNV-1a 64 over
+// agents.csv's header line, edges.csv's header line, then for each recorded step in order that step's
+// agents.csv rows followed by its edges.csv rows (each line with its '\n'; rows grouped by `step`).
+std::uint64_t trace_hash_from_files(const fs::path& run_dir) {
+  auto lines = [](const fs::path& p) {
+    std::vector<std::string> out;
+    std::ifstream in(p, std::ios::binary);
+    for (std::string l; std::getline(in, l);) out.push_back(l + "\n");
+    return out;
+  };
+  auto step_of = [](const std::string& line) { return line.substr(0, line.find(',')); };
+  const auto a = lines(run_dir / "trace" / "agents.csv"), e = lines(run_dir / "trace" / "edges.csv");
+  std::uint64_t h = fnv1a(fnv1a(kFnvOffsetBasis, a.at(0)), e.at(0));
+  std::size_t j = 1;
+  for (std::size_t i = 1; i < a.size();) {
+    const std::string step = step_of(a[i]);
+    for (; i < a.size() && step_of(a[i]) == step; ++i) h = fnv1a(h, a[i]);
+    for (; j < e.size() && step_of(e[j]) == step; ++j) h = fnv1a(h, e[j]);
+  }
+  EXPECT_EQ(j, e.size()) << "every edges.csv row belongs to a step of agents.csv";
+  return h;
+}
+
+}  // namespace
+
+// Issue 24 item 11: trace_hash can be recomputed from the two trace files (it is not the hash of their
+// concatenation: the recorder hashes its write stream, which interleaves the files step by step).
+TEST(TraceRecorder, HashIsRecomputedFromTheTwoFiles) {
+  const fs::path dir = fbtest::scratch_dir("trace_hash_files");
+  TraceRecorder rec(dir, 1);
+  rec.record(sample(0, 1.0));
+  SimData lonely = sample(3, 2.0);
+  lonely.directed.clear();  // a step without edges: no edges.csv rows
+  rec.record(lonely);
+  rec.record(sample(7, 0.5));
+  const std::uint64_t h = rec.finish();
+  EXPECT_EQ(trace_hash_from_files(dir), h);
+  const std::string both = slurp(dir / "trace" / "agents.csv") + slurp(dir / "trace" / "edges.csv");
+  EXPECT_NE(fnv1a(kFnvOffsetBasis, both), h) << "the definition is not the concatenation; docs must say so";
+  fs::remove_all(dir);
 }
