@@ -307,6 +307,15 @@ SweepSpec read_plan(const fs::path& out) {
 }
 
 void write_plan(const SweepSpec& spec, const fs::path& out) {
+  // The one folder rule (docs/sweeps.md): only a folder this program made is written into. A sweep or an
+  // eval folder is marked by its sweep.json; any other non-empty folder is refused before a run starts.
+  std::error_code ec;
+  if (fs::exists(out, ec) && !fs::is_directory(out, ec))
+    throw std::invalid_argument("key 'out' = \"" + out.string() + "\": is a file, not a folder; use another --out");
+  if (fs::is_directory(out, ec) && !fs::is_empty(out, ec) && !fs::is_regular_file(out / "sweep.json", ec))
+    throw std::invalid_argument("key 'out' = \"" + out.string() +
+                                "\": is not empty and holds no sweep.json (not a folder flockbox made); use another "
+                                "--out or empty it");
   fs::create_directories(out);
   const std::string plan = plan_to_json(spec).dump(2) + "\n";
   std::string old;

@@ -101,17 +101,35 @@ void check_not_a_link(const std::filesystem::path& given) {
                        target.string() + "'): a run replaces its folder, so give the folder itself as --out");
 }
 
-// Refuses to replace something that is not a run folder (a re-run replaces the whole folder).
+// One folder rule (docs/outputs.md): only a folder this program made is replaced, and only its own files.
+// A folder is ours when it is empty or holds summary.json (written last: the mark of a finished run); it is
+// replaced only when every entry in it is one a run or a render writes (or a temporary of one), so a
+// user's file beside them is never deleted by the swap.
+bool is_run_output_name(const std::string& n) {
+  static const char* const kOwn[] = {"scenario.resolved.json", "summary.json", "trace", "frames", "plots",
+                                     "final.png", "movie.mp4"};
+  for (const char* k : kOwn)
+    if (n == k) return true;
+  // Temporaries of a killed run or render: <file>.tmp-<hex>, .movie-XXXXXX, .frames.old-<pid>-XXXXXX.
+  return n.find(".tmp-") != std::string::npos || n.rfind(".movie-", 0) == 0 || n.rfind(".frames.", 0) == 0;
+}
+
 void check_replaceable(const std::filesystem::path& out) {
   namespace fs = std::filesystem;
   std::error_code ec;
   if (!fs::exists(out, ec)) return;
   if (!fs::is_directory(out, ec))
     throw RunFolderError("run folder '" + out.string() + "' is a file, not a folder: choose another --out");
-  if (fs::is_empty(out, ec) || is_finished_run_folder(out) || fs::exists(out / "scenario.resolved.json", ec)) return;
-  throw RunFolderError("run folder '" + out.string() +
-                       "' is not empty and holds no flockbox run (no summary.json): a run replaces its whole "
-                       "folder, so choose another --out or empty it");
+  if (fs::is_empty(out, ec)) return;
+  if (!is_finished_run_folder(out))
+    throw RunFolderError("run folder '" + out.string() +
+                         "' is not empty and holds no flockbox run (no summary.json): a run replaces only a folder "
+                         "it made, so choose another --out or empty it");
+  for (const auto& e : fs::directory_iterator(out, ec))
+    if (const std::string n = e.path().filename().string(); !is_run_output_name(n))
+      throw RunFolderError("run folder '" + out.string() + "' holds '" + n +
+                           "', which flockbox did not write: a re-run replaces the whole folder, so move it out "
+                           "or choose another --out");
 }
 
 void check_interrupt(const Scenario& s, long done, const std::filesystem::path& out) {

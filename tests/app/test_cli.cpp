@@ -574,3 +574,46 @@ TEST(Cli, OutOfMemoryIsOneLineAndExitOne) {
   EXPECT_FALSE(fs::exists(dir / "out"));
   fs::remove_all(dir);
 }
+
+// Issue 24 item 9: one folder rule for every command. `run` replaces only a folder it made (summary.json)
+// and only when everything in it is its own; `sweep`/`eval` refuse a non-empty folder without sweep.json.
+// Each refusal is one line, exit 2, and the user's file is still there.
+TEST(Cli, OnlyAFolderThisProgramMadeIsReplacedAndOnlyItsOwnFiles) {
+  const auto dir = fbtest::scratch_dir("cli_folder_rule");
+  std::ofstream(dir / "s.json") << kGood;
+  const std::string s = (dir / "s.json").string();
+  const auto out = dir / "out";
+  ASSERT_EQ(run({"run", s, "--out", out.string(), "--quiet", "--no-plots"}), 0);
+  ASSERT_EQ(run({"run", s, "--out", out.string(), "--quiet", "--no-plots"}), 0) << "a re-run replaces its own folder";
+  std::ofstream(out / "notes.txt") << "mine";
+  auto [rc, err] = run_capturing({"run", s, "--out", out.string(), "--quiet", "--no-plots"});
+  EXPECT_EQ(rc, 2) << err;
+  EXPECT_NE(err.find("holds 'notes.txt', which flockbox did not write"), std::string::npos) << err;
+  EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+  EXPECT_EQ(slurp(out / "notes.txt"), "mine");
+  // A scenario.resolved.json alone does not make a folder ours (it used to: the user's files went).
+  const auto half = dir / "half";
+  fs::create_directories(half);
+  std::ofstream(half / "scenario.resolved.json") << "{}";
+  std::ofstream(half / "thesis.tex") << "mine";
+  std::tie(rc, err) = run_capturing({"run", s, "--out", half.string(), "--quiet", "--no-plots"});
+  EXPECT_EQ(rc, 2) << err;
+  EXPECT_NE(err.find("no summary.json"), std::string::npos) << err;
+  EXPECT_EQ(slurp(half / "thesis.tex"), "mine");
+  // sweep and eval: a non-empty folder they did not make is refused before any run.
+  const auto user = dir / "user";
+  fs::create_directories(user);
+  std::ofstream(user / "thesis.tex") << "mine";
+  std::tie(rc, err) = run_capturing(
+      {"eval", (fbtest::source_dir() / "assets/families/mission_quick.json").string(), "--out", user.string(), "--seeds", "1"});
+  EXPECT_EQ(rc, 2) << err;
+  EXPECT_NE(err.find("holds no sweep.json"), std::string::npos) << err;
+  EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+  std::tie(rc, err) = run_capturing({"sweep", (fbtest::source_dir() / "assets/sweeps/clutter_default.json").string(),
+                                     "--out", user.string()});
+  EXPECT_EQ(rc, 2) << err;
+  EXPECT_NE(err.find("holds no sweep.json"), std::string::npos) << err;
+  EXPECT_EQ(std::vector<fs::path>(fs::directory_iterator(user), fs::directory_iterator()).size(), 1u);
+  EXPECT_EQ(slurp(user / "thesis.tex"), "mine");
+  fs::remove_all(dir);
+}
