@@ -617,3 +617,39 @@ TEST(Cli, OnlyAFolderThisProgramMadeIsReplacedAndOnlyItsOwnFiles) {
   EXPECT_EQ(slurp(user / "thesis.tex"), "mine");
   fs::remove_all(dir);
 }
+
+// A render killed between moving frames/ aside and finishing leaves .frames.old-<pid> (issue 24, item 7):
+// the next render recovers it (the old set replaces a partial frames/; a stale one next to a complete set
+// is removed) and says so in one line; no .frames.old-* is left behind.
+TEST(Cli, InterruptedRenderLeftoversAreRecovered) {
+  const auto dir = fbtest::scratch_dir("cli_frames_old");
+  std::ofstream(dir / "s.json") << kGood;
+  const auto out = dir / "out";
+  ASSERT_EQ(run({"run", (dir / "s.json").string(), "--out", out.string(), "--quiet", "--frames", "--every", "25",
+                 "--size", "64x64"}),
+            0);
+  auto leftovers = [&] {
+    int k = 0;
+    for (const auto& e : fs::directory_iterator(out)) k += e.path().filename().string().rfind(".frames.old-", 0) == 0;
+    return k;
+  };
+  // Killed mid-render: the complete old set aside, a partial new frames/ without the completion mark.
+  fs::rename(out / "frames", out / ".frames.old-999999");
+  fs::create_directories(out / "frames");
+  std::ofstream(out / "frames" / "partial.png") << "x";
+  testing::internal::CaptureStderr();
+  ASSERT_EQ(run({"render", out.string(), "--every", "25", "--size", "64x64"}), 0);
+  std::string err = testing::internal::GetCapturedStderr();
+  EXPECT_NE(err.find("restored frames/"), std::string::npos) << err;
+  EXPECT_EQ(leftovers(), 0);
+  EXPECT_FALSE(fs::exists(out / "frames" / "partial.png"));
+  EXPECT_TRUE(fs::exists(out / "frames" / ".complete"));
+  // Killed after the new set was complete: the stale old set is removed.
+  fs::create_directories(out / ".frames.old-999998");
+  std::ofstream(out / ".frames.old-999998" / "old.png") << "x";
+  testing::internal::CaptureStderr();
+  ASSERT_EQ(run({"render", out.string(), "--every", "25", "--size", "64x64"}), 0);
+  err = testing::internal::GetCapturedStderr();
+  EXPECT_NE(err.find("removed 1 stale frame set"), std::string::npos) << err;
+  EXPECT_EQ(leftovers(), 0);
+}
