@@ -307,6 +307,15 @@ SweepSpec read_plan(const fs::path& out) {
 }
 
 void write_plan(const SweepSpec& spec, const fs::path& out) {
+  // The one folder rule (docs/sweeps.md): only a folder this program made is written into. A sweep or an
+  // eval folder is marked by its sweep.json; any other non-empty folder is refused before a run starts.
+  std::error_code ec;
+  if (fs::exists(out, ec) && !fs::is_directory(out, ec))
+    throw std::invalid_argument("key 'out' = \"" + out.string() + "\": is a file, not a folder; use another --out");
+  if (fs::is_directory(out, ec) && !fs::is_empty(out, ec) && !fs::is_regular_file(out / "sweep.json", ec))
+    throw std::invalid_argument("key 'out' = \"" + out.string() +
+                                "\": is not empty and holds no sweep.json (not a folder flockbox made); use another "
+                                "--out or empty it");
   fs::create_directories(out);
   const std::string plan = plan_to_json(spec).dump(2) + "\n";
   std::string old;
@@ -405,8 +414,9 @@ class Pool {
   std::map<pid_t, Child> active_;
 };
 
-[[noreturn]] void throw_interrupted(const std::string& name, int sig, long recorded, long total, long discarded) {
-  throw Interrupted(sig, "sweep " + name + " interrupted by " + signal_name(sig) + ": " + std::to_string(recorded) +
+[[noreturn]] void throw_interrupted(const std::string& command, const std::string& name, int sig, long recorded,
+                                    long total, long discarded) {
+  throw Interrupted(sig, command + " " + name + " interrupted by " + signal_name(sig) + ": " + std::to_string(recorded) +
                              " of " + std::to_string(total) + " runs recorded, " + std::to_string(discarded) +
                              " in flight discarded; the same command resumes");
 }
@@ -425,7 +435,7 @@ SweepReport run_local(const SweepSpec& spec, const SweepOptions& opts) {
     if (const int sig = interrupt_signal()) {
       const long discarded = pool.active();
       pool.stop_all();
-      throw_interrupted(spec.name, sig, progress.recorded(), static_cast<long>(sel.selected.size()), discarded);
+      throw_interrupted(opts.command, spec.name, sig, progress.recorded(), static_cast<long>(sel.selected.size()), discarded);
     }
     while (!pending.empty() && pool.has_room()) {
       pool.start(pending.front());
@@ -491,7 +501,7 @@ SweepReport run_mpi_master(const SweepSpec& spec, const SweepOptions& opts, int 
     }
     if (!busy) std::this_thread::sleep_for(std::chrono::milliseconds(2));
   }
-  if (sig) throw_interrupted(spec.name, sig, progress.recorded(), static_cast<long>(sel.selected.size()), discarded);
+  if (sig) throw_interrupted(opts.command, spec.name, sig, progress.recorded(), static_cast<long>(sel.selected.size()), discarded);
   SweepReport rep = write_outputs(spec, out, opts);
   rep.selected = static_cast<long>(sel.selected.size());
   rep.skipped = static_cast<long>(sel.selected.size() - sel.todo.size());

@@ -197,6 +197,47 @@ TEST(Cli, UnknownSubcommandIsNamed) {
   EXPECT_EQ(std::count(err2.begin(), err2.end(), '\n'), 1) << err2;
 }
 
+// Issue 24 item 10: nothing given is silently dropped or misnamed. Each is one line, exit 2, naming
+// the key, the value and the rule; nothing is written.
+TEST(Cli, GivenValuesAreNeverSilentlyDroppedOrMisnamed) {
+  const auto dir = fbtest::scratch_dir("cli_item10");
+  std::ofstream(dir / "s.json") << kGood;
+  const std::string families = (fbtest::source_dir() / "assets/families/mission_quick.json").string();
+  const std::string good = kGood;
+  auto with = [&](const std::string& from, const std::string& to) {
+    std::string s = good;
+    s.replace(s.find(from), from.size(), to);
+    return s;
+  };
+  std::ofstream(dir / "dt_tiny.json") << with("\"steps\": 50", "\"steps\": 50, \"dt\": 1e-320");
+  std::ofstream(dir / "dt_null.json") << with("\"steps\": 50", "\"steps\": 50, \"dt\": null");
+  fs::create_symlink(dir / "loop.json", dir / "loop.json");
+  const std::string s = (dir / "s.json").string(), out = (dir / "out").string(), ev = (dir / "ev").string();
+  // {args, parts the one line must contain}
+  const std::vector<std::pair<std::vector<std::string>, std::vector<std::string>>> cases = {
+      {{"eval", families, "--out", ev, "--timeout", "-5"}, {"'--timeout' = -5", ">= 0"}},
+      {{"eval", families, "--out", ev, "--filters", ""}, {"'--filters' = \"\"", "non-empty"}},
+      {{"eval", families, "--out", ev, "--seeds", ""}, {"'--seeds' = \"\"", "non-empty"}},
+      {{"run", s, "--out", out, "--quiet", "--set", "dt=1e999"}, {"'dt' = 1e999", "out of range"}},
+      {{"run", (dir / "loop.json").string(), "--out", out, "--quiet"}, {"loop.json", "a symlink loop"}},
+      {{"run", (dir / "dt_tiny.json").string(), "--out", out, "--quiet"}, {"'dt' = 1e-320", "[1e-06, 0.1]"}},
+      {{"run", (dir / "dt_null.json").string(), "--out", out, "--quiet"}, {"'dt' = null", "not null"}},
+      {{"frobnicate"}, {"run, render, reproduce, sweep, eval, list, keys"}},
+  };
+  for (const auto& [args, parts] : cases) {
+    SCOPED_TRACE(args[0] + " " + args.back());
+    const auto [rc, err] = run_capturing(args);
+    EXPECT_EQ(rc, 2) << err;
+    for (const auto& p : parts) EXPECT_NE(err.find(p), std::string::npos) << "'" << p << "' missing in: " << err;
+    EXPECT_EQ(err.find("no such file"), std::string::npos) << err;
+    EXPECT_EQ(err.find("must be a number\n"), std::string::npos) << err;
+    EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+    EXPECT_FALSE(fs::exists(out));
+    EXPECT_FALSE(fs::exists(ev));
+  }
+  fs::remove_all(dir);
+}
+
 TEST(Cli, LargeSeedsAreKeptUnsigned) {
   const auto dir = fbtest::scratch_dir("cli_seed");
   std::ofstream(dir / "s.json") << kGood;
@@ -532,4 +573,83 @@ TEST(Cli, OutOfMemoryIsOneLineAndExitOne) {
   EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
   EXPECT_FALSE(fs::exists(dir / "out"));
   fs::remove_all(dir);
+}
+
+// Issue 24 item 9: one folder rule for every command. `run` replaces only a folder it made (summary.json)
+// and only when everything in it is its own; `sweep`/`eval` refuse a non-empty folder without sweep.json.
+// Each refusal is one line, exit 2, and the user's file is still there.
+TEST(Cli, OnlyAFolderThisProgramMadeIsReplacedAndOnlyItsOwnFiles) {
+  const auto dir = fbtest::scratch_dir("cli_folder_rule");
+  std::ofstream(dir / "s.json") << kGood;
+  const std::string s = (dir / "s.json").string();
+  const auto out = dir / "out";
+  ASSERT_EQ(run({"run", s, "--out", out.string(), "--quiet", "--no-plots"}), 0);
+  ASSERT_EQ(run({"run", s, "--out", out.string(), "--quiet", "--no-plots"}), 0) << "a re-run replaces its own folder";
+  std::ofstream(out / "notes.txt") << "mine";
+  auto [rc, err] = run_capturing({"run", s, "--out", out.string(), "--quiet", "--no-plots"});
+  EXPECT_EQ(rc, 2) << err;
+  EXPECT_NE(err.find("holds 'notes.txt', which flockbox did not write"), std::string::npos) << err;
+  EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+  EXPECT_EQ(slurp(out / "notes.txt"), "mine");
+  // A scenario.resolved.json alone does not make a folder ours (it used to: the user's files went).
+  const auto half = dir / "half";
+  fs::create_directories(half);
+  std::ofstream(half / "scenario.resolved.json") << "{}";
+  std::ofstream(half / "thesis.tex") << "mine";
+  std::tie(rc, err) = run_capturing({"run", s, "--out", half.string(), "--quiet", "--no-plots"});
+  EXPECT_EQ(rc, 2) << err;
+  EXPECT_NE(err.find("no summary.json"), std::string::npos) << err;
+  EXPECT_EQ(slurp(half / "thesis.tex"), "mine");
+  // sweep and eval: a non-empty folder they did not make is refused before any run.
+  const auto user = dir / "user";
+  fs::create_directories(user);
+  std::ofstream(user / "thesis.tex") << "mine";
+  std::tie(rc, err) = run_capturing(
+      {"eval", (fbtest::source_dir() / "assets/families/mission_quick.json").string(), "--out", user.string(), "--seeds", "1"});
+  EXPECT_EQ(rc, 2) << err;
+  EXPECT_NE(err.find("holds no sweep.json"), std::string::npos) << err;
+  EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+  std::tie(rc, err) = run_capturing({"sweep", (fbtest::source_dir() / "assets/sweeps/clutter_default.json").string(),
+                                     "--out", user.string()});
+  EXPECT_EQ(rc, 2) << err;
+  EXPECT_NE(err.find("holds no sweep.json"), std::string::npos) << err;
+  EXPECT_EQ(std::vector<fs::path>(fs::directory_iterator(user), fs::directory_iterator()).size(), 1u);
+  EXPECT_EQ(slurp(user / "thesis.tex"), "mine");
+  fs::remove_all(dir);
+}
+
+// A render killed between moving frames/ aside and finishing leaves .frames.old-<pid> (issue 24, item 7):
+// the next render recovers it (the old set replaces a partial frames/; a stale one next to a complete set
+// is removed) and says so in one line; no .frames.old-* is left behind.
+TEST(Cli, InterruptedRenderLeftoversAreRecovered) {
+  const auto dir = fbtest::scratch_dir("cli_frames_old");
+  std::ofstream(dir / "s.json") << kGood;
+  const auto out = dir / "out";
+  ASSERT_EQ(run({"run", (dir / "s.json").string(), "--out", out.string(), "--quiet", "--frames", "--every", "25",
+                 "--size", "64x64"}),
+            0);
+  auto leftovers = [&] {
+    int k = 0;
+    for (const auto& e : fs::directory_iterator(out)) k += e.path().filename().string().rfind(".frames.old-", 0) == 0;
+    return k;
+  };
+  // Killed mid-render: the complete old set aside, a partial new frames/ without the completion mark.
+  fs::rename(out / "frames", out / ".frames.old-999999");
+  fs::create_directories(out / "frames");
+  std::ofstream(out / "frames" / "partial.png") << "x";
+  testing::internal::CaptureStderr();
+  ASSERT_EQ(run({"render", out.string(), "--every", "25", "--size", "64x64"}), 0);
+  std::string err = testing::internal::GetCapturedStderr();
+  EXPECT_NE(err.find("restored frames/"), std::string::npos) << err;
+  EXPECT_EQ(leftovers(), 0);
+  EXPECT_FALSE(fs::exists(out / "frames" / "partial.png"));
+  EXPECT_TRUE(fs::exists(out / "frames" / ".complete"));
+  // Killed after the new set was complete: the stale old set is removed.
+  fs::create_directories(out / ".frames.old-999998");
+  std::ofstream(out / ".frames.old-999998" / "old.png") << "x";
+  testing::internal::CaptureStderr();
+  ASSERT_EQ(run({"render", out.string(), "--every", "25", "--size", "64x64"}), 0);
+  err = testing::internal::GetCapturedStderr();
+  EXPECT_NE(err.find("removed 1 stale frame set"), std::string::npos) << err;
+  EXPECT_EQ(leftovers(), 0);
 }
