@@ -24,7 +24,8 @@ std::string short_dump(const json& v) {
 }
 
 [[noreturn]] void bad(const std::string& source, const std::string& key, const std::string& value, const std::string& rule) {
-  throw std::invalid_argument("sweep " + source + ": key '" + key + "' = " + value + ": " + rule);
+  // one_line: a key from the input may hold a newline (found by the fuzzer); the message stays one line.
+  throw std::invalid_argument(one_line("sweep " + source + ": key '" + key + "' = " + value + ": " + rule));
 }
 
 std::vector<std::string> split_key(const std::string& key) {
@@ -319,7 +320,7 @@ SweepSpec load_sweep_spec(const std::string& path) {
   try {
     doc = parse_ordered_json_bounded(read_json_file_text(path, "sweep spec"), path);
   } catch (const ScenarioError& e) {
-    throw std::invalid_argument(std::string("sweep ") + e.what());
+    throw std::invalid_argument(one_line(std::string("sweep ") + e.what()));
   }
   return parse_sweep_spec(doc, path);
 }
@@ -363,7 +364,7 @@ SweepSpec plan_from_json(const json& j) {
     }
     for (const auto& v : j.at("seeds")) s.seeds.push_back(v.get<std::uint64_t>());
   } catch (const json::exception& e) {
-    throw std::invalid_argument(std::string("sweep.json: not a sweep plan: ") + e.what());
+    throw std::invalid_argument(one_line(std::string("sweep.json: not a sweep plan: ") + e.what()));
   }
   expand(s);
   return s;

@@ -250,3 +250,18 @@ TEST(SweepSpec, SpecFilesAreReadUnderTheInputBounds) {
 
 }  // namespace
 }  // namespace flockbox
+
+namespace flockbox {
+namespace {
+// A key holding a newline (the fuzzer's find, fuzz/corpus/sweep_key_with_newline.json) still gives a one-line
+// message: control characters are written as \uXXXX.
+TEST(SweepSpec, KeyWithANewlineGivesAOneLineMessage) {
+  ojson s = spec_with(ojson::object({{"safety.d_r", {0.4, 0.5}}}));
+  s["\nbase"] = 1;
+  const std::string e = error_of(s);
+  EXPECT_EQ(e.find('\n'), std::string::npos) << e;
+  EXPECT_NE(e.find("\\u000abase"), std::string::npos) << e;
+  EXPECT_NE(e.find("unknown key"), std::string::npos) << e;
+}
+}  // namespace
+}  // namespace flockbox
