@@ -21,6 +21,10 @@ struct GradientNoiseDef {
   double bias_bound = 0.0;     ///< β (signal/m), one bias per agent, uniform in the disk
   double hessian_noise = 0.0;  ///< η (dimensionless, < 1): relative Hessian error bound
   std::uint64_t seed = 7;      ///< the agents' streams derive from it (splitmix64 per agent)
+
+  /// E = ε + β + kσ: the bound every reading obeys (Gaussian noise at confidence kσ); the robust margins'
+  /// one formula (docs/safety.md §Robust margins, R2).
+  double certified_error(double gaussian_k) const { return noise_bound + bias_bound + gaussian_k * noise_std; }
 };
 
 /// All models off (exact readings), seed 7.

@@ -113,6 +113,12 @@ double lower_cap(double a1, double a2, double K, double b, double dt) {
   return 2.0 * K / (qb + std::sqrt(qb * qb + 4.0 * qa * K));
 }
 
+// Step 2b → 2c: what an agent can bound of a neighbour from a message `age` steps old (§Robust margins).
+struct AgeBounds {
+  double error;  // ‖x − x̃‖ ≤ error (gradient units): 2E plus L times the neighbour's path since its message
+  double cbar;   // the neighbour's commitment now ≤ cbar (m)
+};
+
 // Per-neighbour rows, independent of ω.
 struct EdgeRows {
   Model md;
@@ -359,34 +365,31 @@ class FilterCall {
     const double c_i = f_.commitment(view_.self.v);
     n.adopted = was || !state_.initialized;  // initial edges only: adoption later cannot be agreed on
     double s_lo = -kInf, s_up = -kInf;
+    AgeBounds age{kInf, kInf};  // nothing heard: no bound (the rows then give no budget)
     if (nb.age != NeighborMessage::kNever) {
       const double V = f_.speed_cap(f_.formation_cap());
       const double acc = std::max(p_.a_max, -p_.a_min) * p_.dt;
       const double v0 = std::abs(nb.v);
       double D = 0.0;  // Σ_{k=1..age} min(V, |v_j| + k·acc)·dt: j's path since the message
-      const int age = std::max(0, nb.age);
-      for (int k = 1; k <= age; ++k) {
+      const int steps = std::max(0, nb.age);
+      for (int k = 1; k <= steps; ++k) {
         const double vk = std::min(V, v0 + k * acc);
         if (vk >= V) {
-          D += (age - k + 1) * V * p_.dt;
+          D += (steps - k + 1) * V * p_.dt;
           break;
         }
         D += vk * p_.dt;
       }
-      const double vbar = std::min(std::max(V, v0), v0 + age * acc);
+      const double vbar = std::min(std::max(V, v0), v0 + steps * acc);
       const double E2 = 2.0 * p_.meas_error;
       const double csum = c_i + f_.commitment(vbar);
-      age_error_ = E2 + L * D;
-      age_cbar_ = f_.commitment(vbar);
+      age = AgeBounds{E2 + L * D, f_.commitment(vbar)};
       s_lo = (n.mu - E2 - L * D - p_.d_r - p_.band_margin) - L * csum;
       s_up = (p_.r - p_.band_margin - E2 - (n.mu + E2 + L * D)) - L * csum;
-    } else {
-      age_error_ = kInf;
-      age_cbar_ = kInf;
     }
     n.sigma_lo = s_lo;
     n.sigma_up = s_up;
-    (void)s_up;  // reported; the upper band is held by the polygon faces (step2c), which let a pair close in
+    // s_up is reported only: the upper band is held by the polygon faces (step 2c), which let a pair close in.
     w.up = 0;
     w.one_sided = true;
     w.face_begin = w.face_end = static_cast<int>(faces_.size());
@@ -399,10 +402,10 @@ class FilterCall {
     const Vec2 xt = nb.grad - view_.self.grad;
     const double mu0 = xt.norm();
     m.e_lo = old ? old->e_lo : (mu0 > 0.0 ? Vec2(xt / mu0) : Vec2(1.0, 0.0));
-    step2c_polygon_faces(nb, w);
+    step2c_polygon_faces(nb, age, w);
     const Vec2& e = m.e_lo;
     const double q_i = c_i == 0.0 ? 0.0 : std::max(0.0, alpha(w.md, view_.self.hess, e, me_.ub)) * c_i;
-    const double h = (e.dot(xt) - age_error_ - p_.d_r - p_.band_margin) - q_i - L * age_cbar_;
+    const double h = (e.dot(xt) - age.error - p_.d_r - p_.band_margin) - q_i - L * age.cbar;
     n.h_dir = h;
     if (h < 2.0 * L * f_.formation_cap())
       faces_.push_back(FaceRow{alpha_vec(w.md, view_.self.hess, e), w.md.rho, q_i + 0.5 * std::max(h, 0.0)});
@@ -414,7 +417,7 @@ class FilterCall {
   // global normals e_k — fixed normals need no agreement and do not drift. Each face is a half-plane
   // certificate h_k = ρ − ⟨e_k, x⟩ − Q_i − Q_j ≥ 0 with the lower band's row; i bounds h_k from below with
   // j's age bounds (‖x − x̃‖ ≤ 2E + L·D_j, Q_j ≤ L c(v̄_j)). Closing motion is never limited.
-  void step2c_polygon_faces(const NeighborMessage& nb, EdgeRows& w) {
+  void step2c_polygon_faces(const NeighborMessage& nb, const AgeBounds& age, EdgeRows& w) {
     constexpr int K = kPolygonFaces;
     const double L = p_.lipschitz;
     const Model md = p_.affine_gradient ? Model{true, 0.0, 0.0}
@@ -430,7 +433,7 @@ class FilterCall {
       const Vec2 e(std::cos(ang), std::sin(ang));
       const Vec2 e_own = -e;  // i approaches the face when ⟨−e_k, Δ∇J_i⟩ > 0
       const double q_i = c_i == 0.0 ? 0.0 : std::max(0.0, alpha(md, view_.self.hess, e_own, me_.ub)) * c_i;
-      const double h = rho - (e.dot(xt) + age_error_) - q_i - L * age_cbar_;
+      const double h = rho - (e.dot(xt) + age.error) - q_i - L * age.cbar;
       if (h >= skip) continue;
       faces_.push_back(FaceRow{alpha_vec(md, view_.self.hess, e_own), md.rho, q_i + 0.5 * std::max(h, 0.0)});
     }
@@ -818,8 +821,6 @@ class FilterCall {
     double K;    // budget Q_i + max(h_lb, 0)/2
   };
   std::vector<FaceRow> faces_;  // step 2c, all edges of the call
-  double age_error_ = 0.0;      // step 2b → 2c: bound on ‖x − x̃‖ for the current neighbour
-  double age_cbar_ = 0.0;       // step 2b → 2c: bound on the neighbour's commitment now
   FilterResult res_;
 };
 

@@ -9,7 +9,11 @@ void apply_robust_margins(const Scenario& s, SafetyParams& p) {
   if (s.safety.filter != FilterKind::kFlockbox || !b.enabled) return;
   const GradientNoiseDef& g = s.sensing;
   auto pick = [](double assumed, double declared) { return assumed >= 0.0 ? assumed : declared; };
-  p.meas_error = pick(b.noise_bound, g.noise_bound) + pick(b.bias_bound, g.bias_bound) + b.gaussian_k * pick(b.noise_std, g.noise_std);
+  GradientNoiseDef assumed = g;
+  assumed.noise_bound = pick(b.noise_bound, g.noise_bound);
+  assumed.bias_bound = pick(b.bias_bound, g.bias_bound);
+  assumed.noise_std = pick(b.noise_std, g.noise_std);
+  p.meas_error = assumed.certified_error(b.gaussian_k);
   p.one_sided = !CommChannel(comm_def_of(s), 0).ideal();
 }
 

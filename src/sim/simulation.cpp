@@ -124,7 +124,7 @@ Simulation::Simulation(const Scenario& scenario) : scenario_(scenario), impl_(st
   } catch (const std::invalid_argument& e) {
     throw ScenarioError(s.source_file + ": sensing/comm: " + e.what());
   }
-  m.certified_error = s.sensing.noise_bound + s.sensing.bias_bound + s.safety.robust.gaussian_k * s.sensing.noise_std;
+  m.certified_error = s.sensing.certified_error(s.safety.robust.gaussian_k);
 
   WorldDef wd = DefaultWorldDef();
   wd.mode = s.actuation;
