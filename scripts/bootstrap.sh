@@ -11,6 +11,7 @@ PACKAGES=(
   libosmesa6-dev libpng-dev libdeflate-dev libfreetype-dev fonts-dejavu-core
   libopenmpi-dev openmpi-bin
   pybind11-dev python3-dev python3-numpy python3-pytest
+  python3-venv python3-pip python3-setuptools python3-wheel
   clang libclang-rt-14-dev
 )
 missing=()
