@@ -139,7 +139,7 @@ double leader_alone_time(const flockbox::Scenario& s) {
     const flockbox::Vec2 o = flockbox::heading(th);
     const double v_nom = s.k_v * o.dot(g);
     const double w = -s.k_omega * o.dot(flockbox::perp_ccw(g));
-    v = s.actuation == flockbox::ActuationMode::kVelocity ? v_nom : v + std::clamp(s.k_a * (v_nom - v), -10.0, 10.0) * s.dt;
+    v = s.world.mode == flockbox::ActuationMode::kVelocity ? v_nom : v + std::clamp(s.k_a * (v_nom - v), -10.0, 10.0) * s.dt;
     const double h = 0.5 * w * s.dt;
     const double sinc = std::abs(h) < 1e-8 ? 1.0 : std::sin(h) / h;
     p += v * s.dt * sinc * flockbox::heading(th + h);

@@ -128,11 +128,7 @@ ModeResult measure_mode(const Scenario& s, const char* filter, const Window& w) 
 Stats measure_bare(const Scenario& s, const Window& w) {
   // The same bodies as Simulation builds them (world defs as in simulation.cpp), moving at a typical
   // speed so that the broad phase works as in the full run.
-  WorldDef wd = DefaultWorldDef();
-  wd.mode = s.actuation;
-  wd.friction = s.friction;
-  wd.restitution = s.restitution;
-  wd.torque_gain = s.torque_gain;
+  WorldDef wd = s.world;
   std::vector<AgentBodyDef> bodies;
   for (const auto& st : s.initial) {
     AgentBodyDef b = DefaultAgentBodyDef();

@@ -74,8 +74,9 @@ int run_cli(int argc, char** argv) {
   auto* list_cmd = app.add_subcommand("list", "list the shipped scenarios, paper figures, sweeps and families");
   list_cmd->add_option("--assets", list.assets, "assets folder (default ./assets, else the source tree's)");
   KeysCommand keys;
-  auto* keys_cmd = app.add_subcommand("keys", "every scenario key with its type, default and rule (from the loader)");
+  auto* keys_cmd = app.add_subcommand("keys", "every scenario key with its type, default, unit, rule and meaning (the key tables)");
   keys_cmd->add_option("filter", keys.filter, "only keys containing this, e.g. safety");
+  keys_cmd->add_flag("--markdown", keys.markdown, "print the Markdown table of docs/scenario-schema.md");
 
   // Name what was typed: CLI11 alone answers an unknown subcommand with "Run with --help".
   if (argc >= 2 && argv[1][0] != '-') {

@@ -45,6 +45,7 @@ struct ListCommand {
 };
 struct KeysCommand {
   std::string filter;  ///< keep keys containing this
+  bool markdown = false;  ///< the docs' table (docs/scenario-schema.md, between its "keys" markers)
 };
 
 int run_command(const RunCommand& cmd);

@@ -202,7 +202,8 @@ int list_command(const ListCommand& cmd) {
 }
 
 int keys_command(const KeysCommand& cmd) {
-  std::cout << format_scenario_keys(scenario_keys(), cmd.filter);
+  std::cout << (cmd.markdown ? format_scenario_keys_markdown(scenario_keys(), cmd.filter)
+                             : format_scenario_keys(scenario_keys(), cmd.filter));
   return 0;
 }
 

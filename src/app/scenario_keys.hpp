@@ -1,25 +1,22 @@
 #pragma once
-// `flockbox keys`: every scenario key with its type, default and rule, asked of the loader itself
-// (load_scenario) instead of a second hand-written list: a few probe documents (one per branch,
-// e.g. each flocking law) are loaded, their resolved documents name the keys and defaults, and
-// out-of-range values make the loader state each key's rule in its own words.
+// `flockbox keys`: every scenario key with its type, default, unit, rule and meaning, printed from the
+// key tables the loader reads through (scenario/scenario_schema.hpp), so the list cannot drift from it.
 #include <string>
 #include <vector>
 
+#include "scenario/key_table.hpp"
+
 namespace flockbox {
 
-struct ScenarioKey {
-  std::string key;      ///< dotted path, e.g. "safety.d_r"
-  std::string type;     ///< number, integer, string, boolean, array, object
-  std::string def;      ///< default as JSON, "required", or "none" (absent unless given)
-  std::string rule;     ///< the loader's rules for this key ("; "-joined), may be empty
-  std::string applies;  ///< when the key is read, e.g. "followers.law = \"orientation_free\""; empty: always
-};
+using ScenarioKey = KeyDoc;
 
-/// The keys in document order (sections as the loader resolves them).
+/// The keys in document order (sections as the loader reads them).
 std::vector<ScenarioKey> scenario_keys();
 
 /// A plain-text table; `filter` keeps keys containing it (empty: all).
 std::string format_scenario_keys(const std::vector<ScenarioKey>& keys, const std::string& filter = "");
+
+/// The Markdown table docs/scenario-schema.md carries between its "keys" markers (a test compares them).
+std::string format_scenario_keys_markdown(const std::vector<ScenarioKey>& keys, const std::string& filter = "");
 
 }  // namespace flockbox

@@ -35,9 +35,9 @@ void validate(const LivenessOptions& o) {
   need(o.newton_radius > 0.0 && std::isfinite(o.newton_radius), "newton_radius", o.newton_radius, "must be > 0");
   need(o.detour_range > 0.0 && std::isfinite(o.detour_range), "detour_range", o.detour_range, "must be > 0");
   need(o.resolve_time > 0.0, "resolve_time", o.resolve_time, "must be > 0");
-  need(o.corridor_length > 0.0 && std::isfinite(o.corridor_length), "corridor_length", o.corridor_length, "must be > 0");
-  need(o.corridor_width > 0.0 && std::isfinite(o.corridor_width), "corridor_width", o.corridor_width, "must be > 0");
-  need(o.corridor_gain >= 0.0 && std::isfinite(o.corridor_gain), "corridor_gain", o.corridor_gain, "must be >= 0");
+  need(o.corridor.length > 0.0 && std::isfinite(o.corridor.length), "corridor_length", o.corridor.length, "must be > 0");
+  need(o.corridor.width > 0.0 && std::isfinite(o.corridor.width), "corridor_width", o.corridor.width, "must be > 0");
+  need(o.corridor.gain >= 0.0 && std::isfinite(o.corridor.gain), "corridor_gain", o.corridor.gain, "must be >= 0");
   if (!os.str().empty()) throw std::invalid_argument("liveness: " + os.str());
   validate(o.navigation);
 }
@@ -163,8 +163,8 @@ Vec2 corridor_clearing(const LocalView& view, const LivenessOptions& opt) {
     const Vec2 o = heading(nb.theta), side = perp_ccw(o);
     const Vec2 s = -nb.rel_pos;  // p_i − p_L
     const double along = s.dot(o), lat = s.dot(side);
-    if (!(along > 0.0 && along < opt.corridor_length && std::abs(lat) < opt.corridor_width)) return Vec2::Zero();
-    return opt.corridor_gain * (opt.corridor_width - std::abs(lat)) * (lat >= 0.0 ? side : Vec2(-side));
+    if (!(along > 0.0 && along < opt.corridor.length && std::abs(lat) < opt.corridor.width)) return Vec2::Zero();
+    return opt.corridor.gain * (opt.corridor.width - std::abs(lat)) * (lat >= 0.0 ? side : Vec2(-side));
   }
   return Vec2::Zero();
 }

@@ -66,6 +66,13 @@
 
 namespace flockbox {
 
+/// right_of_way: the corridor ahead of the leader that followers leave.
+struct CorridorOptions {
+  double length = 1.5;  ///< m ahead of the leader, > 0
+  double width = 0.6;   ///< m, half width, > 0
+  double gain = 2.0;    ///< 1/s, >= 0: the sidestep velocity per metre inside
+};
+
 struct LivenessOptions {
   bool band_restoring = true;
   bool leader_pacing = true;
@@ -76,9 +83,7 @@ struct LivenessOptions {
   bool boundary_following = true;
   bool right_of_way = false;  // off by default: measured no gain (docs/safety.md)
   NavigationOptions navigation = DefaultNavigationOptionsDef();
-  double corridor_length = 1.5;  ///< m ahead of the leader
-  double corridor_width = 0.6;   ///< m, half width
-  double corridor_gain = 2.0;    ///< 1/s
+  CorridorOptions corridor;
   double newton_gain = 1.0;        ///< k_N (1/s)
   double newton_turn_gain = 2.0;   ///< k_Nω (rad/s)
   double newton_radius = 0.05;     ///< m: below it the turn rate scales down with ‖Δ‖

@@ -9,6 +9,9 @@ namespace flockbox {
 
 enum class AlphaKind : std::uint8_t { kLinear = 0, kCubic = 1 };  ///< α(h) = k h  |  α(h) = k h³
 
+/// The band margin δ when none is given: 1e-3 (r − d_r) (docs/scenario-schema.md, safety.margin).
+constexpr double default_band_margin(double r, double d_r) { return 1e-3 * (r - d_r); }
+
 struct SafetyParams {
   // Band (gradient space) and ZCBF shape.
   double r = 10.0;           ///< communication range: edge while μ_ij < r (gradient units)
@@ -31,7 +34,7 @@ struct SafetyParams {
   // Flockbox filter.
   double lipschitz = 2.0;    ///< L: ‖∇J(p) − ∇J(q)‖ ≤ L‖p − q‖ (SignalField::curvature_upper, A)
   double brake = 2.0;        ///< b: braking deceleration (m/s²), ≤ min(−a_min, a_max) (default: equal to it)
-  double band_margin = 0.02; ///< δ > 0 (gradient units): μ kept in [d_r + δ, r − δ]
+  double band_margin = default_band_margin(10.0, 0.5);  ///< δ > 0 (gradient units): μ kept in [d_r + δ, r − δ]
   double kappa = 0.9;        ///< κ ∈ (0, 1]: formation cap c_i ≤ κ (r − d_r − 2δ)/(2L)
   double hold_speed = 1e-3;  ///< m/s: "held near v ≈ 0" threshold for band_conflict
   // Flockbox directional certificates (docs/safety.md §flockbox, "Directional certificates").
@@ -41,7 +44,7 @@ struct SafetyParams {
   double curvature_lower = 0.0; ///< B (SignalField::curvature_lower) for affine_gradient = false; need −A ≤ B ≤ A
   double roundoff_tol = 0.0;    ///< gradient units: surpluses in [−tol, 0) count as 0 (float32 positions); max(1e-12, ·)
   bool directional_obstacles = true;  ///< flockbox: obstacle half-planes (directional) instead of the speed cap
-  bool adopt_new_edges = true;  ///< upper band also for edges formed after the first call (false: initial edges only)
+  bool adopt_new_edges = false; ///< upper band also for edges formed after the first call (false: initial edges only)
   bool steer_search = true;     ///< directional: when an edge row binds, search ω over a grid of [ω_min, ω_max]
   int steer_candidates = 13;    ///< grid points of the steering search (≥ 2)
   // Robust margins (docs/safety.md §Robust margins). Both 0/false: the exact filter, bit for bit.

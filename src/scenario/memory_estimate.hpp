@@ -22,8 +22,6 @@ inline constexpr double kMemoryPerTraceRowBytes = 600; ///< one agent's row of o
 inline constexpr const char* kOutOfMemory =
     "out of memory (std::bad_alloc): the run needed more memory than this process could get; fewer agents, a smaller "
     "graph.r or fewer recorded steps need less (docs/scenario-schema.md, memory_limit_mb)";
-/// Default of the scenario key "memory_limit_mb".
-inline constexpr long kDefaultMemoryLimitMb = 4096;
 
 struct MemoryEstimate {
   long long edges = 0;     ///< undirected pairs with mu_ij < r at t = 0 (n(n-1)/2 for graph.type "complete")

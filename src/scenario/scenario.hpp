@@ -2,6 +2,7 @@
 // The constant model of one experiment (MuJoCo's mjModel): everything a run needs, validated at
 // load (scenario_loader.hpp). The mutable state lives in sim/simulation.hpp.
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -10,8 +11,10 @@
 
 #include "control/leader_law.hpp"
 #include "control/leader_navigation.hpp"
+#include "control/liveness_nominal.hpp"
 #include "control/orientation_based_law.hpp"
 #include "control/orientation_free_law.hpp"
+#include "core/comm_def.hpp"
 #include "core/math_types.hpp"
 #include "field/gradient_sensor.hpp"
 #include "safety/filter_types.hpp"
@@ -40,12 +43,12 @@ struct FieldSpec {
   std::string type = "quadratic";
   Mat2 H = Mat2::Identity();  ///< SPD (1/m² · signal)
   Vec2 center = Vec2::Zero(); ///< source position (m)
-  double beta = 0.0;          ///< log_cosh only: weight of the log-cosh terms
+  double beta = 0.5;          ///< log_cosh only: weight of the log-cosh terms
   struct Term {
     Vec2 w;
     double s;
   };
-  std::vector<Term> terms;    ///< log_cosh only
+  std::vector<Term> terms = {{Vec2(1.0, 0.0), 1.0}, {Vec2(0.6, 0.8), 2.0}};  ///< log_cosh only
 };
 
 struct InitialAgentState {
@@ -78,8 +81,8 @@ struct SafetySpec {
   double gamma_max = DefaultSafetyParamsDef().gamma_max;  ///< 0 = no cap (the paper)
   bool dt_guard = DefaultSafetyParamsDef().dt_guard;   ///< discrete-time guard (beyond the paper)
   QpBackendChoice qp = QpBackendChoice::kFast;
-  double braking = 0.0;      ///< flockbox filter: braking deceleration b (m/s²); 0 = min(−a_min, a_max)
-  double margin = 0.0;       ///< flockbox filter: band margin δ (signal/m); 0 = 1e-3·(r − d_r)
+  std::optional<double> braking;  ///< flockbox filter: braking deceleration b (m/s²); auto: min(−a_min, a_max)
+  std::optional<double> margin;   ///< flockbox filter: band margin δ (signal/m); auto: default_band_margin(r, d_r)
   bool require_collision_free = false;  ///< fail at load when the radius rule does not hold
   bool obstacles = false;    ///< add agent–obstacle ZCBF rows (beyond the paper)
   double obstacle_margin = 0.05;  ///< m
@@ -95,7 +98,6 @@ struct SafetySpec {
     bool obstacle_detour = true;  ///< agents near an obstacle turn their planned motion along its tangent
     bool flock_spacing = true;    ///< followers: pairwise spacing + leader-weighted alignment instead of the mean offset
     bool steer_search = true;     ///< the filter searches the turn rate over [ω_min, ω_max]
-    bool exact_turn_rate = true;  ///< force mode: the body's angular velocity is set to the commanded ω
     bool roundoff_allowance = true;  ///< certificates within 0.1 δ below 0 count as 0 (float32 positions)
     bool boundary_following = true;  ///< the leader follows obstacle boundaries out of local minima
     bool right_of_way = false;    ///< followers leave the leader's corridor (off: measured worse on clutter_flock50)
@@ -104,18 +106,14 @@ struct SafetySpec {
   /// §Robust margins). A bound < 0 means "the declared model's" (sensing.*); ignored by other filters.
   struct Robust {
     bool enabled = true;        ///< false: the exact filter whatever the models (flockbox, exact margins)
-    double noise_bound = -1.0;  ///< ε assumed (signal/m); < 0: sensing.noise_bound
-    double bias_bound = -1.0;   ///< β assumed (signal/m); < 0: sensing.bias_bound
-    double noise_std = -1.0;    ///< σ assumed (signal/m); < 0: sensing.noise_std
+    std::optional<double> noise_bound;  ///< ε assumed (signal/m); auto: sensing.noise_bound
+    std::optional<double> bias_bound;   ///< β assumed (signal/m); auto: sensing.bias_bound
+    std::optional<double> noise_std;    ///< σ assumed (signal/m); auto: sensing.noise_std
     double gaussian_k = 4.0;    ///< Gaussian noise certified at ‖n‖ ≤ kσ
   } robust;
-  /// "safety.navigation": the parameters of boundary_following and right_of_way (flockbox mode).
-  struct Navigation {
-    NavigationOptions leader = DefaultNavigationOptionsDef();
-    double corridor_length = 1.5;  ///< m ahead of the leader
-    double corridor_width = 0.6;   ///< m, half width
-    double corridor_gain = 2.0;    ///< 1/s
-  } navigation;
+  /// "safety.navigation": the parameters of boundary_following (the leader's) and right_of_way (the corridor).
+  NavigationOptions navigation = DefaultNavigationOptionsDef();
+  CorridorOptions corridor;
 };
 
 /// "render": how frames look. Read by viz; validated at load with every other section.
@@ -140,7 +138,7 @@ struct ObstacleReport {
 };
 
 struct Scenario {
-  std::string name;
+  std::string name = "scenario";  ///< names the run folder (renders/<name>)
   std::string description;
   std::string source_file;   ///< where it was loaded from (messages)
   nlohmann::json json;       ///< the validated document with defaults filled in (recorded in the run folder)
@@ -149,6 +147,7 @@ struct Scenario {
   double dt = DefaultSafetyParamsDef().dt;  ///< s
   long steps = 2000;
   int record_every = 1;      ///< trace rows every k steps (the last step is always recorded)
+  long memory_limit_mb = 4096;  ///< a run estimated to need more is refused at load (scenario/memory_estimate.hpp)
 
   FieldSpec field;
 
@@ -174,26 +173,28 @@ struct Scenario {
 
   SafetySpec safety;
 
-  ActuationMode actuation = ActuationMode::kVelocity;
+  /// "actuation": the Box2D world's mode and contact parameters (mode, friction, restitution, torque_gain).
+  WorldDef world = DefaultWorldDef();
   double k_a = DefaultSafetyParamsDef().k_a;  ///< a_nom = k_a (v_nom − v) (1/s)
-  double friction = 0.3;
-  double restitution = 0.0;
-  double torque_gain = 50.0; ///< force mode ω tracking (1/s)
+  /// Force mode: set the body's angular velocity to the commanded ω; auto: on with the flockbox filter.
+  std::optional<bool> exact_turn_rate;
 
   ArenaDef arena;
   std::vector<ObstacleDef> obstacles;
+  nlohmann::json clutter_spec;  ///< world.clutter as given (the generator's document, docs/obstacles.md); null: none
+  nlohmann::json map_spec;      ///< world.map as given (an occupancy map, docs/obstacles.md); null: none
   std::vector<ObstacleReport> obstacle_reports;  ///< one per clutter layer and map
 
   RenderSpec render;
 
-  /// "sensing": gradient noise models, beyond the paper (seed: sensing.noise_seed, else derived from `seed`).
+  /// "sensing": gradient noise models, beyond the paper. sensing.seed is noise_seed, else derived from `seed`.
   GradientNoiseDef sensing = DefaultGradientNoiseDef();
-  /// "comm": the radio (delay, jitter, loss, bursts), beyond the paper (seed derived from `seed`).
-  int comm_delay_steps = 0;
-  int comm_jitter_steps = 0;
-  double comm_loss = 0.0;
-  double comm_p_gb = 0.0, comm_p_bg = 1.0;  ///< comm.burst_loss {p_gb, p_bg}
-  std::uint64_t comm_seed = 7;
+  std::optional<std::uint64_t> noise_seed;  ///< sensing.noise_seed as given; auto: derived from `seed`
+  /// "comm": the radio (delay, jitter, loss, bursts), beyond the paper (radio.seed derived from `seed`).
+  CommDef radio = DefaultCommDef();
+
+  /// Old spellings met at load (one line each, printed as warnings; docs/scenario-schema.md §Deprecated).
+  std::vector<std::string> deprecations;
 
   double source_tolerance = 0.1;  ///< m
   double deadlock_speed = 1e-3;   ///< m/s

@@ -8,21 +8,11 @@
 #include <cstdint>
 #include <vector>
 
+#include "core/comm_def.hpp"
 #include "core/math_types.hpp"
 
 namespace flockbox {
 
-struct CommDef {
-  int delay_steps = 0;         ///< d ≥ 0: every message is at least d steps old
-  int delay_jitter_steps = 0;  ///< J ≥ 0: an extra delay uniform in {0..J} per message
-  double loss = 0.0;           ///< iid probability that a message is lost, [0, 1)
-  double p_gb = 0.0;           ///< Gilbert–Elliott: P(good → bad) per step and directed link; 0 = no bursts
-  double p_bg = 1.0;           ///< Gilbert–Elliott: P(bad → good); the bad state loses every message
-  std::uint64_t seed = 7;
-};
-
-/// The ideal radio: every message arrives in the step it was sent.
-inline CommDef DefaultCommDef() { return CommDef{}; }
 
 /// What one agent broadcasts (the NeighborMessage fields that come from the sender).
 struct Broadcast {

@@ -8,24 +8,16 @@ void apply_robust_margins(const Scenario& s, SafetyParams& p) {
   const SafetySpec::Robust& b = s.safety.robust;
   if (s.safety.filter != FilterKind::kFlockbox || !b.enabled) return;
   const GradientNoiseDef& g = s.sensing;
-  auto pick = [](double assumed, double declared) { return assumed >= 0.0 ? assumed : declared; };
-  GradientNoiseDef assumed = g;
-  assumed.noise_bound = pick(b.noise_bound, g.noise_bound);
-  assumed.bias_bound = pick(b.bias_bound, g.bias_bound);
-  assumed.noise_std = pick(b.noise_std, g.noise_std);
+  GradientNoiseDef assumed = g;  // auto: the declared model's bounds
+  assumed.noise_bound = b.noise_bound.value_or(g.noise_bound);
+  assumed.bias_bound = b.bias_bound.value_or(g.bias_bound);
+  assumed.noise_std = b.noise_std.value_or(g.noise_std);
   p.meas_error = assumed.certified_error(b.gaussian_k);
-  p.one_sided = !CommChannel(comm_def_of(s), 0).ideal();
+  p.one_sided = !CommChannel(s.radio, 0).ideal();
 }
 
-CommDef comm_def_of(const Scenario& s) {
-  CommDef c = DefaultCommDef();
-  c.delay_steps = s.comm_delay_steps;
-  c.delay_jitter_steps = s.comm_jitter_steps;
-  c.loss = s.comm_loss;
-  c.p_gb = s.comm_p_gb;
-  c.p_bg = s.comm_p_bg;
-  c.seed = s.comm_seed;
-  return c;
+bool exact_turn_rate_of(const Scenario& s) {
+  return s.exact_turn_rate.value_or(s.safety.filter == FilterKind::kFlockbox);
 }
 
 SafetyParams safety_params_of(const Scenario& s, double lipschitz, double curvature_lower) {
@@ -51,11 +43,11 @@ SafetyParams safety_params_of(const Scenario& s, double lipschitz, double curvat
   // Noisy measured Hessians are not trusted either: the curvature-bound model needs only the field's bounds.
   p.affine_gradient = s.field.type == "quadratic" && !(s.sensing.hessian_noise > 0.0);
   p.curvature_lower = p.affine_gradient ? 0.0 : std::min(curvature_lower, lipschitz);
-  p.brake = q.braking > 0 ? q.braking : std::min(-q.a_min, q.a_max);
+  p.brake = q.braking.value_or(std::min(-q.a_min, q.a_max));
   p.steer_search = q.liveness.steer_search;
   p.adopt_new_edges = !q.liveness.protect_initial_only;
   p.directional_obstacles = q.liveness.obstacle_halfplanes;
-  p.band_margin = q.margin > 0 ? q.margin : 1e-3 * (s.r - q.d_r);
+  p.band_margin = q.margin.value_or(default_band_margin(s.r, q.d_r));
   // Box2D stores positions in float32: sliding along a margin, per-step rounding (~1e-7 m) random-walks
   // the certificates by ~1e-5 gradient units. Treated as 0 up to 10 % of δ (docs/safety.md §Floating point).
   p.roundoff_tol = q.liveness.roundoff_allowance ? 0.1 * p.band_margin : 0.0;

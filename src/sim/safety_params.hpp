@@ -13,6 +13,6 @@ SafetyStageDef safety_stage_def_of(const Scenario& s, double lipschitz, double c
 /// The flockbox filter's robust margins from the declared models (or safety.robust's bounds):
 /// E = ε + β + kσ, one-sided rows when the radio is not ideal (docs/safety.md §Robust margins).
 void apply_robust_margins(const Scenario& s, SafetyParams& p);
-/// The scenario's radio ("comm" section).
-CommDef comm_def_of(const Scenario& s);
+/// Force mode's exact turn rate (actuation.exact_turn_rate); auto: on with the flockbox filter.
+bool exact_turn_rate_of(const Scenario& s);
 }  // namespace flockbox

@@ -46,10 +46,8 @@ std::unique_ptr<LivenessExtension> make_liveness_extension(const Scenario& s, co
   o.initial_edges_only = q.protect_initial_only;
   o.boundary_following = q.boundary_following;
   o.right_of_way = q.right_of_way;
-  o.navigation = s.safety.navigation.leader;
-  o.corridor_length = s.safety.navigation.corridor_length;
-  o.corridor_width = s.safety.navigation.corridor_width;
-  o.corridor_gain = s.safety.navigation.corridor_gain;
+  o.navigation = s.safety.navigation;
+  o.corridor = s.safety.corridor;
   // The flow's speed cap: what the formation cap lets any agent do (safety/flockbox_filter.hpp).
   const FlockboxFilter f(p);
   const double flow_speed = f.speed_cap(f.formation_cap());
@@ -120,19 +118,15 @@ Simulation::Simulation(const Scenario& scenario) : scenario_(scenario), impl_(st
   m.field = make_field(s.field);
   try {
     m.sensor = std::make_unique<GradientSensor>(*m.field, s.sensing, s.n);
-    m.radio = std::make_unique<CommChannel>(comm_def_of(s), s.n);
+    m.radio = std::make_unique<CommChannel>(s.radio, s.n);
   } catch (const std::invalid_argument& e) {
     throw ScenarioError(s.source_file + ": sensing/comm: " + e.what());
   }
   m.certified_error = s.sensing.certified_error(s.safety.robust.gaussian_k);
 
-  WorldDef wd = DefaultWorldDef();
-  wd.mode = s.actuation;
-  wd.friction = s.friction;
-  wd.restitution = s.restitution;
-  wd.torque_gain = s.torque_gain;
+  WorldDef wd = s.world;
   wd.max_force_accel = std::max({10.0, -s.safety.a_min * 1.01, s.safety.a_max * 1.01});
-  wd.exact_turn_rate = s.safety.filter == FilterKind::kFlockbox && s.safety.liveness.exact_turn_rate;
+  wd.exact_turn_rate = exact_turn_rate_of(s);
   std::vector<AgentBodyDef> bodies;
   for (const auto& st : s.initial) {
     AgentBodyDef b = DefaultAgentBodyDef();
@@ -568,7 +562,7 @@ void Simulation::actuate() {
   const Scenario& s = scenario_;
   for (int i = 0; i < s.n; ++i) {
     AgentData& a = data_.agents[i];
-    if (s.actuation == ActuationMode::kVelocity) {
+    if (s.world.mode == ActuationMode::kVelocity) {
       m.world->command_velocity(i, m.safety_out.v_next[i], a.omega_cmd, s.dt);
       // The kinematic unicycle has no ω state: the row's ω is the one applied in this step (the
       // command, or Box2D's cap when the world held it: summary step_cap).

@@ -46,18 +46,18 @@ ObstacleDef PolygonObstacle(std::vector<Vec2> vertices);
 struct ArenaDef {
   bool enabled = false;
   double xmin = -10.0, ymin = -10.0, xmax = 10.0, ymax = 10.0;  ///< m, interior
-  double wall_thickness = 0.5;                                  ///< m, > 0, typ 0.1–1
+  double wall_thickness = 0.2;                                  ///< m, > 0, typ 0.1–1
 };
 ArenaDef DefaultArenaDef();  ///< disabled; when enabled, a 20 m x 20 m square around the origin
 
 /// Solver and actuation settings.
 struct WorldDef {
   ActuationMode mode = ActuationMode::kVelocity;
-  double friction = 0.0;          ///< Coulomb coefficient on every fixture, ≥ 0, typ 0–0.5
+  double friction = 0.3;          ///< Coulomb coefficient on every fixture, ≥ 0, typ 0–0.5
   double restitution = 0.0;       ///< in [0, 1], typ 0 (inelastic bumps)
   int velocity_iterations = 8;    ///< Box2D solver iterations, ≥ 1, typ 8
   int position_iterations = 3;    ///< Box2D solver iterations, ≥ 1, typ 3
-  double torque_gain = 100.0;     ///< 1/s, > 0, force mode ω tracking; k·dt ≥ 1 is deadbeat (typ 10–1000)
+  double torque_gain = 50.0;      ///< 1/s, > 0, force mode ω tracking; k·dt ≥ 1 is deadbeat (typ 10–1000)
   double max_force_accel = 10.0;  ///< m/s², > 0, |a| is clamped to this in force mode (typ 1–20)
   double max_angular_accel = 1000.0;  ///< rad/s², > 0, |τ/I| is clamped to this in force mode
   bool exact_turn_rate = false;   ///< force mode: set the angular velocity to ω_target (no torque lag)

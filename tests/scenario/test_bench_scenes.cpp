@@ -64,7 +64,7 @@ TEST_P(BenchScenes, LoadConnectedWithMeanDegreeNearSix) {
     const nlohmann::json doc = bench_scene(n, filter);
     const Scenario s = load_scenario(doc, doc["name"].get<std::string>());
     EXPECT_EQ(s.n, n);
-    EXPECT_EQ(s.actuation, ActuationMode::kVelocity);
+    EXPECT_EQ(s.world.mode, ActuationMode::kVelocity);
     EXPECT_EQ(s.graph, GraphMode::kDynamic);
     EXPECT_DOUBLE_EQ(s.dt, 0.01);
     EXPECT_TRUE(scenario_warnings(s).empty()) << "radius rule";

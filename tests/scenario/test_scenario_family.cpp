@@ -224,7 +224,7 @@ TEST(ScenarioFamily, SensingAndCommAxesWriteTheDrawnSections) {
     doc["safety"]["filter"] = "flockbox";
     const Scenario sc = load_scenario(doc, "generated");
     EXPECT_EQ(sc.sensing.noise_bound, s.at("noise_bound").get<double>());
-    EXPECT_EQ(sc.comm_delay_steps, delay);
+    EXPECT_EQ(sc.radio.delay_steps, delay);
   }
   EXPECT_GT(d_rs.size(), 1u) << "d_r was not drawn: the scaling is not exercised";
   EXPECT_GT(delays.size(), 1u);

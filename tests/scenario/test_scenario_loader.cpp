@@ -421,11 +421,11 @@ TEST(ScenarioLoader, SensingCommAndRobustKeysNameKeyValueAndRule) {
   EXPECT_EQ(s.sensing.bias_bound, 0.01);
   EXPECT_EQ(s.sensing.noise_std, 0.005);
   EXPECT_EQ(s.sensing.hessian_noise, 0.1);
-  EXPECT_EQ(s.comm_delay_steps, 3);
-  EXPECT_EQ(s.comm_jitter_steps, 2);
-  EXPECT_EQ(s.comm_loss, 0.1);
-  EXPECT_EQ(s.comm_p_gb, 0.05);
-  EXPECT_EQ(s.comm_p_bg, 0.2);
+  EXPECT_EQ(s.radio.delay_steps, 3);
+  EXPECT_EQ(s.radio.delay_jitter_steps, 2);
+  EXPECT_EQ(s.radio.loss, 0.1);
+  EXPECT_EQ(s.radio.p_gb, 0.05);
+  EXPECT_EQ(s.radio.p_bg, 0.2);
   EXPECT_TRUE(s.safety.robust.enabled);
   EXPECT_EQ(s.safety.robust.noise_bound, 0.03);
   EXPECT_EQ(s.safety.robust.gaussian_k, 3.0);
@@ -460,9 +460,9 @@ TEST(ScenarioLoader, NoiseFollowsTheSeedUnlessNoiseSeedIsGiven) {
   EXPECT_EQ(readings(off, 1), readings(off, 2)) << "no noise: exact readings whatever the seed";
   // The radio's stream follows the seed too.
   off["seed"] = 1;
-  const auto c1 = load_scenario(off, "case.json").comm_seed;
+  const auto c1 = load_scenario(off, "case.json").radio.seed;
   off["seed"] = 2;
-  EXPECT_NE(c1, load_scenario(off, "case.json").comm_seed);
+  EXPECT_NE(c1, load_scenario(off, "case.json").radio.seed);
 }
 
 // Issue 24 item 8: an agent start inside an obstacle (circle, box, polygon) is refused by name; a source

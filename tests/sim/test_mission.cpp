@@ -161,7 +161,7 @@ void check_mission_family(const char* law) {
       while (!sim.done()) sim.step();
       const MissionResult m = evaluate_mission(sim, leader_alone_time_to_source(s));
       const std::string who = f.name + " seed " + std::to_string(seed) + " (n = " + std::to_string(s.n) +
-                              (s.actuation == ActuationMode::kForce ? ", force)" : ", velocity)");
+                              (s.world.mode == ActuationMode::kForce ? ", force)" : ", velocity)");
       EXPECT_TRUE(m.collision_free) << who;
       EXPECT_TRUE(m.connected) << who;
       EXPECT_EQ(sim.world().contacts().agent_obstacle_begins, 0) << who;

@@ -222,7 +222,7 @@ void check_flockbox(PropertyLaw law) {
     ASSERT_TRUE(scenario_warnings(s).empty()) << "seed " << seed << ": radius rule must hold by construction";
     const Outcome o = simulate(s);
     const std::string who = std::string(test::law_name(law)) + " seed " + std::to_string(seed) + " (n = " +
-                            std::to_string(s.n) + (s.actuation == ActuationMode::kForce ? ", force" : ", velocity") + ")";
+                            std::to_string(s.n) + (s.world.mode == ActuationMode::kForce ? ", force" : ", velocity") + ")";
     EXPECT_EQ(o.held, 0) << who << ": " << o.held_first;
     EXPECT_EQ(o.steps, kSteps) << who;
     EXPECT_EQ(o.initial_edges_broken, 0) << who << ": an initial edge broke (P2)";
@@ -236,7 +236,7 @@ void check_flockbox(PropertyLaw law) {
                   o.tentative_broken);
     infeasible += o.infeasible;
     band_edge += o.band_edge;
-    const int k = s.actuation == ActuationMode::kForce ? 1 : 0;
+    const int k = s.world.mode == ActuationMode::kForce ? 1 : 0;
     by_mode_band_edge[k] += o.band_edge;
     by_mode_infeasible[k] += o.infeasible;
     by_mode_runs_with_band_edge[k] += o.band_edge > 0;

@@ -1,0 +1,72 @@
+#include "scenario/cross_key_rules.hpp"
+
+#include <algorithm>
+#include <stdexcept>
+
+#include "scenario/input_limits.hpp"
+#include "scenario/key_table.hpp"
+
+namespace flockbox {
+
+void check_band_rule(const Scenario& s, JsonReader& root) {
+  const SafetySpec& q = s.safety;
+  if (!(q.d_r > 0)) root.fail("safety.d_r", q.d_r, "rule r > d* > d_r > 0 broken: d_r must be > 0");
+  if (s.graph == GraphMode::kDynamic || q.filter != FilterKind::kOff) {
+    if (!(s.r > s.d_star))
+      root.fail("graph.r", s.r,
+                "rule r > d* > d_r > 0 broken: r = " + format_number(s.r) + " <= d* = " + format_number(s.d_star));
+    if (!(s.d_star > q.d_r))
+      root.fail("safety.d_r", q.d_r,
+                "rule r > d* > d_r > 0 broken: d_r = " + format_number(q.d_r) + " >= d* = " + format_number(s.d_star));
+  }
+  if (q.filter != FilterKind::kOff && s.graph == GraphMode::kComplete)
+    root.fail("safety.filter", q.filter, "the CBF filter needs graph.type = \"dynamic\" (edges exist while mu < r)");
+}
+
+void check_input_box(const Scenario& s, JsonReader& root) {
+  const SafetySpec& q = s.safety;
+  if (!(q.a_min < 0 && q.a_max > 0)) root.fail("safety.a_min", q.a_min, "need a_min < 0 < a_max (braking must be admissible)");
+  if (!(q.omega_min < 0 && q.omega_max > 0)) root.fail("safety.omega_min", q.omega_min, "need omega_min < 0 < omega_max");
+  const double most = std::min(-q.a_min, q.a_max);
+  if (q.braking && *q.braking > most)
+    root.fail("safety.braking", *q.braking, "must be in (0, min(-a_min, a_max)] = (0, " + format_number(most) + "]");
+}
+
+void check_obstacle_rows(const Scenario& s, JsonReader& root) {
+  const SafetySpec& q = s.safety;
+  if (!q.obstacles) return;
+  if (!(q.obstacle_margin >= 0.0)) root.fail("safety.obstacle_margin", q.obstacle_margin, "must be >= 0");
+  if (!(q.sensing_range > q.obstacle_margin))
+    root.fail("safety.sensing_range", q.sensing_range,
+              "must be > safety.obstacle_margin (the obstacle cap needs sensing_range - obstacle_margin > 0)");
+}
+
+void check_navigation(const Scenario& s, JsonReader& root) {
+  try {
+    validate(s.safety.navigation);
+  } catch (const std::invalid_argument& e) {
+    root.fail_rule(e.what());
+  }
+}
+
+void check_start_arena_radio(const Scenario& s, JsonReader& root) {
+  const RandomInitSpec& q = s.random_init;
+  if (q.enabled && !(q.max_speed * s.dt <= 0.5 * kBox2dMaxTranslation))
+    root.fail("agents.random.max_speed", q.max_speed,
+              "max_speed*dt must be <= " + format_number(0.5 * kBox2dMaxTranslation) + " m (half of Box2D's per-step cap)");
+  const ArenaDef& a = s.arena;
+  if (a.enabled && !(a.xmax > a.xmin && a.ymax > a.ymin))
+    root.fail("world.arena.xmax", a.xmax, "arena needs xmax > xmin and ymax > ymin");
+  if (s.radio.p_gb > 0.0 && !(s.radio.p_bg > 0.0))
+    root.fail("comm.burst_loss.p_bg", s.radio.p_bg, "must be > 0 when p_gb > 0 (a link would stay lost for ever)");
+}
+
+void check_cross_key_rules(const Scenario& s, JsonReader& root) {
+  check_band_rule(s, root);
+  check_input_box(s, root);
+  check_obstacle_rows(s, root);
+  check_navigation(s, root);
+  check_start_arena_radio(s, root);
+}
+
+}  // namespace flockbox

@@ -1,0 +1,24 @@
+#pragma once
+// The scenario rules that span keys (docs/scenario-schema.md, "Checks at load"): each is checked once,
+// after every section is read, and fails through the root reader naming the key, the value and the rule.
+#include "scenario/json_reader.hpp"
+#include "scenario/scenario.hpp"
+
+namespace flockbox {
+
+/// r > d* > d_r > 0 (dynamic graph or a filter) and a filter needs the dynamic graph.
+void check_band_rule(const Scenario& s, JsonReader& root);
+/// a_min < 0 < a_max, omega_min < 0 < omega_max, braking in (0, min(-a_min, a_max)].
+void check_input_box(const Scenario& s, JsonReader& root);
+/// With safety.obstacles: obstacle_margin >= 0 and sensing_range > obstacle_margin.
+void check_obstacle_rows(const Scenario& s, JsonReader& root);
+/// safety.navigation: follow_distance < hit_range and the rest of NavigationOptions' own rule.
+void check_navigation(const Scenario& s, JsonReader& root);
+/// Starts within Box2D's per-step cap (agents.random.max_speed * dt), an arena with max > min, and a
+/// burst-loss chain that can leave its bad state.
+void check_start_arena_radio(const Scenario& s, JsonReader& root);
+
+/// Every rule above, in that order.
+void check_cross_key_rules(const Scenario& s, JsonReader& root);
+
+}  // namespace flockbox
