@@ -58,7 +58,7 @@ json eval_scenario(const FamilyDef& family, std::uint64_t seed, const std::strin
     const std::string variant = filter.substr(colon + 1);
     if (filter.substr(0, colon) != "flockbox" || variant != "exact")
       throw ScenarioError("eval: filter '" + filter + "': the only variant is 'flockbox:exact' (robust margins off)");
-    doc["safety"]["robust"] = {{"enabled", false}};
+    doc["safety"]["flockbox"]["robust"] = {{"enabled", false}};
   }
   return doc;
 }

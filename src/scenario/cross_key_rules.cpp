@@ -28,8 +28,8 @@ void check_input_box(const Scenario& s, JsonReader& root) {
   if (!(q.a_min < 0 && q.a_max > 0)) root.fail("safety.a_min", q.a_min, "need a_min < 0 < a_max (braking must be admissible)");
   if (!(q.omega_min < 0 && q.omega_max > 0)) root.fail("safety.omega_min", q.omega_min, "need omega_min < 0 < omega_max");
   const double most = std::min(-q.a_min, q.a_max);
-  if (q.braking && *q.braking > most)
-    root.fail("safety.braking", *q.braking, "must be in (0, min(-a_min, a_max)] = (0, " + format_number(most) + "]");
+  if (q.flockbox.braking && *q.flockbox.braking > most)
+    root.fail("safety.flockbox.braking", *q.flockbox.braking, "must be in (0, min(-a_min, a_max)] = (0, " + format_number(most) + "]");
 }
 
 void check_obstacle_rows(const Scenario& s, JsonReader& root) {

@@ -114,7 +114,7 @@ void add_clutter(Scenario& s, const json& spec, json& resolved) {
   // Keep-outs shared by every layer: listed starts and the source.
   std::vector<KeepOut> base;
   const SafetySpec& q = s.safety;
-  const double b = q.braking.value_or(std::min(-q.a_min, q.a_max));
+  const double b = q.flockbox.braking.value_or(std::min(-q.a_min, q.a_max));
   if (!s.random_init.enabled) {
     // radius + 2·obstacle_margin + c(v0): the flockbox obstacle invariant c(v0) ≤ distance − margin
     // holds at t = 0 with one margin to spare.

@@ -81,36 +81,40 @@ struct SafetySpec {
   double gamma_max = DefaultSafetyParamsDef().gamma_max;  ///< 0 = no cap (the paper)
   bool dt_guard = DefaultSafetyParamsDef().dt_guard;   ///< discrete-time guard (beyond the paper)
   QpBackendChoice qp = QpBackendChoice::kFast;
-  std::optional<double> braking;  ///< flockbox filter: braking deceleration b (m/s²); auto: min(−a_min, a_max)
-  std::optional<double> margin;   ///< flockbox filter: band margin δ (signal/m); auto: default_band_margin(r, d_r)
   bool require_collision_free = false;  ///< fail at load when the radius rule does not hold
   bool obstacles = false;    ///< add agent–obstacle ZCBF rows (beyond the paper)
   double obstacle_margin = 0.05;  ///< m
   double sensing_range = 2.0;     ///< m, obstacle sensing range
-  /// flockbox-mode liveness additions (docs/safety.md §Liveness), each on by default; ignored by other filters.
+  /// flockbox-mode nominal additions (docs/safety.md §Liveness), each on by default but right_of_way; ignored by
+  /// other filters.
   struct Liveness {
     bool band_restoring = true;   ///< followers' nominal pulls edges back from the band ends
     bool leader_pacing = true;    ///< the leader's nominal speed waits for its neighbours
     bool deadlock_escape = true;  ///< stuck agents perturb their nominal (right-hand turn)
-    bool protect_initial_only = true;  ///< the upper band protects the edges present at t = 0 only (new edges may break)
-    bool obstacle_halfplanes = true;  ///< flockbox filter: directional obstacle certificates instead of the speed cap
     bool leader_newton = true;    ///< the leader seeks along −(∇²J)⁻¹∇J (its own Hessian) instead of ∇J
     bool obstacle_detour = true;  ///< agents near an obstacle turn their planned motion along its tangent
     bool flock_spacing = true;    ///< followers: pairwise spacing + leader-weighted alignment instead of the mean offset
-    bool steer_search = true;     ///< the filter searches the turn rate over [ω_min, ω_max]
-    bool roundoff_allowance = true;  ///< certificates within 0.1 δ below 0 count as 0 (float32 positions)
     bool boundary_following = true;  ///< the leader follows obstacle boundaries out of local minima
     bool right_of_way = false;    ///< followers leave the leader's corridor (off: measured worse on clutter_flock50)
   } liveness;
-  /// flockbox filter: robust margins for measured gradients and old or lost messages (docs/safety.md
-  /// §Robust margins). A bound < 0 means "the declared model's" (sensing.*); ignored by other filters.
-  struct Robust {
-    bool enabled = true;        ///< false: the exact filter whatever the models (flockbox, exact margins)
-    std::optional<double> noise_bound;  ///< ε assumed (signal/m); auto: sensing.noise_bound
-    std::optional<double> bias_bound;   ///< β assumed (signal/m); auto: sensing.bias_bound
-    std::optional<double> noise_std;    ///< σ assumed (signal/m); auto: sensing.noise_std
-    double gaussian_k = 4.0;    ///< Gaussian noise certified at ‖n‖ ≤ kσ
-  } robust;
+  /// "safety.flockbox": the flockbox filter's own options (docs/safety.md); ignored by the other filters.
+  struct Flockbox {
+    std::optional<double> braking;  ///< braking deceleration b (m/s²); auto: min(−a_min, a_max)
+    std::optional<double> margin;   ///< band margin δ (signal/m); auto: default_band_margin(r, d_r)
+    bool steer_search = true;       ///< search the turn rate over [ω_min, ω_max]
+    bool obstacle_halfplanes = true;  ///< directional obstacle certificates instead of the speed cap
+    bool protect_initial_only = true;  ///< the upper band protects the edges present at t = 0 only (new edges may break)
+    bool roundoff_allowance = true;  ///< certificates within 0.1 δ below 0 count as 0 (float32 positions)
+    /// "safety.flockbox.robust": margins for measured gradients and old or lost messages (docs/safety.md
+    /// §Robust margins); an absent bound is the declared model's (sensing.*).
+    struct Robust {
+      bool enabled = true;        ///< false: the exact filter whatever the models (flockbox, exact margins)
+      std::optional<double> noise_bound;  ///< ε assumed (signal/m); auto: sensing.noise_bound
+      std::optional<double> bias_bound;   ///< β assumed (signal/m); auto: sensing.bias_bound
+      std::optional<double> noise_std;    ///< σ assumed (signal/m); auto: sensing.noise_std
+      double gaussian_k = 4.0;    ///< Gaussian noise certified at ‖n‖ ≤ kσ
+    } robust;
+  } flockbox;
   /// "safety.navigation": the parameters of boundary_following (the leader's) and right_of_way (the corridor).
   NavigationOptions navigation = DefaultNavigationOptionsDef();
   CorridorOptions corridor;

@@ -461,7 +461,7 @@ json family_scenario(const FamilyDef& f, std::uint64_t seed) {
   noise.noise_bound = eps;
   noise.bias_bound = bias;
   noise.noise_std = sigma;
-  const double E = noise.certified_error(4.0);  // the default safety.robust.gaussian_k
+  const double E = noise.certified_error(4.0);  // the default safety.flockbox.robust.gaussian_k
   const double clearance = std::min(0.5, 0.02 + 6.0 * E / (r - d_r));
   const double side = std::max(1.5, f.start_side_factor * std::sqrt(static_cast<double>(n)) * r / std::sqrt(A * B));
 

@@ -38,6 +38,12 @@ nlohmann::json* find_dotted(nlohmann::json& doc, const std::string& dotted) {
 nlohmann::json upgrade_old_spellings(const nlohmann::json& given, const std::string& source,
                                      std::vector<std::string>& notes) {
   nlohmann::json doc = given;
+  for (const char* key : {"braking", "margin"}) {
+    nlohmann::json* v = find_dotted(doc, std::string("safety.") + key);
+    if (!v || !v->is_number() || v->get<double>() != 0.0) continue;
+    doc["safety"].erase(key);
+    notes.push_back(std::string("key 'safety.") + key + "' = 0 is deprecated: leave the key out for auto (0 is refused next release)");
+  }
   for (const KeyRename& rn : key_renames()) {
     nlohmann::json* old = find_dotted(doc, rn.old_key);
     if (!old) continue;
@@ -49,14 +55,8 @@ nlohmann::json upgrade_old_spellings(const nlohmann::json& given, const std::str
     const auto dot = key.rfind('.');
     find_dotted(doc, key.substr(0, dot))->erase(key.substr(dot + 1));
     set_dotted(doc, rn.new_key, value);
-    notes.push_back("key '" + key + "' is deprecated: read as '" + rn.new_key + "' (" + rn.since +
+    notes.push_back("key '" + key + "' is deprecated: read as '" + rn.new_key + "' (" + rn.why +
                     "); the old spelling loads for one release");
-  }
-  for (const char* key : {"braking", "margin"}) {
-    nlohmann::json* v = find_dotted(doc, std::string("safety.") + key);
-    if (!v || !v->is_number() || v->get<double>() != 0.0) continue;
-    doc["safety"].erase(key);
-    notes.push_back(std::string("key 'safety.") + key + "' = 0 is deprecated: leave the key out for auto (0 is refused next release)");
   }
   return doc;
 }
@@ -68,7 +68,8 @@ void read_random_start(JsonReader& agents, Scenario& s) {
 
 void read_safety_subsections(JsonReader& safety, SafetySpec& q) {
   read_section(safety, "liveness", liveness_keys(), q.liveness);
-  read_section(safety, "robust", robust_keys(), q.robust);
+  read_section(safety, "flockbox", flockbox_keys(), q.flockbox, SectionPresence::kOptional, "",
+               [](JsonReader& fb, SafetySpec::Flockbox& f) { read_section(fb, "robust", robust_keys(), f.robust); });
   read_section(safety, "navigation", navigation_keys(), q.navigation, SectionPresence::kOptional, "",
                [&q](JsonReader& nav, NavigationOptions&) { read_rows(nav, corridor_keys(), q.corridor); });
 }

@@ -61,7 +61,10 @@ void read_field_axes(JsonReader& o, FieldSpec& f) {
   Rm << std::cos(rot), -std::sin(rot), std::sin(rot), std::cos(rot);
   f.H = Rm * Eigen::Vector2d(l1, l2).asDiagonal() * Rm.transpose();
   f.H(0, 1) = f.H(1, 0) = 0.5 * (f.H(0, 1) + f.H(1, 0));
-  if (!o.has("eigenvalues")) o.resolved()["H"] = {{f.H(0, 0), f.H(0, 1)}, {f.H(1, 0), f.H(1, 1)}};
+  if (!o.has("eigenvalues")) {  // neither given: H = I; resolved as H alone, so the document reloads
+    o.resolved()["H"] = {{f.H(0, 0), f.H(0, 1)}, {f.H(1, 0), f.H(1, 1)}};
+    o.resolved().erase("rotation_deg");
+  }
 }
 
 void read_field_terms(JsonReader& o, FieldSpec& f) {
@@ -388,10 +391,6 @@ const KeyTable<SafetySpec>& safety_keys() {
       bool_key<SafetySpec>("dt_guard", &SafetySpec::dt_guard, "paper: the discrete-time guard (beyond the paper)"),
       choice_key<SafetySpec, QpBackendChoice>("qp", &SafetySpec::qp, {{"fast", QpBackendChoice::kFast}, {"cgal", QpBackendChoice::kCgal}},
                                               "the QP solver; cgal: CGAL's exact solver (slow; for checking)"),
-      auto_number_key<SafetySpec>("braking", &SafetySpec::braking, R::positive(), "m/s^2",
-                                  "flockbox: braking deceleration b in (0, min(-a_min, a_max)]; auto: min(-a_min, a_max)"),
-      auto_number_key<SafetySpec>("margin", &SafetySpec::margin, R::positive(), "signal/m",
-                                  "flockbox: band margin delta; auto: 1e-3 (r - d_r)"),
       bool_key<SafetySpec>("require_collision_free", &SafetySpec::require_collision_free,
                            "fail at load unless d_r >= 2 radius A (the radius rule)"),
       bool_key<SafetySpec>("obstacles", &SafetySpec::obstacles, "agent-obstacle safety rows (beyond the paper)"),
@@ -412,20 +411,31 @@ const KeyTable<SafetySpec::Liveness>& liveness_keys() {
       bool_key<L>("flock_spacing", &L::flock_spacing, "followers: pairwise spacing + leader-weighted alignment"),
       bool_key<L>("obstacle_detour", &L::obstacle_detour, "agents near an obstacle turn along its tangent"),
       bool_key<L>("leader_newton", &L::leader_newton, "the leader seeks along -(grad^2 J)^-1 grad J"),
-      bool_key<L>("obstacle_halfplanes", &L::obstacle_halfplanes, "filter: directional obstacle certificates, not the speed cap"),
-      bool_key<L>("protect_initial_only", &L::protect_initial_only, "filter: the upper band protects the edges present at t = 0 only"),
-      bool_key<L>("steer_search", &L::steer_search, "filter: search the turn rate over [omega_min, omega_max]"),
-      bool_key<L>("roundoff_allowance", &L::roundoff_allowance, "filter: certificates within 0.1 delta below 0 count as 0"),
       bool_key<L>("boundary_following", &L::boundary_following, "the leader follows obstacle boundaries out of local minima"),
       bool_key<L>("right_of_way", &L::right_of_way, "followers leave the leader's corridor (measured worse on clutter)"),
   }};
   return t;
 }
 
-const KeyTable<SafetySpec::Robust>& robust_keys() {
-  using B = SafetySpec::Robust;
-  static const KeyTable<B> t{"safety.robust", {
-      bool_key<B>("enabled", &B::enabled, "flockbox: robust margins for measured gradients and old or lost messages"),
+const KeyTable<SafetySpec::Flockbox>& flockbox_keys() {
+  using F = SafetySpec::Flockbox;
+  static const KeyTable<F> t{"safety.flockbox", {
+      auto_number_key<F>("braking", &F::braking, R::positive(), "m/s^2",
+                         "braking deceleration b in (0, min(-a_min, a_max)]; auto: min(-a_min, a_max)"),
+      auto_number_key<F>("margin", &F::margin, R::positive(), "signal/m", "band margin delta; auto: 1e-3 (r - d_r)"),
+      bool_key<F>("steer_search", &F::steer_search, "search the turn rate over [omega_min, omega_max]"),
+      bool_key<F>("obstacle_halfplanes", &F::obstacle_halfplanes, "directional obstacle certificates, not the speed cap"),
+      bool_key<F>("protect_initial_only", &F::protect_initial_only,
+                  "the upper band protects the edges present at t = 0 only (new edges may break)"),
+      bool_key<F>("roundoff_allowance", &F::roundoff_allowance, "certificates within 0.1 delta below 0 count as 0"),
+  }};
+  return t;
+}
+
+const KeyTable<SafetySpec::Flockbox::Robust>& robust_keys() {
+  using B = SafetySpec::Flockbox::Robust;
+  static const KeyTable<B> t{"safety.flockbox.robust", {
+      bool_key<B>("enabled", &B::enabled, "robust margins for measured gradients and old or lost messages; false: exact"),
       auto_number_key<B>("noise_bound", &B::noise_bound, R::in(0.0, kMaxMagnitude), "signal/m", "epsilon assumed; auto: sensing.noise_bound"),
       auto_number_key<B>("bias_bound", &B::bias_bound, R::in(0.0, kMaxMagnitude), "signal/m", "beta assumed; auto: sensing.bias_bound"),
       auto_number_key<B>("noise_std", &B::noise_std, R::in(0.0, kMaxMagnitude), "signal/m", "sigma assumed; auto: sensing.noise_std"),
@@ -577,6 +587,7 @@ std::vector<KeyDoc> scenario_key_docs() {
   add(describe(graph_keys()));
   add(describe(safety_keys()));
   add(describe(liveness_keys()));
+  add(describe(flockbox_keys()));
   add(describe(robust_keys()));
   add(describe(navigation_keys()));
   add(describe(corridor_keys()));
@@ -599,7 +610,14 @@ std::vector<KeyDoc> scenario_key_docs() {
 
 const std::vector<KeyRename>& key_renames() {
   static const std::vector<KeyRename> r{
-      {"safety.liveness.exact_turn_rate", "actuation.exact_turn_rate", "it acts on the Box2D bodies, not the filter"},
+      {"safety.liveness.exact_turn_rate", "actuation.exact_turn_rate", "it acts on the Box2D bodies, not the filter", "true"},
+      {"safety.braking", "safety.flockbox.braking", "a flockbox filter option", "1.5"},
+      {"safety.margin", "safety.flockbox.margin", "a flockbox filter option", "0.01"},
+      {"safety.liveness.steer_search", "safety.flockbox.steer_search", "a flockbox filter option", "false"},
+      {"safety.liveness.obstacle_halfplanes", "safety.flockbox.obstacle_halfplanes", "a flockbox filter option", "false"},
+      {"safety.liveness.protect_initial_only", "safety.flockbox.protect_initial_only", "a flockbox filter option", "false"},
+      {"safety.liveness.roundoff_allowance", "safety.flockbox.roundoff_allowance", "a flockbox filter option", "false"},
+      {"safety.robust", "safety.flockbox.robust", "the flockbox filter's margins", "{\"gaussian_k\": 3}"},
   };
   return r;
 }

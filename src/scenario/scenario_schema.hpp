@@ -20,7 +20,8 @@ const KeyTable<Scenario>& followers_keys();         ///< "followers"
 const KeyTable<Scenario>& graph_keys();             ///< "graph"
 const KeyTable<SafetySpec>& safety_keys();          ///< "safety"
 const KeyTable<SafetySpec::Liveness>& liveness_keys();  ///< "safety.liveness"
-const KeyTable<SafetySpec::Robust>& robust_keys();  ///< "safety.robust"
+const KeyTable<SafetySpec::Flockbox>& flockbox_keys();  ///< "safety.flockbox" (the flockbox filter's options)
+const KeyTable<SafetySpec::Flockbox::Robust>& robust_keys();  ///< "safety.flockbox.robust"
 const KeyTable<NavigationOptions>& navigation_keys();   ///< "safety.navigation" (boundary following)
 const KeyTable<CorridorOptions>& corridor_keys();   ///< "safety.navigation" (right_of_way's corridor)
 const KeyTable<WorldDef>& actuation_world_keys();   ///< "actuation" (the Box2D world's)
@@ -41,7 +42,8 @@ std::vector<KeyDoc> scenario_key_docs();
 struct KeyRename {
   const char* old_key;
   const char* new_key;
-  const char* since;  ///< the change that moved it
+  const char* why;      ///< why it moved (in the warning)
+  const char* example;  ///< a valid value, as JSON (tests load both spellings with it)
 };
 const std::vector<KeyRename>& key_renames();
 

@@ -5,7 +5,7 @@
 namespace flockbox {
 
 void apply_robust_margins(const Scenario& s, SafetyParams& p) {
-  const SafetySpec::Robust& b = s.safety.robust;
+  const SafetySpec::Flockbox::Robust& b = s.safety.flockbox.robust;
   if (s.safety.filter != FilterKind::kFlockbox || !b.enabled) return;
   const GradientNoiseDef& g = s.sensing;
   GradientNoiseDef assumed = g;  // auto: the declared model's bounds
@@ -43,14 +43,14 @@ SafetyParams safety_params_of(const Scenario& s, double lipschitz, double curvat
   // Noisy measured Hessians are not trusted either: the curvature-bound model needs only the field's bounds.
   p.affine_gradient = s.field.type == "quadratic" && !(s.sensing.hessian_noise > 0.0);
   p.curvature_lower = p.affine_gradient ? 0.0 : std::min(curvature_lower, lipschitz);
-  p.brake = q.braking.value_or(std::min(-q.a_min, q.a_max));
-  p.steer_search = q.liveness.steer_search;
-  p.adopt_new_edges = !q.liveness.protect_initial_only;
-  p.directional_obstacles = q.liveness.obstacle_halfplanes;
-  p.band_margin = q.margin.value_or(default_band_margin(s.r, q.d_r));
+  p.brake = q.flockbox.braking.value_or(std::min(-q.a_min, q.a_max));
+  p.steer_search = q.flockbox.steer_search;
+  p.adopt_new_edges = !q.flockbox.protect_initial_only;
+  p.directional_obstacles = q.flockbox.obstacle_halfplanes;
+  p.band_margin = q.flockbox.margin.value_or(default_band_margin(s.r, q.d_r));
   // Box2D stores positions in float32: sliding along a margin, per-step rounding (~1e-7 m) random-walks
   // the certificates by ~1e-5 gradient units. Treated as 0 up to 10 % of δ (docs/safety.md §Floating point).
-  p.roundoff_tol = q.liveness.roundoff_allowance ? 0.1 * p.band_margin : 0.0;
+  p.roundoff_tol = q.flockbox.roundoff_allowance ? 0.1 * p.band_margin : 0.0;
   apply_robust_margins(s, p);
   return p;
 }

@@ -43,7 +43,7 @@ std::unique_ptr<LivenessExtension> make_liveness_extension(const Scenario& s, co
   o.flock_spacing = q.flock_spacing;
   o.obstacle_detour = q.obstacle_detour;
   o.leader_newton = q.leader_newton;
-  o.initial_edges_only = q.protect_initial_only;
+  o.initial_edges_only = s.safety.flockbox.protect_initial_only;
   o.boundary_following = q.boundary_following;
   o.right_of_way = q.right_of_way;
   o.navigation = s.safety.navigation;
@@ -122,7 +122,7 @@ Simulation::Simulation(const Scenario& scenario) : scenario_(scenario), impl_(st
   } catch (const std::invalid_argument& e) {
     throw ScenarioError(s.source_file + ": sensing/comm: " + e.what());
   }
-  m.certified_error = s.sensing.certified_error(s.safety.robust.gaussian_k);
+  m.certified_error = s.sensing.certified_error(s.safety.flockbox.robust.gaussian_k);
 
   WorldDef wd = s.world;
   wd.max_force_accel = std::max({10.0, -s.safety.a_min * 1.01, s.safety.a_max * 1.01});

@@ -129,7 +129,7 @@ nlohmann::json make_summary(const Simulation& sim, const std::vector<std::string
                 // Gaussian σ certified at kσ: a reading leaves the bound with probability at most exp(−k²/2)
                 // (the norm of a 2-D Gaussian is Rayleigh; ε + β only widen the bound); 0 without σ.
                 {"readings_outside_bound_predicted_at_most",
-                 s.sensing.noise_std > 0.0 ? std::exp(-0.5 * s.safety.robust.gaussian_k * s.safety.robust.gaussian_k) : 0.0}};
+                 s.sensing.noise_std > 0.0 ? std::exp(-0.5 * s.safety.flockbox.robust.gaussian_k * s.safety.flockbox.robust.gaussian_k) : 0.0}};
   j["comm"] = {{"messages_arrived_or_lost", sim.messages_offered()}, {"messages_delivered", sim.messages_delivered()}};
   j["liveness"] = {{"deadlocks_detected", st.deadlocks_detected}, {"deadlocks_resolved", st.deadlocks_resolved},
                    {"escape_steps", st.escape_steps},             {"restore_steps", st.restore_steps},

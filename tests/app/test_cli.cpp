@@ -390,7 +390,8 @@ TEST(Cli, ListAndKeysShowWhatIsShipped) {
   EXPECT_EQ(run({"keys", "safety"}), 0);
   const std::string keys = testing::internal::GetCapturedStdout();
   EXPECT_NE(keys.find("safety.filter"), std::string::npos) << keys;
-  EXPECT_NE(keys.find("must be one of \"off\", \"paper\", \"flockbox\""), std::string::npos) << keys;
+  EXPECT_NE(keys.find("one of \"off\", \"paper\", \"flockbox\""), std::string::npos) << keys;
+  EXPECT_NE(keys.find("safety.flockbox.margin"), std::string::npos) << keys;
   EXPECT_EQ(run({"list", "--assets", "/no/such/assets"}), 2);
 }
 

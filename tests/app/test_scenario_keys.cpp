@@ -32,7 +32,7 @@ TEST(ScenarioKeys, TypesDefaultsAndRulesComeFromTheKeyTables) {
   EXPECT_NE(keys.at("safety.filter").rule.find("\"flockbox\""), std::string::npos);
   EXPECT_EQ(keys.at("followers.d_star").def, "required");
   EXPECT_EQ(keys.at("agents.random.region").def, "required");
-  EXPECT_EQ(keys.at("safety.margin").def, "auto");
+  EXPECT_EQ(keys.at("safety.flockbox.margin").def, "auto");
   EXPECT_EQ(keys.at("actuation.exact_turn_rate").def, "auto");
   EXPECT_EQ(keys.at("actuation.friction").def, "0.3");
   EXPECT_EQ(keys.at("world.arena.wall_thickness").def, "0.2");

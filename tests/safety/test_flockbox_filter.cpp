@@ -407,7 +407,9 @@ TEST(FlockboxFilter, NanInputBrakes) {
 }
 
 TEST(FlockboxFilter, AdoptionIsSymmetricAndTentativeUntilInvariantHolds) {
-  const FlockboxFilter f(test_params());
+  SafetyParams adopting = test_params();
+  adopting.adopt_new_edges = true;  // new edges join the upper band once their invariant holds (off by default)
+  const FlockboxFilter f(adopting);
   const SafetyParams& p = f.params();
   FlockboxFilterState si, sj;
   si.initialized = sj.initialized = true;  // not the first step: no initial-edge adoption

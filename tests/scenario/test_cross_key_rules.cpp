@@ -43,8 +43,9 @@ TEST(CrossKeyRules, TheBandRuleNamesTheKeyAndBothValues) {
 TEST(CrossKeyRules, TheInputBoxMustAdmitBraking) {
   expect_has(error_with("safety.a_min", 0.5), "key 'safety.a_min' = 0.5: need a_min < 0 < a_max");
   expect_has(error_with("safety.omega_max", -1), "need omega_min < 0 < omega_max");
-  expect_has(error_with("safety.braking", 3.0), "key 'safety.braking' = 3.0: must be in (0, min(-a_min, a_max)] = (0, 2]");
-  EXPECT_EQ(error_with("safety.braking", 2.0), "");
+  expect_has(error_with("safety.flockbox.braking", 3.0),
+             "key 'safety.flockbox.braking' = 3.0: must be in (0, min(-a_min, a_max)] = (0, 2]");
+  EXPECT_EQ(error_with("safety.flockbox.braking", 2.0), "");
 }
 
 TEST(CrossKeyRules, ObstacleRowsNeedRoomBetweenMarginAndRange) {

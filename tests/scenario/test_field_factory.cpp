@@ -28,7 +28,7 @@ TEST(FieldFactory, LogCoshSpecGivesADifferentFieldWithTheSameSource) {
   FieldSpec s;
   s.type = "log_cosh";
   s.beta = 0.5;
-  s.terms.push_back({Vec2(1.0, 0.0), 1.0});
+  s.terms = {{Vec2(1.0, 0.0), 1.0}};  // one term, in place of the two defaults
   const auto f = make_field(s);
   FieldSpec q = s;
   q.type = "quadratic";

@@ -398,24 +398,24 @@ TEST(ScenarioLoader, SensingCommAndRobustKeysNameKeyValueAndRule) {
   d["comm"] = {{"delay", 2}};
   expect_error(d, {"unknown key 'comm.delay'", "allowed here: burst_loss, delay_jitter_steps, delay_steps, loss"});
   d = minimal();
-  d["safety"]["robust"] = {{"enabled", true}, {"noise_bond", 0.1}};
-  expect_error(d, {"unknown key 'safety.robust.noise_bond'", "allowed here:", "bias_bound", "enabled", "gaussian_k",
+  d["safety"]["flockbox"]["robust"] = {{"enabled", true}, {"noise_bond", 0.1}};
+  expect_error(d, {"unknown key 'safety.flockbox.robust.noise_bond'", "allowed here:", "bias_bound", "enabled", "gaussian_k",
                    "noise_bound", "noise_std"});
   d = minimal();
-  d["safety"]["robust"] = {{"noise_bound", -1}};
-  expect_error(d, {"safety.robust.noise_bound", "-1", "must be in [0,"});
+  d["safety"]["flockbox"]["robust"] = {{"noise_bound", -1}};
+  expect_error(d, {"safety.flockbox.robust.noise_bound", "-1", "must be in [0,"});
   d = minimal();
-  d["safety"]["robust"] = {{"gaussian_k", 101}};
-  expect_error(d, {"safety.robust.gaussian_k", "101", "must be in [0, 100]"});
+  d["safety"]["flockbox"]["robust"] = {{"gaussian_k", 101}};
+  expect_error(d, {"safety.flockbox.robust.gaussian_k", "101", "must be in [0, 100]"});
   d = minimal();
-  d["safety"]["robust"] = {{"enabled", "yes"}};
-  expect_error(d, {"safety.robust.enabled", "\"yes\""});
+  d["safety"]["flockbox"]["robust"] = {{"enabled", "yes"}};
+  expect_error(d, {"safety.flockbox.robust.enabled", "\"yes\""});
 
   // The valid values load and reach the scenario.
   d = minimal();
   d["sensing"] = {{"noise_bound", 0.02}, {"bias_bound", 0.01}, {"noise_std", 0.005}, {"hessian_noise", 0.1}};
   d["comm"] = {{"delay_steps", 3}, {"delay_jitter_steps", 2}, {"loss", 0.1}, {"burst_loss", {{"p_gb", 0.05}, {"p_bg", 0.2}}}};
-  d["safety"]["robust"] = {{"enabled", true}, {"noise_bound", 0.03}, {"gaussian_k", 3}};
+  d["safety"]["flockbox"]["robust"] = {{"enabled", true}, {"noise_bound", 0.03}, {"gaussian_k", 3}};
   const Scenario s = load_scenario(d, "case.json");
   EXPECT_EQ(s.sensing.noise_bound, 0.02);
   EXPECT_EQ(s.sensing.bias_bound, 0.01);
@@ -426,9 +426,9 @@ TEST(ScenarioLoader, SensingCommAndRobustKeysNameKeyValueAndRule) {
   EXPECT_EQ(s.radio.loss, 0.1);
   EXPECT_EQ(s.radio.p_gb, 0.05);
   EXPECT_EQ(s.radio.p_bg, 0.2);
-  EXPECT_TRUE(s.safety.robust.enabled);
-  EXPECT_EQ(s.safety.robust.noise_bound, 0.03);
-  EXPECT_EQ(s.safety.robust.gaussian_k, 3.0);
+  EXPECT_TRUE(s.safety.flockbox.robust.enabled);
+  EXPECT_EQ(s.safety.flockbox.robust.noise_bound, 0.03);
+  EXPECT_EQ(s.safety.flockbox.robust.gaussian_k, 3.0);
   EXPECT_EQ(s.json["comm"]["burst_loss"]["p_bg"], 0.2) << "written back into the resolved document";
 }
 

@@ -80,7 +80,7 @@ TEST(ScenarioSchema, EveryResolvedKeyHasARow) {
   doc["agents"] = {{"count", 3}, {"random", {{"region", {0.0, 0.0, 4.0, 4.0}}}}};
   doc["world"] = {{"arena", {{"xmin", -20}, {"ymin", -20}, {"xmax", 20}, {"ymax", 20}}}};
   doc["sensing"] = {{"noise_seed", 5}};
-  doc["safety"] = {{"robust", {{"noise_bound", 0.0}}}, {"braking", 1.0}, {"margin", 0.01}};
+  doc["safety"] = {{"flockbox", {{"robust", {{"noise_bound", 0.0}}}, {"braking", 1.0}, {"margin", 0.01}}}};
   const Scenario s = load_scenario(doc, "schema-test");
   std::vector<std::string> found;
   leaves(s.json, "", found);
@@ -92,8 +92,8 @@ TEST(ScenarioSchema, OldSpellingsLoadAsTheNewKeyWithOneWarning) {
   for (const KeyRename& rn : key_renames()) {
     SCOPED_TRACE(rn.old_key);
     json old_doc = every_section(), new_doc = every_section();
-    set_dotted(old_doc, rn.old_key, true);
-    set_dotted(new_doc, rn.new_key, true);
+    set_dotted(old_doc, rn.old_key, json::parse(rn.example));
+    set_dotted(new_doc, rn.new_key, json::parse(rn.example));
     const Scenario a = load_scenario(old_doc, "old.json");
     const Scenario b = load_scenario(new_doc, "new.json");
     EXPECT_EQ(a.json, b.json) << "read as the new key";
@@ -103,7 +103,7 @@ TEST(ScenarioSchema, OldSpellingsLoadAsTheNewKeyWithOneWarning) {
     const auto w = scenario_warnings(a);
     EXPECT_NE(std::find(w.begin(), w.end(), a.deprecations[0]), w.end()) << "printed with the warnings";
     json both = old_doc;
-    set_dotted(both, rn.new_key, false);
+    set_dotted(both, rn.new_key, json::parse(rn.example));
     EXPECT_THROW(load_scenario(both, "both.json"), ScenarioError);
   }
 }
@@ -112,7 +112,7 @@ TEST(ScenarioSchema, ZeroBrakingAndMarginStillMeanAutoWithAWarning) {
   json doc = every_section();
   doc["safety"] = {{"braking", 0.0}, {"margin", 0.0}};
   const Scenario s = load_scenario(doc, "old.json");
-  EXPECT_FALSE(s.safety.braking.has_value());
-  EXPECT_FALSE(s.safety.margin.has_value());
+  EXPECT_FALSE(s.safety.flockbox.braking.has_value());
+  EXPECT_FALSE(s.safety.flockbox.margin.has_value());
   EXPECT_EQ(s.deprecations.size(), 2u);
 }

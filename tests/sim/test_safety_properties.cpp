@@ -132,7 +132,7 @@ Outcome simulate(const Scenario& s) {
       const double csum = commitment(d.agents[e.i].v, b, s.dt) + commitment(d.agents[e.j].v, b, s.dt);
       const double sigma_up = (s.r - delta - e.mu) - L * csum;
       // protect_initial_only (the default): the filter keeps the step-0 edges only, new edges stay tentative.
-      if (d.step == 0 || adopted.count(ed) || (!s.safety.liveness.protect_initial_only && sigma_up >= 0.0))
+      if (d.step == 0 || adopted.count(ed) || (!s.safety.flockbox.protect_initial_only && sigma_up >= 0.0))
         next_adopted.insert(ed);
       else
         next_tentative.insert(ed);
