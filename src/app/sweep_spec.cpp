@@ -18,16 +18,6 @@ namespace {
 using nlohmann::json;
 using nlohmann::ordered_json;
 
-std::string short_dump(const json& v) {
-  std::string s = v.dump();
-  return s.size() > 80 ? s.substr(0, 77) + "..." : s;
-}
-
-[[noreturn]] void bad(const std::string& source, const std::string& key, const std::string& value, const std::string& rule) {
-  // one_line: a key from the input may hold a newline (found by the fuzzer); the message stays one line.
-  throw std::invalid_argument(one_line("sweep " + source + ": key '" + key + "' = " + value + ": " + rule));
-}
-
 std::vector<std::string> split_key(const std::string& key) {
   std::vector<std::string> parts;
   std::size_t start = 0;
@@ -148,158 +138,120 @@ void name_axes(std::vector<SweepAxis>& axes) {
 
 std::string format_axis_value(const json& v) { return v.is_string() ? v.get<std::string>() : v.dump(); }
 
-SweepSpec parse_sweep_spec(const ordered_json& doc, const std::string& source) {
-  if (!doc.is_object()) bad(source, "(root)", short_dump(json(doc)), "a sweep spec must be a JSON object");
-  static const std::set<std::string> known{"name", "description", "base", "axes", "seeds", "steps",
-                                           "horizon", "overrides", "timeout", "keep_traces"};
-  for (auto it = doc.begin(); it != doc.end(); ++it)
-    if (!known.count(it.key()))
-      bad(source, it.key(), short_dump(json(it.value())),
-          "unknown key (allowed: name, description, base, axes, seeds, steps|horizon, overrides, timeout, keep_traces)");
+namespace {
 
-  SweepSpec s;
-  s.source = source;
-  const std::filesystem::path spec_path(source);
-  if (doc.contains("name") && !doc["name"].is_string()) bad(source, "name", short_dump(json(doc["name"])), "must be a string");
-  s.name = doc.contains("name") ? doc["name"].get<std::string>() : spec_path.stem().string();
-  if (!is_safe_name(s.name)) bad(source, "name", "\"" + s.name + "\"", kNameRule);
-  if (doc.contains("description")) {
-    if (!doc["description"].is_string()) bad(source, "description", short_dump(json(doc["description"])), "must be a string");
-    s.description = doc["description"].get<std::string>();
-  }
-
-  // Base scenario.
-  if (!doc.contains("base")) bad(source, "base", "(missing)", "give a scenario path or an inline scenario object");
-  const ordered_json& b = doc["base"];
-  if (b.is_string()) {
-    std::filesystem::path p = b.get<std::string>();
+// The base scenario: a path (relative to the working directory, then to the spec's folder) or an inline object.
+void read_base(JsonReader& r, const std::filesystem::path& spec_path, SweepSpec& s) {
+  const json* b = r.raw("base");
+  if (!b) r.fail_rule("key 'base' is required: give a scenario path or an inline scenario object");
+  if (b->is_string()) {
+    std::filesystem::path p = b->get<std::string>();
     if (p.is_relative() && !std::filesystem::exists(p) && spec_path.has_parent_path()) p = spec_path.parent_path() / p;
     s.base_label = p.string();
     try {
       s.base = read_scenario_json(p.string());
     } catch (const std::exception& e) {
-      bad(source, "base", "\"" + b.get<std::string>() + "\"", std::string("cannot read the base scenario: ") + e.what());
+      r.fail("base", *b, std::string("cannot read the base scenario: ") + e.what());
     }
-  } else if (b.is_object()) {
-    s.base = json(b);
-    s.base_label = source + ":base";
+  } else if (b->is_object()) {
+    s.base = *b;
+    s.base_label = s.source + ":base";
   } else {
-    bad(source, "base", short_dump(json(b)), "must be a scenario path or an inline scenario object");
+    r.fail("base", *b, "must be a scenario path or an inline scenario object");
   }
-  if (!s.base.is_object()) bad(source, "base", short_dump(s.base), "the base scenario must be a JSON object");
+  if (!s.base.is_object()) r.fail("base", s.base, "the base scenario must be a JSON object");
+}
 
-  if (doc.contains("overrides")) {
-    const ordered_json& o = doc["overrides"];
-    if (!o.is_object()) bad(source, "overrides", short_dump(json(o)), "must be an object {\"dotted.key\": value}");
+// Axes: {"dotted.key": [values]} in file order, or [{"key", "values", "name"}].
+void read_axes(JsonReader& r, const ordered_json& doc, SweepSpec& s) {
+  auto add_axis = [&](const std::string& key, const json& values, const std::string& name) {
+    const std::string where = "axes." + key;
+    if (!values.is_array()) r.fail(where, values, "must be an array of values");
+    if (values.empty()) r.fail(where, values, "an axis needs at least one value");
+    const std::string rule = check_path(s.base, key);
+    if (!rule.empty()) r.fail(where, values, rule);
+    SweepAxis axis;
+    axis.key = key;
+    axis.name = name;
+    std::set<std::string> seen;
+    for (const auto& v : values) {
+      if (!seen.insert(v.dump()).second) r.fail(where, values, "values must be distinct");
+      axis.values.push_back(v);
+    }
+    for (const auto& other : s.axes)
+      if (other.key == key) r.fail(where, values, "the same key appears on two axes");
+    s.axes.push_back(std::move(axis));
+  };
+  const json* a = r.raw("axes");
+  if (!a) return;
+  if (a->is_object()) {
+    const ordered_json& in_order = doc["axes"];  // the file's order is the axes' order
+    for (auto it = in_order.begin(); it != in_order.end(); ++it) add_axis(it.key(), json(it.value()), "");
+  } else if (a->is_array()) {
+    auto entries = r.objects("axes", "");  // an array here: never nullopt, never this rule
+    for (JsonReader& e : *entries) {
+      const json* key = e.raw("key");
+      if (!key || !key->is_string()) e.fail("key", key ? *key : json(), "is required: a dotted scenario key (a string)");
+      const json* values = e.raw("values");
+      if (!values) e.fail_rule("key '" + e.key_path("values") + "' is required: the axis values (an array)");
+      const std::string name = e.string("name", "");
+      if (e.has("name") && name.empty()) e.fail("name", name, "must be a non-empty string");
+      e.finish();
+      add_axis(key->get<std::string>(), *values, name);
+    }
+  } else {
+    r.fail("axes", *a, "must be an object {\"dotted.key\": [values]} or an array of axes");
+  }
+}
+
+SweepSpec read_sweep_spec(const ordered_json& doc, const std::string& source) {
+  const json plain(doc);
+  // Messages "sweep <file>: key 'k' = v: rule"; a null is refused like any value of the wrong type.
+  JsonReader r(plain, "", "sweep " + source, kStrictDialect);
+  SweepSpec s;
+  s.source = source;
+  const std::filesystem::path spec_path(source);
+  s.name = r.string("name", spec_path.stem().string());
+  if (!is_safe_name(s.name)) r.fail("name", s.name, kNameRule);
+  s.description = r.string("description", "");
+  read_base(r, spec_path, s);
+
+  if (r.raw("overrides")) {
+    const ordered_json& o = doc["overrides"];  // applied in the file's order
+    if (!o.is_object()) r.fail("overrides", json(o), "must be an object {\"dotted.key\": value}");
     for (auto it = o.begin(); it != o.end(); ++it) {
       const std::string rule = check_path(s.base, it.key());
-      if (!rule.empty()) bad(source, "overrides." + it.key(), short_dump(json(it.value())), rule);
+      if (!rule.empty()) r.fail("overrides." + it.key(), json(it.value()), rule);
       set_path(s.base, it.key(), json(it.value()));
     }
   }
-  for (const char* k : {"steps", "horizon"})
-    if (doc.contains(k)) {
-      const auto steps = integer_in_range(json(doc[k]), 1, 100000000);
-      if (!doc[k].is_number_integer() || !steps) bad(source, k, short_dump(json(doc[k])), "must be an integer in [1, 1e8]");
-      if (s.steps > 0) bad(source, k, short_dump(json(doc[k])), "give either 'steps' or 'horizon', not both");
-      s.steps = *steps;
-    }
-  if (doc.contains("timeout")) {
-    if (!doc["timeout"].is_number() || !(doc["timeout"].get<double>() >= 0.0))
-      bad(source, "timeout", short_dump(json(doc["timeout"])), "must be a number >= 0 (s per run, 0 = none)");
-    s.timeout = doc["timeout"].get<double>();
+  for (const char* k : {"steps", "horizon"}) {
+    if (!r.raw(k)) continue;
+    const long steps = r.integer(k, 0, 1, 100000000);
+    if (s.steps > 0) r.fail(k, steps, "give either 'steps' or 'horizon', not both");
+    s.steps = steps;
   }
-  if (doc.contains("keep_traces")) {
-    if (!doc["keep_traces"].is_boolean()) bad(source, "keep_traces", short_dump(json(doc["keep_traces"])), "must be true or false");
-    s.keep_traces = doc["keep_traces"].get<bool>();
+  if (const json* t = r.raw("timeout")) {
+    if (!t->is_number() || !(t->get<double>() >= 0.0)) r.fail("timeout", *t, "must be a number >= 0 (s per run, 0 = none)");
+    s.timeout = t->get<double>();
   }
+  s.keep_traces = r.boolean("keep_traces", false);
 
-  // Axes: {"dotted.key": [values]} in file order, or [{"key", "values", "name"}].
-  if (doc.contains("axes")) {
-    const ordered_json& a = doc["axes"];
-    auto add_axis = [&](const std::string& key, const ordered_json& values, const std::string& name) {
-      const std::string where = "axes." + key;
-      if (!values.is_array()) bad(source, where, short_dump(json(values)), "must be an array of values");
-      if (values.empty()) bad(source, where, "[]", "an axis needs at least one value");
-      const std::string rule = check_path(s.base, key);
-      if (!rule.empty()) bad(source, where, short_dump(json(values)), rule);
-      SweepAxis axis;
-      axis.key = key;
-      axis.name = name;
-      std::set<std::string> seen;
-      for (const auto& v : values) {
-        if (!seen.insert(json(v).dump()).second) bad(source, where, short_dump(json(values)), "values must be distinct");
-        axis.values.push_back(json(v));
-      }
-      for (const auto& other : s.axes)
-        if (other.key == key) bad(source, where, short_dump(json(values)), "the same key appears on two axes");
-      s.axes.push_back(std::move(axis));
-    };
-    if (a.is_object()) {
-      for (auto it = a.begin(); it != a.end(); ++it) add_axis(it.key(), it.value(), "");
-    } else if (a.is_array()) {
-      for (std::size_t i = 0; i < a.size(); ++i) {
-        const auto& e = a[i];
-        const std::string where = "axes[" + std::to_string(i) + "]";
-        if (!e.is_object() || !e.contains("key") || !e["key"].is_string() || !e.contains("values"))
-          bad(source, where, short_dump(json(e)), "must be {\"key\": \"dotted.key\", \"values\": [...], \"name\": optional}");
-        for (auto it = e.begin(); it != e.end(); ++it)
-          if (it.key() != "key" && it.key() != "values" && it.key() != "name")
-            bad(source, where + "." + it.key(), short_dump(json(it.value())), "unknown key (allowed: key, values, name)");
-        std::string name;
-        if (e.contains("name")) {
-          if (!e["name"].is_string() || e["name"].get<std::string>().empty())
-            bad(source, where + ".name", short_dump(json(e["name"])), "must be a non-empty string");
-          name = e["name"].get<std::string>();
-        }
-        add_axis(e["key"].get<std::string>(), e["values"], name);
-      }
-    } else {
-      bad(source, "axes", short_dump(json(a)), "must be an object {\"dotted.key\": [values]} or an array of axes");
-    }
-  }
+  read_axes(r, doc, s);
   name_axes(s.axes);
   std::set<std::string> names;
   for (const auto& a : s.axes)
-    if (!names.insert(a.name).second) bad(source, "axes." + a.key, a.name, "two axes have the same name");
+    if (!names.insert(a.name).second) r.fail("axes." + a.key, a.name, "two axes have the same name");
 
-  // Seeds.
-  if (!doc.contains("seeds")) {
+  if (auto seeds = r.seed_list("seeds", 1000000)) {
+    s.seeds = std::move(*seeds);
+  } else {
     const json& bs = s.base.contains("seed") ? s.base["seed"] : json(1);
     const auto seed = seed_from_json(bs);
-    if (!seed) bad(source, "base.seed", short_dump(bs), kSeedRule);
+    if (!seed) r.fail("base.seed", bs, kSeedRule);
     s.seeds = {*seed};
-  } else if (doc["seeds"].is_array()) {
-    std::set<std::uint64_t> seen;
-    for (const auto& v : doc["seeds"]) {
-      const auto seed = seed_from_json(json(v));
-      if (!seed) bad(source, "seeds", short_dump(json(doc["seeds"])), "element " + short_dump(json(v)) + ": " + kSeedRule);
-      if (!seen.insert(*seed).second) bad(source, "seeds", short_dump(json(doc["seeds"])), "seeds must be distinct");
-      s.seeds.push_back(*seed);
-    }
-    if (s.seeds.empty()) bad(source, "seeds", "[]", "needs at least one seed");
-  } else if (doc["seeds"].is_object()) {
-    const ordered_json& o = doc["seeds"];
-    for (auto it = o.begin(); it != o.end(); ++it)
-      if (it.key() != "count" && it.key() != "start")
-        bad(source, "seeds." + it.key(), short_dump(json(it.value())), "unknown key (allowed: count, start)");
-    if (!o.contains("count") || !o["count"].is_number_integer() || o["count"].get<long long>() < 1 ||
-        o["count"].get<long long>() > 1000000)
-      bad(source, "seeds.count", o.contains("count") ? short_dump(json(o["count"])) : "(missing)", "must be an integer in [1, 1e6]");
-    std::uint64_t start = 1;
-    const std::uint64_t count = o["count"].get<std::uint64_t>();
-    if (o.contains("start")) {
-      const ordered_json& st = o["start"];
-      const auto seed = seed_from_json(json(st));
-      if (!seed) bad(source, "seeds.start", short_dump(json(st)), kSeedRule);
-      start = *seed;
-      if (start > std::numeric_limits<std::uint64_t>::max() - (count - 1))
-        bad(source, "seeds.start", short_dump(json(st)), "start + count - 1 must be <= 2^64 - 1");
-    }
-    for (std::uint64_t k = 0; k < count; ++k) s.seeds.push_back(start + k);
-  } else {
-    bad(source, "seeds", short_dump(json(doc["seeds"])), "must be [seeds...] or {\"count\": N, \"start\": S}");
   }
+  r.finish();
 
   (void)count_cells(s);  // refuse an impossible plan before validating or expanding anything
   // The base must be a valid scenario before anything runs.
@@ -309,10 +261,16 @@ SweepSpec parse_sweep_spec(const ordered_json& doc, const std::string& source) {
   try {
     validate_scenario(check, s.base_label);
   } catch (const std::exception& e) {
-    bad(source, "base", "\"" + s.base_label + "\"", std::string("invalid base scenario: ") + e.what());
+    r.fail("base", s.base_label, std::string("invalid base scenario: ") + e.what());
   }
   expand(s);
   return s;
+}
+
+}  // namespace
+
+SweepSpec parse_sweep_spec(const ordered_json& doc, const std::string& source) {
+  return rethrow_as_invalid_argument([&] { return read_sweep_spec(doc, source); });
 }
 
 SweepSpec load_sweep_spec(const std::string& path) {

@@ -21,18 +21,11 @@ namespace {
 using Kind = ObstacleDef::Kind;
 constexpr double kPi = std::numbers::pi;
 
-std::string num(double x) {
-  std::ostringstream s;
-  s.precision(6);
-  s << x;
-  return s.str();
-}
-
 [[noreturn]] void bad(const std::string& key, const std::string& value, const std::string& rule) {
   throw std::invalid_argument("clutter: key '" + key + "' = " + value + ": " + rule);
 }
 void require(bool ok, const std::string& key, double value, const std::string& rule) {
-  if (!ok || std::isnan(value)) bad(key, num(value), rule);
+  if (!ok || std::isnan(value)) bad(key, short_number(value), rule);
 }
 
 // ---- geometry -------------------------------------------------------------------------------
@@ -188,10 +181,10 @@ void validate_region(const ClutterRegion& r) {
             "must be finite");
     // Checked before any cell index is computed: a bound of 9.2e18 would overflow the spatial hash's int.
     require(std::abs(r.min[i]) <= kWorldExtent, "region.min." + axis, r.min[i],
-            "must lie in the world extent |x|, |y| <= " + num(kWorldExtent) + " m");
+            "must lie in the world extent |x|, |y| <= " + short_number(kWorldExtent) + " m");
     require(std::abs(r.max[i]) <= kWorldExtent, "region.max." + axis, r.max[i],
-            "must lie in the world extent |x|, |y| <= " + num(kWorldExtent) + " m");
-    require(r.max[i] > r.min[i], "region.max." + axis, r.max[i], "must be > region.min." + axis + " = " + num(r.min[i]));
+            "must lie in the world extent |x|, |y| <= " + short_number(kWorldExtent) + " m");
+    require(r.max[i] > r.min[i], "region.max." + axis, r.max[i], "must be > region.min." + axis + " = " + short_number(r.min[i]));
   }
 }
 double region_area(const ClutterRegion& r) { return (r.max - r.min).prod(); }
@@ -253,9 +246,9 @@ CorridorClutterDef DefaultCorridorClutterDef() {
 }
 
 std::vector<ClutterWall> CorridorWalls(const Vec2& from, const Vec2& to, double width) {
-  if (!(width > 0.0)) bad("width", num(width), "corridor width must be > 0");
+  if (!(width > 0.0)) bad("width", short_number(width), "corridor width must be > 0");
   const Vec2 d = to - from;
-  if (!(d.norm() > 0.0)) bad("to", "[" + num(to.x()) + ", " + num(to.y()) + "]", "must differ from 'from'");
+  if (!(d.norm() > 0.0)) bad("to", "[" + short_number(to.x()) + ", " + short_number(to.y()) + "]", "must differ from 'from'");
   const Vec2 n = perp_ccw(d.normalized()) * (0.5 * width);
   ClutterWall a, b;
   a.from = from + n;
@@ -275,9 +268,9 @@ void validate_keep_out(std::span<const KeepOut> keep_out) {
 }
 
 void validate_sizes(double lo, double hi, const std::string& lo_key, const std::string& hi_key) {
-  require(lo >= kMinLength, lo_key, lo, "must be >= " + num(kMinLength) + " m");
+  require(lo >= kMinLength, lo_key, lo, "must be >= " + short_number(kMinLength) + " m");
   require(hi >= lo && hi <= kWorldExtent, hi_key, hi,
-          "must be in [" + lo_key + " = " + num(lo) + ", " + num(kWorldExtent) + "] m");
+          "must be in [" + lo_key + " = " + short_number(lo) + ", " + short_number(kWorldExtent) + "] m");
 }
 void validate_attempts(long attempts) {
   require(attempts >= 1 && attempts <= kMaxAttempts, "max_attempts", static_cast<double>(attempts),
@@ -290,7 +283,7 @@ void validate(const UniformClutterDef& d) {
   require(d.box_fraction >= 0.0 && d.box_fraction <= 1.0, "box_fraction", d.box_fraction, "must be in [0, 1]");
   validate_sizes(d.radius_min, d.radius_max, "radius_min", "radius_max");
   validate_sizes(d.half_extent_min, d.half_extent_max, "half_extent_min", "half_extent_max");
-  require(d.min_gap >= 0.0 && d.min_gap <= kWorldExtent, "min_gap", d.min_gap, "must be in [0, " + num(kWorldExtent) + "] m");
+  require(d.min_gap >= 0.0 && d.min_gap <= kWorldExtent, "min_gap", d.min_gap, "must be in [0, " + short_number(kWorldExtent) + "] m");
   validate_attempts(d.max_attempts);
 }
 
@@ -298,14 +291,14 @@ void validate(const ForestClutterDef& d) {
   validate_region(d.region);
   require(d.density >= 0.0 && d.density < 0.9, "density", d.density, "must be in [0, 0.9)");
   validate_sizes(d.radius_min, d.radius_max, "radius_min", "radius_max");
-  require(d.min_gap >= 0.0 && d.min_gap <= kWorldExtent, "min_gap", d.min_gap, "must be in [0, " + num(kWorldExtent) + "] m");
+  require(d.min_gap >= 0.0 && d.min_gap <= kWorldExtent, "min_gap", d.min_gap, "must be in [0, " + short_number(kWorldExtent) + "] m");
   validate_attempts(d.max_attempts);
 }
 
 void validate(const CorridorClutterDef& d) {
   validate_region(d.region);
   require(d.thickness >= kMinLength && d.thickness <= kWorldExtent, "thickness", d.thickness,
-          "must be in [" + num(kMinLength) + ", " + num(kWorldExtent) + "] m");
+          "must be in [" + short_number(kMinLength) + ", " + short_number(kWorldExtent) + "] m");
   validate_attempts(d.max_attempts);
   require(d.walls.size() <= 1000, "walls", static_cast<double>(d.walls.size()), "at most 1000 walls");
   for (std::size_t i = 0; i < d.walls.size(); ++i) {
@@ -314,7 +307,7 @@ void validate(const CorridorClutterDef& d) {
     require(w.from.allFinite() && w.to.allFinite(), key + ".from/to", w.from.x(), "must be finite");
     require(w.from.cwiseAbs().maxCoeff() <= kWorldExtent && w.to.cwiseAbs().maxCoeff() <= kWorldExtent, key + ".from/to",
             w.from.cwiseAbs().maxCoeff() > kWorldExtent ? w.from.x() : w.to.x(),
-            "must lie in the world extent |x|, |y| <= " + num(kWorldExtent) + " m");
+            "must lie in the world extent |x|, |y| <= " + short_number(kWorldExtent) + " m");
     require(w.gaps.size() <= 1000, key + ".gaps", static_cast<double>(w.gaps.size()), "at most 1000 gaps per wall");
     require((w.to - w.from).norm() > 0.0, key + ".to", w.to.x(), "must differ from " + key + ".from");
     for (std::size_t g = 0; g < w.gaps.size(); ++g) {
@@ -327,7 +320,7 @@ void validate(const CorridorClutterDef& d) {
     require(w.random_gap_width_min > 0.0, key + ".random_gap_width_min", w.random_gap_width_min, "must be > 0");
     require(w.random_gap_width_max >= w.random_gap_width_min && std::isfinite(w.random_gap_width_max),
             key + ".random_gap_width_max", w.random_gap_width_max,
-            "must be finite and >= random_gap_width_min = " + num(w.random_gap_width_min));
+            "must be finite and >= random_gap_width_min = " + short_number(w.random_gap_width_min));
   }
 }
 
@@ -518,185 +511,127 @@ namespace {
 
 using nlohmann::json;
 
-class Keys {
- public:
-  Keys(const json& obj, std::string path) : obj_(obj), path_(std::move(path)) {
-    if (!obj_.is_object()) bad(path_, obj_.dump(), "must be an object");
-  }
-  const json* get(const std::string& key) {
-    used_.insert(key);
-    auto it = obj_.find(key);
-    return it == obj_.end() || it->is_null() ? nullptr : &*it;
-  }
-  double number(const std::string& key, double def) {
-    const json* v = get(key);
-    if (!v) return def;
-    if (!v->is_number()) bad(name(key), v->dump(), "must be a number");
-    if (!(std::abs(v->get<double>()) <= kFloat32Max)) bad(name(key), v->dump(), "must be within Box2D's float32 range |x| <= 3.4e38");
-    return v->get<double>();
-  }
-  // Range-checked on the JSON value: 4294967298 never wraps to a small int.
-  long integer(const std::string& key, long def, long lo, long hi) {
-    const json* v = get(key);
-    if (!v) return def;
-    if (!v->is_number_integer()) bad(name(key), v->dump(), "must be an integer");
-    const auto x = integer_in_range(*v, lo, hi);
-    if (!x) bad(name(key), v->dump(), "must be an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
-    return *x;
-  }
-  bool boolean(const std::string& key, bool def) {
-    const json* v = get(key);
-    if (!v) return def;
-    if (!v->is_boolean()) bad(name(key), v->dump(), "must be true or false");
-    return v->get<bool>();
-  }
-  Vec2 vec2(const std::string& key, const Vec2& def) {
-    const json* v = get(key);
-    if (!v) return def;
-    if (!v->is_array() || v->size() != 2 || !(*v)[0].is_number() || !(*v)[1].is_number())
-      bad(name(key), v->dump(), "must be [x, y] in metres");
-    const Vec2 p((*v)[0].get<double>(), (*v)[1].get<double>());
-    if (!(p.cwiseAbs().maxCoeff() <= kWorldExtent))
-      bad(name(key), v->dump(), "must lie in the world extent |x|, |y| <= " + num(kWorldExtent) + " m");
-    return p;
-  }
-  ClutterRegion region(const ClutterRegion& def) {
-    const json* v = get("region");
-    if (!v) return def;
-    Keys r(*v, name("region"));
-    ClutterRegion out;
-    out.min = r.vec2("min", def.min);
-    out.max = r.vec2("max", def.max);
-    r.finish();
-    return out;
-  }
-  void finish() const {
-    for (auto it = obj_.begin(); it != obj_.end(); ++it)
-      if (!used_.count(it.key())) bad(name(it.key()), it.value().dump(), "unknown key");
-  }
-  std::string name(const std::string& key) const { return path_ + "." + key; }
+// One JsonReader per spec (path "clutter", messages "clutter: key 'clutter.x' = v: rule"; null is the
+// default); the public functions throw its errors as std::invalid_argument.
+JsonReader spec_reader(const json& spec) { return JsonReader(spec, "clutter", "clutter", kGeneratorDialect); }
 
- private:
-  const json& obj_;
-  std::string path_;
-  std::set<std::string> used_;
-};
-
-void check_type(Keys& k, const char* expected) {
-  const json* t = k.get("type");
-  if (t && (!t->is_string() || t->get<std::string>() != expected))
-    bad(k.name("type"), t->dump(), std::string("expected \"") + expected + "\"");
+ClutterRegion read_region(JsonReader& k, const ClutterRegion& def) {
+  auto r = k.object("region");
+  if (!r) return def;
+  ClutterRegion out;
+  out.min = r->vec2("min", def.min, kWorldExtent);
+  out.max = r->vec2("max", def.max, kWorldExtent);
+  r->finish();
+  return out;
 }
 
-UniformClutterDef parse_uniform(Keys& k) {
-  UniformClutterDef d = DefaultUniformClutterDef();
-  d.region = k.region(d.region);
+void check_type(JsonReader& k, const char* expected) {
+  const json* t = k.raw("type");
+  if (t && (!t->is_string() || t->get<std::string>() != expected))
+    k.fail("type", *t, std::string("expected \"") + expected + "\"");
+}
+
+// The keys uniform and forest clutter share (the two Defs name them alike).
+template <class Def>
+void read_scattered(JsonReader& k, Def& d) {
+  d.region = read_region(k, d.region);
   d.density = k.number("density", d.density);
-  d.box_fraction = k.number("box_fraction", d.box_fraction);
   d.radius_min = k.number("radius_min", d.radius_min);
   d.radius_max = k.number("radius_max", d.radius_max);
+  d.min_gap = k.number("min_gap", d.min_gap);
+  d.max_attempts = k.integer("max_attempts", d.max_attempts, 1, kMaxAttempts);
+}
+UniformClutterDef parse_uniform(JsonReader& k) {
+  UniformClutterDef d = DefaultUniformClutterDef();
+  read_scattered(k, d);
+  d.box_fraction = k.number("box_fraction", d.box_fraction);
   d.half_extent_min = k.number("half_extent_min", d.half_extent_min);
   d.half_extent_max = k.number("half_extent_max", d.half_extent_max);
-  d.min_gap = k.number("min_gap", d.min_gap);
-  d.max_attempts = k.integer("max_attempts", d.max_attempts, 1, kMaxAttempts);
   return d;
 }
-ForestClutterDef parse_forest(Keys& k) {
+ForestClutterDef parse_forest(JsonReader& k) {
   ForestClutterDef d = DefaultForestClutterDef();
-  d.region = k.region(d.region);
-  d.density = k.number("density", d.density);
+  read_scattered(k, d);
   d.saturate = k.boolean("saturate", d.saturate);
-  d.radius_min = k.number("radius_min", d.radius_min);
-  d.radius_max = k.number("radius_max", d.radius_max);
-  d.min_gap = k.number("min_gap", d.min_gap);
-  d.max_attempts = k.integer("max_attempts", d.max_attempts, 1, kMaxAttempts);
   return d;
 }
-CorridorClutterDef parse_corridor(Keys& k) {
+ClutterWall parse_wall(JsonReader& w) {
+  ClutterWall cw;
+  cw.from = w.vec2("from", cw.from, kWorldExtent);
+  cw.to = w.vec2("to", cw.to, kWorldExtent);
+  cw.random_gaps = static_cast<int>(w.integer("random_gaps", cw.random_gaps, 0, 1000));
+  cw.random_gap_width_min = w.number("random_gap_width_min", cw.random_gap_width_min);
+  cw.random_gap_width_max = w.number("random_gap_width_max", cw.random_gap_width_max);
+  if (auto gaps = w.objects("gaps", "must be an array of {\"at\", \"width\"}"))
+    for (JsonReader& gk : *gaps) {
+      WallGap wg;
+      wg.at = gk.number("at", wg.at);
+      wg.width = gk.number("width", wg.width);
+      gk.finish();
+      cw.gaps.push_back(wg);
+    }
+  w.finish();
+  return cw;
+}
+CorridorClutterDef parse_corridor(JsonReader& k) {
   CorridorClutterDef d = DefaultCorridorClutterDef();
-  d.region = k.region(d.region);
+  d.region = read_region(k, d.region);
   d.thickness = k.number("thickness", d.thickness);
   d.max_attempts = k.integer("max_attempts", d.max_attempts, 1, kMaxAttempts);
-  if (const json* walls = k.get("walls")) {
-    if (!walls->is_array()) bad(k.name("walls"), walls->dump(), "must be an array of walls");
+  auto walls = k.objects("walls", "must be an array of walls");
+  if (walls) {
     d.walls.clear();
-    for (std::size_t i = 0; i < walls->size(); ++i) {
-      Keys w((*walls)[i], k.name("walls") + "[" + std::to_string(i) + "]");
-      ClutterWall cw;
-      cw.from = w.vec2("from", cw.from);
-      cw.to = w.vec2("to", cw.to);
-      cw.random_gaps = static_cast<int>(w.integer("random_gaps", cw.random_gaps, 0, 1000));
-      cw.random_gap_width_min = w.number("random_gap_width_min", cw.random_gap_width_min);
-      cw.random_gap_width_max = w.number("random_gap_width_max", cw.random_gap_width_max);
-      if (const json* gaps = w.get("gaps")) {
-        if (!gaps->is_array()) bad(w.name("gaps"), gaps->dump(), "must be an array of {\"at\", \"width\"}");
-        for (std::size_t g = 0; g < gaps->size(); ++g) {
-          Keys gk((*gaps)[g], w.name("gaps") + "[" + std::to_string(g) + "]");
-          WallGap wg;
-          wg.at = gk.number("at", wg.at);
-          wg.width = gk.number("width", wg.width);
-          gk.finish();
-          cw.gaps.push_back(wg);
-        }
-      }
-      w.finish();
-      d.walls.push_back(cw);
-    }
+    for (JsonReader& w : *walls) d.walls.push_back(parse_wall(w));
   }
-  if (const json* c = k.get("corridor")) {  // convenience: two parallel walls
-    Keys ck(*c, k.name("corridor"));
-    const Vec2 from = ck.vec2("from", {d.region.min.x(), 0.0});
-    const Vec2 to = ck.vec2("to", {d.region.max.x(), 0.0});
-    const double width = ck.number("width", 2.0);
-    ck.finish();
-    if (!k.get("walls")) d.walls.clear();
+  if (auto ck = k.object("corridor")) {  // convenience: two parallel walls
+    const Vec2 from = ck->vec2("from", {d.region.min.x(), 0.0}, kWorldExtent);
+    const Vec2 to = ck->vec2("to", {d.region.max.x(), 0.0}, kWorldExtent);
+    const double width = ck->number("width", 2.0);
+    ck->finish();
+    if (!walls) d.walls.clear();
     for (const ClutterWall& w : CorridorWalls(from, to, width)) d.walls.push_back(w);
   }
   return d;
 }
 
+template <class Def>
+Def def_from_json(const json& spec, const char* type, Def (*parse)(JsonReader&)) {
+  return rethrow_as_invalid_argument([&] {
+    JsonReader k = spec_reader(spec);
+    check_type(k, type);
+    k.raw("seed");
+    Def d = parse(k);
+    k.finish();
+    return d;
+  });
+}
+
 }  // namespace
 
-UniformClutterDef uniform_clutter_from_json(const json& spec) {
-  Keys k(spec, "clutter");
-  check_type(k, "uniform");
-  k.get("seed");
-  UniformClutterDef d = parse_uniform(k);
-  k.finish();
-  return d;
-}
-ForestClutterDef forest_clutter_from_json(const json& spec) {
-  Keys k(spec, "clutter");
-  check_type(k, "forest");
-  k.get("seed");
-  ForestClutterDef d = parse_forest(k);
-  k.finish();
-  return d;
-}
+UniformClutterDef uniform_clutter_from_json(const json& spec) { return def_from_json(spec, "uniform", parse_uniform); }
+ForestClutterDef forest_clutter_from_json(const json& spec) { return def_from_json(spec, "forest", parse_forest); }
 CorridorClutterDef corridor_clutter_from_json(const json& spec) {
-  Keys k(spec, "clutter");
-  check_type(k, "corridor");
-  k.get("seed");
-  CorridorClutterDef d = parse_corridor(k);
-  k.finish();
-  return d;
+  return def_from_json(spec, "corridor", parse_corridor);
 }
 
 ClutterResult generate_clutter(const json& spec, std::span<const KeepOut> keep_out, std::uint64_t seed) {
-  if (!spec.is_object()) bad("clutter", spec.dump(), "must be an object");
-  const auto t = spec.find("type");
-  if (t == spec.end() || !t->is_string()) bad("clutter.type", t == spec.end() ? "(missing)" : t->dump(),
-                                              "must be \"uniform\", \"forest\" or \"corridor\"");
-  if (const auto s = spec.find("seed"); s != spec.end() && !s->is_null()) {
-    if (!s->is_number_integer() || (s->is_number_integer() && !s->is_number_unsigned() && s->get<long long>() < 0))
-      bad("clutter.seed", s->dump(), "must be a non-negative integer");
-    seed = s->get<std::uint64_t>();
-  }
-  const std::string type = t->get<std::string>();
+  const std::string rule = "must be \"uniform\", \"forest\" or \"corridor\"";
+  const std::string type = rethrow_as_invalid_argument([&] {
+    JsonReader k = spec_reader(spec);
+    const json* t = k.raw("type");
+    if (!t) k.fail_rule("key 'clutter.type' is required: " + rule);
+    if (!t->is_string()) k.fail("type", *t, rule);
+    if (const json* s = k.raw("seed")) {
+      if (!s->is_number_integer() || (!s->is_number_unsigned() && s->get<long long>() < 0))
+        k.fail("seed", *s, "must be a non-negative integer");
+      seed = s->get<std::uint64_t>();
+    }
+    return t->get<std::string>();
+  });
   if (type == "uniform") return generate_uniform_clutter(uniform_clutter_from_json(spec), keep_out, seed);
   if (type == "forest") return generate_forest(forest_clutter_from_json(spec), keep_out, seed);
   if (type == "corridor") return generate_corridor(corridor_clutter_from_json(spec), keep_out, seed);
-  bad("clutter.type", t->dump(), "must be \"uniform\", \"forest\" or \"corridor\"");
+  bad("clutter.type", json(type).dump(), rule);
 }
 
 }  // namespace flockbox

@@ -29,13 +29,6 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-std::string fmt(double x) {
-  std::ostringstream s;
-  s.precision(6);
-  s << x;
-  return s.str();
-}
-
 /// Seed of clutter layer k: the scenario seed mixed with a constant (independent of the agents' stream).
 std::uint64_t clutter_seed(std::uint64_t scenario_seed, std::size_t k) {
   return splitmix64(splitmix64(scenario_seed ^ 0xC1A77E5EEDull) + static_cast<std::uint64_t>(k));
@@ -152,8 +145,8 @@ void add_clutter(Scenario& s, const json& spec, json& resolved) {
                 {"message", ik + ": " + r.message}};
     if (s.random_init.enabled && q.obstacles && s.random_init.min_gap < q.obstacle_margin) {
       rep["met"] = false;
-      rep["message"] = ik + ": " + r.message + "; agents.random.min_gap = " + fmt(s.random_init.min_gap) +
-                       " < safety.obstacle_margin = " + fmt(q.obstacle_margin) +
+      rep["message"] = ik + ": " + r.message + "; agents.random.min_gap = " + short_number(s.random_init.min_gap) +
+                       " < safety.obstacle_margin = " + short_number(q.obstacle_margin) +
                        ": a random start may begin inside the obstacle margin";
     }
     s.obstacle_reports.push_back({ik, r.obstacles.size(), rep["met"].get<bool>(), rep["message"].get<std::string>()});
@@ -214,8 +207,8 @@ void add_maps(Scenario& s, const json& spec, json& resolved) {
     json out = item;  // canonical keys, absolute path: reloads from any folder on this machine
     std::ostringstream msg;
     msg << ik << ": " << polys.obstacles.size() << " convex pieces from " << polys.dark_pixels
-        << " dark pixels (dark area " << fmt(polys.dark_area) << " m^2, piece area " << fmt(polys.piece_area)
-        << " m^2, cleanup " << fmt(polys.cleanup_area) << " m^2)";
+        << " dark pixels (dark area " << short_number(polys.dark_area) << " m^2, piece area " << short_number(polys.piece_area)
+        << " m^2, cleanup " << short_number(polys.cleanup_area) << " m^2)";
     s.obstacle_reports.push_back({ik, polys.obstacles.size(), true, msg.str()});
     out["report"] = {{"obstacles", polys.obstacles.size()}, {"dark_pixels", polys.dark_pixels},
                      {"dark_area", polys.dark_area},        {"piece_area", polys.piece_area},
@@ -228,27 +221,32 @@ void add_maps(Scenario& s, const json& spec, json& resolved) {
 
 }  // namespace
 
-void add_generated_obstacles(Scenario& s, const nlohmann::json& clutter_spec) {
-  json* world = s.json.is_object() && s.json.contains("world") && s.json["world"].is_object() ? &s.json["world"]
-                                                                                              : nullptr;
+void add_generated_obstacles(Scenario& s, const nlohmann::json& clutter_spec, const nlohmann::json& map_spec) {
+  auto world = [&]() -> json& {
+    if (!s.json.is_object()) s.json = json::object();
+    if (!s.json.contains("world") || !s.json["world"].is_object()) s.json["world"] = json::object();
+    return s.json["world"];
+  };
   if (!clutter_spec.is_null()) {
     json resolved;
     add_clutter(s, clutter_spec, resolved);
-    if (!world) {
-      s.json["world"] = json::object();
-      world = &s.json["world"];
-    }
-    (*world)["clutter"] = resolved;
+    world()["clutter"] = resolved;
   }
-  if (world && world->contains("map") && !(*world)["map"].is_null()) {
+  if (!map_spec.is_null()) {
     json resolved;
-    add_maps(s, (*world)["map"], resolved);
-    (*world)["map"] = resolved;
+    add_maps(s, map_spec, resolved);
+    world()["map"] = resolved;
   }
   if (static_cast<long>(s.obstacles.size()) > kMaxObstacles)
     throw ScenarioError(s.source_file + ": key 'world' = " + std::to_string(s.obstacles.size()) +
                         " obstacles (listed and generated): at most " + std::to_string(kMaxObstacles) +
                         " (stated input limit)");
+}
+
+void add_generated_obstacles(Scenario& s, const nlohmann::json& clutter_spec) {
+  const json* world = s.json.is_object() && s.json.contains("world") ? &s.json["world"] : nullptr;
+  const json map_spec = world && world->is_object() && world->contains("map") ? (*world)["map"] : json();
+  add_generated_obstacles(s, clutter_spec, map_spec);
 }
 
 }  // namespace flockbox

@@ -300,11 +300,6 @@ std::vector<Loop> convex_pieces(const Loop& l) {
 [[noreturn]] void bad(const std::string& key, const std::string& value, const std::string& rule) {
   throw std::invalid_argument("map: key '" + key + "' = " + value + ": " + rule);
 }
-std::string num(double x) {
-  std::ostringstream s;
-  s << x;
-  return s.str();
-}
 
 }  // namespace
 
@@ -312,18 +307,18 @@ OccupancyMapDef DefaultOccupancyMapDef() { return {}; }
 
 void validate(const OccupancyMapDef& d) {
   if (!(d.metres_per_pixel > 0.0) || !std::isfinite(d.metres_per_pixel))
-    bad("map.metres_per_pixel", num(d.metres_per_pixel), "must be finite and > 0");
+    bad("map.metres_per_pixel", short_number(d.metres_per_pixel), "must be finite and > 0");
   if (!(d.metres_per_pixel >= 1e-4 && d.metres_per_pixel <= 10.0))
-    bad("map.metres_per_pixel", num(d.metres_per_pixel), "must be in [1e-4, 10] m/px");
-  if (!d.origin.allFinite()) bad("map.origin", num(d.origin.x()) + ", " + num(d.origin.y()), "must be finite");
+    bad("map.metres_per_pixel", short_number(d.metres_per_pixel), "must be in [1e-4, 10] m/px");
+  if (!d.origin.allFinite()) bad("map.origin", short_number(d.origin.x()) + ", " + short_number(d.origin.y()), "must be finite");
   if (!(d.origin.cwiseAbs().maxCoeff() <= kWorldExtent))
-    bad("map.origin", num(d.origin.x()) + ", " + num(d.origin.y()),
-        "must lie in the world extent |x|, |y| <= " + num(kWorldExtent) + " m");
+    bad("map.origin", short_number(d.origin.x()) + ", " + short_number(d.origin.y()),
+        "must lie in the world extent |x|, |y| <= " + short_number(kWorldExtent) + " m");
   if (!(d.simplify_tolerance <= kWorldExtent))
-    bad("map.simplify_tolerance", num(d.simplify_tolerance), "must be <= " + num(kWorldExtent) + " m");
+    bad("map.simplify_tolerance", short_number(d.simplify_tolerance), "must be <= " + short_number(kWorldExtent) + " m");
   if (d.threshold < 1 || d.threshold > 255) bad("map.threshold", std::to_string(d.threshold), "must be in [1, 255]");
   if (!(d.simplify_tolerance >= 0.0) || !std::isfinite(d.simplify_tolerance))
-    bad("map.simplify_tolerance", num(d.simplify_tolerance), "must be finite and >= 0");
+    bad("map.simplify_tolerance", short_number(d.simplify_tolerance), "must be finite and >= 0");
 }
 
 OccupancyGrid load_occupancy_png(const std::string& path, int threshold, bool invert) {
@@ -473,33 +468,20 @@ OccupancyPolygons load_occupancy_map(const OccupancyMapDef& def) {
 }
 
 OccupancyMapDef occupancy_map_def_from_json(const nlohmann::json& spec, const std::filesystem::path& base_dir) {
-  if (!spec.is_object()) bad("map", spec.dump(), "must be an object");
   OccupancyMapDef d = DefaultOccupancyMapDef();
-  for (auto it = spec.begin(); it != spec.end(); ++it) {
-    const std::string& k = it.key();
-    const nlohmann::json& v = it.value();
-    if (k == "path") {
-      if (!v.is_string()) bad("map.path", v.dump(), "must be a string");
-      std::filesystem::path p = v.get<std::string>();
-      d.path = (p.is_relative() && !base_dir.empty() ? base_dir / p : p).string();
-    } else if (k == "metres_per_pixel" || k == "simplify_tolerance") {
-      if (!v.is_number()) bad("map." + k, v.dump(), "must be a number");
-      (k == "metres_per_pixel" ? d.metres_per_pixel : d.simplify_tolerance) = v.get<double>();
-    } else if (k == "origin") {
-      if (!v.is_array() || v.size() != 2 || !v[0].is_number() || !v[1].is_number())
-        bad("map.origin", v.dump(), "must be [x, y] in metres");
-      d.origin = {v[0].get<double>(), v[1].get<double>()};
-    } else if (k == "threshold") {
-      if (!v.is_number_integer() || !integer_in_range(v, 1, 255)) bad("map.threshold", v.dump(), "must be an integer in [1, 255]");
-      d.threshold = static_cast<int>(*integer_in_range(v, 1, 255));
-    } else if (k == "invert") {
-      if (!v.is_boolean()) bad("map.invert", v.dump(), "must be true or false");
-      d.invert = v.get<bool>();
-    } else {
-      bad("map." + k, v.dump(), "unknown key (allowed: path, metres_per_pixel, origin, threshold, invert, simplify_tolerance)");
-    }
-  }
-  if (d.path.empty()) bad("map.path", "(missing)", "is required");
+  rethrow_as_invalid_argument([&] {
+    // Messages "map: key 'map.x' = v: rule"; a null is refused like any value of the wrong type.
+    JsonReader k(spec, "map", "map", kStrictDialect);
+    const std::filesystem::path p = k.string("path", "");
+    d.path = (p.is_relative() && !base_dir.empty() ? base_dir / p : p).string();
+    d.metres_per_pixel = k.number("metres_per_pixel", d.metres_per_pixel);
+    d.origin = k.vec2("origin", d.origin);
+    d.threshold = static_cast<int>(k.integer("threshold", d.threshold, 1, 255));
+    d.invert = k.boolean("invert", d.invert);
+    d.simplify_tolerance = k.number("simplify_tolerance", d.simplify_tolerance);
+    k.finish();
+    if (d.path.empty()) k.fail_rule("key 'map.path' is required (a PNG path)");
+  });
   validate(d);
   return d;
 }

@@ -6,10 +6,8 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
-#include <limits>
 #include <numbers>
 #include <set>
-#include <sstream>
 
 #include "core/math_types.hpp"
 #include "core/random.hpp"
@@ -24,13 +22,6 @@ namespace {
 
 using nlohmann::json;
 
-std::string fmt(double x) {
-  std::ostringstream s;
-  s.precision(6);
-  s << x;
-  return s.str();
-}
-
 std::uint64_t fnv1a(const std::string& s) {
   std::uint64_t h = 0xcbf29ce484222325ull;
   for (unsigned char c : s) {
@@ -40,278 +31,234 @@ std::uint64_t fnv1a(const std::string& s) {
   return h;
 }
 
-// One object of the family file: unknown keys are refused with their value, then typed reads.
-class Section {
- public:
-  Section(const json& obj, std::string path, std::string file, std::vector<std::string> allowed)
-      : obj_(obj), path_(std::move(path)), file_(std::move(file)) {
-    if (!obj.is_object()) fail_at(path_, obj, "must be an object");
-    for (auto it = obj.begin(); it != obj.end(); ++it)
-      if (std::find(allowed.begin(), allowed.end(), it.key()) == allowed.end()) {
-        std::string list;
-        for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
-        fail(it.key(), it.value(), "unknown key (allowed here: " + list + ")");
-      }
-  }
-  std::string key(const std::string& k) const { return path_.empty() ? k : path_ + "." + k; }
-  [[noreturn]] void fail_at(const std::string& k, const json& v, const std::string& rule) const {
-    throw ScenarioError(file_ + ": key '" + k + "' = " + short_json(v) + ": " + rule);
-  }
-  [[noreturn]] void fail(const std::string& k, const json& v, const std::string& rule) const { fail_at(key(k), v, rule); }
-  bool has(const std::string& k) const { return obj_.contains(k) && !obj_[k].is_null(); }
-  const json& at(const std::string& k) const { return obj_[k]; }
+// Family value forms, read through the one JsonReader (kGeneratorDialect: a null is the key left out;
+// finish() refuses the keys no one read).
 
-  // A number or [lo, hi] with lo <= hi, both in [min, max] (open at min when strict).
-  DrawRange range(const std::string& k, DrawRange def, double min, double max, bool strict_min,
-                  const std::string& what) const {
-    if (!has(k)) return def;
-    const json& v = obj_[k];
-    DrawRange r;
-    if (v.is_number()) {
-      r.lo = r.hi = v.get<double>();
-    } else if (v.is_array() && v.size() == 2 && v[0].is_number() && v[1].is_number()) {
-      r.lo = v[0].get<double>();
-      r.hi = v[1].get<double>();
-    } else {
-      fail(k, v, "must be a number or a range [lo, hi] (" + what + ")");
+// A number or [lo, hi] with lo <= hi, both in [min, max] (open at min when strict).
+DrawRange range(JsonReader& o, const std::string& k, DrawRange def, double min, double max, bool strict_min,
+                const std::string& what) {
+  const json* p = o.raw(k);
+  if (!p) return def;
+  const json& v = *p;
+  DrawRange r;
+  if (v.is_number()) {
+    r.lo = r.hi = v.get<double>();
+  } else if (v.is_array() && v.size() == 2 && v[0].is_number() && v[1].is_number()) {
+    r.lo = v[0].get<double>();
+    r.hi = v[1].get<double>();
+  } else {
+    o.fail(k, v, "must be a number or a range [lo, hi] (" + what + ")");
+  }
+  if (!std::isfinite(r.lo) || !std::isfinite(r.hi)) o.fail(k, v, "must be finite");
+  if (r.lo > r.hi) o.fail(k, v, "a range [lo, hi] needs lo <= hi");
+  const bool low_bad = strict_min ? !(r.lo > min) : !(r.lo >= min);
+  if (low_bad || r.hi > max)
+    o.fail(k, v, std::string("must lie in ") + (strict_min ? "(" : "[") + short_number(min) + ", " + short_number(max) +
+                     "] (" + what + ")");
+  return r;
+}
+std::pair<int, int> int_range(JsonReader& o, const std::string& k, std::pair<int, int> def, int min, int max,
+                              const std::string& what) {
+  const json* p = o.raw(k);
+  if (!p) return def;
+  const json& v = *p;
+  auto is_int = [](const json& x) { return x.is_number_integer(); };
+  long lo = 0, hi = 0;
+  if (is_int(v)) {
+    lo = hi = v.get<long>();
+  } else if (v.is_array() && v.size() == 2 && is_int(v[0]) && is_int(v[1])) {
+    lo = v[0].get<long>();
+    hi = v[1].get<long>();
+  } else {
+    o.fail(k, v, "must be an integer or an integer range [lo, hi] (" + what + ")");
+  }
+  if (lo > hi) o.fail(k, v, "a range [lo, hi] needs lo <= hi");
+  if (lo < min || hi > max) o.fail(k, v, "must lie in [" + std::to_string(min) + ", " + std::to_string(max) + "] (" + what + ")");
+  return {static_cast<int>(lo), static_cast<int>(hi)};
+}
+// A string or a non-empty array of strings, each one of `choices`.
+std::vector<std::string> choices(JsonReader& o, const std::string& k, std::vector<std::string> def,
+                                 const std::vector<std::string>& choices) {
+  const json* p = o.raw(k);
+  if (!p) return def;
+  const json& v = *p;
+  std::vector<std::string> out;
+  if (v.is_string()) out.push_back(v.get<std::string>());
+  else if (v.is_array() && !v.empty())
+    for (const auto& e : v) {
+      if (!e.is_string()) o.fail(k, v, "must be a string or a non-empty array of strings");
+      out.push_back(e.get<std::string>());
     }
-    if (!std::isfinite(r.lo) || !std::isfinite(r.hi)) fail(k, v, "must be finite");
-    if (r.lo > r.hi) fail(k, v, "a range [lo, hi] needs lo <= hi");
-    const bool low_bad = strict_min ? !(r.lo > min) : !(r.lo >= min);
-    if (low_bad || r.hi > max)
-      fail(k, v, std::string("must lie in ") + (strict_min ? "(" : "[") + fmt(min) + ", " + fmt(max) + "] (" + what + ")");
-    return r;
-  }
-  std::pair<int, int> int_range(const std::string& k, std::pair<int, int> def, int min, int max, const std::string& what) const {
-    if (!has(k)) return def;
-    const json& v = obj_[k];
-    auto is_int = [](const json& x) { return x.is_number_integer(); };
-    long lo = 0, hi = 0;
-    if (is_int(v)) {
-      lo = hi = v.get<long>();
-    } else if (v.is_array() && v.size() == 2 && is_int(v[0]) && is_int(v[1])) {
-      lo = v[0].get<long>();
-      hi = v[1].get<long>();
-    } else {
-      fail(k, v, "must be an integer or an integer range [lo, hi] (" + what + ")");
-    }
-    if (lo > hi) fail(k, v, "a range [lo, hi] needs lo <= hi");
-    if (lo < min || hi > max) fail(k, v, "must lie in [" + std::to_string(min) + ", " + std::to_string(max) + "] (" + what + ")");
-    return {static_cast<int>(lo), static_cast<int>(hi)};
-  }
-  // A string or a non-empty array of strings, each one of `choices`.
-  std::vector<std::string> choices(const std::string& k, std::vector<std::string> def,
-                                   const std::vector<std::string>& choices) const {
-    if (!has(k)) return def;
-    const json& v = obj_[k];
-    std::vector<std::string> out;
-    if (v.is_string()) out.push_back(v.get<std::string>());
-    else if (v.is_array() && !v.empty())
-      for (const auto& e : v) {
-        if (!e.is_string()) fail(k, v, "must be a string or a non-empty array of strings");
-        out.push_back(e.get<std::string>());
-      }
-    else fail(k, v, "must be a string or a non-empty array of strings");
-    std::string list;
-    for (const auto& c : choices) list += (list.empty() ? "" : ", ") + ("\"" + c + "\"");
-    for (const auto& s : out)
-      if (std::find(choices.begin(), choices.end(), s) == choices.end()) fail(k, v, "each must be one of " + list);
-    return out;
-  }
-  double number(const std::string& k, double def, double min, bool strict) const {
-    if (!has(k)) return def;
-    const json& v = obj_[k];
-    if (!v.is_number() || !std::isfinite(v.get<double>())) fail(k, v, "must be a finite number");
-    const double x = v.get<double>();
-    if (strict ? !(x > min) : !(x >= min)) fail(k, v, std::string("must be ") + (strict ? "> " : ">= ") + fmt(min));
-    return x;
-  }
-  std::string string(const std::string& k, const std::string& def) const {
-    if (!has(k)) return def;
-    if (!obj_[k].is_string()) fail(k, obj_[k], "must be a string");
-    return obj_[k].get<std::string>();
-  }
-
- private:
-  const json& obj_;
-  std::string path_, file_;
-};
+  else o.fail(k, v, "must be a string or a non-empty array of strings");
+  std::string list;
+  for (const auto& c : choices) list += (list.empty() ? "" : ", ") + ("\"" + c + "\"");
+  for (const auto& s : out)
+    if (std::find(choices.begin(), choices.end(), s) == choices.end()) o.fail(k, v, "each must be one of " + list);
+  return out;
+}
+// A finite number > min (strict) or >= min.
+double number_above(JsonReader& o, const std::string& k, double def, double min, bool strict) {
+  const json* p = o.raw(k);
+  if (!p) return def;
+  const json& v = *p;
+  if (!v.is_number() || !std::isfinite(v.get<double>())) o.fail(k, v, "must be a finite number");
+  const double x = v.get<double>();
+  if (strict ? !(x > min) : !(x >= min)) o.fail(k, v, std::string("must be ") + (strict ? "> " : ">= ") + short_number(min));
+  return x;
+}
 
 constexpr double kInf = 1e300;
 
-FamilyDef parse_family(const json& f, const std::string& path, const std::string& file) {
-  Section s(f, path, file,
-            {"name", "description", "n", "law", "actuation", "field", "source", "band", "agents", "leader", "followers",
-             "clutter", "sensing", "comm", "level", "duration", "dt", "overrides"});
-  FamilyDef d;
-  if (!s.has("name")) s.fail("name", json(), "is required (a family name)");
-  d.name = s.string("name", "");
-  if (d.name.empty() || d.name.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-") !=
-                            std::string::npos)
-    s.fail("name", d.name, "must be non-empty, letters, digits, '_' or '-'");
-  d.description = s.string("description", "");
-  std::tie(d.n_lo, d.n_hi) = s.int_range("n", {d.n_lo, d.n_hi}, 2, 1000, "agents, leader included");
-  d.laws = s.choices("law", d.laws, {"orientation_free", "orientation_based"});
-  d.actuations = s.choices("actuation", d.actuations, {"velocity", "force"});
-  if (s.has("field")) {
-    Section o(s.at("field"), s.key("field"), file,
-              {"type", "lambda_max", "spread", "rotation_deg", "ridges", "ridge_weight", "ridge_scale", "beta"});
-    d.field = o.choices("type", {d.field}, {"quadratic", "log_cosh"}).at(0);
-    if (o.has("type") && !o.at("type").is_string()) o.fail("type", o.at("type"), "must be one string");
-    d.lambda_max = o.range("lambda_max", d.lambda_max, 0.0, kInf, true, "lambda_max(H), signal/m^2");
-    d.spread = o.range("spread", d.spread, 1.0, kInf, false, "lambda_max / lambda_min");
-    d.rotation_deg = o.range("rotation_deg", d.rotation_deg, -kInf, kInf, false, "deg");
-    const bool lc = d.field == "log_cosh";
-    for (const char* k : {"ridges", "ridge_weight", "ridge_scale", "beta"})
-      if (!lc && o.has(k)) o.fail(k, o.at(k), "applies to field type \"log_cosh\" only");
-    std::tie(d.ridges_lo, d.ridges_hi) = o.int_range("ridges", {d.ridges_lo, d.ridges_hi}, 1, 16, "ridge terms");
-    d.ridge_weight = o.range("ridge_weight", d.ridge_weight, 0.0, kInf, true, "|w_k|, signal/m");
-    d.ridge_scale = o.range("ridge_scale", d.ridge_scale, 0.0, kInf, true, "s_k, signal");
-    d.beta = o.range("beta", d.beta, 0.0, kInf, false, "ridge weight beta");
-  }
-  if (s.has("source")) {
-    Section o(s.at("source"), s.key("source"), file, {"distance", "bearing_deg"});
-    d.source_distance = o.range("distance", d.source_distance, 0.0, kInf, true, "m from the start centre");
-    d.source_bearing_deg = o.range("bearing_deg", d.source_bearing_deg, -kInf, kInf, false, "deg");
-  }
-  if (s.has("band")) {
-    Section o(s.at("band"), s.key("band"), file, {"d_r", "c1", "c2"});
-    d.d_r = o.range("d_r", d.d_r, 0.0, kInf, true, "signal/m");
-    d.c1 = o.range("c1", d.c1, 1.0, kInf, true, "d* = c1 d_r, rule r > d* > d_r");
-    d.c2 = o.range("c2", d.c2, 1.0, kInf, true, "r = c2 d*, rule r > d* > d_r");
-  }
-  if (s.has("agents")) {
-    Section o(s.at("agents"), s.key("agents"), file, {"radius", "min_gap", "side_factor"});
-    d.agent_radius = o.number("radius", d.agent_radius, 0.0, true);
-    d.start_min_gap = o.number("min_gap", d.start_min_gap, 0.0, false);
-    d.start_side_factor = o.number("side_factor", d.start_side_factor, 0.0, true);
-  }
-  if (s.has("leader")) {
-    Section o(s.at("leader"), s.key("leader"), file, {"k_v", "k_omega"});
-    d.k_v = o.range("k_v", d.k_v, 0.0, kInf, true, "eq:SS gain");
-    d.k_omega = o.range("k_omega", d.k_omega, 0.0, kInf, true, "eq:SS gain");
-  }
-  if (s.has("followers")) {
-    Section o(s.at("followers"), s.key("followers"), file, {"K_f", "d_o", "k_fv", "k_fomega"});
-    d.K_f = o.range("K_f", d.K_f, 0.0, kInf, true, "orientation-free gain");
-    d.d_o = o.range("d_o", d.d_o, 0.0, kInf, true, "orientation-free offset, m");
-    d.k_fv = o.range("k_fv", d.k_fv, 0.0, kInf, true, "orientation-based gain");
-    d.k_fomega = o.range("k_fomega", d.k_fomega, 0.0, kInf, true, "orientation-based gain");
-  }
-  if (s.has("clutter")) {
-    const json& cj = s.at("clutter");
-    const bool walls = cj.is_object() && cj.contains("type") && cj["type"].is_string() &&
-                       (cj["type"] == "trap" || cj["type"] == "doorway");
-    const std::vector<std::string> keys =
-        walls ? std::vector<std::string>{"type", "shape", "at", "width", "depth", "length", "offset", "thickness"}
-              : std::vector<std::string>{"type", "density", "radius", "min_gap", "extent"};
-    Section o(cj, s.key("clutter"), file, keys);
-    FamilyClutterDef c;
-    c.type = o.choices("type", {c.type}, {"forest", "uniform", "trap", "doorway"}).at(0);
-    c.density = o.range("density", c.density, 0.0, 0.5, false, "covered fraction");
-    c.radius = o.range("radius", c.radius, 0.0, kInf, true, "m");
-    c.min_gap = o.number("min_gap", c.min_gap, 0.0, false);
-    c.extent = o.range("extent", c.extent, 0.0, 2.0, true, "clutter square side / source distance");
-    c.shapes = o.choices("shape", c.shapes, {"U", "L"});
-    c.at = o.range("at", c.at, 0.0, 1.0, true, "wall position along the start-source line / source distance");
-    c.width = o.range("width", c.width, 0.0, kInf, true, "m, trap base or doorway gap");
-    c.depth = o.range("depth", c.depth, 0.0, kInf, true, "m, trap arm length");
-    c.length = o.range("length", c.length, 0.0, kInf, true, "m, doorway wall length");
-    c.offset = o.range("offset", c.offset, -kInf, kInf, false, "fraction of width off the line");
-    c.thickness = o.number("thickness", c.thickness, 0.0, true);
-    if (c.type == "doorway" && c.length.lo <= c.width.hi)
-      o.fail("length", json{c.length.lo, c.length.hi}, "must exceed the gap width (doorway)");
-    d.clutter = c;
-  }
-  if (s.has("sensing")) {
-    Section o(s.at("sensing"), s.key("sensing"), file, {"noise_bound", "bias_bound", "noise_std", "hessian_noise"});
-    d.noise_bound = o.range("noise_bound", d.noise_bound, 0.0, 1.0, false, "epsilon / d_r");
-    d.bias_bound = o.range("bias_bound", d.bias_bound, 0.0, 1.0, false, "beta / d_r");
-    d.noise_std = o.range("noise_std", d.noise_std, 0.0, 1.0, false, "sigma / d_r");
-    d.hessian_noise = o.range("hessian_noise", d.hessian_noise, 0.0, 0.99, false, "eta, relative Hessian error");
-  }
-  if (s.has("comm")) {
-    Section o(s.at("comm"), s.key("comm"), file, {"delay_steps", "delay_jitter_steps", "loss", "burst_length"});
-    std::tie(d.delay_lo, d.delay_hi) = o.int_range("delay_steps", {d.delay_lo, d.delay_hi}, 0, 1000, "steps");
-    std::tie(d.jitter_lo, d.jitter_hi) = o.int_range("delay_jitter_steps", {d.jitter_lo, d.jitter_hi}, 0, 1000, "steps");
-    d.loss = o.range("loss", d.loss, 0.0, 0.99, false, "mean fraction of messages lost");
-    d.burst_length = o.range("burst_length", d.burst_length, 0.0, 1e6, false, "mean burst length, steps; 0 = iid");
-    if (d.burst_length.lo > 0.0 && d.burst_length.lo < 1.0)
-      o.fail("burst_length", o.at("burst_length"), "must be 0 (iid loss) or >= 1 step");
-    // Bursts of mean length b reach a mean loss of at most b/(1 + b) (p_gb = loss/(b (1 − loss)) ≤ 1).
-    if (d.burst_length.lo >= 1.0 && d.loss.hi > d.burst_length.lo / (1.0 + d.burst_length.lo))
-      o.fail("loss", o.at("loss"),
-             "bursts of mean length " + fmt(d.burst_length.lo) + " reach a mean loss of at most " +
-                 fmt(d.burst_length.lo / (1.0 + d.burst_length.lo)) + " (burst_length / (1 + burst_length))");
-  }
-  if (s.has("level")) {
-    Section o(s.at("level"), s.key("level"), file, {"axis", "value"});
-    if (!o.has("axis") || !o.at("axis").is_string() || o.at("axis").get<std::string>().empty())
-      o.fail("axis", o.has("axis") ? o.at("axis") : json(), "is required: a non-empty axis label (a string)");
-    if (!o.has("value") || !o.at("value").is_number() || !std::isfinite(o.at("value").get<double>()))
-      o.fail("value", o.has("value") ? o.at("value") : json(), "is required: a finite number (the level on the axis)");
-    d.level_axis = o.at("axis").get<std::string>();
-    d.level_value = o.at("value").get<double>();
-  }
-  d.duration = s.number("duration", d.duration, 0.0, true);
-  d.dt = s.number("dt", d.dt, 0.0, true);
-  if (!(d.dt >= kMinDt && d.dt <= kMaxDt)) s.fail("dt", d.dt, "must be in [1e-06, 0.1] s");
-  if (d.duration / d.dt > 1e7) s.fail("duration", d.duration, "more than 1e7 steps");
-  if (s.has("overrides")) {
-    if (!s.at("overrides").is_object()) s.fail("overrides", s.at("overrides"), "must be an object {\"dotted.key\": value}");
-    d.overrides = s.at("overrides");
-  }
+void read_field(JsonReader& o, FamilyDef& d) {
+  d.field = choices(o, "type", {d.field}, {"quadratic", "log_cosh"}).at(0);
+  if (const json* t = o.raw("type"); t && !t->is_string()) o.fail("type", *t, "must be one string");
+  d.lambda_max = range(o, "lambda_max", d.lambda_max, 0.0, kInf, true, "lambda_max(H), signal/m^2");
+  d.spread = range(o, "spread", d.spread, 1.0, kInf, false, "lambda_max / lambda_min");
+  d.rotation_deg = range(o, "rotation_deg", d.rotation_deg, -kInf, kInf, false, "deg");
+  const bool lc = d.field == "log_cosh";
+  for (const char* k : {"ridges", "ridge_weight", "ridge_scale", "beta"})
+    if (!lc && o.has(k)) o.fail(k, *o.raw(k), "applies to field type \"log_cosh\" only");
+  std::tie(d.ridges_lo, d.ridges_hi) = int_range(o, "ridges", {d.ridges_lo, d.ridges_hi}, 1, 16, "ridge terms");
+  d.ridge_weight = range(o, "ridge_weight", d.ridge_weight, 0.0, kInf, true, "|w_k|, signal/m");
+  d.ridge_scale = range(o, "ridge_scale", d.ridge_scale, 0.0, kInf, true, "s_k, signal");
+  d.beta = range(o, "beta", d.beta, 0.0, kInf, false, "ridge weight beta");
+}
 
-  // The radius rule d_r >= 2·radius·A must hold for every draw (A = sup curvature of the field).
+FamilyClutterDef read_clutter(JsonReader& o) {
+  FamilyClutterDef c;
+  const json* t = o.raw("type");
+  const bool walls = t && t->is_string() && (*t == "trap" || *t == "doorway");
+  c.type = choices(o, "type", {c.type}, {"forest", "uniform", "trap", "doorway"}).at(0);
+  if (!walls) {
+    c.density = range(o, "density", c.density, 0.0, 0.5, false, "covered fraction");
+    c.radius = range(o, "radius", c.radius, 0.0, kInf, true, "m");
+    c.min_gap = number_above(o, "min_gap", c.min_gap, 0.0, false);
+    c.extent = range(o, "extent", c.extent, 0.0, 2.0, true, "clutter square side / source distance");
+  } else {
+    c.shapes = choices(o, "shape", c.shapes, {"U", "L"});
+    c.at = range(o, "at", c.at, 0.0, 1.0, true, "wall position along the start-source line / source distance");
+    c.width = range(o, "width", c.width, 0.0, kInf, true, "m, trap base or doorway gap");
+    c.depth = range(o, "depth", c.depth, 0.0, kInf, true, "m, trap arm length");
+    c.length = range(o, "length", c.length, 0.0, kInf, true, "m, doorway wall length");
+    c.offset = range(o, "offset", c.offset, -kInf, kInf, false, "fraction of width off the line");
+    c.thickness = number_above(o, "thickness", c.thickness, 0.0, true);
+  }
+  o.finish();
+  if (c.type == "doorway" && c.length.lo <= c.width.hi)
+    o.fail("length", json{c.length.lo, c.length.hi}, "must exceed the gap width (doorway)");
+  return c;
+}
+
+void read_comm(JsonReader& o, FamilyDef& d) {
+  std::tie(d.delay_lo, d.delay_hi) = int_range(o, "delay_steps", {d.delay_lo, d.delay_hi}, 0, 1000, "steps");
+  std::tie(d.jitter_lo, d.jitter_hi) = int_range(o, "delay_jitter_steps", {d.jitter_lo, d.jitter_hi}, 0, 1000, "steps");
+  d.loss = range(o, "loss", d.loss, 0.0, 0.99, false, "mean fraction of messages lost");
+  d.burst_length = range(o, "burst_length", d.burst_length, 0.0, 1e6, false, "mean burst length, steps; 0 = iid");
+  o.finish();
+  if (d.burst_length.lo > 0.0 && d.burst_length.lo < 1.0)
+    o.fail("burst_length", *o.raw("burst_length"), "must be 0 (iid loss) or >= 1 step");
+  // Bursts of mean length b reach a mean loss of at most b/(1 + b) (p_gb = loss/(b (1 − loss)) ≤ 1).
+  if (d.burst_length.lo >= 1.0 && d.loss.hi > d.burst_length.lo / (1.0 + d.burst_length.lo))
+    o.fail("loss", *o.raw("loss"),
+           "bursts of mean length " + short_number(d.burst_length.lo) + " reach a mean loss of at most " +
+               short_number(d.burst_length.lo / (1.0 + d.burst_length.lo)) + " (burst_length / (1 + burst_length))");
+}
+
+void read_level(JsonReader& o, FamilyDef& d) {
+  const json* axis = o.raw("axis");
+  if (!axis || !axis->is_string() || axis->get<std::string>().empty())
+    o.fail("axis", axis ? *axis : json(), "is required: a non-empty axis label (a string)");
+  const json* value = o.raw("value");
+  if (!value || !value->is_number() || !std::isfinite(value->get<double>()))
+    o.fail("value", value ? *value : json(), "is required: a finite number (the level on the axis)");
+  d.level_axis = axis->get<std::string>();
+  d.level_value = value->get<double>();
+  o.finish();
+}
+
+// The radius rule d_r >= 2·radius·A must hold for every draw (A = sup curvature of the field).
+void check_radius_rule(const JsonReader& s, const FamilyDef& d) {
   const bool lc = d.field == "log_cosh";
   const double a_max = 2.0 * d.lambda_max.hi + (lc ? d.beta.hi * d.ridges_hi * d.ridge_weight.hi * d.ridge_weight.hi / d.ridge_scale.lo : 0.0);
   const double a_min = 2.0 * d.lambda_max.lo + (lc ? d.beta.lo * d.ridges_lo * d.ridge_weight.lo * d.ridge_weight.lo / d.ridge_scale.hi : 0.0);
   const double need_max = 2.0 * d.agent_radius * a_max, need_min = 2.0 * d.agent_radius * a_min;
   const json dr = {d.d_r.lo, d.d_r.hi};
   if (d.d_r.hi < need_min)
-    throw ScenarioError(file + ": key '" + s.key("band.d_r") + "' = " + short_json(dr) +
-                        ": breaks the radius rule d_r >= 2*radius*A for every draw (smallest A = " + fmt(a_min) +
-                        " needs d_r >= " + fmt(need_min) + ", radius " + fmt(d.agent_radius) + " m)");
+    s.fail("band.d_r", dr,
+           "breaks the radius rule d_r >= 2*radius*A for every draw (smallest A = " + short_number(a_min) +
+               " needs d_r >= " + short_number(need_min) + ", radius " + short_number(d.agent_radius) + " m)");
   if (d.d_r.hi < need_max)
-    throw ScenarioError(file + ": key '" + s.key("band.d_r") + "' = " + short_json(dr) +
-                        ": breaks the radius rule d_r >= 2*radius*A for some draws (largest A = " + fmt(a_max) +
-                        " needs d_r >= " + fmt(need_max) + ", radius " + fmt(d.agent_radius) + " m)");
-  return d;
+    s.fail("band.d_r", dr,
+           "breaks the radius rule d_r >= 2*radius*A for some draws (largest A = " + short_number(a_max) +
+               " needs d_r >= " + short_number(need_max) + ", radius " + short_number(d.agent_radius) + " m)");
 }
 
-std::vector<std::uint64_t> parse_seeds(const json& v, const std::string& file) {
-  auto bad = [&](const std::string& rule) {
-    throw ScenarioError(file + ": key 'seeds' = " + short_json(v) + ": " + rule);
-  };
-  std::vector<std::uint64_t> out;
-  if (v.is_array()) {
-    std::set<std::uint64_t> seen;
-    for (const auto& e : v) {
-      const auto seed = seed_from_json(e);
-      if (!seed) bad(std::string("element ") + short_json(e) + ": " + kSeedRule);
-      if (!seen.insert(*seed).second) bad("seeds must be distinct");
-      out.push_back(*seed);
-    }
-  } else if (v.is_object()) {
-    for (auto it = v.begin(); it != v.end(); ++it)
-      if (it.key() != "count" && it.key() != "start") bad("unknown key '" + it.key() + "' (allowed: count, start)");
-    if (!v.contains("count") || !v["count"].is_number_integer() || v["count"].get<long long>() < 1 ||
-        v["count"].get<long long>() > 100000)
-      bad("count must be an integer in [1, 100000]");
-    std::uint64_t start = 1;
-    if (v.contains("start")) {
-      const auto s = seed_from_json(v["start"]);
-      if (!s) bad(std::string("start ") + short_json(v["start"]) + ": " + kSeedRule);
-      start = *s;
-    }
-    const std::uint64_t count = v["count"].get<std::uint64_t>();
-    if (start > std::numeric_limits<std::uint64_t>::max() - (count - 1)) bad("start + count - 1 must be <= 2^64 - 1");
-    for (std::uint64_t k = 0; k < count; ++k) out.push_back(start + k);
-  } else {
-    bad("must be [seeds...] or {\"count\": N, \"start\": S}");
+FamilyDef parse_family(const json& f, const std::string& path, const std::string& file) {
+  JsonReader s(f, path, file, kGeneratorDialect);
+  FamilyDef d;
+  if (!s.raw("name")) s.fail("name", json(), "is required (a family name)");
+  d.name = s.string("name", "");
+  if (d.name.empty() || d.name.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-") !=
+                            std::string::npos)
+    s.fail("name", d.name, "must be non-empty, letters, digits, '_' or '-'");
+  d.description = s.string("description", "");
+  std::tie(d.n_lo, d.n_hi) = int_range(s, "n", {d.n_lo, d.n_hi}, 2, 1000, "agents, leader included");
+  d.laws = choices(s, "law", d.laws, {"orientation_free", "orientation_based"});
+  d.actuations = choices(s, "actuation", d.actuations, {"velocity", "force"});
+  if (auto o = s.object("field")) {
+    read_field(*o, d);
+    o->finish();
   }
-  if (out.empty()) bad("needs at least one seed");
-  return out;
+  if (auto o = s.object("source")) {
+    d.source_distance = range(*o, "distance", d.source_distance, 0.0, kInf, true, "m from the start centre");
+    d.source_bearing_deg = range(*o, "bearing_deg", d.source_bearing_deg, -kInf, kInf, false, "deg");
+    o->finish();
+  }
+  if (auto o = s.object("band")) {
+    d.d_r = range(*o, "d_r", d.d_r, 0.0, kInf, true, "signal/m");
+    d.c1 = range(*o, "c1", d.c1, 1.0, kInf, true, "d* = c1 d_r, rule r > d* > d_r");
+    d.c2 = range(*o, "c2", d.c2, 1.0, kInf, true, "r = c2 d*, rule r > d* > d_r");
+    o->finish();
+  }
+  if (auto o = s.object("agents")) {
+    d.agent_radius = number_above(*o, "radius", d.agent_radius, 0.0, true);
+    d.start_min_gap = number_above(*o, "min_gap", d.start_min_gap, 0.0, false);
+    d.start_side_factor = number_above(*o, "side_factor", d.start_side_factor, 0.0, true);
+    o->finish();
+  }
+  if (auto o = s.object("leader")) {
+    d.k_v = range(*o, "k_v", d.k_v, 0.0, kInf, true, "eq:SS gain");
+    d.k_omega = range(*o, "k_omega", d.k_omega, 0.0, kInf, true, "eq:SS gain");
+    o->finish();
+  }
+  if (auto o = s.object("followers")) {
+    d.K_f = range(*o, "K_f", d.K_f, 0.0, kInf, true, "orientation-free gain");
+    d.d_o = range(*o, "d_o", d.d_o, 0.0, kInf, true, "orientation-free offset, m");
+    d.k_fv = range(*o, "k_fv", d.k_fv, 0.0, kInf, true, "orientation-based gain");
+    d.k_fomega = range(*o, "k_fomega", d.k_fomega, 0.0, kInf, true, "orientation-based gain");
+    o->finish();
+  }
+  if (auto o = s.object("clutter")) d.clutter = read_clutter(*o);
+  if (auto o = s.object("sensing")) {
+    d.noise_bound = range(*o, "noise_bound", d.noise_bound, 0.0, 1.0, false, "epsilon / d_r");
+    d.bias_bound = range(*o, "bias_bound", d.bias_bound, 0.0, 1.0, false, "beta / d_r");
+    d.noise_std = range(*o, "noise_std", d.noise_std, 0.0, 1.0, false, "sigma / d_r");
+    d.hessian_noise = range(*o, "hessian_noise", d.hessian_noise, 0.0, 0.99, false, "eta, relative Hessian error");
+    o->finish();
+  }
+  if (auto o = s.object("comm")) read_comm(*o, d);
+  if (auto o = s.object("level")) read_level(*o, d);
+  d.duration = number_above(s, "duration", d.duration, 0.0, true);
+  d.dt = number_above(s, "dt", d.dt, 0.0, true);
+  if (!(d.dt >= kMinDt && d.dt <= kMaxDt)) s.fail("dt", d.dt, "must be in [1e-06, 0.1] s");
+  if (d.duration / d.dt > 1e7) s.fail("duration", d.duration, "more than 1e7 steps");
+  if (const json* o = s.raw("overrides")) {
+    if (!o->is_object()) s.fail("overrides", *o, "must be an object {\"dotted.key\": value}");
+    d.overrides = *o;
+  }
+  s.finish();
+  check_radius_rule(s, d);
+  return d;
 }
 
 double draw(Rng& rng, const DrawRange& r) { return r.lo == r.hi ? r.lo : rng.uniform(r.lo, r.hi); }
@@ -519,48 +466,47 @@ json family_scenario(const FamilyDef& f, std::uint64_t seed) {
 
 FamilySet parse_families(const nlohmann::ordered_json& odoc, const std::string& file) {
   const json doc(odoc);
-  Section top(doc, "", file, {"name", "description", "seeds", "filters", "defaults", "families"});
+  JsonReader top(doc, "", file, kGeneratorDialect);
   FamilySet set;
   set.source = file;
   set.name = top.string("name", std::filesystem::path(file).stem().string());
   if (!is_safe_name(set.name)) top.fail("name", set.name, kNameRule);
   set.description = top.string("description", "");
-  set.seeds = top.has("seeds") ? parse_seeds(top.at("seeds"), file) : std::vector<std::uint64_t>{1, 2, 3, 4, 5};
+  set.seeds = top.seed_list("seeds", 100000).value_or(std::vector<std::uint64_t>{1, 2, 3, 4, 5});
   set.filters = {"off", "paper", "flockbox"};
-  if (top.has("filters")) {
-    const json& v = top.at("filters");
-    if (!v.is_array() || v.empty()) top.fail("filters", v, "must be a non-empty array of safety.filter names");
+  if (const json* v = top.raw("filters")) {
+    if (!v->is_array() || v->empty()) top.fail("filters", *v, "must be a non-empty array of safety.filter names");
     set.filters.clear();
-    for (const auto& e : v) {
-      if (!e.is_string() || e.get<std::string>().empty()) top.fail("filters", v, "each must be a safety.filter name");
+    for (const auto& e : *v) {
+      if (!e.is_string() || e.get<std::string>().empty()) top.fail("filters", *v, "each must be a safety.filter name");
       if (std::find(set.filters.begin(), set.filters.end(), e.get<std::string>()) != set.filters.end())
-        top.fail("filters", v, "names must be distinct");
+        top.fail("filters", *v, "names must be distinct");
       set.filters.push_back(e.get<std::string>());
     }
   }
   json defaults = json::object();
-  if (top.has("defaults")) {
-    defaults = top.at("defaults");
+  if (const json* v = top.raw("defaults")) {
+    defaults = *v;
     if (!defaults.is_object()) top.fail("defaults", defaults, "must be an object of family keys");
     if (defaults.contains("name")) top.fail("defaults.name", defaults["name"], "a default cannot name a family");
   }
-  if (!top.has("families") || !top.at("families").is_array() || top.at("families").empty())
-    top.fail("families", top.has("families") ? top.at("families") : json(), "must be a non-empty array of families");
+  const json* fams = top.raw("families");
+  if (!fams || !fams->is_array() || fams->empty())
+    top.fail("families", fams ? *fams : json(), "must be a non-empty array of families");
+  top.finish();
   std::set<std::string> names;
-  const json& fams = top.at("families");
-  for (std::size_t k = 0; k < fams.size(); ++k) {
+  for (std::size_t k = 0; k < fams->size(); ++k) {
     const std::string path = "families[" + std::to_string(k) + "]";
-    if (!fams[k].is_object()) top.fail(path, fams[k], "must be an object");
+    if (!(*fams)[k].is_object()) top.fail(path, (*fams)[k], "must be an object");
     json merged = defaults;
-    merged.merge_patch(fams[k]);  // the family's own keys win; objects merge key by key
+    merged.merge_patch((*fams)[k]);  // the family's own keys win; objects merge key by key
     FamilyDef f = parse_family(merged, path, file);
     if (!names.insert(f.name).second) top.fail(path + ".name", f.name, "family names must be distinct");
     // The first seed's scenario must load: the loader's rules are the family's rules.
     try {
       (void)load_scenario(family_scenario(f, set.seeds.front()), "generated");
     } catch (const ScenarioError& e) {
-      throw ScenarioError(file + ": key '" + path + "' = \"" + f.name + "\": seed " + std::to_string(set.seeds.front()) +
-                          " gives a scenario the loader refuses: " + e.what());
+      top.fail(path, f.name, "seed " + std::to_string(set.seeds.front()) + " gives a scenario the loader refuses: " + e.what());
     }
     set.families.push_back(std::move(f));
   }

@@ -95,6 +95,17 @@ TEST(SweepSpec, ValidationMessagesNameTheProblem) {
   s["axis"] = 1;
   EXPECT_NE(error_of(s).find("key 'axis'"), std::string::npos) << error_of(s);
   EXPECT_NE(error_of(s).find("unknown key"), std::string::npos);
+  EXPECT_NE(error_of(s).find("sweep test.json: unknown key 'axis' (allowed here: axes, base, description, horizon, "
+                            "keep_traces, name, overrides, seeds, steps, timeout)"),
+            std::string::npos)
+      << error_of(s);
+  ojson null_name = spec_with(ok_axes);
+  null_name["name"] = nullptr;  // a null is refused, as sweep specs always did
+  EXPECT_NE(error_of(null_name).find("sweep test.json: key 'name' = null: must be a string"), std::string::npos)
+      << error_of(null_name);
+  ojson listed = spec_with(ojson::array({{{"key", "safety.filter"}, {"values", {"off"}}, {"label", "f"}}}));
+  EXPECT_NE(error_of(listed).find("unknown key 'axes[0].label' (allowed here: key, name, values)"), std::string::npos)
+      << error_of(listed);
 
   ojson empty;
   empty["safety.filter"] = ojson::array();

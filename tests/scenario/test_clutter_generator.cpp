@@ -235,6 +235,18 @@ TEST(ClutterJson, DispatchAndUnknownKeys) {
   EXPECT_NE(message({{"type", "corridor"}, {"walls", {{{"from", {0, 0}}, {"to", {1, 0}}, {"gap", 1}}}}})
                 .find("clutter.walls[0].gap"),
             std::string::npos);
+  // The one reader's formats: an unknown key lists the keys of its own object; a value names key, value, rule.
+  EXPECT_EQ(message({{"type", "corridor"}, {"walls", {{{"from", {0, 0}}, {"to", {1, 0}}, {"gap", 1}}}}}),
+            "clutter: unknown key 'clutter.walls[0].gap' (allowed here: from, gaps, random_gap_width_max, "
+            "random_gap_width_min, random_gaps, to)");
+  EXPECT_EQ(message({{"type", "forest"}, {"region", {{"min", {0, 0}}, {"max", {0, 2000}}}}}),
+            "clutter: key 'clutter.region.max' = [0,2000]: must lie in the world extent |x|, |y| <= 1000 m");
+  EXPECT_EQ(message({{"type", "forest"}, {"max_attempts", 10.0}}),
+            "clutter: key 'clutter.max_attempts' = 10.0: must be an integer");
+  // A null is the key left out, as clutter specs always read it.
+  const auto with_null = generate_clutter({{"type", "forest"}, {"density", nullptr}, {"seed", 3}}, keep, 1);
+  const auto without = generate_clutter({{"type", "forest"}, {"seed", 3}}, keep, 1);
+  EXPECT_EQ(with_null.obstacles.size(), without.obstacles.size());
 }
 
 }  // namespace

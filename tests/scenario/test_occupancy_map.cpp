@@ -255,6 +255,16 @@ TEST(OccupancyMap, ValidationAndJson) {
   EXPECT_EQ(j.metres_per_pixel, 0.2);
   EXPECT_EQ(j.origin, Vec2(1, 2));
   EXPECT_TRUE(j.invert);
+  // The one reader's formats: unknown keys list what the spec may hold; a null or a whole float is refused
+  // like any value of the wrong type (as the map reader always did).
+  EXPECT_EQ(message([] { occupancy_map_def_from_json({{"path", "a.png"}, {"scale", 1}}); }),
+            "map: unknown key 'map.scale' (allowed here: invert, metres_per_pixel, origin, path, simplify_tolerance, threshold)");
+  EXPECT_EQ(message([] { occupancy_map_def_from_json({{"path", "a.png"}, {"threshold", nullptr}}); }),
+            "map: key 'map.threshold' = null: must be an integer");
+  EXPECT_EQ(message([] { occupancy_map_def_from_json({{"path", "a.png"}, {"threshold", 100.0}}); }),
+            "map: key 'map.threshold' = 100.0: must be an integer");
+  EXPECT_EQ(message([] { occupancy_map_def_from_json({{"path", "a.png"}, {"origin", {1}}}); }),
+            "map: key 'map.origin' = [1]: must be [x, y] in metres");
   OccupancyGrid bad;
   bad.width = 2;
   bad.height = 2;

@@ -112,7 +112,8 @@ TEST(ScenarioFamily, BadInputNamesKeyValueAndRule) {
     ordered_json f = base;
     f["colour"] = "red";
     const std::string e = error_of(one_family(f));
-    EXPECT_TRUE(has(e, "key 'families[0].colour' = \"red\": unknown key")) << e;
+    EXPECT_TRUE(has(e, "fam.json: unknown key 'families[0].colour' (allowed here: ")) << e;
+    EXPECT_TRUE(has(e, "actuation, agents, band")) << e;  // the keys a family may hold
   }
   {
     ordered_json f = base;
@@ -145,7 +146,20 @@ TEST(ScenarioFamily, BadInputNamesKeyValueAndRule) {
   {
     ordered_json doc = one_family(base);
     doc["famillies"] = json::array();
-    EXPECT_TRUE(has(error_of(doc), "key 'famillies' = []: unknown key"));
+    EXPECT_TRUE(has(error_of(doc), "unknown key 'famillies' (allowed here: defaults, description, families, filters, name, seeds)"))
+        << error_of(doc);
+  }
+  {  // a null is the key left out, as family files always read it
+    ordered_json f = base;
+    f["agents"] = {{"radius", nullptr}};
+    EXPECT_EQ(parse_families(one_family(f), "fam.json").families.at(0).agent_radius, FamilyDef{}.agent_radius);
+  }
+  {
+    ordered_json doc = one_family(base);
+    doc["seeds"] = {{"count", 2}, {"first", 1}};
+    EXPECT_TRUE(has(error_of(doc), "fam.json: unknown key 'seeds.first' (allowed here: count, start)")) << error_of(doc);
+    doc["seeds"] = {{"count", 0}};
+    EXPECT_TRUE(has(error_of(doc), "fam.json: key 'seeds.count' = 0: must be an integer in [1, 100000]")) << error_of(doc);
   }
   {  // an override the loader refuses is found at load, not in the middle of an evaluation
     ordered_json f = base;
