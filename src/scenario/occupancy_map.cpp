@@ -475,7 +475,7 @@ OccupancyMapDef occupancy_map_def_from_json(const nlohmann::json& spec, const st
     const std::filesystem::path p = k.string("path", "");
     d.path = (p.is_relative() && !base_dir.empty() ? base_dir / p : p).string();
     d.metres_per_pixel = k.number("metres_per_pixel", d.metres_per_pixel);
-    d.origin = k.vec2("origin", d.origin);
+    d.origin = k.vec2("origin", d.origin, kWorldExtent);
     d.threshold = static_cast<int>(k.integer("threshold", d.threshold, 1, 255));
     d.invert = k.boolean("invert", d.invert);
     d.simplify_tolerance = k.number("simplify_tolerance", d.simplify_tolerance);
