@@ -44,7 +44,8 @@ std::uint64_t clutter_seed(std::uint64_t scenario_seed, std::size_t k) {
   std::string msg = what;
   const std::string head = own_prefix + ": ";
   if (msg.rfind(head, 0) == 0) msg = msg.substr(head.size());
-  // The generators name keys "clutter.density" (unknown keys) or "density" (rules): both → key_path.density.
+  // The readers name keys "clutter.density" (JsonReader's path), the generators' rules "density": both →
+  // key_path.density.
   const std::string tag = "key '";
   if (const auto at = msg.find(tag); at != std::string::npos) {
     const std::size_t k0 = at + tag.size();
