@@ -14,10 +14,10 @@ jobs="${FLOCKBOX_JOBS:-2}"
 launcher=()
 command -v ccache >/dev/null 2>&1 && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
 
-# The CI set: the executables whose code meets untrusted input (scenario loader, bounded JSON, sweep
-# spec), runs the safety filters, the simulation loop and its run folder, and drives Box2D (world).
+# The CI set: the executables whose code meets untrusted input (scenario loader, bounded JSON, the one
+# JSON reader, sweep spec), runs the safety filters, the simulation loop and its run folder, and drives Box2D (world).
 # The whole suite under ASan takes longer than CI's budget (docs/ARCHITECTURE.md has the numbers).
-CI_TESTS=(scenario/test_scenario_loader scenario/test_json_input app/test_sweep_spec
+CI_TESTS=(scenario/test_scenario_loader scenario/test_json_input scenario/test_json_reader app/test_sweep_spec
           safety/test_flockbox_filter safety/test_paper_filter safety/test_dcbf_filter safety/test_si_barrier_filter
           safety/test_safety_stage safety/test_safety_filter_registry safety/test_obstacle_guard
           sim/test_simulation sim/test_run world/test_world)
