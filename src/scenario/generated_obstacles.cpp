@@ -35,7 +35,7 @@ std::uint64_t clutter_seed(std::uint64_t scenario_seed, std::size_t k) {
 }
 
 [[noreturn]] void fail(const Scenario& s, const std::string& key, const json& value, const std::string& rule) {
-  throw ScenarioError(s.source_file + ": key '" + key + "' = " + short_json(value) + ": " + rule);
+  fail_key(s.source_file, key, value, rule);
 }
 
 /// "clutter: key 'clutter.density' = 2: rule" → "<file>: key 'world.clutter[1].density' = 2: rule".

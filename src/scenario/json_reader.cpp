@@ -26,15 +26,17 @@ JsonReader::JsonReader(const nlohmann::json& obj, std::string path, std::string 
 
 JsonReader::JsonReader(const nlohmann::json& obj, std::string path, std::string file, JsonDialect dialect)
     : obj_(&obj), path_(std::move(path)), file_(std::move(file)), dialect_(dialect) {
-  if (!obj.is_object())
-    throw ScenarioError(file_ + ": key '" + (path_.empty() ? "<root>" : path_) + "' = " + short_json(obj) +
-                        ": must be an object");
+  if (!obj.is_object()) fail_key(file_, path_.empty() ? "<root>" : path_, obj, "must be an object");
 }
 
 std::string JsonReader::key_path(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
 
+void fail_key(const std::string& file, const std::string& key, const nlohmann::json& value, const std::string& rule) {
+  throw ScenarioError(file + ": key '" + key + "' = " + short_json(value) + ": " + rule);
+}
+
 void JsonReader::fail(const std::string& key, const nlohmann::json& value, const std::string& rule) const {
-  throw ScenarioError(file_ + ": key '" + key_path(key) + "' = " + short_json(value) + ": " + rule);
+  fail_key(file_, key_path(key), value, rule);
 }
 
 void JsonReader::fail_rule(const std::string& rule) const { throw ScenarioError(file_ + ": " + rule); }

@@ -98,6 +98,10 @@ class JsonReader {
 
 /// Renders a JSON value short enough for a one-line message.
 std::string short_json(const nlohmann::json& v);
+/// The one message of a bad value, "<file>: key '<key>' = <value>: <rule>" (JsonReader::fail, and code that
+/// checks a document's keys after reading them).
+[[noreturn]] void fail_key(const std::string& file, const std::string& key, const nlohmann::json& value,
+                           const std::string& rule);
 /// A number as messages print it (6 significant digits: 0.05, 1e+06).
 std::string short_number(double x);
 
