@@ -244,10 +244,4 @@ void add_generated_obstacles(Scenario& s, const nlohmann::json& clutter_spec, co
                         " (stated input limit)");
 }
 
-void add_generated_obstacles(Scenario& s, const nlohmann::json& clutter_spec) {
-  const json* world = s.json.is_object() && s.json.contains("world") ? &s.json["world"] : nullptr;
-  const json map_spec = world && world->is_object() && world->contains("map") ? (*world)["map"] : json();
-  add_generated_obstacles(s, clutter_spec, map_spec);
-}
-
 }  // namespace flockbox

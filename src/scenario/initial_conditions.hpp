@@ -15,9 +15,6 @@ void resolve_initial_conditions(Scenario& s);
 /// Adds obstacles from the "world.clutter" (seeded generators) and "world.map" (occupancy PNGs) specs as
 /// read from the input (null: none), and writes each spec with its report into s.json["world"].
 void add_generated_obstacles(Scenario& s, const nlohmann::json& clutter_spec, const nlohmann::json& map_spec);
-/// The loader's current call: the map spec is taken from s.json["world"]["map"]. Goes once
-/// scenario_loader.cpp passes the spec it reads (the three-argument form).
-void add_generated_obstacles(Scenario& s, const nlohmann::json& clutter_spec);
 
 /// Signed distance (m) from point p to an obstacle's surface (negative inside).
 double distance_to_obstacle(const ObstacleDef& o, const Vec2& p);

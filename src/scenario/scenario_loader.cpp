@@ -166,7 +166,7 @@ Scenario load_scenario(const nlohmann::json& given, const std::string& source) {
   s.sensing.seed = s.noise_seed.value_or(splitmix64(s.seed ^ 0x6e6f697365ull));
   s.radio.seed = splitmix64(s.seed ^ 0x636f6d6dull);
   // Obstacles from clutter/map generators, then initial states.
-  add_generated_obstacles(s, s.clutter_spec);
+  add_generated_obstacles(s, s.clutter_spec, s.map_spec);
   resolve_initial_conditions(s);
   // Last: the estimate needs the initial states (the edges of the initial graph).
   const MemoryEstimate memory = estimate_memory(s, static_cast<double>(s.memory_limit_mb));
