@@ -14,11 +14,13 @@
 #include <fstream>
 #include <iostream>
 #include <map>
+#include <optional>
 #include <stdexcept>
 #include <thread>
 #include <tuple>
 
 #include "io/atomic_file.hpp"
+#include "io/folder_lock.hpp"
 #include "scenario/memory_estimate.hpp"
 #include "scenario/scenario_error.hpp"
 #include "scenario/scenario_loader.hpp"
@@ -203,7 +205,7 @@ class Progress {
       : on_(on), name_(std::move(name)), total_(total), skipped_(skipped), start_(Clock::now()) {
     if (on_ && skipped_ > 0) std::cerr << name_ << ": " << skipped_ << " of " << total_ << " runs already done\n";
     if (on_ && retried > 0)
-      std::cerr << name_ << ": retrying " << retried << " runs that failed for an environmental reason\n";
+      std::cerr << name_ << ": retrying " << retried << " runs that crashed or failed for an environmental reason\n";
   }
   void done(const RunRecord& r) {
     ++executed_;
@@ -225,8 +227,9 @@ class Progress {
   Clock::time_point start_;
 };
 
-// Selected runs of this shard and those still to do: no result.json yet, or a failure of the
-// environment (disk full, killed from outside), which says nothing about the run and is retried.
+// Selected runs of this shard and those still to do: no result.json yet, a failure of the environment
+// (disk full, killed from outside), which says nothing about the run, or a crash (a bug, or a folder
+// disturbed from outside, as by two sessions in one folder before it was locked): both are retried.
 struct Selection {
   std::vector<SweepRun> selected;
   std::vector<SweepRun> todo;
@@ -246,7 +249,7 @@ Selection select(const SweepSpec& spec, const SweepOptions& opts, const fs::path
     }
     try {
       const RunRecord rec = record_from_json(json::parse(text));
-      if (!rec.ok && rec.failure == kFailureEnvironment) s.todo.push_back(r), ++s.retried;
+      if (!rec.ok && (rec.failure == kFailureEnvironment || rec.failure == kFailureCrash)) s.todo.push_back(r), ++s.retried;
     } catch (const std::exception&) {
       s.todo.push_back(r);  // unreadable: run again
     }
@@ -306,16 +309,76 @@ SweepSpec read_plan(const fs::path& out) {
   }
 }
 
-void write_plan(const SweepSpec& spec, const fs::path& out) {
-  // The one folder rule (docs/sweeps.md): only a folder this program made is written into. A sweep or an
-  // eval folder is marked by its sweep.json; any other non-empty folder is refused before a run starts.
+constexpr const char* kLockName = ".flockbox.lock";
+
+// A lock file, or a temporary of sweep.json: what a session starting right now (or a killed one) has
+// written before its sweep.json is in place.
+bool is_session_start_name(const std::string& n) {
+  return n.rfind(kLockName, 0) == 0 || n.rfind("sweep.json.tmp-", 0) == 0;
+}
+
+// The one folder rule (docs/sweeps.md): only a folder this program made is written into. A sweep or an
+// eval folder is marked by its sweep.json; any other non-empty folder (but for what a session starting
+// right now writes first) is refused before a run starts. Checked before the lock is taken (no lock file
+// goes into a user's folder) and again under it (when nobody else can be writing).
+void check_sweep_folder(const fs::path& out) {
   std::error_code ec;
   if (fs::exists(out, ec) && !fs::is_directory(out, ec))
     throw std::invalid_argument("key 'out' = \"" + out.string() + "\": is a file, not a folder; use another --out");
-  if (fs::is_directory(out, ec) && !fs::is_empty(out, ec) && !fs::is_regular_file(out / "sweep.json", ec))
-    throw std::invalid_argument("key 'out' = \"" + out.string() +
-                                "\": is not empty and holds no sweep.json (not a folder flockbox made); use another "
-                                "--out or empty it");
+  if (!fs::is_directory(out, ec) || fs::is_regular_file(out / "sweep.json", ec)) return;
+  for (const auto& e : fs::directory_iterator(out, ec))
+    if (!is_session_start_name(e.path().filename().string()))
+      throw std::invalid_argument("key 'out' = \"" + out.string() +
+                                  "\": is not empty and holds no sweep.json (not a folder flockbox made); use another "
+                                  "--out or empty it");
+}
+
+// One session per folder (docs/sweeps.md): a whole-folder session (no --shard, or --merge) holds
+// <out>/.flockbox.lock exclusively; a shard shares it and holds <out>/.flockbox.lock.shard-i-of-N
+// exclusively, so the shards of one plan run side by side while the same shard twice, or a shard beside
+// a whole-folder session, is refused naming the holder. Released when the session ends, however it ends.
+struct SweepFolderLock {
+  std::optional<FolderLock> folder, shard;
+};
+
+// Who holds a shard lock of `out`: the holder to name when shards refuse a whole-folder session.
+std::string shard_holder(const fs::path& out) {
+  std::error_code ec;
+  const std::string prefix = std::string(kLockName) + ".shard-";
+  for (const auto& e : fs::directory_iterator(out, ec))
+    if (e.path().filename().string().rfind(prefix, 0) == 0)
+      if (std::string h = folder_lock_holder(e.path()); !h.empty()) return h;
+  return "the shards of a sweep";
+}
+
+SweepFolderLock lock_sweep_folder(const fs::path& out, const SweepOptions& opts) {
+  check_sweep_folder(out);
+  fs::create_directories(out);
+  const bool whole = opts.shard.empty() || opts.merge;
+  const std::string purpose =
+      "flockbox " + opts.command + (opts.merge ? " --merge" : whole ? "" : " --shard " + opts.shard);
+  SweepFolderLock lock;
+  try {
+    lock.folder.emplace(out, kLockName, whole ? FolderLock::Mode::exclusive : FolderLock::Mode::shared, purpose);
+    if (!whole) {
+      const auto [i, n] = parse_shard(opts.shard);
+      lock.shard.emplace(out, std::string(kLockName) + ".shard-" + std::to_string(i) + "-of-" + std::to_string(n),
+                         FolderLock::Mode::exclusive, purpose);
+    }
+    for (const auto* l : {&lock.folder, &lock.shard})
+      if (*l && !(*l)->stale_holder().empty() && opts.progress)
+        std::cerr << "note: " << (*l)->file().string() << ": took over the lock of a session that ended without "
+                  << "releasing it (" << (*l)->stale_holder() << ")\n";
+  } catch (const FolderLockBusy& e) {
+    throw std::invalid_argument("key 'out' = \"" + out.string() + "\": in use by " +
+                                (e.holder().empty() ? shard_holder(out) : e.holder()) + " (lock file " +
+                                e.file().string() + "); wait for it to end or use another --out");
+  }
+  return lock;
+}
+
+void write_plan(const SweepSpec& spec, const fs::path& out) {
+  check_sweep_folder(out);
   fs::create_directories(out);
   const std::string plan = plan_to_json(spec).dump(2) + "\n";
   std::string old;
@@ -423,6 +486,7 @@ class Pool {
 
 SweepReport run_local(const SweepSpec& spec, const SweepOptions& opts) {
   const fs::path& out = opts.out;
+  const SweepFolderLock lock = lock_sweep_folder(out, opts);
   write_plan(spec, out);
   const Selection sel = select(spec, opts, out);
   const double timeout = effective_timeout(spec, opts);
@@ -584,7 +648,8 @@ SweepReport run_sweep(const SweepSpec& spec, const SweepOptions& opts) {
     MPI_Comm_size(MPI_COMM_WORLD, &size);
     MPI_Comm_rank(MPI_COMM_WORLD, &rank);
     if (size > 1) {
-      if (rank == 0) write_plan(spec, opts.out);
+      std::optional<SweepFolderLock> lock;  // rank 0 writes every file of the folder
+      if (rank == 0) lock.emplace(lock_sweep_folder(opts.out, opts)), write_plan(spec, opts.out);
       MPI_Barrier(MPI_COMM_WORLD);
       if (rank == 0) return run_mpi_master(spec, opts, size);
       run_mpi_worker(spec, opts);
@@ -601,6 +666,8 @@ SweepReport merge_sweep(const fs::path& out, const SweepOptions& opts) {
   const SweepSpec plan = read_plan(out);
   SweepOptions merged = opts;
   merged.shard.clear();
+  merged.merge = true;
+  const SweepFolderLock lock = lock_sweep_folder(out, merged);
   SweepReport rep = write_outputs(plan, out, merged);
   rep.selected = rep.total;
   return rep;

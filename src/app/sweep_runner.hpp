@@ -9,6 +9,7 @@
 //   runs/<cell folder>/<seed>/      run_scenario's folder (summary.json, ...) + result.json
 //   results.csv, aggregate.csv      written atomically after every session (a shard writes only
 //                                   results.shard-i-of-N.csv; --merge writes the two tables)
+//   .flockbox.lock[.shard-i-of-N]   the lock of the session running in it (io/folder_lock.hpp)
 #include <filesystem>
 #include <functional>
 #include <string>
@@ -56,15 +57,16 @@ std::string shard_results_name(const std::string& shard);
 /// typo in an axis key stops the sweep before its first run instead of failing every run.
 void validate_sweep_cells(const SweepSpec& spec);
 
-/// Validates every cell, runs the selected runs of `spec` into `opts.out` (must be set), then writes
-/// the CSVs (a shard: its own results.shard-i-of-N.csv only). Runs without a result.json and runs
-/// that failed for an environmental reason are run (again). Throws std::invalid_argument on bad
-/// options, ScenarioError for an invalid cell, Interrupted after SIGINT/SIGTERM (runs in flight are
-/// stopped and not recorded). Under MPI, call on every rank (rank 0 reports).
+/// Validates every cell, locks `opts.out` (must be set; docs/sweeps.md "One session per folder"), runs
+/// the selected runs of `spec` into it, then writes the CSVs (a shard: its own results.shard-i-of-N.csv
+/// only). Runs without a result.json and runs that crashed or failed for an environmental reason are run
+/// (again). Throws std::invalid_argument on bad options, a folder another session holds (naming it) or
+/// one flockbox did not make, ScenarioError for an invalid cell, Interrupted after SIGINT/SIGTERM (runs
+/// in flight are stopped and not recorded). Under MPI, call on every rank (rank 0 locks and reports).
 SweepReport run_sweep(const SweepSpec& spec, const SweepOptions& opts);
 
 /// Rebuilds results.csv and aggregate.csv (or `write_tables`' files) from <out>/sweep.json and
-/// <out>/runs/**/result.json.
+/// <out>/runs/**/result.json, holding the folder's lock (refused while a session or a shard runs in it).
 SweepReport merge_sweep(const std::filesystem::path& out, const SweepOptions& opts = {});
 
 /// The recorded runs of a sweep folder, in plan order.

@@ -7,6 +7,7 @@
 
 #include <chrono>
 #include <fstream>
+#include <iostream>
 #include <sstream>
 #include <thread>
 
@@ -118,6 +119,46 @@ TEST(EvalRunner, KilledEvaluationResumesToIdenticalResults) {
   merge_sweep(sharded, tables_only(sharded));
   EXPECT_EQ(slurp(sharded / "results.csv"), reference);
   for (const auto& d : {full, cut, sharded}) fs::remove_all(d);
+}
+
+// Two evals started into one --out (issue 34): the second is refused at once (exit 2, one line naming the
+// first one's pid) and the first one's results hold no false crash (they used to: both ran every run in the
+// same folders).
+TEST(EvalRunner, ASecondEvalIntoTheSameFolderIsRefused) {
+  const fs::path out = fbtest::scratch_dir("eval_twice");
+  const pid_t pid = ::fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    std::cout.setstate(std::ios::failbit);  // the scorecard
+    ::_exit(eval_main(quick(out, 1)));
+  }
+  // Frozen as soon as it holds the folder (SIGSTOP), so that the second eval surely meets it there; it
+  // may be writing sweep.json at that instant, which the second must not take for a user's file.
+  const auto t0 = std::chrono::steady_clock::now();
+  while (slurp(out / ".flockbox.lock").find("pid " + std::to_string(pid) + " ") == std::string::npos &&
+         std::chrono::steady_clock::now() - t0 < std::chrono::seconds(60))
+    std::this_thread::yield();
+  ::kill(pid, SIGSTOP);
+  testing::internal::CaptureStderr();
+  const int second = eval_main(quick(out, 1));
+  const std::string err = testing::internal::GetCapturedStderr();
+  ::kill(pid, SIGCONT);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  EXPECT_EQ(second, 2) << err;
+  EXPECT_EQ(err.rfind("flockbox eval: error: key 'out' = \"" + out.string() + "\": in use by pid " +
+                          std::to_string(pid) + " on host ",
+                      0),
+            0u)
+      << err;
+  EXPECT_NE(err.find(": flockbox eval, since "), std::string::npos) << err;
+  EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 0);
+  const std::string results = slurp(out / "results.csv");
+  EXPECT_EQ(std::count(results.begin(), results.end(), '\n'), 1 + 2 * 2 * 3);
+  EXPECT_EQ(results.find(",failed,"), std::string::npos) << results;
+  fs::remove_all(out);
 }
 
 // Bad input stops with exit code 2 before anything is written.

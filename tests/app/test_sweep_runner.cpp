@@ -185,7 +185,8 @@ TEST(SweepRunner, InvalidCellsAreRefusedBeforeAnyRun) {
 }
 
 // Every failed run records why; a resume retries the environmental failures (disk full, killed
-// from outside) and keeps the others.
+// from outside) and the crashes (a bug, or a run folder disturbed from outside: issue 34), and keeps the
+// others.
 TEST(SweepRunner, FailureKindsAreRecordedAndEnvironmentalFailuresRetried) {
   const SweepSpec spec = parse_sweep_spec(tiny_sweep(), "tiny.json");
   ASSERT_EQ(spec.runs.size(), 6u);
@@ -212,13 +213,12 @@ TEST(SweepRunner, FailureKindsAreRecordedAndEnvironmentalFailuresRetried) {
   for (int i : {4, 5}) EXPECT_EQ(result(i)["status"], "ok");
   EXPECT_NE(slurp(out / "results.csv").find(",failed,environment,"), std::string::npos);
 
-  o.before_run = nullptr;  // the environment is fine again
+  o.before_run = nullptr;  // the environment is fine again, the crash is gone
   const SweepReport resumed = run_sweep(spec, o);
-  EXPECT_EQ(resumed.executed, 2);
-  EXPECT_EQ(resumed.failed, 2);
-  for (int i : {2, 3}) EXPECT_EQ(result(i)["status"], "ok") << result(i);
+  EXPECT_EQ(resumed.executed, 3);
+  EXPECT_EQ(resumed.failed, 1);
+  for (int i : {1, 2, 3}) EXPECT_EQ(result(i)["status"], "ok") << result(i);
   EXPECT_EQ(result(0)["failure"], "timeout");
-  EXPECT_EQ(result(1)["failure"], "crash");
   fs::remove_all(out);
 }
 
@@ -299,6 +299,103 @@ ChildResult sweep_main_in_child(const SweepOptions& o, const fs::path& err_file,
   std::istringstream in(slurp(err_file));
   for (std::string l; std::getline(in, l);) res.lines.push_back(l);
   return res;
+}
+
+// A sweep slowed down (800 ms a run) in a forked child; returns its pid once it holds the lock on `out`
+// and has written its plan.
+pid_t start_slow_sweep(const SweepSpec& spec, const fs::path& out, const std::string& shard = "") {
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    SweepOptions o = quiet(out);
+    o.shard = shard;
+    o.before_run = [](const SweepRun&) { std::this_thread::sleep_for(std::chrono::milliseconds(800)); };
+    try {
+      run_sweep(spec, o);
+    } catch (...) {
+      ::_exit(1);
+    }
+    ::_exit(0);
+  }
+  const fs::path lock = out / (shard.empty() ? ".flockbox.lock" : ".flockbox.lock.shard-" + shard.substr(0, 1) + "-of-" +
+                                                                      shard.substr(2));
+  const auto t0 = std::chrono::steady_clock::now();
+  while ((slurp(lock).find("pid " + std::to_string(pid) + " ") == std::string::npos || !fs::exists(out / "sweep.json")) &&
+         std::chrono::steady_clock::now() - t0 < std::chrono::seconds(30))
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  return pid;
+}
+
+int wait_exit(pid_t pid) {
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+}
+
+// The message of the std::invalid_argument a session into `out` is refused with ("" if it was not).
+std::string refused(const SweepSpec& spec, SweepOptions o) {
+  try {
+    if (o.merge)
+      merge_sweep(o.out, o);
+    else
+      run_sweep(spec, o);
+  } catch (const std::invalid_argument& e) {
+    return e.what();
+  }
+  return "";
+}
+
+// Two sessions started into one folder (issue 34): the second is refused in one line naming the holder
+// (exit 2) and the first one's results are those of a sweep alone, without a false crash. The shards of
+// one plan still run side by side; the same shard twice, or a whole-folder session beside a shard, is
+// refused.
+TEST(SweepRunner, ASecondSessionInTheSameFolderIsRefusedNamingTheHolder) {
+  const SweepSpec spec = parse_sweep_spec(tiny_sweep(), "tiny.json");
+  const fs::path dir = temp_dir("lock"), ref = dir / "ref", out = dir / "out";
+  fs::create_directories(dir);
+  run_sweep(spec, quiet(ref, 2));
+  const std::string reference = slurp(ref / "results.csv");
+
+  const pid_t pid = start_slow_sweep(spec, out);
+  const std::string holder = "in use by pid " + std::to_string(pid) + " on host ";
+  std::string why = refused(spec, quiet(out, 2));
+  EXPECT_NE(why.find("key 'out' = \"" + out.string() + "\": " + holder), std::string::npos) << why;
+  EXPECT_NE(why.find(": flockbox sweep, since "), std::string::npos) << why;
+  SweepOptions shard = quiet(out);
+  shard.shard = "1/2";
+  EXPECT_NE(refused(spec, shard).find(holder), std::string::npos);
+  SweepOptions merge = quiet(out);
+  merge.merge = true;
+  EXPECT_NE(refused(spec, merge).find(holder), std::string::npos);
+  // Through sweep_main: exit 2 and one line.
+  std::ofstream(dir / "s.json") << tiny_sweep().dump();
+  SweepOptions cli = quiet(out);
+  cli.spec = (dir / "s.json").string();
+  const ChildResult second = sweep_main_in_child(cli, dir / "err.txt");
+  EXPECT_EQ(second.code, 2);
+  ASSERT_EQ(second.lines.size(), 1u);
+  EXPECT_EQ(second.lines[0].rfind("flockbox sweep: error: key 'out' = \"" + out.string() + "\": " + holder, 0), 0u)
+      << second.lines[0];
+  EXPECT_EQ(wait_exit(pid), 0);
+  EXPECT_EQ(slurp(out / "results.csv"), reference) << "the refused sessions disturbed the first one";
+  EXPECT_FALSE(fs::exists(out / ".flockbox.lock")) << "the lock file goes with its holder";
+
+  // Shards: 0/2 runs (slowly) while 1/2 runs beside it; 0/2 twice and a whole-folder session are refused.
+  const fs::path sharded = dir / "sharded";
+  const pid_t s0 = start_slow_sweep(spec, sharded, "0/2");
+  const std::string s0_holder = "in use by pid " + std::to_string(s0) + " on host ";
+  SweepOptions o1 = quiet(sharded), o0 = quiet(sharded);
+  o1.shard = "1/2";
+  o0.shard = "0/2";
+  EXPECT_EQ(run_sweep(spec, o1).executed, 3);
+  why = refused(spec, o0);
+  EXPECT_NE(why.find(s0_holder), std::string::npos) << why;
+  EXPECT_NE(why.find(": flockbox sweep --shard 0/2, since "), std::string::npos) << why;
+  why = refused(spec, quiet(sharded));
+  EXPECT_NE(why.find(s0_holder), std::string::npos) << why;
+  EXPECT_EQ(wait_exit(s0), 0);
+  merge_sweep(sharded);
+  EXPECT_EQ(slurp(sharded / "results.csv"), reference);
+  fs::remove_all(dir);
 }
 
 // A result.json that cannot be written (here: its name is taken by a folder, which fails as root
