@@ -1,5 +1,3 @@
-#include <unistd.h>
-
 #include <algorithm>
 #include <cstdlib>
 #include <fstream>
@@ -15,40 +13,9 @@
 #include "app/sweep_plots.hpp"
 #include "app/sweep_runner.hpp"
 #include "app/visual_outputs.hpp"
-#include "io/atomic_file.hpp"
 #include "sim/run.hpp"
 
 namespace flockbox {
-
-namespace {
-constexpr const char* kFramesComplete = ".complete";
-
-// A render killed between moving frames/ aside and finishing leaves .frames.old-<pid> (issue 24, item 7).
-// If the new frames/ carries the completion mark, the old set is stale: remove it. Otherwise the old set is
-// the last complete one: it replaces the partial frames/. Returns one line saying what was done, or "".
-std::string recover_frames(const std::filesystem::path& dir) {
-  namespace fs = std::filesystem;
-  std::error_code ec;
-  std::vector<fs::path> olds;
-  for (const auto& e : fs::directory_iterator(dir, ec))
-    if (e.path().filename().string().rfind(".frames.old-", 0) == 0 && !e.is_symlink(ec)) olds.push_back(e.path());
-  if (olds.empty()) return {};
-  std::sort(olds.begin(), olds.end());
-  const fs::path frames = dir / "frames";
-  std::string what;
-  if (fs::exists(frames / kFramesComplete, ec)) {
-    what = "removed " + std::to_string(olds.size()) + " stale frame set(s) left by an interrupted render";
-  } else {
-    fs::remove_all(frames, ec);
-    fs::rename(olds.back(), frames, ec);
-    if (ec) return "could not restore " + olds.back().string() + ": " + ec.message();
-    olds.pop_back();
-    what = "restored frames/ from the frame set an interrupted render had moved aside";
-  }
-  for (const fs::path& p : olds) fs::remove_all(p, ec);
-  return what;
-}
-}  // namespace
 
 int render_command(const RenderCommand& cmd) {
   namespace fs = std::filesystem;
@@ -69,30 +36,11 @@ int render_command(const RenderCommand& cmd) {
               << "' is not a finished run folder (no summary.json): `flockbox run` writes one\n";
     return 2;
   }
-  if (const std::string link = symlinked_output_folder(dir); !link.empty()) {
-    std::cerr << "flockbox render: error: " << link << "\n";
-    return 2;
-  }
-  // New frames go into an empty frames/: the old ones (maybe at another interval or size) are moved
-  // aside and removed once the new set is complete, or put back if rendering fails.
-  const fs::path frames = dir / "frames", old_frames = dir / (".frames.old-" + std::to_string(::getpid()));
-  std::error_code ec;
-  if (const std::string note = recover_frames(dir); !note.empty()) std::cerr << "note: " << note << "\n";
-  fs::remove_all(old_frames, ec);
-  const bool had_frames = o.frames && fs::exists(frames, ec);
-  if (had_frames) fs::rename(frames, old_frames);
   try {
     render_run_folder(dir, o);
-  } catch (...) {
-    if (had_frames) {
-      fs::remove_all(frames, ec);
-      fs::rename(old_frames, frames, ec);
-    }
-    throw;
-  }
-  if (had_frames) {
-    write_file_atomic(frames / kFramesComplete, "complete\n");  // the new set is whole: the old one may go
-    fs::remove_all(old_frames, ec);
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "flockbox render: error: " << e.what() << "\n";
+    return 2;
   }
   std::cout << "rendered " << cmd.run_dir << (o.frames ? " (frames/, " : " (") << "final.png, plots/)\n";
   return 0;

@@ -12,9 +12,11 @@
 #include <stdexcept>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "io/atomic_file.hpp"
 #include "render/async_png_writer.hpp"
 #include "render/renderer.hpp"
 #include "sim/interrupt.hpp"
@@ -91,19 +93,116 @@ void encode_video(const std::filesystem::path& run_dir) {
   std::filesystem::remove_all(stage, ec);
 }
 
-std::string symlinked_output_folder(const std::filesystem::path& run_dir) {
-  for (const char* sub : {"frames", "plots"})
-    if (std::filesystem::is_symlink(run_dir / sub))
-      return "'" + (run_dir / sub).string() + "' is a symbolic link: render writes only into the run folder itself; remove the link";
+namespace {
+
+namespace fs = std::filesystem;
+constexpr const char* kFramesComplete = ".complete";
+
+// "'<path>'" (appended: gcc 12 warns falsely about "'" + std::string).
+std::string quoted(const fs::path& p) {
+  std::string q(1, '\'');
+  q += p.string();
+  q += '\'';
+  return q;
+}
+
+// What a render writes into frames/: frame_NNNNNN.png, the completion mark and their temporaries.
+bool is_frames_entry(const std::string& n) {
+  const bool frame = n.rfind("frame_", 0) == 0 && n.size() > 10 && n.compare(n.size() - 4, 4, ".png") == 0;
+  return frame || n == kFramesComplete || n.find(".tmp-") != std::string::npos;
+}
+
+// A render killed between moving frames/ aside and finishing leaves .frames.old-<pid> (issue 24, item 7).
+// If the new frames/ carries the completion mark, the old set is stale: remove it. Otherwise the old set is
+// the last complete one: it replaces the partial frames/. Returns one line saying what was done, or "".
+std::string recover_frames(const fs::path& dir) {
+  std::error_code ec;
+  std::vector<fs::path> olds;
+  for (const auto& e : fs::directory_iterator(dir, ec))
+    if (e.path().filename().string().rfind(".frames.old-", 0) == 0 && !e.is_symlink(ec)) olds.push_back(e.path());
+  if (olds.empty()) return {};
+  std::sort(olds.begin(), olds.end());
+  const fs::path frames = dir / "frames";
+  std::string what;
+  if (fs::exists(frames / kFramesComplete, ec)) {
+    what = "removed " + std::to_string(olds.size()) + " stale frame set(s) left by an interrupted render";
+  } else {
+    fs::remove_all(frames, ec);
+    fs::rename(olds.back(), frames, ec);
+    if (ec) return "could not restore " + olds.back().string() + ": " + ec.message();
+    olds.pop_back();
+    what = "restored frames/ from the frame set an interrupted render had moved aside";
+  }
+  for (const fs::path& p : olds) fs::remove_all(p, ec);
+  return what;
+}
+
+// New frames go into an empty frames/: the old set (maybe at another interval or size) is moved aside,
+// removed once the new set is complete (commit), or put back if rendering fails.
+class FrameSetSwap {
+ public:
+  explicit FrameSetSwap(const fs::path& dir)
+      : frames_(dir / "frames"), old_(dir / (".frames.old-" + std::to_string(::getpid()))) {
+    std::error_code ec;
+    fs::remove_all(old_, ec);
+    had_ = fs::exists(frames_, ec);
+    if (had_) fs::rename(frames_, old_);
+  }
+  ~FrameSetSwap() {
+    if (committed_ || !had_) return;
+    std::error_code ec;
+    fs::remove_all(frames_, ec);
+    fs::rename(old_, frames_, ec);
+  }
+  FrameSetSwap(const FrameSetSwap&) = delete;
+  FrameSetSwap& operator=(const FrameSetSwap&) = delete;
+  void commit() {
+    write_file_atomic(frames_ / kFramesComplete, "complete\n");  // the new set is whole: the old one may go
+    committed_ = true;
+    std::error_code ec;
+    fs::remove_all(old_, ec);
+  }
+
+ private:
+  fs::path frames_, old_;
+  bool had_ = false, committed_ = false;
+};
+
+}  // namespace
+
+std::string render_output_problem(const fs::path& run_dir, const RenderFolderOptions& o) {
+  std::error_code ec;
+  for (const auto& [sub, written] : {std::pair{"frames", o.frames}, std::pair{"plots", o.plots}}) {
+    const fs::path p = run_dir / sub;
+    const fs::file_status st = fs::symlink_status(p, ec);
+    if (fs::is_symlink(st))
+      return quoted(p) + " is a symbolic link: render writes only into the run folder itself; remove the link";
+    if (written && fs::exists(st) && !fs::is_directory(st))
+      return quoted(p) + " is a file, not a folder flockbox made: render writes its " + sub +
+             " there and never removes what it did not write; move it away";
+  }
+  if (o.frames)
+    for (const auto& e : fs::directory_iterator(run_dir / "frames", ec))
+      if (!is_frames_entry(e.path().filename().string()) || !e.is_regular_file(ec))
+        return quoted(e.path()) + " was not written by flockbox: render replaces frames/ whole and never " +
+               "removes what it did not write; move it out";
+  const fs::file_status fin = fs::symlink_status(run_dir / "final.png", ec);
+  if (fs::exists(fin) && !fs::is_regular_file(fin) && !fs::is_symlink(fin))
+    return quoted(run_dir / "final.png") + " is not a file: render writes final.png there; move it away";
   return {};
 }
 
-void render_run_folder(const std::filesystem::path& run_dir, const RenderFolderOptions& o) {
-  if (const std::string link = symlinked_output_folder(run_dir); !link.empty()) throw std::invalid_argument(link);
-  // The trace streams through twice, one step in memory at a time: positions only for the camera
-  // (it must fit the whole run before the first frame), then every step for trails, frames and plots.
+void render_run_folder(const fs::path& run_dir, const RenderFolderOptions& o) {
+  // First finish what an interrupted render left (its partial frames/ goes back to the set it replaced).
+  if (const std::string note = recover_frames(run_dir); !note.empty()) std::cerr << "note: " << note << "\n";
+  if (const std::string problem = render_output_problem(run_dir, o); !problem.empty()) throw std::invalid_argument(problem);
+  // The trace streams through twice, one step in memory at a time: the first pass checks every row and
+  // finds the camera (it must fit the whole run before the first frame), so a bad trace is refused before
+  // anything is written; the second draws every step's trails, frames and plots.
+  const viz::RecordedExtent extent = viz::check_recorded_trace(run_dir);
   viz::RecordedStepReader reader(run_dir);
-  const viz::RecordedExtent extent = viz::read_recorded_extent(run_dir);
+  std::optional<FrameSetSwap> swap;
+  if (o.frames) swap.emplace(run_dir);
   render::Renderer renderer(renderer_def(o.size));
   viz::FrameOptions fo;
   viz::read_render_options(reader.scenario(), fo);
@@ -140,6 +239,7 @@ void render_run_folder(const std::filesystem::path& run_dir, const RenderFolderO
   }
   if (o.plots) viz::write_run_plots(series, run_dir / "plots", renderer, 800, 600);
   writer.finish();
+  if (swap) swap->commit();
 }
 
 void attach_visual_outputs(RunOptions& opt, const VisualOptions& vis) {

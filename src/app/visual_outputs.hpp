@@ -26,12 +26,17 @@ struct RenderFolderOptions {
   bool plots = true;
 };
 
-/// "" or the error naming the first of <run_dir>/frames and <run_dir>/plots that is a symbolic link:
-/// render writes only into folders of the run folder itself, never through a link planted there.
-std::string symlinked_output_folder(const std::filesystem::path& run_dir);
+/// "" or the error naming the first output a render with these options may not write: a frames/ or plots/
+/// that is a symbolic link (render writes only into the run folder itself, never through a planted link),
+/// or not a folder (a user's file of that name), an entry of frames/ that a render does not write (the old
+/// frames/ is removed whole), a final.png that is a folder.
+std::string render_output_problem(const std::filesystem::path& run_dir, const RenderFolderOptions& options);
 
-/// `flockbox render`: frames, final.png and plots from a recorded run folder, no simulation.
-/// Throws std::invalid_argument when frames/ or plots/ is a symbolic link (nothing is written).
+/// `flockbox render`: frames, final.png and plots from a recorded run folder, no simulation. First recovers
+/// the frame set an interrupted render left aside (.frames.old-<pid>, one note line). Then checks, writing
+/// nothing on failure: std::invalid_argument for render_output_problem(), std::runtime_error naming the file
+/// for a trace that does not read whole (viz::check_recorded_trace). Then moves the old frames/ aside, draws,
+/// marks the new frames/ complete (frames/.complete) and removes the old set, or puts it back if drawing fails.
 void render_run_folder(const std::filesystem::path& run_dir, const RenderFolderOptions& options);
 
 /// movie.mp4 from frames/ with ffmpeg if installed; a clear note (not an error) otherwise.

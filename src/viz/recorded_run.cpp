@@ -13,6 +13,7 @@ struct RecordedStepReader::Files {
   CsvReader agents, edges;
   int n;
   std::vector<std::string> row;
+  std::optional<long> last_step;  // the step read last
   bool edge_pending = false;  // `edge_row` holds an edge row not yet assigned to a step
   std::vector<std::string> edge_row;
   int c_step, c_t, c_agent, c_x, c_y, c_th, c_v, c_a, c_w, c_fe, c_h, c_e, c_muio, c_mui, c_gx, c_gy, c_mx, c_my;
@@ -64,10 +65,14 @@ bool RecordedStepReader::next(RecordedStep& s) {
   s = RecordedStep{};
   s.step = static_cast<long>(cell(f.c_step));
   s.t = cell(f.c_t);
+  if (f.last_step && s.step <= *f.last_step)
+    throw std::runtime_error(f.agents.source() + ": step " + std::to_string(s.step) + " after step " +
+                             std::to_string(*f.last_step) + " (steps must increase)");
+  f.last_step = s.step;
   for (int k = 0; k < f.n; ++k) {
     if (k > 0 && !f.agents.next(f.row))
       throw std::runtime_error(f.agents.source() + ": row count is not a multiple of n = " + std::to_string(f.n));
-    if (static_cast<int>(cell(f.c_agent)) != k)
+    if (static_cast<int>(cell(f.c_agent)) != k || static_cast<long>(cell(f.c_step)) != s.step)
       throw std::runtime_error(f.agents.source() + ": agents out of order at step " + std::to_string(s.step));
     s.p.emplace_back(cell(f.c_x), cell(f.c_y));
     s.theta.push_back(cell(f.c_th));
@@ -96,16 +101,14 @@ bool RecordedStepReader::next(RecordedStep& s) {
   return true;
 }
 
-RecordedExtent read_recorded_extent(const fs::path& dir) {
-  CsvReader agents((dir / "trace" / "agents.csv").string());
-  const auto c_step = static_cast<size_t>(agents.column("step")), c_x = static_cast<size_t>(agents.column("x")),
-             c_y = static_cast<size_t>(agents.column("y"));
+RecordedExtent check_recorded_trace(const fs::path& dir) {
+  RecordedStepReader reader(dir);
   RecordedExtent ext;
-  std::vector<std::string> row;
-  while (agents.next(row)) {
-    const Vec2 p(to_double(row[c_x]), to_double(row[c_y]));
-    ext.box = ext.box ? std::pair{ext.box->first.cwiseMin(p), ext.box->second.cwiseMax(p)} : std::pair{p, p};
-    ext.last_step = static_cast<long>(to_double(row[c_step]));
+  RecordedStep st;
+  while (reader.next(st)) {
+    for (const Vec2& p : st.p)
+      ext.box = ext.box ? std::pair{ext.box->first.cwiseMin(p), ext.box->second.cwiseMax(p)} : std::pair{p, p};
+    ext.last_step = st.step;
   }
   return ext;
 }

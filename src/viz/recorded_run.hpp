@@ -56,13 +56,16 @@ class RecordedStepReader {
   std::unique_ptr<Files> files_;
 };
 
-/// What a first, cheap pass over trace/agents.csv tells (only x, y and step are parsed): the bounding box
-/// (lo, hi) of every recorded position, for the camera, and the last recorded step (-1 if none).
+/// What a first pass over the whole trace tells: the bounding box (lo, hi) of every recorded position, for
+/// the camera, and the last recorded step (-1 if none).
 struct RecordedExtent {
   std::optional<std::pair<Vec2, Vec2>> box;
   long last_step = -1;
 };
-RecordedExtent read_recorded_extent(const std::filesystem::path& dir);
+/// Reads every recorded step as RecordedStepReader does, so that a trace that would fail halfway through a
+/// render (a row missing or out of order, a cut file, an edge of a step agents.csv lacks) fails here, before
+/// anything is drawn or written. Throws std::runtime_error naming the file (and the step).
+RecordedExtent check_recorded_trace(const std::filesystem::path& dir);
 
 /// Reads <dir>/scenario.resolved.json and <dir>/trace/*.csv whole (small runs and tests; the run's
 /// outputs stream with RecordedStepReader). Throws std::runtime_error naming the missing or malformed file.

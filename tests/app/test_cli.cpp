@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <map>
 #include <fstream>
 #include <sstream>
 #include <tuple>
@@ -618,16 +619,54 @@ TEST(Cli, OnlyAFolderThisProgramMadeIsReplacedAndOnlyItsOwnFiles) {
   fs::remove_all(dir);
 }
 
+namespace {
+
+// Every entry below `dir` (folders as "<path>/") with the bytes of each file: equal snapshots = a folder
+// left byte-identical.
+std::map<std::string, std::string> snapshot(const fs::path& dir) {
+  std::map<std::string, std::string> m;
+  for (const auto& e : fs::recursive_directory_iterator(dir)) {
+    const std::string rel = fs::relative(e.path(), dir).string();
+    if (e.is_directory()) m[rel + "/"] = "";
+    else m[rel] = slurp(e.path());
+  }
+  return m;
+}
+
+// The same text without its line number `k` (0 = the header).
+std::string without_line(const std::string& text, int k) {
+  std::size_t start = 0;
+  for (int i = 0; i < k; ++i) start = text.find('\n', start) + 1;
+  return text.substr(0, start) + text.substr(text.find('\n', start) + 1);
+}
+
+// A finished run of kGood with frames every `every` steps at 64x64 in a fresh scratch folder `tag`: its folder.
+fs::path run_with_frames(const std::string& tag, const std::string& every) {
+  const auto dir = fbtest::scratch_dir(tag);
+  std::ofstream(dir / "s.json") << kGood;
+  const auto out = dir / "out";
+  EXPECT_EQ(run({"run", (dir / "s.json").string(), "--out", out.string(), "--quiet", "--frames", "--every", every,
+                 "--size", "64x64"}),
+            0);
+  return out;
+}
+
+// `flockbox render ARGS...` with stdout (its "rendered" line) swallowed: the exit code and stderr.
+std::pair<int, std::string> render_quietly(std::vector<std::string> args) {
+  args.insert(args.begin(), "render");
+  testing::internal::CaptureStdout();
+  auto res = run_capturing(std::move(args));
+  testing::internal::GetCapturedStdout();
+  return res;
+}
+
+}  // namespace
+
 // A render killed between moving frames/ aside and finishing leaves .frames.old-<pid> (issue 24, item 7):
 // the next render recovers it (the old set replaces a partial frames/; a stale one next to a complete set
 // is removed) and says so in one line; no .frames.old-* is left behind.
 TEST(Cli, InterruptedRenderLeftoversAreRecovered) {
-  const auto dir = fbtest::scratch_dir("cli_frames_old");
-  std::ofstream(dir / "s.json") << kGood;
-  const auto out = dir / "out";
-  ASSERT_EQ(run({"run", (dir / "s.json").string(), "--out", out.string(), "--quiet", "--frames", "--every", "25",
-                 "--size", "64x64"}),
-            0);
+  const auto out = run_with_frames("cli_frames_old", "25");
   auto leftovers = [&] {
     int k = 0;
     for (const auto& e : fs::directory_iterator(out)) k += e.path().filename().string().rfind(".frames.old-", 0) == 0;
@@ -652,4 +691,72 @@ TEST(Cli, InterruptedRenderLeftoversAreRecovered) {
   err = testing::internal::GetCapturedStderr();
   EXPECT_NE(err.find("removed 1 stale frame set"), std::string::npos) << err;
   EXPECT_EQ(leftovers(), 0);
+}
+
+
+// `render` reads and checks the whole trace before it writes anything (issue 34, item 2): with one row
+// removed from agents.csv or edges.csv cut mid-row, it exits 1 with one line naming the file and leaves the
+// run folder byte-identical (it used to write 2 of 11 frames, or one, and then fail).
+TEST(Cli, RenderOfABadTraceWritesNothing) {
+  const auto out = run_with_frames("cli_render_bad_trace", "5");
+  const fs::path agents = out / "trace" / "agents.csv", edges = out / "trace" / "edges.csv";
+  const std::string agents_text = slurp(agents), edges_text = slurp(edges);
+  const long agent_rows = std::count(agents_text.begin(), agents_text.end(), '\n') - 1;
+  ASSERT_GT(agent_rows, 30);
+  ASSERT_GT(std::count(edges_text.begin(), edges_text.end(), '\n'), 30);
+  std::size_t cut = edges_text.size() * 6 / 10;
+  while (edges_text[cut - 1] == '\n' || edges_text[cut] == '\n') --cut;  // mid-row
+  const std::vector<std::tuple<std::string, fs::path, std::string>> cases = {
+      {"agents row removed", agents, without_line(agents_text, static_cast<int>(agent_rows * 6 / 10))},
+      {"edges cut mid-row", edges, edges_text.substr(0, cut)},
+  };
+  // With no frames/ yet (a run without --frames): the partial frames of a failed render used to stay.
+  fs::remove_all(out / "frames");
+  for (const auto& [name, file, text] : cases) {
+    SCOPED_TRACE(name);
+    { std::ofstream(file, std::ios::binary | std::ios::trunc) << text; }
+    const auto before = snapshot(out);
+    const auto [rc, err] = render_quietly({out.string(), "--every", "5", "--size", "64x64"});
+    EXPECT_EQ(rc, 1) << err;
+    EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+    EXPECT_NE(err.find(file.string()), std::string::npos) << err;
+    EXPECT_TRUE(snapshot(out) == before) << "render wrote into the folder of a bad trace";
+    { std::ofstream(file, std::ios::binary | std::ios::trunc) << (file == agents ? agents_text : edges_text); }
+  }
+  // The same folder with its trace whole renders.
+  EXPECT_EQ(render_quietly({out.string(), "--every", "5", "--size", "64x64"}).first, 0);
+  fs::remove_all(out.parent_path());
+}
+
+// `render` never deletes what flockbox did not make (issue 34, item 2): a user's regular file named frames
+// or plots, or a file of theirs inside frames/ (which a render replaces whole), is refused with exit 2 and
+// one line naming it, and the folder is left byte-identical. A file named frames is not in the way of a
+// render without frames.
+TEST(Cli, RenderRefusesAUsersFileNamedFramesOrPlots) {
+  const auto out = run_with_frames("cli_render_user_files", "25");
+  const auto expect_refused = [&](const fs::path& named, const std::string& rule) {
+    const auto before = snapshot(out);
+    const auto [rc, err] = render_quietly({out.string(), "--size", "64x64"});
+    EXPECT_EQ(rc, 2) << err;
+    EXPECT_EQ(err.rfind("flockbox render: error: '" + named.string() + "' " + rule, 0), 0u) << err;
+    EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+    EXPECT_TRUE(snapshot(out) == before) << "render changed the folder it refused";
+  };
+  std::ofstream(out / "frames" / "notes.txt") << "my notes";
+  expect_refused(out / "frames" / "notes.txt", "was not written by flockbox");
+  EXPECT_EQ(slurp(out / "frames" / "notes.txt"), "my notes");
+  fs::remove_all(out / "frames");
+  std::ofstream(out / "frames") << "my frames";
+  expect_refused(out / "frames", "is a file, not a folder flockbox made");
+  EXPECT_EQ(slurp(out / "frames"), "my frames");
+  const auto [rc, err] = render_quietly({out.string(), "--no-frames", "--size", "64x64"});
+  EXPECT_EQ(rc, 0) << err;
+  EXPECT_EQ(slurp(out / "frames"), "my frames");
+  fs::remove(out / "frames");
+  fs::remove_all(out / "plots");
+  std::ofstream(out / "plots") << "my plots";
+  expect_refused(out / "plots", "is a file, not a folder flockbox made");
+  EXPECT_EQ(slurp(out / "plots"), "my plots");
+  EXPECT_FALSE(fs::exists(out / "frames")) << "nothing was written before the refusal";
+  fs::remove_all(out.parent_path());
 }

@@ -71,7 +71,7 @@ TEST(RecordedRun, RefusesIncompleteFolders) {
 TEST(RecordedRun, ExtentIsTheBoundingBoxOfEveryRecordedPosition) {
   const fbtest::RecordedFixture f = fbtest::recorded_default("recorded_run_extent", 40, 10);
   const viz::RecordedRun run = viz::load_recorded_run(f.dir);
-  const viz::RecordedExtent ext = viz::read_recorded_extent(f.dir);
+  const viz::RecordedExtent ext = viz::check_recorded_trace(f.dir);
   ASSERT_TRUE(ext.box.has_value());
   Vec2 lo = run.steps[0].p[0], hi = lo;
   for (const auto& st : run.steps)
