@@ -69,18 +69,27 @@ MemoryEstimate estimate_memory(const Scenario& s, double limit_mb) {
     e.edges = count_edges(g, s.r, static_cast<long long>(std::min(cap, 9e18)), e.edges_at_least);
   }
   e.edges_mb = static_cast<double>(e.edges) * kMemoryPerEdgeBytes / kMb;
+  const double d = s.comm_delay_steps, J = s.comm_jitter_steps;
+  const bool ideal = d == 0 && J == 0 && s.comm_loss == 0.0 && s.comm_p_gb == 0.0;
+  const double per_link = ideal ? 0.0
+                                : kMemoryPerRadioLinkBytes + (J > 0 ? 8.0 * (J + 1) : 0.0) +
+                                      (s.comm_p_gb > 0.0 ? J + 65.0 : 0.0);
+  e.radio_mb = (static_cast<double>(n) * (d + J + 1) * kMemoryPerRadioMessageBytes +
+                2.0 * static_cast<double>(e.edges) * per_link) / kMb;
   return e;
 }
 
 std::string memory_refusal(const MemoryEstimate& e, long limit_mb) {
   if (e.total_mb() <= static_cast<double>(limit_mb)) return "";
-  const bool edges_lead = e.edges_mb >= e.agents_mb;
+  const double lead = std::max({e.edges_mb, e.agents_mb, e.radio_mb});
+  const char* lower = lead == e.radio_mb   ? "comm.delay_steps, comm.delay_jitter_steps or agents.count"
+                      : lead == e.edges_mb ? "graph.r or the agents' density"
+                                           : "agents.count";
   return std::string(e.edges_at_least ? "needs more than " : "needs about ") + mb(e.total_mb()) +
          " of memory (agents " + mb(e.agents_mb) + ", " + (e.edges_at_least ? "at least " : "") +
          std::to_string(e.edges) + " initial edges " + mb(e.edges_mb) + ", trace rows " + mb(e.trace_mb) +
-         "), above memory_limit_mb = " + std::to_string(limit_mb) + ": lower " +
-         (edges_lead ? "graph.r or the agents' density" : "agents.count") +
-         ", or raise memory_limit_mb if the machine has the memory";
+         ", radio " + mb(e.radio_mb) + "), above memory_limit_mb = " + std::to_string(limit_mb) + ": lower " +
+         lower + ", or raise memory_limit_mb if the machine has the memory";
 }
 
 }  // namespace flockbox

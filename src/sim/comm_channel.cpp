@@ -2,14 +2,20 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
+#include <utility>
 #include <sstream>
 #include <stdexcept>
 
 #include "core/random.hpp"
+#include "scenario/memory_estimate.hpp"
 
 namespace flockbox {
 
+static_assert(sizeof(Broadcast) <= kMemoryPerRadioMessageBytes, "the memory estimate counts a broadcast as 64 B");
+
 CommChannel::CommChannel(const CommDef& def, int agents) : def_(def), n_(agents) {
+  static_assert(sizeof(Link) <= kMemoryPerRadioLinkBytes, "the memory estimate counts a link's state as 256 B");
   std::ostringstream os;
   os.precision(17);
   if (def.delay_steps < 0) os << "delay_steps=" << def.delay_steps << " < 0; ";
@@ -87,6 +93,12 @@ bool CommChannel::lost(int i, Link& l, long stamp) {
   return out || back >= ring || slot(stamp) != 0;
 }
 
+long CommChannel::arrival(int i, int j, long stamp) const {
+  const long J = def_.delay_jitter_steps;
+  const long jitter = J > 0 ? std::min<long>(J, static_cast<long>(u01(i, j, stamp, 0) * static_cast<double>(J + 1))) : 0;
+  return stamp + def_.delay_steps + jitter;
+}
+
 const Broadcast* CommChannel::receive(long step, int i, int j, int& age) {
   if (ideal_) {
     age = 0;
@@ -97,14 +109,43 @@ const Broadcast* CommChannel::receive(long step, int i, int j, int& age) {
     l.stamp = 0;
     l.msg = initial_[static_cast<std::size_t>(j)];
   }
-  const long d = def_.delay_steps, J = def_.delay_jitter_steps;
-  const long lo = std::max(0L, step - d - J);
-  for (long s = step - d; s >= lo; --s) {
-    const long jitter = J > 0 ? std::min<long>(J, static_cast<long>(u01(i, j, s, 0) * static_cast<double>(J + 1))) : 0;
-    const long arrives = s + d + jitter;
-    if (arrives > step) continue;
+  const long d = def_.delay_steps, J = def_.delay_jitter_steps, ring = J + 1;
+  // The stamps a receiver still looks at: broadcast at most d + J steps ago (older ones have all arrived,
+  // and what they carried is in l.msg if it was newer), at least d ago (none newer can have arrived).
+  const long lo = std::max(0L, step - d - J), hi = step - d;
+  // (stamp, arrival step) of the stamps arrived by `step` and not looked at yet; per thread (receivers may run
+  // on several), reused from call to call.
+  thread_local std::vector<std::pair<long, long>> ready;
+  ready.clear();
+  // 1. Stamps drawn earlier whose arrival step has come (each bucket is emptied once); those fallen out of
+  //    the window while the link was not queried are dropped, as they were never looked at.
+  if (!l.due_head.empty() && l.queried >= 0)
+    for (long a = l.queried + 1; a <= std::min(step, l.queried + J); ++a)
+      for (int k = std::exchange(l.due_head[static_cast<std::size_t>(a % ring)], -1); k >= 0;
+           k = l.due_next[static_cast<std::size_t>(k)]) {
+        const long s = l.checked - (l.checked - k) % ring;
+        if (s >= lo) ready.emplace_back(s, a);
+      }
+  // 2. Stamps new to the window: draw each one's arrival once; it is ready now or waits in its bucket.
+  for (long s = std::max(l.checked + 1, lo); s <= hi; ++s) {
+    ++l.draws;
+    const long a = arrival(i, j, s);
+    if (a <= step) {
+      ready.emplace_back(s, a);
+      continue;
+    }
+    if (l.due_head.empty()) l.due_head.assign(static_cast<std::size_t>(ring), -1), l.due_next.assign(static_cast<std::size_t>(ring), -1);
+    const auto slot = static_cast<int>(s % ring);
+    l.due_next[static_cast<std::size_t>(slot)] = std::exchange(l.due_head[static_cast<std::size_t>(a % ring)], slot);
+  }
+  l.checked = std::max(l.checked, hi);
+  l.queried = step;
+  // 3. Newest first, as the burst chain is advanced by the newest stamp it is asked about (older stamps are
+  //    looked up in its ring): the same outcomes as looking at every stamp of the window every step.
+  std::sort(ready.begin(), ready.end(), std::greater<>());
+  for (const auto& [s, a] : ready) {
     const bool gone = lost(i, l, s);
-    if (arrives == step) {
+    if (a == step) {
       ++l.offered;
       if (!gone) ++l.arrived;
     }
@@ -122,6 +163,13 @@ long CommChannel::sent() const {
   long k = 0;
   for (const auto& v : links_)
     for (const Link& l : v) k += l.offered;
+  return k;
+}
+
+long CommChannel::arrival_draws() const {
+  long k = 0;
+  for (const auto& v : links_)
+    for (const Link& l : v) k += l.draws;
   return k;
 }
 

@@ -5,6 +5,10 @@
 // Gilbert–Elliott chain is in its bad state). The receiver keeps the newest message it got and knows
 // its age. Links in range at step 0 hold the step-0 message (the set-up exchange before the run).
 // Randomness is counter-based (seed, link, stamp): the outcome does not depend on threads or query order.
+// Cost: every stamp's arrival is drawn once per link and kept in a bucket by arrival step until then, so a
+// step costs O(1) per queried link (amortized) whatever the jitter and the run's length. Memory: the
+// broadcast history n·(d + J + 1)·64 B, and per directed link 8·(J + 1) B of buckets (J > 0) and J + 65 B
+// of burst chain (bursts on); scenario/memory_estimate.hpp counts both.
 #include <cstdint>
 #include <vector>
 
@@ -51,6 +55,8 @@ class CommChannel {
 
   long sent() const;       ///< messages offered to links (receive() calls that looked at a new stamp)
   long delivered() const;  ///< of them, delivered (not lost)
+  /// Arrival draws made so far, all links (the channel's work: one per stamp and link queried in time).
+  long arrival_draws() const;
 
  private:
   struct Link {
@@ -61,10 +67,18 @@ class CommChannel {
     bool bad = false;
     std::vector<std::uint8_t> lost_ring;  // (J + 65) the chain's loss of stamp s at s % size (bursts only)
     long offered = 0, arrived = 0;
-    long checked = -1;      // newest stamp whose arrival was already decided
+    long checked = -1;      // newest stamp whose arrival step was drawn
+    long queried = -1;      // the step of the last receive()
+    long draws = 0;         // arrival draws
+    // Stamps drawn but not arrived yet (their arrival is in (queried, queried + J]), bucketed by arrival:
+    // due_head[a % (J + 1)] is the slot s % (J + 1) of one stamp s arriving at step a, due_next[that slot]
+    // the next one arriving then; −1 ends a bucket. Slots identify stamps: pending stamps lie in
+    // [checked − J, checked]. Empty until the first stamp has to wait (never with J = 0).
+    std::vector<int> due_head, due_next;
   };
   Link& link(int i, int j);
   bool lost(int i, Link& l, long stamp);
+  long arrival(int i, int j, long stamp) const;
   double u01(int i, int j, long stamp, std::uint64_t salt) const;
 
   CommDef def_;

@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <numeric>
 #include <random>
 #include <stdexcept>
@@ -71,6 +72,33 @@ LossRuns loss_runs(const CommDef& def, int n, long steps) {
       }
   }
   return r;
+}
+
+// Every answer of a 4-agent radio over 700 steps, folded into one number (FNV-1a): the held message's
+// stamp and age per query, then sent() and delivered(). Links are queried with gaps: (i, j) is skipped on
+// the steps where (step / 37 + i + j) % 5 == 0, and 0 <- 1 over steps 200-449 (longer than J and the
+// burst chain's 64-stamp restart), so a link resumes after a gap with stamps it never looked at.
+std::uint64_t answers_checksum(const CommDef& def) {
+  const int n = 4;
+  CommChannel ch(def, n);
+  std::uint64_t h = 1469598103934665603ull;
+  const auto fold = [&h](long x) { h = (h ^ static_cast<std::uint64_t>(x)) * 1099511628211ull; };
+  std::vector<Broadcast> sent(static_cast<std::size_t>(n));
+  for (long step = 0; step < 700; ++step) {
+    for (int j = 0; j < n; ++j) sent[static_cast<std::size_t>(j)].v = static_cast<double>(step);
+    ch.broadcast(step, sent);
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < n; ++j) {
+        if (i == j || (step / 37 + i + j) % 5 == 0 || (i == 0 && j == 1 && step >= 200 && step < 450)) continue;
+        int age = -1;
+        const Broadcast* b = ch.receive(step, i, j, age);
+        fold(b ? static_cast<long>(b->v) : -1);
+        fold(b ? age : -1);
+      }
+  }
+  fold(ch.sent());
+  fold(ch.delivered());
+  return h;
 }
 
 }  // namespace
@@ -270,4 +298,37 @@ TEST(CommChannel, BadParametersThrowNamingTheValue) {
   EXPECT_THROW(ch.broadcast(0, payload(0, 2)), std::invalid_argument);  // wrong count
   ch.broadcast(0, payload(0, 3));
   EXPECT_THROW(ch.broadcast(2, payload(2, 3)), std::invalid_argument);  // skipped step
+}
+
+// Issue 34, item 3: a step used to cost O(min(step, d + J)) arrival draws per link (every stamp of the
+// window looked at again), so 200 steps with J = 1000 took 7x those with J = 0 and the cost grew with the
+// step number. Each stamp's arrival is now drawn once per link: at most one draw per link and step,
+// however long the run and however large J (a link resuming after a gap draws the stamps it missed once).
+TEST(CommChannel, ArrivalDrawsAreOnePerLinkAndStepWhateverTheJitter) {
+  for (const int J : {0, 10, 1000}) {
+    SCOPED_TRACE(J);
+    const int n = 3;
+    CommChannel ch(def_of(2, J, 0.1, 0.05, 0.3), n);
+    long queries = 0;
+    for (long t = 0; t < 1500; ++t) {
+      ch.broadcast(t, payload(t, n));
+      for (int i = 0; i < n; ++i)
+        for (int j = 0; j < n; ++j)
+          if (i != j && !(i == 0 && j == 1 && t >= 300 && t < 900)) (void)age_of(ch, t, i, j), ++queries;
+    }
+    EXPECT_LE(ch.arrival_draws(), n * (n - 1) * 1500L) << "more than one arrival draw per link and stamp";
+    EXPECT_GT(ch.arrival_draws(), queries * 9 / 10);
+  }
+}
+
+// The same answers as before the change (the window looked at whole every step): the checksums were taken
+// from the previous implementation (f935ebe) with this very function, over iid loss, bursts, J beyond the
+// chain's 64-stamp ring and J = 1000, with gaps in the queries.
+TEST(CommChannel, AnswersAreThoseOfTheWholeWindowScan) {
+  EXPECT_EQ(answers_checksum(def_of(3, 0, 0.2)), 0x9cc3805d5c919fe5ull);
+  EXPECT_EQ(answers_checksum(def_of(2, 100, 0.05, 0.05, 0.3)), 0x88d2a2973ef95d9aull);
+  EXPECT_EQ(answers_checksum(def_of(5, 70, 0.0, 0.1, 0.2)), 0x5e732ce28269ff5eull);
+  EXPECT_EQ(answers_checksum(def_of(0, 1000, 0.05, 0.02, 0.5)), 0x3c4d21cf7debd535ull);
+  EXPECT_EQ(answers_checksum(def_of(1, 1000, 0.2)), 0xd4ee1c9960c645deull);
+  EXPECT_EQ(answers_checksum(def_of(0, 5, 0.0, 0.3, 0.3, 11)), 0xbe3a12f64a75f44aull);
 }
