@@ -199,7 +199,8 @@ void render_run_folder(const fs::path& run_dir, const RenderFolderOptions& o) {
   // The trace streams through twice, one step in memory at a time: the first pass checks every row and
   // finds the camera (it must fit the whole run before the first frame), so a bad trace is refused before
   // anything is written; the second draws every step's trails, frames and plots.
-  const viz::RecordedExtent extent = viz::check_recorded_trace(run_dir);
+  const viz::RecordedExtent extent =
+      o.own_trace ? viz::read_recorded_extent(run_dir) : viz::check_recorded_trace(run_dir);
   viz::RecordedStepReader reader(run_dir);
   std::optional<FrameSetSwap> swap;
   if (o.frames) swap.emplace(run_dir);
@@ -287,6 +288,7 @@ void attach_visual_outputs(RunOptions& opt, const VisualOptions& vis) {
       RenderFolderOptions ro;
       ro.frames = false;
       ro.size = {800, 800};
+      ro.own_trace = true;
       render_run_folder(run_dir, ro);
     }
     if (vis.video && vis.frames) encode_video(run_dir);

@@ -24,6 +24,9 @@ struct RenderFolderOptions {
   int frame_every = 0;           ///< simulation steps between frames, as in `run`; 0 = about 200 frames
   std::pair<int, int> size{800, 800};
   bool plots = true;
+  /// The trace was just written by this process (`run`'s final.png and plots): the first pass only finds
+  /// the camera instead of checking every row (a 46 MB trace: 0.6 s).
+  bool own_trace = false;
 };
 
 /// "" or the error naming the first output a render with these options may not write: a frames/ or plots/

@@ -101,6 +101,20 @@ bool RecordedStepReader::next(RecordedStep& s) {
   return true;
 }
 
+RecordedExtent read_recorded_extent(const fs::path& dir) {
+  CsvReader agents((dir / "trace" / "agents.csv").string());
+  const auto c_step = static_cast<size_t>(agents.column("step")), c_x = static_cast<size_t>(agents.column("x")),
+             c_y = static_cast<size_t>(agents.column("y"));
+  RecordedExtent ext;
+  std::vector<std::string> row;
+  while (agents.next(row)) {
+    const Vec2 p(to_double(row[c_x]), to_double(row[c_y]));
+    ext.box = ext.box ? std::pair{ext.box->first.cwiseMin(p), ext.box->second.cwiseMax(p)} : std::pair{p, p};
+    ext.last_step = static_cast<long>(to_double(row[c_step]));
+  }
+  return ext;
+}
+
 RecordedExtent check_recorded_trace(const fs::path& dir) {
   RecordedStepReader reader(dir);
   RecordedExtent ext;

@@ -62,6 +62,9 @@ struct RecordedExtent {
   std::optional<std::pair<Vec2, Vec2>> box;
   long last_step = -1;
 };
+/// The same from a cheap pass over trace/agents.csv (only x, y and step are parsed), for a trace this process
+/// has just written (the end of `flockbox run`); a trace from disk is read with check_recorded_trace.
+RecordedExtent read_recorded_extent(const std::filesystem::path& dir);
 /// Reads every recorded step as RecordedStepReader does, so that a trace that would fail halfway through a
 /// render (a row missing or out of order, a cut file, an edge of a step agents.csv lacks) fails here, before
 /// anything is drawn or written. Throws std::runtime_error naming the file (and the step).

@@ -4,7 +4,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <fstream>
+#include <string>
+#include <vector>
 
 #include "viz_fixture.hpp"
 
@@ -73,6 +76,9 @@ TEST(RecordedRun, ExtentIsTheBoundingBoxOfEveryRecordedPosition) {
   const viz::RecordedRun run = viz::load_recorded_run(f.dir);
   const viz::RecordedExtent ext = viz::check_recorded_trace(f.dir);
   ASSERT_TRUE(ext.box.has_value());
+  const viz::RecordedExtent quick = viz::read_recorded_extent(f.dir);  // the cheap pass finds the same
+  EXPECT_EQ(quick.box, ext.box);
+  EXPECT_EQ(quick.last_step, ext.last_step);
   Vec2 lo = run.steps[0].p[0], hi = lo;
   for (const auto& st : run.steps)
     for (const auto& p : st.p) {
@@ -93,4 +99,43 @@ TEST(RecordedRun, ExtentIsTheBoundingBoxOfEveryRecordedPosition) {
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find("step 999 is not in agents.csv"), std::string::npos) << e.what();
   }
+}
+
+// check_recorded_trace reads the whole trace as the drawing does (render calls it before writing
+// anything, issue 34 item 2): a step whose rows are all there but repeated, and a block of one step's
+// rows moved after a later step, are refused naming the trace file, like a row removed in the middle.
+TEST(RecordedRun, CheckReadsEveryRowBeforeAnythingIsDrawn) {
+  const fbtest::RecordedFixture f = fbtest::recorded_default("recorded_run_check", 40, 10);
+  const fs::path agents = f.dir / "trace" / "agents.csv";
+  std::ifstream in(agents);
+  std::vector<std::string> lines;
+  for (std::string l; std::getline(in, l);) lines.push_back(l);
+  in.close();
+  ASSERT_EQ(lines.size(), 1u + 8u * 5u);  // header + 8 agents x steps 0, 10, 20, 30, 39
+  const auto write = [&](const std::vector<std::string>& ls) {
+    std::ofstream out(agents, std::ios::trunc);
+    for (const auto& l : ls) out << l << "\n";
+  };
+  const auto refusal = [&]() -> std::string {
+    try {
+      viz::check_recorded_trace(f.dir);
+    } catch (const std::runtime_error& e) {
+      return e.what();
+    }
+    return "";
+  };
+  EXPECT_EQ(refusal(), "");
+  std::vector<std::string> removed = lines;
+  removed.erase(removed.begin() + 20);  // one row of step 20
+  write(removed);
+  EXPECT_NE(refusal().find(agents.string() + ": agents out of order at step 20"), std::string::npos) << refusal();
+  std::vector<std::string> repeated = lines;
+  repeated.insert(repeated.begin() + 17, lines.begin() + 9, lines.begin() + 17);  // step 10 again after step 10
+  write(repeated);
+  EXPECT_NE(refusal().find(agents.string() + ": step 10 after step 10 (steps must increase)"), std::string::npos)
+      << refusal();
+  std::vector<std::string> swapped = lines;
+  std::swap_ranges(swapped.begin() + 9, swapped.begin() + 17, swapped.begin() + 17);  // steps 20 then 10
+  write(swapped);
+  EXPECT_NE(refusal().find((f.dir / "trace").string()), std::string::npos) << refusal();  // edges.csv's step 10 first
 }
