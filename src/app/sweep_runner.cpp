@@ -341,14 +341,24 @@ struct SweepFolderLock {
   std::optional<FolderLock> folder, shard;
 };
 
-// Who holds a shard lock of `out`: the holder to name when shards refuse a whole-folder session.
-std::string shard_holder(const fs::path& out) {
+std::string shard_lock_name(int i, int n) {
+  return std::string(kLockName) + ".shard-" + std::to_string(i) + "-of-" + std::to_string(n);
+}
+
+// Who holds a shard lock of `out` other than `own` (and, when `other_n` > 0, of another N than that): the
+// holder to name when shards refuse a whole-folder session, or a shard of another split. "" if nobody.
+std::string shard_holder(const fs::path& out, const std::string& own = "", int other_n = 0) {
   std::error_code ec;
   const std::string prefix = std::string(kLockName) + ".shard-";
-  for (const auto& e : fs::directory_iterator(out, ec))
-    if (e.path().filename().string().rfind(prefix, 0) == 0)
-      if (std::string h = folder_lock_holder(e.path()); !h.empty()) return h;
-  return "the shards of a sweep";
+  const std::string same_n = "-of-" + std::to_string(other_n);
+  for (const auto& e : fs::directory_iterator(out, ec)) {
+    const std::string name = e.path().filename().string();
+    if (name.rfind(prefix, 0) != 0 || name == own) continue;
+    if (other_n > 0 && name.size() >= same_n.size() && name.compare(name.size() - same_n.size(), same_n.size(), same_n) == 0)
+      continue;
+    if (std::string h = folder_lock_holder(e.path()); !h.empty()) return h;
+  }
+  return "";
 }
 
 SweepFolderLock lock_sweep_folder(const fs::path& out, const SweepOptions& opts) {
@@ -362,8 +372,10 @@ SweepFolderLock lock_sweep_folder(const fs::path& out, const SweepOptions& opts)
     lock.folder.emplace(out, kLockName, whole ? FolderLock::Mode::exclusive : FolderLock::Mode::shared, purpose);
     if (!whole) {
       const auto [i, n] = parse_shard(opts.shard);
-      lock.shard.emplace(out, std::string(kLockName) + ".shard-" + std::to_string(i) + "-of-" + std::to_string(n),
-                         FolderLock::Mode::exclusive, purpose);
+      lock.shard.emplace(out, shard_lock_name(i, n), FolderLock::Mode::exclusive, purpose);
+      // Shards of another split (0/2 beside 0/3) would run the same runs.
+      if (const std::string other = shard_holder(out, shard_lock_name(i, n), n); !other.empty())
+        throw FolderLockBusy(out / kLockName, other);
     }
     for (const auto* l : {&lock.folder, &lock.shard})
       if (*l && !(*l)->stale_holder().empty() && opts.progress)
@@ -371,7 +383,10 @@ SweepFolderLock lock_sweep_folder(const fs::path& out, const SweepOptions& opts)
                   << "releasing it (" << (*l)->stale_holder() << ")\n";
   } catch (const FolderLockBusy& e) {
     throw std::invalid_argument("key 'out' = \"" + out.string() + "\": in use by " +
-                                (e.holder().empty() ? shard_holder(out) : e.holder()) + " (lock file " +
+                                (!e.holder().empty() ? e.holder()
+                                 : !shard_holder(out).empty() ? shard_holder(out)
+                                                              : std::string("the shards of a sweep")) +
+                                " (lock file " +
                                 e.file().string() + "); wait for it to end or use another --out");
   }
   return lock;

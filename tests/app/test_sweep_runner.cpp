@@ -346,8 +346,8 @@ std::string refused(const SweepSpec& spec, SweepOptions o) {
 
 // Two sessions started into one folder (issue 34): the second is refused in one line naming the holder
 // (exit 2) and the first one's results are those of a sweep alone, without a false crash. The shards of
-// one plan still run side by side; the same shard twice, or a whole-folder session beside a shard, is
-// refused.
+// one plan still run side by side; the same shard twice, a shard of another split, or a whole-folder
+// session beside a shard, is refused.
 TEST(SweepRunner, ASecondSessionInTheSameFolderIsRefusedNamingTheHolder) {
   const SweepSpec spec = parse_sweep_spec(tiny_sweep(), "tiny.json");
   const fs::path dir = temp_dir("lock"), ref = dir / "ref", out = dir / "out";
@@ -391,6 +391,10 @@ TEST(SweepRunner, ASecondSessionInTheSameFolderIsRefusedNamingTheHolder) {
   EXPECT_NE(why.find(s0_holder), std::string::npos) << why;
   EXPECT_NE(why.find(": flockbox sweep --shard 0/2, since "), std::string::npos) << why;
   why = refused(spec, quiet(sharded));
+  EXPECT_NE(why.find(s0_holder), std::string::npos) << why;
+  SweepOptions other_split = quiet(sharded);
+  other_split.shard = "1/3";  // runs 1 and 4, of which 4 is shard 0/2's
+  why = refused(spec, other_split);
   EXPECT_NE(why.find(s0_holder), std::string::npos) << why;
   EXPECT_EQ(wait_exit(s0), 0);
   merge_sweep(sharded);
