@@ -69,11 +69,11 @@ MemoryEstimate estimate_memory(const Scenario& s, double limit_mb) {
     e.edges = count_edges(g, s.r, static_cast<long long>(std::min(cap, 9e18)), e.edges_at_least);
   }
   e.edges_mb = static_cast<double>(e.edges) * kMemoryPerEdgeBytes / kMb;
-  const double d = s.comm_delay_steps, J = s.comm_jitter_steps;
-  const bool ideal = d == 0 && J == 0 && s.comm_loss == 0.0 && s.comm_p_gb == 0.0;
+  const double d = s.radio.delay_steps, J = s.radio.delay_jitter_steps;
+  const bool ideal = d == 0 && J == 0 && s.radio.loss == 0.0 && s.radio.p_gb == 0.0;
   const double per_link = ideal ? 0.0
                                 : kMemoryPerRadioLinkBytes + (J > 0 ? 8.0 * (J + 1) : 0.0) +
-                                      (s.comm_p_gb > 0.0 ? J + 65.0 : 0.0);
+                                      (s.radio.p_gb > 0.0 ? J + 65.0 : 0.0);
   e.radio_mb = (static_cast<double>(n) * (d + J + 1) * kMemoryPerRadioMessageBytes +
                 2.0 * static_cast<double>(e.edges) * per_link) / kMb;
   return e;
