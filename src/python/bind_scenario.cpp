@@ -9,6 +9,7 @@
 #include "scenario/field_factory.hpp"
 #include "scenario/scenario_error.hpp"
 #include "scenario/scenario_loader.hpp"
+#include "scenario/scenario_schema.hpp"
 #include "scenario/seed.hpp"
 
 namespace py = pybind11;
@@ -205,6 +206,25 @@ overrides: {"dotted.key": value}, e.g. {"safety.filter": "paper", "agents.count"
 
 Raises ScenarioError (a ValueError) with the CLI's one-line message naming the key, the value and the
 rule broken; unknown keys are errors.)doc");
+
+  m.def("scenario_keys", [] {
+        py::list out;
+        for (const KeyDoc& k : scenario_key_docs()) {
+          py::dict d;
+          d["key"] = k.key;
+          d["type"] = k.type;
+          d["default"] = k.def;
+          d["unit"] = k.unit;
+          d["rule"] = k.rule;
+          d["meaning"] = k.meaning;
+          d["applies"] = k.applies;
+          out.append(d);
+        }
+        return out;
+      }, R"doc(
+Every scenario key, from the loader's own key tables (as ``flockbox keys``): a list of dicts with 'key' (dotted),
+'type', 'default' (as JSON text, or 'auto', 'required', 'none'), 'unit', 'rule', 'meaning' and 'applies' (when
+the key is read; '' = always).)doc");
 
   m.def("bench_scene", [](int n, const std::string& filter, long steps) { return from_json(bench_scene(n, filter, steps)); },
         py::arg("n"), py::arg("filter") = "flockbox", py::arg("steps") = 1000,

@@ -113,6 +113,9 @@ struct SafetySpec {
       std::optional<double> bias_bound;   ///< β assumed (signal/m); auto: sensing.bias_bound
       std::optional<double> noise_std;    ///< σ assumed (signal/m); auto: sensing.noise_std
       double gaussian_k = 4.0;    ///< Gaussian noise certified at ‖n‖ ≤ kσ
+      /// An explicit start with an initial edge outside assumption R5's room (scenario/certificate_room.hpp):
+      /// an error at load, or a warning and a run whose truth.certificate says it is not certified.
+      enum class OutsideRoom { kError, kWarn } outside_room = OutsideRoom::kError;
     } robust;
   } flockbox;
   /// "safety.navigation": the parameters of boundary_following (the leader's) and right_of_way (the corridor).
@@ -196,6 +199,9 @@ struct Scenario {
   std::optional<std::uint64_t> noise_seed;  ///< sensing.noise_seed as given; auto: derived from `seed`
   /// "comm": the radio (delay, jitter, loss, bursts), beyond the paper (radio.seed derived from `seed`).
   CommDef radio = DefaultCommDef();
+
+  /// Set at load when the start breaks the robust certificate's room R5 and outside_room = "warn" (one line).
+  std::string certificate_start;
 
   /// Old spellings met at load (one line each, printed as warnings; docs/scenario-schema.md §Deprecated).
   std::vector<std::string> deprecations;

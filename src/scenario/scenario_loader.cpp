@@ -177,6 +177,7 @@ Scenario load_scenario(const nlohmann::json& given, const std::string& source) {
 
 std::vector<std::string> scenario_warnings(const Scenario& s) {
   std::vector<std::string> w = s.deprecations;
+  if (!s.certificate_start.empty()) w.push_back("key 'agents.initial' = " + s.certificate_start);
   // Clutter layers and maps that could not meet their target (the generator says so instead of hanging).
   for (const ObstacleReport& r : s.obstacle_reports)
     if (!r.met) w.push_back(r.message);

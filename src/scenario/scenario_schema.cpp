@@ -440,6 +440,10 @@ const KeyTable<SafetySpec::Flockbox::Robust>& robust_keys() {
       auto_number_key<B>("bias_bound", &B::bias_bound, R::in(0.0, kMaxMagnitude), "signal/m", "beta assumed; auto: sensing.bias_bound"),
       auto_number_key<B>("noise_std", &B::noise_std, R::in(0.0, kMaxMagnitude), "signal/m", "sigma assumed; auto: sensing.noise_std"),
       number_key<B>("gaussian_k", &B::gaussian_k, R::in(0.0, 100.0), "", "Gaussian noise certified at |n| <= k sigma"),
+      choice_key<B, B::OutsideRoom>("outside_room", &B::outside_room,
+                                    {{"error", B::OutsideRoom::kError}, {"warn", B::OutsideRoom::kWarn}},
+                                    "an explicit start with an initial edge outside assumption R5's room: refused, or run "
+                                    "uncertified with a warning (truth.certificate)"),
   }};
   return t;
 }

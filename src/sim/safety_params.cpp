@@ -2,17 +2,14 @@
 
 #include <algorithm>
 
+#include "scenario/certificate_room.hpp"
+
 namespace flockbox {
 
 void apply_robust_margins(const Scenario& s, SafetyParams& p) {
   const SafetySpec::Flockbox::Robust& b = s.safety.flockbox.robust;
   if (s.safety.filter != FilterKind::kFlockbox || !b.enabled) return;
-  const GradientNoiseDef& g = s.sensing;
-  GradientNoiseDef assumed = g;  // auto: the declared model's bounds
-  assumed.noise_bound = b.noise_bound.value_or(g.noise_bound);
-  assumed.bias_bound = b.bias_bound.value_or(g.bias_bound);
-  assumed.noise_std = b.noise_std.value_or(g.noise_std);
-  p.meas_error = assumed.certified_error(b.gaussian_k);
+  p.meas_error = assumed_noise(s).certified_error(b.gaussian_k);
   p.one_sided = !CommChannel(s.radio, 0).ideal();
 }
 
@@ -47,7 +44,7 @@ SafetyParams safety_params_of(const Scenario& s, double lipschitz, double curvat
   p.steer_search = q.flockbox.steer_search;
   p.adopt_new_edges = !q.flockbox.protect_initial_only;
   p.directional_obstacles = q.flockbox.obstacle_halfplanes;
-  p.band_margin = q.flockbox.margin.value_or(default_band_margin(s.r, q.d_r));
+  p.band_margin = band_margin_of(s);
   // Box2D stores positions in float32: sliding along a margin, per-step rounding (~1e-7 m) random-walks
   // the certificates by ~1e-5 gradient units. Treated as 0 up to 10 % of δ (docs/safety.md §Floating point).
   p.roundoff_tol = q.flockbox.roundoff_allowance ? 0.1 * p.band_margin : 0.0;

@@ -1,5 +1,8 @@
 #include "sim/summary.hpp"
 
+#include "scenario/certificate_room.hpp"
+#include "scenario/key_table.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <sstream>
@@ -31,6 +34,26 @@ nlohmann::json implicit_speeds_summary(const Scenario& s, const RunStats& st) {
           {"steps_above_tolerance", st.fixed_point_unconverged},
           {"steps_leaderless_component", st.implicit_leaderless_steps},
           {"steps_singular", st.implicit_singular_steps}};
+}
+
+}  // namespace
+
+namespace {
+
+// Whether the robust certificate's assumptions held for this run (docs/outputs.md, truth.certificate): the
+// start inside R5's room and every reading inside the declared bound E. Not relied on: no robust margins.
+nlohmann::json certificate_block(const Scenario& s, const TruthStats& tr) {
+  const CertificateRoom room = certificate_room(s);
+  if (!room.certified) return {{"relied_on", false}, {"held", nullptr}, {"reason", "no robust margins in this run"}};
+  const bool start_ok = s.certificate_start.empty();
+  const bool readings_ok = tr.readings_outside_bound == 0;
+  std::string reason;
+  if (!start_ok) reason = "start outside R5's room: " + s.certificate_start;
+  if (!readings_ok)
+    reason += std::string(reason.empty() ? "" : "; ") + std::to_string(tr.readings_outside_bound) +
+              " readings outside the bound E = " + format_number(room.E) + " (assumption R2)";
+  return {{"relied_on", true}, {"held", start_ok && readings_ok}, {"start_in_room", start_ok},
+          {"readings_within_bound", readings_ok}, {"reason", reason}};
 }
 
 }  // namespace
@@ -130,6 +153,7 @@ nlohmann::json make_summary(const Simulation& sim, const std::vector<std::string
                 // (the norm of a 2-D Gaussian is Rayleigh; ε + β only widen the bound); 0 without σ.
                 {"readings_outside_bound_predicted_at_most",
                  s.sensing.noise_std > 0.0 ? std::exp(-0.5 * s.safety.flockbox.robust.gaussian_k * s.safety.flockbox.robust.gaussian_k) : 0.0}};
+  j["truth"]["certificate"] = certificate_block(s, tr);
   j["comm"] = {{"messages_arrived_or_lost", sim.messages_offered()}, {"messages_delivered", sim.messages_delivered()}};
   j["liveness"] = {{"deadlocks_detected", st.deadlocks_detected}, {"deadlocks_resolved", st.deadlocks_resolved},
                    {"escape_steps", st.escape_steps},             {"restore_steps", st.restore_steps},

@@ -85,3 +85,21 @@ def test_seeds_follow_the_one_seed_rule(bad):
 def test_the_largest_seed_is_kept():
     assert flockbox.load_scenario(DEFAULT, seed=2**64 - 1).seed == 2**64 - 1
     assert flockbox.load_scenario(DEFAULT).with_seed(2**64 - 1).seed == 2**64 - 1
+
+
+def test_scenario_keys_are_the_loaders_tables():
+    keys = {k["key"]: k for k in flockbox.scenario_keys()}
+    assert keys["dt"]["default"] == "0.01" and keys["dt"]["unit"] == "s"
+    assert keys["safety.flockbox.margin"]["default"] == "auto"
+    assert keys["followers.K_f"]["applies"] == 'followers.law = "orientation_free"'
+    # Every key that always applies and has a JSON default loads with that default (one home for defaults).
+    for key, k in keys.items():
+        if k["applies"] or k["default"] in ("auto", "required", "none") or key == "agents.count":
+            continue
+        try:
+            value = json.loads(k["default"])
+        except ValueError:
+            continue  # described in words ("fit")
+        if key.startswith("field."):
+            continue  # default.json gives the field by eigenvalues, which excludes field.H
+        flockbox.load_scenario(DEFAULT, overrides={key: value})

@@ -129,3 +129,23 @@ TEST(Summary, FilterOffReportsTheImplicitSolve) {
   EXPECT_EQ(is["steps_above_tolerance"], 0);
   EXPECT_EQ(is["steps_singular"], 0);
 }
+
+// truth.certificate: whether the robust certificate's assumptions held, with the reason when not.
+TEST(Summary, TheCertificateBlockSaysWhetherItsAssumptionsHeld) {
+  const nlohmann::json exact = summary_of("assets/scenarios/default.json", 20);
+  EXPECT_EQ(exact["truth"]["certificate"]["relied_on"], false) << "no noise model: nothing to rely on";
+  const nlohmann::json noisy = summary_of("assets/scenarios/default.json", 20, {"sensing.noise_bound=0.005"});
+  const auto& c = noisy["truth"]["certificate"];
+  EXPECT_EQ(c["relied_on"], true);
+  EXPECT_EQ(c["start_in_room"], true);
+  EXPECT_EQ(c["readings_within_bound"], true) << "bounded noise never leaves its bound";
+  EXPECT_EQ(c["held"], true);
+  EXPECT_EQ(c["reason"], "");
+  // Gaussian noise at k = 0.5: readings leave the kσ bound, and the block says so.
+  const nlohmann::json loose = summary_of("assets/scenarios/default.json", 50,
+                                          {"sensing.noise_std=0.002", "safety.flockbox.robust.gaussian_k=0.5"});
+  const auto& l = loose["truth"]["certificate"];
+  EXPECT_EQ(l["held"], false);
+  EXPECT_EQ(l["readings_within_bound"], false);
+  EXPECT_TRUE(has(l["reason"].get<std::string>(), "readings outside the bound")) << l.dump();
+}

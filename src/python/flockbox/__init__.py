@@ -19,6 +19,7 @@ from ._flockbox import (  # noqa: F401
     read_run,
     render,
     run,
+    scenario_keys,
 )
 from ._flockbox import save_png as _save_png_uint8
 
@@ -73,4 +74,5 @@ __all__ = [
     "render",
     "run",
     "save_png",
+    "scenario_keys",
 ]
