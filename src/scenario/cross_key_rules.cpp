@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <stdexcept>
 
+#include "scenario/certificate_room.hpp"
 #include "scenario/input_limits.hpp"
 #include "scenario/key_table.hpp"
 
@@ -61,12 +62,38 @@ void check_start_arena_radio(const Scenario& s, JsonReader& root) {
     root.fail("comm.burst_loss.p_bg", s.radio.p_bg, "must be > 0 when p_gb > 0 (a link would stay lost for ever)");
 }
 
+void check_robust_room(const Scenario& s, JsonReader& root) {
+  const CertificateRoom room = certificate_room(s);
+  if (!room.certified) return;
+  const double left = s.r - s.safety.d_r - 2.0 * room.delta - 6.0 * room.E;
+  if (left > 0.0) return;
+  // Name the key that contributes most to E, as the user spelled it (the filter's own bound, else the model's).
+  const SafetySpec::Flockbox::Robust& b = s.safety.flockbox.robust;
+  const GradientNoiseDef n = assumed_noise(s);
+  struct Part {
+    const char* name;
+    bool assumed;
+    double value, share;
+  };
+  const Part parts[] = {{"noise_bound", b.noise_bound.has_value(), n.noise_bound, n.noise_bound},
+                        {"bias_bound", b.bias_bound.has_value(), n.bias_bound, n.bias_bound},
+                        {"noise_std", b.noise_std.has_value(), n.noise_std, b.gaussian_k * n.noise_std}};
+  const Part& top = *std::max_element(std::begin(parts), std::end(parts),
+                                      [](const Part& a, const Part& c) { return a.share < c.share; });
+  root.fail(std::string(top.assumed ? "safety.flockbox.robust." : "sensing.") + top.name, top.value,
+            "the robust margins leave no room in the band: r - d_r - 2 delta - 6E = " + format_number(s.r) + " - " +
+                format_number(s.safety.d_r) + " - 2*" + format_number(room.delta) + " - 6*" + format_number(room.E) +
+                " = " + format_number(left) + " <= 0 (E = eps + beta + k sigma); lower the noise bounds or widen the "
+                "band (graph.r, safety.d_r)");
+}
+
 void check_cross_key_rules(const Scenario& s, JsonReader& root) {
   check_band_rule(s, root);
   check_input_box(s, root);
   check_obstacle_rows(s, root);
   check_navigation(s, root);
   check_start_arena_radio(s, root);
+  check_robust_room(s, root);
 }
 
 }  // namespace flockbox

@@ -18,6 +18,9 @@ void check_navigation(const Scenario& s, JsonReader& root);
 /// burst-loss chain that can leave its bad state.
 void check_start_arena_radio(const Scenario& s, JsonReader& root);
 
+/// The flockbox filter's robust margins leave room in the band: r - d_r - 2 delta - 6E > 0 (names the user's key).
+void check_robust_room(const Scenario& s, JsonReader& root);
+
 /// Every rule above, in that order.
 void check_cross_key_rules(const Scenario& s, JsonReader& root);
 

@@ -46,7 +46,11 @@ bool JsonReader::has(const std::string& key) const { return obj_->contains(key) 
 const nlohmann::json* JsonReader::given(const std::string& key) {
   used_.insert(key);
   const auto it = obj_->find(key);
-  if (it == obj_->end() || (it->is_null() && dialect_.nulls != JsonNulls::kRefused)) return nullptr;
+  if (it == obj_->end()) return nullptr;
+  // Scenario files: a null is never "the default" (--set seed=null once ran seed 1): leave the key out.
+  if (it->is_null() && dialect_.nulls == JsonNulls::kNumbersRefused)
+    fail(key, nullptr, "must not be null (leave the key out for the default)");
+  if (it->is_null() && dialect_.nulls != JsonNulls::kRefused) return nullptr;
   return &*it;
 }
 

@@ -20,7 +20,7 @@ namespace flockbox {
 /// What a null value means to a reader. The document kinds have always read nulls differently; each
 /// keeps its own so every document loads to the values it did.
 enum class JsonNulls {
-  kNumbersRefused,  ///< scenario files: a null number is refused, any other null is the default
+  kNumbersRefused,  ///< scenario files: every null is refused ("leave the key out for the default")
   kAbsent,          ///< family and clutter documents: a null is the key left out
   kRefused,         ///< map and sweep documents: a null is a value of the wrong type, refused by the read's rule
 };

@@ -38,20 +38,25 @@ struct NumberRule {
   std::string note;  ///< appended to the "in [lo, hi]" message (units, "0 = auto")
   bool lo_open = false;  ///< kIn: (lo, hi] instead of [lo, hi]
 
+  static NumberRule of(Kind k) {
+    NumberRule r;
+    r.kind = k;
+    return r;
+  }
   static NumberRule any() { return {}; }
   /// > 0 and <= the stated input limit (scenario/input_limits.hpp).
-  static NumberRule positive() { return {Kind::kPositive}; }
+  static NumberRule positive() { return of(Kind::kPositive); }
   /// >= 0 and <= the stated input limit.
-  static NumberRule non_negative() { return {Kind::kNonNegative}; }
+  static NumberRule non_negative() { return of(Kind::kNonNegative); }
   static NumberRule in(double lo, double hi, std::string note = "") { return {Kind::kIn, lo, hi, std::move(note)}; }
   /// In (lo, hi].
   static NumberRule above_up_to(double lo, double hi, std::string note = "") {
     return {Kind::kIn, lo, hi, std::move(note), true};
   }
   /// A body or wall length: in [kMinLength, kWorldExtent] m.
-  static NumberRule length() { return {Kind::kLength}; }
+  static NumberRule length() { return of(Kind::kLength); }
   /// |x| <= the stated input limit.
-  static NumberRule magnitude() { return {Kind::kMagnitude}; }
+  static NumberRule magnitude() { return of(Kind::kMagnitude); }
 
   std::string text() const;
   /// Fails through `r` (naming the key and the value) when x breaks the rule.

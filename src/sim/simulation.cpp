@@ -1,5 +1,7 @@
 #include "sim/simulation.hpp"
 
+#include "scenario/certificate_room.hpp"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -122,7 +124,8 @@ Simulation::Simulation(const Scenario& scenario) : scenario_(scenario), impl_(st
   } catch (const std::invalid_argument& e) {
     throw ScenarioError(s.source_file + ": sensing/comm: " + e.what());
   }
-  m.certified_error = s.sensing.certified_error(s.safety.flockbox.robust.gaussian_k);
+  // Readings are judged against the bound the filter assumed (safety.flockbox.robust.*, else the model's).
+  m.certified_error = assumed_noise(s).certified_error(s.safety.flockbox.robust.gaussian_k);
 
   WorldDef wd = s.world;
   wd.max_force_accel = std::max({10.0, -s.safety.a_min * 1.01, s.safety.a_max * 1.01});

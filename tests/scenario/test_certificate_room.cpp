@@ -98,7 +98,9 @@ TEST(CertificateRoom, RandomStartsKeepTheRoomOnManySeeds) {
     for (int i = 0; i < s.n; ++i)
       for (int j = i + 1; j < s.n; ++j) {
         const double mu = 2.0 * (s.initial[i].p - s.initial[j].p).norm();
-        if (mu < s.r) EXPECT_TRUE(room.contains(mu)) << "seed " << seed << " pair " << i << "," << j << " mu " << mu;
+        if (mu < s.r) {
+          EXPECT_TRUE(room.contains(mu)) << "seed " << seed << " pair " << i << "," << j << " mu " << mu;
+        }
       }
     EXPECT_TRUE(s.certificate_start.empty());
   }

@@ -83,3 +83,22 @@ TEST(CrossKeyRules, NavigationStartsArenasAndRadios) {
     expect_has(e.what(), "key 'agents.random.max_speed' = 200.0: max_speed*dt must be <= 1 m");
   }
 }
+
+// A noise bound that leaves no room in the band is refused at load naming the user's key and the room left
+// (it was a message about meas_error from the filter's constructor, after load, so eval and sweep missed it).
+TEST(CrossKeyRules, NoiseThatLeavesNoRoomInTheBandNamesTheKey) {
+  const std::string e = error_with("sensing.noise_bound", 1e6);
+  expect_has(e, "key 'sensing.noise_bound' = 1000000.0: the robust margins leave no room in the band");
+  expect_has(e, "widen the band");
+  json doc = minimal();
+  doc["sensing"] = {{"noise_std", 0.01}};
+  doc["safety"]["flockbox"] = {{"robust", {{"noise_std", 5.0}}}};
+  try {
+    (void)load_scenario(doc, "rules.json");
+    FAIL() << "loaded";
+  } catch (const ScenarioError& err) {
+    expect_has(err.what(), "key 'safety.flockbox.robust.noise_std' = 5.0");
+  }
+  doc["safety"]["flockbox"]["robust"]["enabled"] = false;  // the exact filter assumes nothing
+  EXPECT_NO_THROW(load_scenario(doc, "rules.json"));
+}

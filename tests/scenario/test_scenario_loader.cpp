@@ -499,3 +499,15 @@ TEST(ScenarioLoader, StartsInsideObstaclesAreRefusedAndBlockedSourcesWarnByName)
   d["world"]["obstacles"] = ring;
   EXPECT_TRUE(warnings_of(d).empty());
 }
+
+// null is never "the default" in a scenario, for any kind of key: --set seed=null once ran seed 1.
+TEST(ScenarioLoader, NullIsRefusedForEveryKindOfKey) {
+  for (const char* key : {"seed", "steps", "comm.delay_steps", "sensing.noise_seed", "safety.flockbox.robust.enabled",
+                          "memory_limit_mb", "safety.filter", "name", "safety.flockbox.margin", "world.clutter",
+                          "render.heatmap"}) {
+    SCOPED_TRACE(key);
+    json d = minimal();
+    set_dotted(d, key, nullptr);
+    expect_error(d, {(std::string("key '") + key + "' = null").c_str(), "must not be null"});
+  }
+}

@@ -149,3 +149,11 @@ TEST(Summary, TheCertificateBlockSaysWhetherItsAssumptionsHeld) {
   EXPECT_EQ(l["readings_within_bound"], false);
   EXPECT_TRUE(has(l["reason"].get<std::string>(), "readings outside the bound")) << l.dump();
 }
+
+// Readings are judged against the bound the filter assumed, not the declared model's: a filter told the noise
+// is 0 while it is 0.005 sees every reading outside its bound.
+TEST(Summary, ReadingsAreJudgedAgainstTheAssumedBound) {
+  const nlohmann::json j = summary_of("assets/scenarios/default.json", 20,
+                                      {"sensing.noise_bound=0.005", "safety.flockbox.robust.noise_bound=0"});
+  EXPECT_GT(j["truth"]["readings_outside_bound"].get<long>(), 0) << j["truth"].dump();
+}
