@@ -399,7 +399,11 @@ void write_plan(const SweepSpec& spec, const fs::path& out) {
   std::string old;
   if (read_text(out / "sweep.json", old) && old != plan) {
     // A different plan in the same folder would mix results: refuse unless only metadata differs.
-    const json a = json::parse(old), b = json::parse(plan);
+    const json a = json::parse(old, nullptr, false), b = json::parse(plan);
+    if (a.is_discarded() || !a.is_object())
+      throw std::invalid_argument((out / "sweep.json").string() + ": " +
+                                  (a.is_discarded() ? "not valid JSON" : "not a JSON object") +
+                                  ": not a sweep plan flockbox wrote; remove it or use another --out");
     if (a.value("axes", json()) != b.value("axes", json()) || a.value("seeds", json()) != b.value("seeds", json()) ||
         a.value("steps", json()) != b.value("steps", json()))
       throw std::invalid_argument("sweep: key 'out' = \"" + out.string() +

@@ -4,6 +4,7 @@
 #include <stdexcept>
 
 #include "scenario/certificate_room.hpp"
+#include "scenario/field_factory.hpp"
 #include "scenario/input_limits.hpp"
 #include "scenario/key_table.hpp"
 
@@ -60,6 +61,13 @@ void check_start_arena_radio(const Scenario& s, JsonReader& root) {
     root.fail("world.arena.xmax", a.xmax, "arena needs xmax > xmin and ymax > ymin");
   if (s.radio.p_gb > 0.0 && !(s.radio.p_bg > 0.0))
     root.fail("comm.burst_loss.p_bg", s.radio.p_bg, "must be > 0 when p_gb > 0 (a link would stay lost for ever)");
+  // The same cap as comm.loss for what the radio loses in all: iid loss and the bursts' stationary loss.
+  const double burst = s.radio.p_gb > 0.0 ? s.radio.p_gb / (s.radio.p_gb + s.radio.p_bg) : 0.0;
+  const double lost = 1.0 - (1.0 - s.radio.loss) * (1.0 - burst);
+  if (lost > 0.99)
+    root.fail("comm.burst_loss.p_gb", s.radio.p_gb,
+              "the radio would lose " + format_number(lost) + " of all messages (mean burst loss p_gb/(p_gb + p_bg) = " +
+                  format_number(burst) + ", comm.loss = " + format_number(s.radio.loss) + "); at most 0.99");
 }
 
 void check_robust_room(const Scenario& s, JsonReader& root) {
@@ -87,6 +95,16 @@ void check_robust_room(const Scenario& s, JsonReader& root) {
                 "band (graph.r, safety.d_r)");
 }
 
+void check_radius_rule(const Scenario& s, JsonReader& root) {
+  if (!s.safety.require_collision_free) return;
+  const double A = make_field(s.field)->curvature_upper();
+  const double need = 2.0 * s.radius * A;
+  if (s.safety.d_r < need)
+    root.fail("safety.d_r", s.safety.d_r,
+              "require_collision_free needs the radius rule d_r >= 2*radius*A = " + format_number(need) + " (radius " +
+                  format_number(s.radius) + " m, A = " + format_number(A) + ")");
+}
+
 void check_cross_key_rules(const Scenario& s, JsonReader& root) {
   check_band_rule(s, root);
   check_input_box(s, root);
@@ -94,6 +112,7 @@ void check_cross_key_rules(const Scenario& s, JsonReader& root) {
   check_navigation(s, root);
   check_start_arena_radio(s, root);
   check_robust_room(s, root);
+  check_radius_rule(s, root);
 }
 
 }  // namespace flockbox

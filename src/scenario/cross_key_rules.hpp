@@ -21,6 +21,9 @@ void check_start_arena_radio(const Scenario& s, JsonReader& root);
 /// The flockbox filter's robust margins leave room in the band: r - d_r - 2 delta - 6E > 0 (names the user's key).
 void check_robust_room(const Scenario& s, JsonReader& root);
 
+/// With safety.require_collision_free: the radius rule d_r >= 2 radius A (A: the field's curvature bound).
+void check_radius_rule(const Scenario& s, JsonReader& root);
+
 /// Every rule above, in that order.
 void check_cross_key_rules(const Scenario& s, JsonReader& root);
 

@@ -297,15 +297,6 @@ void check_leader_first_step(const Scenario& s, const SignalField& field) {
                         " rad in the first step; each must be <= half of Box2D's per-step cap (1 m, pi/4 rad)");
 }
 
-void check_radius_rule(const Scenario& s, const SignalField& field) {
-  if (!s.safety.require_collision_free) return;
-  const double need = 2.0 * s.radius * field.curvature_upper();
-  if (s.safety.d_r < need)
-    throw ScenarioError(s.source_file + ": key 'safety.d_r' = " + fmt(s.safety.d_r) +
-                        ": require_collision_free needs the radius rule d_r >= 2*radius*A = " + fmt(need) + " (radius " +
-                        fmt(s.radius) + " m, A = " + fmt(field.curvature_upper()) + ")");
-}
-
 }  // namespace
 
 void resolve_initial_conditions(Scenario& s) {
@@ -319,7 +310,6 @@ void resolve_initial_conditions(Scenario& s) {
   check_initial_graph(s, g);
   check_certificate_room(s, g, room);
   check_leader_first_step(s, *field);
-  check_radius_rule(s, *field);
 }
 
 }  // namespace flockbox

@@ -546,5 +546,26 @@ TEST(SweepRunner, MpiMasterWorkerMatchesLocal) {
   fs::remove_all(dir);
 }
 
+// Issue 34 item 6: a corrupt sweep.json on resume is one line naming the file, never a raw JSON exception.
+TEST(SweepRunner, ACorruptPlanIsNamedNotARawException) {
+  const SweepSpec spec = parse_sweep_spec(tiny_sweep(), "tiny.json");
+  for (const char* junk : {"{\"axes\": [", "[]"}) {
+    SCOPED_TRACE(junk);
+    const fs::path out = temp_dir("corrupt_plan");
+    fs::create_directories(out);
+    std::ofstream(out / "sweep.json") << junk;
+    try {
+      (void)run_sweep(spec, quiet(out));
+      ADD_FAILURE() << "ran over a corrupt sweep.json";
+    } catch (const std::invalid_argument& e) {
+      const std::string m = e.what();
+      EXPECT_NE(m.find("sweep.json"), std::string::npos) << m;
+      EXPECT_NE(m.find("not a sweep plan flockbox wrote"), std::string::npos) << m;
+      EXPECT_EQ(m.find("json.exception"), std::string::npos) << m;
+    }
+    fs::remove_all(out);
+  }
+}
+
 }  // namespace
 }  // namespace flockbox

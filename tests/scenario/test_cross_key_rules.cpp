@@ -102,3 +102,24 @@ TEST(CrossKeyRules, NoiseThatLeavesNoRoomInTheBandNamesTheKey) {
   doc["safety"]["flockbox"]["robust"]["enabled"] = false;  // the exact filter assumes nothing
   EXPECT_NO_THROW(load_scenario(doc, "rules.json"));
 }
+
+// Bursts that lose (almost) everything pass no more than iid loss does (capped at 0.99 in all).
+TEST(CrossKeyRules, TheRadiosTotalLossIsCapped) {
+  expect_has(error_with("comm.burst_loss", json{{"p_gb", 1.0}, {"p_bg", 1e-9}}),
+             "key 'comm.burst_loss.p_gb' = 1.0: the radio would lose 1 of all messages");
+  expect_has(error_with("comm", json{{"loss", 0.99}, {"burst_loss", {{"p_gb", 0.5}, {"p_bg", 0.5}}}}), "would lose 0.995");
+  EXPECT_EQ(error_with("comm.burst_loss", json{{"p_gb", 0.1}, {"p_bg", 0.3}}), "");
+}
+
+TEST(CrossKeyRules, TheRadiusRuleIsEnforcedOnlyWhenAskedFor) {
+  json doc = minimal();
+  doc["agents"]["radius"] = 0.3;  // A = 2 for H = I: the rule needs d_r >= 1.2
+  EXPECT_NO_THROW(load_scenario(doc, "rules.json")) << "a warning only (scenario_warnings)";
+  doc["safety"]["require_collision_free"] = true;
+  try {
+    (void)load_scenario(doc, "rules.json");
+    FAIL() << "loaded";
+  } catch (const ScenarioError& e) {
+    expect_has(e.what(), "key 'safety.d_r' = 0.5: require_collision_free needs the radius rule d_r >= 2*radius*A = 1.2");
+  }
+}

@@ -44,13 +44,14 @@ TEST(JsonReader, FinishListsTheKeysReadInTheOneUnknownKeyFormat) {
 
 TEST(JsonReader, EachDialectReadsNullsAndWholeFloatsAsItsDocumentsAlwaysDid) {
   const json doc = {{"n", nullptr}, {"i", nullptr}, {"w", 3.0}};
-  {  // scenario files: a null number is refused, other nulls are the default, 3.0 is an integer
+  {  // scenario files: every null is refused (--set seed=null once ran seed 1), 3.0 is an integer
     JsonReader r(doc, "", "s.json");
     EXPECT_EQ(error_of([&] { r.number("n", 1.0); }),
               "s.json: key 'n' = null: must be a number, not null (leave the key out for the default)");
-    EXPECT_EQ(r.integer("i", 7, 0, 9), 7);
+    EXPECT_EQ(error_of([&] { r.integer("i", 7, 0, 9); }),
+              "s.json: key 'i' = null: must not be null (leave the key out for the default)");
     EXPECT_EQ(r.integer("w", 0, 0, 9), 3);
-    EXPECT_FALSE(r.raw("n"));
+    EXPECT_EQ(error_of([&] { r.raw("n"); }), "s.json: key 'n' = null: must not be null (leave the key out for the default)");
   }
   {  // family and clutter documents: a null is the key left out; an integer is a JSON integer
     JsonReader r(doc, "", "g.json", kGeneratorDialect);
