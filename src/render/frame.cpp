@@ -334,101 +334,97 @@ Scene build_frame_scene(const FrameData& f, int width, int height, const FrameSt
   return build_frame_scene(f, layout_frame(f, width, height, st), width, height, st);
 }
 
-Scene build_frame_scene(const FrameData& f, const FrameLayout& L, int width, int height, const FrameStyle& st) {
-  validate(f);
-  const Metrics m(st);
-  const std::size_t n = f.positions.size();
-  Scene sc;
-  sc.width = width;
-  sc.height = height;
-  sc.clear = st.background;
-  sc.view = L.view;
+namespace {
+
+Layer& add_world_layer(Scene& sc, const FrameLayout& L, const char* name) {
+  Layer& l = sc.add_layer(name);
+  l.clip = L.data;  // nothing of the world spills into the header or the reserved strips
+  return l;
+}
+
+void add_field_layer(Scene& sc, const FrameLayout& L, const FrameData& f, const FrameStyle& st) {
+  const FieldGrid& g = *f.field;
+  ScalarImage im;
+  im.rect = g.rect;
+  im.nx = g.nx;
+  im.ny = g.ny;
+  im.values = g.values;
+  im.alpha = st.show_heatmap ? 255 : 0;
+  if (st.show_contours && st.contour_count > 0) {
+    float lo = std::numeric_limits<float>::infinity(), hi = -lo;
+    for (const float v : g.values)
+      if (std::isfinite(v)) { lo = std::min(lo, v); hi = std::max(hi, v); }
+    for (int k = 1; k <= st.contour_count && lo < hi; ++k) im.contour_levels.push_back(lo + (hi - lo) * k / (st.contour_count + 1.0));
+    if (!st.show_heatmap) im.contour_line.color = {90, 90, 90, 200};
+  }
+  add_world_layer(sc, L, "field").items.push_back(std::move(im));
+}
+
+void add_obstacle_layer(Scene& sc, const FrameLayout& L, const FrameData& f, const FrameStyle& st) {
+  Layer& l = add_world_layer(sc, L, "obstacles");
+  for (const auto& p : f.obstacle_polygons) l.items.push_back(Polygon{p, st.obstacle, LineStyle{st.obstacle_edge, 1.0f}});
+  for (const auto& c : f.obstacle_circles) {
+    l.items.push_back(Disc{c.center, c.radius, st.obstacle});
+    l.items.push_back(Circle{c.center, c.radius, LineStyle{st.obstacle_edge, 1.0f}});
+  }
+}
+
+void add_trail_layer(Scene& sc, const FrameLayout& L, const FrameData& f, const FrameStyle& st, double fade) {
+  Color trail = st.trail;
+  trail.a = static_cast<std::uint8_t>(std::lround(trail.a * fade));
+  Layer& l = add_world_layer(sc, L, "trails");
+  // Followers first, the leader's trail on top.
+  for (int pass = 0; pass < 2; ++pass)
+    for (std::size_t i = 0; i < f.positions.size(); ++i)
+      if (f.trails[i].size() > 1 && is_leader(f, i) == (pass == 1))
+        l.items.push_back(Polyline{f.trails[i], LineStyle{is_leader(f, i) ? st.leader_trail : trail, st.trail_px}});
+}
+
+// Ink density of the plain edges: how many edge widths cover the flock's bounding box on average.
+double edge_ink_density(const FrameData& f, const FrameStyle& st, const View& view) {
+  double ink = 0.0;
+  Vec2 lo = view.to_pixels(f.positions[0]), hi = lo;
+  for (const Vec2& p : f.positions) {
+    lo = lo.cwiseMin(view.to_pixels(p));
+    hi = hi.cwiseMax(view.to_pixels(p));
+  }
+  for (const FrameEdge& e : f.edges)
+    if (!e.active) ink += (f.positions[static_cast<std::size_t>(e.i)] - f.positions[static_cast<std::size_t>(e.j)]).norm() * view.scale_x() * st.edge_px;
+  return ink / std::max(1.0, (hi - lo).prod());
+}
+
+// Returns whether the plain edges were drawn solid (crowded) rather than dashed.
+bool add_edge_layer(Scene& sc, const FrameLayout& L, const FrameData& f, const FrameStyle& st, double fade) {
+  Layer& l = add_world_layer(sc, L, "edges");
+  // Dense graphs (a complete graph of 60 agents has 1770 edges) get an alpha that keeps the bundle
+  // a translucent haze (about 35 % cover) instead of a solid blot.
+  const double density = edge_ink_density(f, st, L.view);
+  const bool crowd = crowded(f, st) || density > 1.0;
+  double edge_alpha = st.edge.a * fade;
+  if (density > 1.0) edge_alpha = std::min(edge_alpha, 255.0 * (1.0 - std::pow(0.65, 1.0 / density)));
+  Color edge_color = st.edge;
+  edge_color.a = static_cast<std::uint8_t>(std::clamp(std::lround(edge_alpha), 4L, 255L));
+  for (int pass = 0; pass < 2; ++pass)  // active (highlighted) edges above the others
+    for (const FrameEdge& e : f.edges) {
+      if (e.active != (pass == 1)) continue;
+      const Vec2 &a = f.positions[static_cast<std::size_t>(e.i)], &b = f.positions[static_cast<std::size_t>(e.j)];
+      if (e.active)
+        l.items.push_back(Segment{a, b, LineStyle{st.active_edge, st.active_edge_px}});
+      else if (crowd)
+        l.items.push_back(Segment{a, b, LineStyle{edge_color, static_cast<float>(st.edge_px * fade)}});
+      else
+        l.items.push_back(Segment{a, b, LineStyle{st.edge, st.edge_px, true, 5.0f, 4.0f}});
+    }
+  return crowd;
+}
+
+void add_agent_layer(Scene& sc, const FrameLayout& L, const FrameData& f, const FrameStyle& st) {
   const double px_per_m = L.view.scale_x();
-  auto world_layer = [&](const char* name) -> Layer& {
-    Layer& l = sc.add_layer(name);
-    l.clip = L.data;  // nothing of the world spills into the header or the reserved strips
-    return l;
-  };
-
-  if (f.field && (st.show_heatmap || st.show_contours)) {
-    const FieldGrid& g = *f.field;
-    ScalarImage im;
-    im.rect = g.rect;
-    im.nx = g.nx;
-    im.ny = g.ny;
-    im.values = g.values;
-    im.alpha = st.show_heatmap ? 255 : 0;
-    if (st.show_contours && st.contour_count > 0) {
-      float lo = std::numeric_limits<float>::infinity(), hi = -lo;
-      for (const float v : g.values)
-        if (std::isfinite(v)) { lo = std::min(lo, v); hi = std::max(hi, v); }
-      for (int k = 1; k <= st.contour_count && lo < hi; ++k) im.contour_levels.push_back(lo + (hi - lo) * k / (st.contour_count + 1.0));
-      if (!st.show_heatmap) im.contour_line.color = {90, 90, 90, 200};
-    }
-    world_layer("field").items.push_back(std::move(im));
-  }
-
-  if (!f.obstacle_polygons.empty() || !f.obstacle_circles.empty()) {
-    Layer& l = world_layer("obstacles");
-    for (const auto& p : f.obstacle_polygons) l.items.push_back(Polygon{p, st.obstacle, LineStyle{st.obstacle_edge, 1.0f}});
-    for (const auto& c : f.obstacle_circles) {
-      l.items.push_back(Disc{c.center, c.radius, st.obstacle});
-      l.items.push_back(Circle{c.center, c.radius, LineStyle{st.obstacle_edge, 1.0f}});
-    }
-  }
-
-  const double fade = crowd_fade(f, st);
-  auto faded = [fade](Color c) {
-    c.a = static_cast<std::uint8_t>(std::lround(c.a * fade));
-    return c;
-  };
-  if (st.show_trails && !f.trails.empty()) {
-    Layer& l = world_layer("trails");
-    // Followers first, the leader's trail on top.
-    for (int pass = 0; pass < 2; ++pass)
-      for (std::size_t i = 0; i < n; ++i)
-        if (f.trails[i].size() > 1 && is_leader(f, i) == (pass == 1))
-          l.items.push_back(Polyline{f.trails[i], LineStyle{is_leader(f, i) ? st.leader_trail : faded(st.trail), st.trail_px}});
-  }
-
-  bool solid_edges = crowded(f, st);
-  if (st.show_edges && !f.edges.empty()) {
-    Layer& l = world_layer("edges");
-    // Ink density of the plain edges: how many edge widths cover the flock's bounding box on average.
-    // Dense graphs (a complete graph of 60 agents has 1770 edges) get an alpha that keeps the bundle
-    // a translucent haze (about 35 % cover) instead of a solid blot.
-    double ink = 0.0;
-    Vec2 lo = L.view.to_pixels(f.positions[0]), hi = lo;
-    for (const Vec2& p : f.positions) {
-      lo = lo.cwiseMin(L.view.to_pixels(p));
-      hi = hi.cwiseMax(L.view.to_pixels(p));
-    }
-    for (const FrameEdge& e : f.edges)
-      if (!e.active) ink += (f.positions[static_cast<std::size_t>(e.i)] - f.positions[static_cast<std::size_t>(e.j)]).norm() * px_per_m * st.edge_px;
-    const double density = ink / std::max(1.0, (hi - lo).prod());
-    const bool crowd = solid_edges = crowded(f, st) || density > 1.0;
-    double edge_alpha = st.edge.a * fade;
-    if (density > 1.0) edge_alpha = std::min(edge_alpha, 255.0 * (1.0 - std::pow(0.65, 1.0 / density)));
-    Color edge_color = st.edge;
-    edge_color.a = static_cast<std::uint8_t>(std::clamp(std::lround(edge_alpha), 4L, 255L));
-    for (int pass = 0; pass < 2; ++pass)  // active (highlighted) edges above the others
-      for (const FrameEdge& e : f.edges) {
-        if (e.active != (pass == 1)) continue;
-        const Vec2 &a = f.positions[static_cast<std::size_t>(e.i)], &b = f.positions[static_cast<std::size_t>(e.j)];
-        if (e.active)
-          l.items.push_back(Segment{a, b, LineStyle{st.active_edge, st.active_edge_px}});
-        else if (crowd)
-          l.items.push_back(Segment{a, b, LineStyle{edge_color, static_cast<float>(st.edge_px * fade)}});
-        else
-          l.items.push_back(Segment{a, b, LineStyle{st.edge, st.edge_px, true, 5.0f, 4.0f}});
-      }
-  }
-
-  Layer& agents = world_layer("agents");
+  Layer& agents = add_world_layer(sc, L, "agents");
   for (std::size_t i = 0; i < f.initial_positions.size(); ++i)
     agents.items.push_back(Circle{f.initial_positions[i], radius_of(f, st, i), LineStyle{st.initial, 1.0f}});
   for (int pass = 0; pass < 2; ++pass)  // the leader above the followers
-    for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t i = 0; i < f.positions.size(); ++i)
       if (is_leader(f, i) == (pass == 1)) agents.items.push_back(Disc{f.positions[i], radius_of(f, st, i), pass ? st.leader : st.follower});
   for (std::size_t i = 0; i < f.headings.size(); ++i) {
     const double len = radius_of(f, st, i) + st.heading_px / px_per_m;
@@ -445,8 +441,10 @@ Scene build_frame_scene(const FrameData& f, const FrameLayout& L, int width, int
     for (const Vec2& d : {Vec2(1, 0), Vec2(-1, 0), Vec2(0, 1), Vec2(0, -1)})
       agents.items.push_back(Segment{*f.source + d * (R + gap), *f.source + d * (R + gap + tick), LineStyle{st.source, 2.0f}});
   }
+}
 
-  // Header: panel tag, time, title (left to right; the title is centred when it fits).
+// Panel tag, time, title (left to right; the title is centred when it fits).
+void add_header_layer(Scene& sc, const FrameLayout& L, const FrameData& f, const FrameStyle& st, const Metrics& m, int width) {
   Layer& hd = sc.add_layer("header", Space::Screen);
   double hx = 8.0;
   const double hy = 0.5 * L.header.height();
@@ -467,45 +465,66 @@ Scene build_frame_scene(const FrameData& f, const FrameLayout& L, int width, int
     else
       hd.items.push_back(Text{{hx, hy}, f.title, static_cast<float>(1.15 * m.fs), st.text, HAlign::Left, VAlign::Middle});
   }
+}
 
-  if (L.scale_bar) {
-    Layer& sb = sc.add_layer("scale_bar", Space::Screen);
-    const double len_px = std::round(L.scale_bar_m * px_per_m);
-    const double x0 = std::round(L.scale_bar->min.x() + 6.0) + 0.5, y0 = std::round(L.scale_bar->max.y() - 8.0) + 0.5;
-    const LineStyle bar{st.text, 2.0f};
-    // White halo so the bar reads on the heat map.
-    const Rect& b = *L.scale_bar;
-    sb.items.push_back(Polygon{{b.min, {b.max.x(), b.min.y()}, b.max, {b.min.x(), b.max.y()}}, {255, 255, 255, 200}});
-    sb.items.push_back(Segment{{x0, y0}, {x0 + len_px, y0}, bar});
-    sb.items.push_back(Segment{{x0, y0 - 4}, {x0, y0 + 4}, LineStyle{st.text, 1.0f}});
-    sb.items.push_back(Segment{{x0 + len_px, y0 - 4}, {x0 + len_px, y0 + 4}, LineStyle{st.text, 1.0f}});
-    sb.items.push_back(Text{{x0 + 0.5 * len_px, y0 - 5}, format_tick(L.scale_bar_m, L.scale_bar_m) + " m", static_cast<float>(0.9 * m.fs),
-                            st.text, HAlign::Center, VAlign::Bottom});
-  }
+void add_scale_bar_layer(Scene& sc, const FrameLayout& L, const FrameStyle& st, const Metrics& m) {
+  Layer& sb = sc.add_layer("scale_bar", Space::Screen);
+  const double len_px = std::round(L.scale_bar_m * L.view.scale_x());
+  const double x0 = std::round(L.scale_bar->min.x() + 6.0) + 0.5, y0 = std::round(L.scale_bar->max.y() - 8.0) + 0.5;
+  const LineStyle bar{st.text, 2.0f};
+  // White halo so the bar reads on the heat map.
+  const Rect& b = *L.scale_bar;
+  sb.items.push_back(Polygon{{b.min, {b.max.x(), b.min.y()}, b.max, {b.min.x(), b.max.y()}}, {255, 255, 255, 200}});
+  sb.items.push_back(Segment{{x0, y0}, {x0 + len_px, y0}, bar});
+  sb.items.push_back(Segment{{x0, y0 - 4}, {x0, y0 + 4}, LineStyle{st.text, 1.0f}});
+  sb.items.push_back(Segment{{x0 + len_px, y0 - 4}, {x0 + len_px, y0 + 4}, LineStyle{st.text, 1.0f}});
+  sb.items.push_back(Text{{x0 + 0.5 * len_px, y0 - 5}, format_tick(L.scale_bar_m, L.scale_bar_m) + " m", static_cast<float>(0.9 * m.fs),
+                          st.text, HAlign::Center, VAlign::Bottom});
+}
 
+void add_legend_layer(Scene& sc, const FrameLayout& L, const FrameData& f, const FrameStyle& st, const Metrics& m, bool solid_edges) {
   std::vector<LegendEntry> legend = f.legend.empty() ? auto_legend(f, st) : f.legend;
   if (f.legend.empty())
     for (LegendEntry& e : legend)
       if (e.label == "edge") e.dashed = !solid_edges;  // as drawn
-  if (L.legend) {
-    Layer& lg = sc.add_layer("legend", Space::Screen);
-    const Rect& b = *L.legend;
-    const Vec2 b0 = b.min + Vec2(0.5, 0.5), b1 = b.max + Vec2(0.5, 0.5);
-    lg.items.push_back(Polygon{{b0, {b1.x(), b0.y()}, b1, {b0.x(), b1.y()}}, {255, 255, 255, 235}, LineStyle{{160, 160, 160, 255}, 1.0f}});
-    const double lfs = m.lfs, sample = m.sample, pad = m.pad;
-    for (std::size_t i = 0; i < legend.size(); ++i) {
-      const LegendEntry& e = legend[i];
-      const double y = b0.y() + pad + m.row * (static_cast<double>(i) + 0.5), x = b0.x() + pad;
-      const Vec2 mid(x + 0.5 * sample, y);
-      switch (e.symbol) {
-        case LegendSymbol::Disc: lg.items.push_back(Disc{mid, 0.3 * lfs, e.color}); break;
-        case LegendSymbol::Ring: lg.items.push_back(Circle{mid, 0.3 * lfs, LineStyle{e.color, e.color == st.source ? 2.0f : 1.0f}}); break;
-        case LegendSymbol::Arrow: lg.items.push_back(Arrow{{x, y}, {x + sample, y}, LineStyle{e.color, 1.5f}, 6.0f}); break;
-        case LegendSymbol::Line: lg.items.push_back(Segment{{x, y}, {x + sample, y}, LineStyle{e.color, 2.0f, e.dashed, 5.0f, 3.0f}}); break;
-      }
-      lg.items.push_back(Text{{x + sample + pad, y}, e.label, static_cast<float>(lfs), st.text, HAlign::Left, VAlign::Middle});
+  Layer& lg = sc.add_layer("legend", Space::Screen);
+  const Rect& b = *L.legend;
+  const Vec2 b0 = b.min + Vec2(0.5, 0.5), b1 = b.max + Vec2(0.5, 0.5);
+  lg.items.push_back(Polygon{{b0, {b1.x(), b0.y()}, b1, {b0.x(), b1.y()}}, {255, 255, 255, 235}, LineStyle{{160, 160, 160, 255}, 1.0f}});
+  const double lfs = m.lfs, sample = m.sample, pad = m.pad;
+  for (std::size_t i = 0; i < legend.size(); ++i) {
+    const LegendEntry& e = legend[i];
+    const double y = b0.y() + pad + m.row * (static_cast<double>(i) + 0.5), x = b0.x() + pad;
+    const Vec2 mid(x + 0.5 * sample, y);
+    switch (e.symbol) {
+      case LegendSymbol::Disc: lg.items.push_back(Disc{mid, 0.3 * lfs, e.color}); break;
+      case LegendSymbol::Ring: lg.items.push_back(Circle{mid, 0.3 * lfs, LineStyle{e.color, e.color == st.source ? 2.0f : 1.0f}}); break;
+      case LegendSymbol::Arrow: lg.items.push_back(Arrow{{x, y}, {x + sample, y}, LineStyle{e.color, 1.5f}, 6.0f}); break;
+      case LegendSymbol::Line: lg.items.push_back(Segment{{x, y}, {x + sample, y}, LineStyle{e.color, 2.0f, e.dashed, 5.0f, 3.0f}}); break;
     }
+    lg.items.push_back(Text{{x + sample + pad, y}, e.label, static_cast<float>(lfs), st.text, HAlign::Left, VAlign::Middle});
   }
+}
+
+}  // namespace
+
+Scene build_frame_scene(const FrameData& f, const FrameLayout& L, int width, int height, const FrameStyle& st) {
+  validate(f);
+  const Metrics m(st);
+  Scene sc;
+  sc.width = width;
+  sc.height = height;
+  sc.clear = st.background;
+  sc.view = L.view;
+  if (f.field && (st.show_heatmap || st.show_contours)) add_field_layer(sc, L, f, st);
+  if (!f.obstacle_polygons.empty() || !f.obstacle_circles.empty()) add_obstacle_layer(sc, L, f, st);
+  const double fade = crowd_fade(f, st);
+  if (st.show_trails && !f.trails.empty()) add_trail_layer(sc, L, f, st, fade);
+  const bool solid_edges = st.show_edges && !f.edges.empty() ? add_edge_layer(sc, L, f, st, fade) : crowded(f, st);
+  add_agent_layer(sc, L, f, st);
+  add_header_layer(sc, L, f, st, m, width);
+  if (L.scale_bar) add_scale_bar_layer(sc, L, st, m);
+  if (L.legend) add_legend_layer(sc, L, f, st, m, solid_edges);
   return sc;
 }
 
