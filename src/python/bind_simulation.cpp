@@ -105,17 +105,11 @@ py::array_t<double> kinematics(const SimHandle& h, py::ssize_t width, F&& f) {
   });
 }
 
-}  // namespace
+using SimClass = py::class_<PySimulation>;
 
-void bind_simulation(py::module_& m) {
-  py::class_<PySimulation>(m, "Simulation", R"doc(
-One run of a scenario: the C++ step (sense -> graph -> nominal law -> safety filter -> actuate ->
-Box2D -> record) driven from Python.
-
-State arrays (positions, headings, speeds, gradients) are the bodies *now*: before the first step,
-the initial state. Command, status and edge arrays are the decisions of the *last* step taken.
-Every property returns a fresh array (float64 unless stated).)doc")
-      .def(py::init([](const PyScenario& sc, std::optional<std::filesystem::path> trace_dir, bool trails) {
+// Construction, stepping and episode resets.
+void bind_episode(SimClass& cls) {
+  cls.def(py::init([](const PyScenario& sc, std::optional<std::filesystem::path> trace_dir, bool trails) {
              PySimulation s{sc, nullptr, trace_dir, trails};
              s.seed_state = sc.model->seed;
              s.build();
@@ -162,8 +156,12 @@ With trace_dir the run folder is started again.)doc")
 The last step's input to its safety filter, as SafetyFilter takes it: {'positions' (n, 2) m,
 'headings' (n,) rad, 'speeds' (n,) m/s, 'gradients' (n, 2) measured grad J (noise included),
 'hessians' (n, 2, 2) measured, 'edges' (E, 2) int32 undirected pairs (i < j), 'leader' int}, all as
-sensed at the start of that step. Raises RuntimeError before the first step.)doc")
-      .def_property_readonly("velocities", [](const PySimulation& s) {
+sensed at the start of that step. Raises RuntimeError before the first step.)doc");
+}
+
+// The bodies now (before the first step: the initial state) and the run's scalars.
+void bind_body_state(SimClass& cls) {
+  cls.def_property_readonly("velocities", [](const PySimulation& s) {
         return kinematics(*s.handle, 2, [](const AgentKinematics& k, double* q) { q[0] = k.velocity.x(); q[1] = k.velocity.y(); }); },
         "(n, 2) m/s: world-frame body velocities now (Box2D)")
       .def_property_readonly("omegas", [](const PySimulation& s) {
@@ -190,8 +188,12 @@ sensed at the start of that step. Raises RuntimeError before the first step.)doc
         "(n,) m/s: signed forward speeds now, <velocity, o(theta)>")
       .def_property_readonly("gradients", [](const PySimulation& s) {
         return make_array<double>({s.handle->n(), 2}, [&](double* p) { s.handle->gradients(p); }); },
-        "(n, 2) signal/m: the field's gradient at the positions now (noise-free)")
-      .def_property_readonly("nominal_commands", [](const PySimulation& s) {
+        "(n, 2) signal/m: the field's gradient at the positions now (noise-free)");
+}
+
+// The decisions of the last step taken: commands, filter outcome, edges.
+void bind_last_step(SimClass& cls) {
+  cls.def_property_readonly("nominal_commands", [](const PySimulation& s) {
         return make_array<double>({s.handle->n(), 2}, [&](double* p) { s.handle->nominal_commands(p); }); },
         "(n, 2): last step's nominal (v m/s, omega rad/s), the paper's laws or yours")
       .def_property_readonly("nominal_accel", [](const PySimulation& s) {
@@ -222,8 +224,12 @@ sensed at the start of that step. Raises RuntimeError before the first step.)doc
         std::vector<std::int32_t> ij(2 * static_cast<size_t>(e));
         std::vector<double> mu(static_cast<size_t>(e));
         return make_array<double>({e}, [&](double* p) { s.handle->edges(ij.data(), mu.data(), p); }); },
-        "(E,) ZCBF value h_ij per edge (eq:hij)")
-      .def("contacts", [](const PySimulation& s) {
+        "(E,) ZCBF value h_ij per edge (eq:hij)");
+}
+
+// Contacts, summary and trace of the run.
+void bind_run_outputs(SimClass& cls) {
+  cls.def("contacts", [](const PySimulation& s) {
         const ContactStats c = s.handle->sim().world().contacts();
         py::dict d;
         d["agent_agent"] = c.agent_agent_begins;
@@ -240,6 +246,22 @@ sensed at the start of that step. Raises RuntimeError before the first step.)doc
            "trace hash (16 hex digits, the trace_hash `flockbox run` gives for the same scenario and seed).")
       .def("__repr__", [](const PySimulation& s) {
         return "<flockbox.Simulation '" + s.scenario.model->name + "' step " + std::to_string(s.handle->steps_done()) + ">"; });
+}
+
+}  // namespace
+
+void bind_simulation(py::module_& m) {
+  SimClass cls(m, "Simulation", R"doc(
+One run of a scenario: the C++ step (sense -> graph -> nominal law -> safety filter -> actuate ->
+Box2D -> record) driven from Python.
+
+State arrays (positions, headings, speeds, gradients) are the bodies *now*: before the first step,
+the initial state. Command, status and edge arrays are the decisions of the *last* step taken.
+Every property returns a fresh array (float64 unless stated).)doc");
+  bind_episode(cls);
+  bind_body_state(cls);
+  bind_last_step(cls);
+  bind_run_outputs(cls);
 }
 
 // Used by render() (bind_run.cpp).
