@@ -143,49 +143,56 @@ nlohmann::json make_summary(const Simulation& sim, const std::vector<std::string
   return j;
 }
 
-// The text summary says what happened in words; a missing value is never printed as a number.
-std::string format_summary(const nlohmann::json& j) {
-  using nlohmann::json;
-  const auto at = [&](const char* ptr) -> const json& {
+namespace {
+
+using nlohmann::json;
+
+// Null-safe reads of a summary document by JSON pointer.
+struct SummaryView {
+  const json& j;
+  const json& at(const char* ptr) const {
     static const json null;
     const json::json_pointer p(ptr);
     return j.contains(p) ? j.at(p) : null;
-  };
-  const auto num = [](const json& v) {
-    std::ostringstream s;
-    s.precision(4);
-    if (v.is_number()) s << v.get<double>();
-    return s.str();
-  };
-  const auto count = [&](const char* ptr) { return at(ptr).is_number() ? at(ptr).get<long>() : 0L; };
-  const auto flag = [&](const char* ptr) { return at(ptr).is_boolean() && at(ptr).get<bool>(); };
-  const auto plural = [](long n, const std::string& one, const std::string& many) {
-    return std::to_string(n) + " " + (n == 1 ? one : many);
-  };
+  }
+  long count(const char* ptr) const { return at(ptr).is_number() ? at(ptr).get<long>() : 0L; }
+  bool flag(const char* ptr) const { return at(ptr).is_boolean() && at(ptr).get<bool>(); }
+  bool connected() const { return !at("/graph/stayed_connected").is_boolean() || at("/graph/stayed_connected").get<bool>(); }
+};
 
-  const bool reached = flag("/leader/reached_source");
-  const long contacts = count("/contacts/agent_agent"), obstacle_contacts = count("/contacts/agent_obstacle");
-  const long broken = count("/graph/edges_broken"), initial_broken = count("/graph/initial_edges_broken");
-  const bool connected = !at("/graph/stayed_connected").is_boolean() || at("/graph/stayed_connected").get<bool>();
-  const bool deadlock = flag("/mission/deadlock");
-  const bool all_still = flag("/all_still/detected");
+// Empty for a missing value, so it is never printed as a number.
+std::string num(const json& v) {
+  std::ostringstream s;
+  s.precision(4);
+  if (v.is_number()) s << v.get<double>();
+  return s.str();
+}
 
+std::string plural(long n, const std::string& one, const std::string& many) {
+  return std::to_string(n) + " " + (n == 1 ? one : many);
+}
+
+std::vector<std::string> summary_problems(const SummaryView& v) {
   std::vector<std::string> problems;
-  if (!reached) problems.push_back("the leader did NOT reach the source");
-  if (at("/mission/flocked").is_boolean() && !at("/mission/flocked").get<bool>())
+  const long contacts = v.count("/contacts/agent_agent"), initial_broken = v.count("/graph/initial_edges_broken");
+  if (!v.flag("/leader/reached_source")) problems.push_back("the leader did NOT reach the source");
+  if (v.at("/mission/flocked").is_boolean() && !v.at("/mission/flocked").get<bool>())
     problems.push_back("the followers did NOT end as a flock");
-  if (deadlock) problems.push_back("DEADLOCK");
+  if (v.flag("/mission/deadlock")) problems.push_back("DEADLOCK");
   if (contacts > 0) problems.push_back(plural(contacts, "agent-agent CONTACT", "agent-agent CONTACTS"));
   if (initial_broken > 0) problems.push_back(plural(initial_broken, "initial edge BROKE", "initial edges BROKE"));
-  if (!connected) problems.push_back("the graph DISCONNECTED");
-  const long held = count("/step_cap/held_commands");
+  if (!v.connected()) problems.push_back("the graph DISCONNECTED");
+  const long held = v.count("/step_cap/held_commands");
   if (held > 0) problems.push_back(plural(held, "command HELD", "commands HELD") + " at Box2D's per-step cap");
-
-  std::ostringstream o;
-  o << "scenario " << at("/scenario").get<std::string>() << "  seed " << at("/seed") << "  n " << at("/n")
-    << "  filter " << at("/filter").get<std::string>() << "\n";
-  if (problems.empty() && at("/mission/success").is_boolean() && !at("/mission/success").get<bool>())
+  if (problems.empty() && v.at("/mission/success").is_boolean() && !v.at("/mission/success").get<bool>())
     problems.push_back("the mission FAILED (see the mission line)");
+  return problems;
+}
+
+void write_result_and_leader(std::ostream& o, const SummaryView& v) {
+  const std::vector<std::string> problems = summary_problems(v);
+  o << "scenario " << v.at("/scenario").get<std::string>() << "  seed " << v.at("/seed") << "  n " << v.at("/n")
+    << "  filter " << v.at("/filter").get<std::string>() << "\n";
   if (problems.empty()) {
     o << "  result           mission success: the leader reached the source, the followers flocked, no contact, no initial edge broke\n";
   } else {
@@ -193,41 +200,50 @@ std::string format_summary(const nlohmann::json& j) {
     for (std::size_t k = 0; k < problems.size(); ++k) o << (k ? "; " : "") << problems[k];
     o << "\n";
   }
-  o << "  steps            " << at("/steps") << " (t = " << num(at("/t_final")) << " s) in " << num(at("/wall_seconds"))
-    << " s, " << (at("/steps_per_second").is_number() ? std::to_string(std::lround(at("/steps_per_second").get<double>())) : "?")
+  o << "  steps            " << v.at("/steps") << " (t = " << num(v.at("/t_final")) << " s) in " << num(v.at("/wall_seconds"))
+    << " s, " << (v.at("/steps_per_second").is_number() ? std::to_string(std::lround(v.at("/steps_per_second").get<double>())) : "?")
     << " steps/s\n";
-  const std::string dist = num(at("/leader/final_distance_to_source"));
-  if (reached)
-    o << "  leader           reached the source at t = " << num(at("/leader/time_to_source"))
+  const std::string dist = num(v.at("/leader/final_distance_to_source"));
+  if (v.flag("/leader/reached_source"))
+    o << "  leader           reached the source at t = " << num(v.at("/leader/time_to_source"))
       << " s; final distance " << dist << " m\n";
   else
     o << "  leader           did not reach the source: final distance " << (dist.empty() ? "unknown" : dist + " m")
-      << " (tolerance " << num(at("/leader/source_tolerance")) << " m)\n";
-  o << "  flocking error   final " << num(at("/flocking/final_error")) << ", max " << num(at("/flocking/max_error"))
+      << " (tolerance " << num(v.at("/leader/source_tolerance")) << " m)\n";
+  o << "  flocking error   final " << num(v.at("/flocking/final_error")) << ", max " << num(v.at("/flocking/max_error"))
     << "\n";
-  const std::string min_mu = at("/graph/min_mu").is_number() ? ", min mu " + num(at("/graph/min_mu")) : ", no edges";
+}
+
+void write_graph_and_contacts(std::ostream& o, const SummaryView& v) {
+  const long broken = v.count("/graph/edges_broken"), initial_broken = v.count("/graph/initial_edges_broken");
+  const long contacts = v.count("/contacts/agent_agent"), obstacle_contacts = v.count("/contacts/agent_obstacle");
+  const bool connected = v.connected();
+  const std::string min_mu = v.at("/graph/min_mu").is_number() ? ", min mu " + num(v.at("/graph/min_mu")) : ", no edges";
   if (broken == 0 && connected) {
     o << "  graph            no edge broke, stayed connected" << min_mu << "\n";
   } else {
     o << "  graph            WARNING: " << plural(broken, "edge broke", "edges broke") << " ("
       << initial_broken << " of them initial)";
-    if (!connected) o << ", disconnected for " << plural(count("/graph/steps_disconnected"), "step", "steps");
+    if (!connected) o << ", disconnected for " << plural(v.count("/graph/steps_disconnected"), "step", "steps");
     o << min_mu << "\n";
   }
-  const std::string gap = at("/contacts/min_surface_gap").is_number()
-                              ? ", min surface gap " + num(at("/contacts/min_surface_gap")) + " m"
+  const std::string gap = v.at("/contacts/min_surface_gap").is_number()
+                              ? ", min surface gap " + num(v.at("/contacts/min_surface_gap")) + " m"
                               : std::string();
   if (contacts == 0) {
     o << "  contacts         no two agents touched" << gap;
   } else {
     o << "  contacts         WARNING: " << plural(contacts, "agent-agent contact", "agent-agent contacts");
-    if (at("/contacts/first_agent_agent_time").is_number())
-      o << ", the first at t = " << num(at("/contacts/first_agent_agent_time")) << " s";
+    if (v.at("/contacts/first_agent_agent_time").is_number())
+      o << ", the first at t = " << num(v.at("/contacts/first_agent_agent_time")) << " s";
   }
   if (obstacle_contacts > 0)
     o << "; WARNING: " << plural(obstacle_contacts, "agent-obstacle contact", "agent-obstacle contacts");
   o << "\n";
-  if (const json& m = at("/mission"); m.is_object()) {
+}
+
+void write_mission_and_band(std::ostream& o, const SummaryView& v) {
+  if (const json& m = v.at("/mission"); m.is_object()) {
     const auto yes = [&](const char* k) { return m.contains(k) && m[k].is_boolean() && m[k].get<bool>(); };
     o << "  mission          " << (yes("success") ? "SUCCESS" : "FAILED") << " (reached " << (yes("reached") ? "yes" : "no")
       << ", flocked " << (yes("flocked") ? "yes" : "no") << ", collision-free " << (yes("collision_free") ? "yes" : "no")
@@ -235,35 +251,55 @@ std::string format_summary(const nlohmann::json& j) {
     if (m.contains("time_ratio") && m["time_ratio"].is_number()) o << ", time ratio " << num(m["time_ratio"]);
     o << "\n";
   }
-  if (const json& be = at("/graph/band_exits"); be.is_object()) {
+  if (const json& be = v.at("/graph/band_exits"); be.is_object()) {
     o << "  band exits       lower " << be.value("lower", 0L) << ", upper " << be.value("upper", 0L)
       << " (initial edges: lower " << be.value("initial_edges_exited_lower", 0L) << ", upper "
-      << be.value("initial_edges_exited_upper", 0L) << " of " << count("/graph/initial_edges") << ")\n";
+      << be.value("initial_edges_exited_upper", 0L) << " of " << v.count("/graph/initial_edges") << ")\n";
   }
+}
+
+void write_step_cap_and_deadlock(std::ostream& o, const SummaryView& v) {
+  const long held = v.count("/step_cap/held_commands");
   if (held > 0)
     o << "  step cap         WARNING: " << plural(held, "agent-step", "agent-steps")
-      << " moved less than commanded; the first: agent " << at("/step_cap/first_agent") << " at t = "
-      << num(at("/step_cap/first_time")) << " s asked for " << num(at("/step_cap/first_move")) << " m and "
-      << num(at("/step_cap/first_turn")) << " rad in one step (Box2D's cap: 2 m, 1.571 rad)\n";
-  if (deadlock) {
+      << " moved less than commanded; the first: agent " << v.at("/step_cap/first_agent") << " at t = "
+      << num(v.at("/step_cap/first_time")) << " s asked for " << num(v.at("/step_cap/first_move")) << " m and "
+      << num(v.at("/step_cap/first_turn")) << " rad in one step (Box2D's cap: 2 m, 1.571 rad)\n";
+  if (v.flag("/mission/deadlock")) {
     o << "  deadlock         WARNING: the leader stalled away from the source (progress over the final window "
-      << num(at("/mission/leader_progress_final_window")) << " m)";
-    if (all_still) o << "; from t = " << num(at("/all_still/time")) << " s every agent stayed nearly still";
+      << num(v.at("/mission/leader_progress_final_window")) << " m)";
+    if (v.flag("/all_still/detected")) o << "; from t = " << num(v.at("/all_still/time")) << " s every agent stayed nearly still";
     o << "\n";
   } else {
     o << "  deadlock         none\n";
   }
-  if (flag("/mission/unreachable")) o << "  reachability     the source is UNREACHABLE for one agent-sized disc\n";
-  if (flag("/mission/blocked_by_band")) o << "  band             BLOCKED: a taut edge of the leader holds the flock\n";
-  if (at("/filter") != "off") {
-    const long hneg = count("/safety/steps_h_nonpositive");
+  if (v.flag("/mission/unreachable")) o << "  reachability     the source is UNREACHABLE for one agent-sized disc\n";
+  if (v.flag("/mission/blocked_by_band")) o << "  band             BLOCKED: a taut edge of the leader holds the flock\n";
+}
+
+void write_safety_and_warnings(std::ostream& o, const SummaryView& v) {
+  if (v.at("/filter") != "off") {
+    const long hneg = v.count("/safety/steps_h_nonpositive");
     o << "  safety           " << (hneg > 0 ? "WARNING: h <= 0 on " + plural(hneg, "step", "steps") : "h > 0 throughout");
-    if (at("/safety/min_h").is_number()) o << ", min h " << num(at("/safety/min_h"));
-    if (at("/filter") == "paper") o << ", max gamma " << num(at("/safety/max_gamma"));
-    o << ", QP p50 " << num(at("/safety/qp_time_us/p50")) << " us\n";
+    if (v.at("/safety/min_h").is_number()) o << ", min h " << num(v.at("/safety/min_h"));
+    if (v.at("/filter") == "paper") o << ", max gamma " << num(v.at("/safety/max_gamma"));
+    o << ", QP p50 " << num(v.at("/safety/qp_time_us/p50")) << " us\n";
   }
-  for (const auto& w : at("/warnings").is_array() ? at("/warnings") : json::array())
+  for (const auto& w : v.at("/warnings").is_array() ? v.at("/warnings") : json::array())
     o << "  warning: " << w.get<std::string>() << "\n";
+}
+
+}  // namespace
+
+// The text summary says what happened in words; a missing value is never printed as a number.
+std::string format_summary(const nlohmann::json& j) {
+  const SummaryView v{j};
+  std::ostringstream o;
+  write_result_and_leader(o, v);
+  write_graph_and_contacts(o, v);
+  write_mission_and_band(o, v);
+  write_step_cap_and_deadlock(o, v);
+  write_safety_and_warnings(o, v);
   return o.str();
 }
 
