@@ -296,6 +296,175 @@ json wall_clutter(const FamilyClutterDef& c, const Vec2& src, Rng& rng) {
           {"walls", walls}};
 }
 
+// The draws of one (family, seed), in the family's fixed draw order.
+struct FamilyField {
+  double l1 = 0.0, l2 = 0.0, rot = 0.0, beta = 0.0;
+  json terms = json::array();
+  double A = 0.0;  ///< = the field's curvature_upper()
+  double B = 0.0;  ///< = curvature_lower()
+};
+
+struct FamilyGeometry {
+  double dist = 0.0;
+  Vec2 src{0.0, 0.0};
+  double d_r = 0.0, d_star = 0.0, r = 0.0;
+  double k_v = 0.0, k_omega = 0.0, K_f = 0.0, d_o = 0.0, k_fv = 0.0, k_fomega = 0.0;
+};
+
+struct FamilySensing {
+  json sensing, comm;
+  GradientNoiseDef noise = DefaultGradientNoiseDef();
+};
+
+struct FamilyDraws {
+  int n = 0;
+  std::string law, actuation;
+  FamilyField field;
+  FamilyGeometry geo;
+  json clutter;
+  FamilySensing sensing;
+};
+
+FamilyField draw_field(Rng& rng, const FamilyDef& f) {
+  FamilyField F;
+  F.l1 = draw(rng, f.lambda_max);
+  F.l2 = F.l1 / draw(rng, f.spread);
+  F.rot = draw(rng, f.rotation_deg);
+  const bool lc = f.field == "log_cosh";
+  F.beta = draw(rng, f.beta);
+  const int ridges = draw_int(rng, f.ridges_lo, f.ridges_hi);
+  double ridge_curv = 0.0;
+  for (int k = 0; k < ridges; ++k) {
+    const double ang = rng.uniform(0.0, std::numbers::pi);
+    const double w = draw(rng, f.ridge_weight), sc = draw(rng, f.ridge_scale);
+    F.terms.push_back({{"w", {w * std::cos(ang), w * std::sin(ang)}}, {"s", sc}});
+    ridge_curv += w * w / sc;
+  }
+  F.A = 2.0 * F.l1 + (lc ? F.beta * ridge_curv : 0.0);
+  F.B = 2.0 * F.l2;
+  return F;
+}
+
+FamilyGeometry draw_geometry(Rng& rng, const FamilyDef& f, double A) {
+  FamilyGeometry g;
+  g.dist = draw(rng, f.source_distance);
+  const double bearing = draw(rng, f.source_bearing_deg) * std::numbers::pi / 180.0;
+  g.src = Vec2(g.dist * std::cos(bearing), g.dist * std::sin(bearing));
+  const double need = 2.0 * f.agent_radius * A;  // radius rule
+  g.d_r = draw(rng, DrawRange{std::max(f.d_r.lo, need), f.d_r.hi});
+  g.d_star = g.d_r * draw(rng, f.c1);
+  g.r = g.d_star * draw(rng, f.c2);
+  g.k_v = draw(rng, f.k_v);
+  g.k_omega = draw(rng, f.k_omega);
+  g.K_f = draw(rng, f.K_f);
+  g.d_o = draw(rng, f.d_o);
+  g.k_fv = draw(rng, f.k_fv);
+  g.k_fomega = draw(rng, f.k_fomega);
+  return g;
+}
+
+// Null without a clutter axis; walls for traps and doorways, else a random layer between start and source.
+json draw_clutter(Rng& rng, const FamilyDef& f, const FamilyGeometry& g) {
+  if (!f.clutter) return json();
+  const FamilyClutterDef& c = *f.clutter;
+  if (c.type == "trap" || c.type == "doorway") return wall_clutter(c, g.src, rng);
+  const double half = 0.5 * draw(rng, c.extent) * g.dist;
+  const double density = draw(rng, c.density);
+  const Vec2 mid = 0.5 * g.src;
+  json clutter = {{"type", c.type},
+                  {"region", {{"min", {mid.x() - half, mid.y() - half}}, {"max", {mid.x() + half, mid.y() + half}}}},
+                  {"density", density},
+                  {"radius_min", c.radius.lo},
+                  {"radius_max", c.radius.hi},
+                  {"min_gap", c.min_gap},
+                  {"max_attempts", 20000}};
+  if (c.type == "uniform") {
+    clutter["box_fraction"] = 0.5;
+    clutter["half_extent_min"] = c.radius.lo;
+    clutter["half_extent_max"] = c.radius.hi;
+  }
+  return clutter;
+}
+
+FamilySensing draw_sensing_and_radio(Rng& rng, const FamilyDef& f, double d_r) {
+  const double eps = draw(rng, f.noise_bound) * d_r, bias = draw(rng, f.bias_bound) * d_r;
+  const double sigma = draw(rng, f.noise_std) * d_r, eta = draw(rng, f.hessian_noise);
+  const int delay = draw_int(rng, f.delay_lo, f.delay_hi), jitter = draw_int(rng, f.jitter_lo, f.jitter_hi);
+  const double loss = draw(rng, f.loss), burst = draw(rng, f.burst_length);
+  FamilySensing out;
+  json& sensing = out.sensing;
+  json& comm = out.comm;
+  if (eps > 0) sensing["noise_bound"] = eps;
+  if (bias > 0) sensing["bias_bound"] = bias;
+  if (sigma > 0) sensing["noise_std"] = sigma;
+  if (eta > 0) sensing["hessian_noise"] = eta;
+  if (delay > 0) comm["delay_steps"] = delay;
+  if (jitter > 0) comm["delay_jitter_steps"] = jitter;
+  if (loss > 0 && burst >= 1.0) {  // Gilbert–Elliott with the same mean: π_bad = p_gb/(p_gb + p_bg) = loss
+    const double p_bg = 1.0 / burst;
+    comm["burst_loss"] = {{"p_gb", std::min(1.0, loss * p_bg / (1.0 - loss))}, {"p_bg", p_bg}};
+  } else if (loss > 0) {
+    comm["loss"] = loss;
+  }
+  out.noise.noise_bound = eps;
+  out.noise.bias_bound = bias;
+  out.noise.noise_std = sigma;
+  return out;
+}
+
+FamilyDraws draw_family(const FamilyDef& f, std::uint64_t seed) {
+  // One stream per (family, seed); draws in a fixed order, whatever is used.
+  Rng rng(splitmix64(fnv1a(f.name) ^ splitmix64(seed)));
+  FamilyDraws D;
+  D.n = draw_int(rng, f.n_lo, f.n_hi);
+  D.law = pick(rng, f.laws);
+  D.actuation = pick(rng, f.actuations);
+  D.field = draw_field(rng, f);
+  D.geo = draw_geometry(rng, f, D.field.A);
+  D.clutter = draw_clutter(rng, f, D.geo);
+  // Sensing and radio draws come last (files without these axes draw what they drew before).
+  D.sensing = draw_sensing_and_radio(rng, f, D.geo.d_r);
+  return D;
+}
+
+// The scenario document before the start is fixed: agents drawn at random in a square of `side`.
+json family_base_document(const FamilyDef& f, std::uint64_t seed, const FamilyDraws& D, double side) {
+  const FamilyField& F = D.field;
+  const FamilyGeometry& g = D.geo;
+  json d;
+  d["name"] = f.name + "_" + std::to_string(seed);
+  d["description"] = "Generated by scenario family '" + f.name + "', seed " + std::to_string(seed) + ".";
+  d["seed"] = seed;
+  d["dt"] = f.dt;
+  d["steps"] = std::max(1L, std::lround(f.duration / f.dt));
+  d["record_every"] = 10;
+  d["field"] = {{"type", f.field}, {"eigenvalues", {F.l1, F.l2}}, {"rotation_deg", F.rot}, {"center", {g.src.x(), g.src.y()}}};
+  if (f.field == "log_cosh") {
+    d["field"]["beta"] = F.beta;
+    d["field"]["terms"] = F.terms;
+  }
+  d["agents"] = {{"count", D.n},
+                 {"leader", 0},
+                 {"radius", f.agent_radius},
+                 {"density", 1.0},
+                 {"random", {{"region", {-side / 2, -side / 2, side / 2, side / 2}}, {"min_gap", f.start_min_gap}}}};
+  d["leader"] = {{"k_v", g.k_v}, {"k_omega", g.k_omega}};
+  if (D.law == "orientation_free")
+    d["followers"] = {{"law", D.law}, {"d_star", g.d_star}, {"K_f", g.K_f}, {"d_o", g.d_o}};
+  else
+    d["followers"] = {{"law", D.law}, {"d_star", g.d_star}, {"k_fv", g.k_fv}, {"k_fomega", g.k_fomega}};
+  d["graph"] = {{"type", "dynamic"}, {"r", g.r}};
+  d["safety"] = {{"filter", "paper"}, {"d_r", g.d_r}};
+  d["actuation"] = {{"mode", D.actuation}, {"k_a", 5.0}};
+  if (!D.sensing.sensing.is_null()) d["sensing"] = D.sensing.sensing;
+  if (!D.sensing.comm.is_null()) d["comm"] = D.sensing.comm;
+  return d;
+}
+
+void apply_overrides(const FamilyDef& f, json& doc) {
+  for (auto it = f.overrides.begin(); it != f.overrides.end(); ++it) set_dotted(doc, it.key(), it.value());
+}
+
 }  // namespace
 
 std::uint64_t scenario_hash(const json& doc) { return fnv1a(doc.dump()); }
@@ -334,120 +503,19 @@ std::vector<std::uint64_t> parse_seed_list(const std::string& text, const std::s
 }
 
 json family_scenario(const FamilyDef& f, std::uint64_t seed) {
-  // One stream per (family, seed); draws in a fixed order, whatever is used.
-  Rng rng(splitmix64(fnv1a(f.name) ^ splitmix64(seed)));
-  const int n = draw_int(rng, f.n_lo, f.n_hi);
-  const std::string law = pick(rng, f.laws);
-  const std::string actuation = pick(rng, f.actuations);
-  const double l1 = draw(rng, f.lambda_max);
-  const double l2 = l1 / draw(rng, f.spread);
-  const double rot = draw(rng, f.rotation_deg);
-  const bool lc = f.field == "log_cosh";
-  const double beta = draw(rng, f.beta);
-  const int ridges = draw_int(rng, f.ridges_lo, f.ridges_hi);
-  json terms = json::array();
-  double ridge_curv = 0.0;
-  for (int k = 0; k < ridges; ++k) {
-    const double ang = rng.uniform(0.0, std::numbers::pi);
-    const double w = draw(rng, f.ridge_weight), sc = draw(rng, f.ridge_scale);
-    terms.push_back({{"w", {w * std::cos(ang), w * std::sin(ang)}}, {"s", sc}});
-    ridge_curv += w * w / sc;
-  }
-  const double A = 2.0 * l1 + (lc ? beta * ridge_curv : 0.0);  // = the field's curvature_upper()
-  const double B = 2.0 * l2;                                    // = curvature_lower()
-  const double dist = draw(rng, f.source_distance);
-  const double bearing = draw(rng, f.source_bearing_deg) * std::numbers::pi / 180.0;
-  const Vec2 src(dist * std::cos(bearing), dist * std::sin(bearing));
-  const double need = 2.0 * f.agent_radius * A;  // radius rule
-  const double d_r = draw(rng, DrawRange{std::max(f.d_r.lo, need), f.d_r.hi});
-  const double d_star = d_r * draw(rng, f.c1);
-  const double r = d_star * draw(rng, f.c2);
-  const double k_v = draw(rng, f.k_v), k_omega = draw(rng, f.k_omega);
-  const double K_f = draw(rng, f.K_f), d_o = draw(rng, f.d_o), k_fv = draw(rng, f.k_fv), k_fomega = draw(rng, f.k_fomega);
-  json clutter;
-  if (f.clutter && (f.clutter->type == "trap" || f.clutter->type == "doorway")) {
-    clutter = wall_clutter(*f.clutter, src, rng);
-  } else if (f.clutter) {
-    const FamilyClutterDef& c = *f.clutter;
-    const double half = 0.5 * draw(rng, c.extent) * dist;
-    const double density = draw(rng, c.density);
-    const Vec2 mid = 0.5 * src;
-    clutter = {{"type", c.type},
-               {"region", {{"min", {mid.x() - half, mid.y() - half}}, {"max", {mid.x() + half, mid.y() + half}}}},
-               {"density", density},
-               {"radius_min", c.radius.lo},
-               {"radius_max", c.radius.hi},
-               {"min_gap", c.min_gap},
-               {"max_attempts", 20000}};
-    if (c.type == "uniform") {
-      clutter["box_fraction"] = 0.5;
-      clutter["half_extent_min"] = c.radius.lo;
-      clutter["half_extent_max"] = c.radius.hi;
-    }
-  }
-  // Sensing and radio draws come last (files without these axes draw what they drew before).
-  const double eps = draw(rng, f.noise_bound) * d_r, bias = draw(rng, f.bias_bound) * d_r;
-  const double sigma = draw(rng, f.noise_std) * d_r, eta = draw(rng, f.hessian_noise);
-  const int delay = draw_int(rng, f.delay_lo, f.delay_hi), jitter = draw_int(rng, f.jitter_lo, f.jitter_hi);
-  const double loss = draw(rng, f.loss), burst = draw(rng, f.burst_length);
-  json sensing, comm;
-  if (eps > 0) sensing["noise_bound"] = eps;
-  if (bias > 0) sensing["bias_bound"] = bias;
-  if (sigma > 0) sensing["noise_std"] = sigma;
-  if (eta > 0) sensing["hessian_noise"] = eta;
-  if (delay > 0) comm["delay_steps"] = delay;
-  if (jitter > 0) comm["delay_jitter_steps"] = jitter;
-  if (loss > 0 && burst >= 1.0) {  // Gilbert–Elliott with the same mean: π_bad = p_gb/(p_gb + p_bg) = loss
-    const double p_bg = 1.0 / burst;
-    comm["burst_loss"] = {{"p_gb", std::min(1.0, loss * p_bg / (1.0 - loss))}, {"p_bg", p_bg}};
-  } else if (loss > 0) {
-    comm["loss"] = loss;
-  }
+  const FamilyDraws D = draw_family(f, seed);
+  const double r = D.geo.r, d_r = D.geo.d_r;
   // The robust filter assumes the measured initial edges 6E below r (docs/safety.md §Robust margins, A5').
-  GradientNoiseDef noise = DefaultGradientNoiseDef();
-  noise.noise_bound = eps;
-  noise.bias_bound = bias;
-  noise.noise_std = sigma;
-  const double E = noise.certified_error(4.0);  // the default safety.flockbox.robust.gaussian_k
+  const double E = D.sensing.noise.certified_error(4.0);  // the default safety.flockbox.robust.gaussian_k
   const double clearance = std::min(0.5, 0.02 + 6.0 * E / (r - d_r));
-  const double side = std::max(1.5, f.start_side_factor * std::sqrt(static_cast<double>(n)) * r / std::sqrt(A * B));
-
-  json d;
-  d["name"] = f.name + "_" + std::to_string(seed);
-  d["description"] = "Generated by scenario family '" + f.name + "', seed " + std::to_string(seed) + ".";
-  d["seed"] = seed;
-  d["dt"] = f.dt;
-  d["steps"] = std::max(1L, std::lround(f.duration / f.dt));
-  d["record_every"] = 10;
-  d["field"] = {{"type", f.field}, {"eigenvalues", {l1, l2}}, {"rotation_deg", rot}, {"center", {src.x(), src.y()}}};
-  if (lc) {
-    d["field"]["beta"] = beta;
-    d["field"]["terms"] = terms;
-  }
-  d["agents"] = {{"count", n},
-                 {"leader", 0},
-                 {"radius", f.agent_radius},
-                 {"density", 1.0},
-                 {"random", {{"region", {-side / 2, -side / 2, side / 2, side / 2}}, {"min_gap", f.start_min_gap}}}};
-  d["leader"] = {{"k_v", k_v}, {"k_omega", k_omega}};
-  if (law == "orientation_free")
-    d["followers"] = {{"law", law}, {"d_star", d_star}, {"K_f", K_f}, {"d_o", d_o}};
-  else
-    d["followers"] = {{"law", law}, {"d_star", d_star}, {"k_fv", k_fv}, {"k_fomega", k_fomega}};
-  d["graph"] = {{"type", "dynamic"}, {"r", r}};
-  d["safety"] = {{"filter", "paper"}, {"d_r", d_r}};
-  d["actuation"] = {{"mode", actuation}, {"k_a", 5.0}};
-  if (!sensing.is_null()) d["sensing"] = sensing;
-  if (!comm.is_null()) d["comm"] = comm;
-  auto apply = [&](json& doc) {
-    for (auto it = f.overrides.begin(); it != f.overrides.end(); ++it) set_dotted(doc, it.key(), it.value());
-  };
+  const double side = std::max(1.5, f.start_side_factor * std::sqrt(static_cast<double>(D.n)) * r / std::sqrt(D.field.A * D.field.B));
+  json d = family_base_document(f, seed, D, side);
 
   // Pass 1: the loader grows the start (connected, every edge inside the band: some filter is on; no edge
   // within 2 % of r − d_r below r, so every filter, the flockbox filter's margin δ included, starts inside).
   json first = d;
   first["agents"]["random"]["upper_clearance"] = clearance;
-  apply(first);
+  apply_overrides(f, first);
   const Scenario drawn = load_scenario(first, "family '" + f.name + "' seed " + std::to_string(seed));
   // Pass 2: the start listed, so every filter gets the same one; clutter keeps out of it.
   json init = json::array();
@@ -455,11 +523,11 @@ json family_scenario(const FamilyDef& f, std::uint64_t seed) {
   d["agents"].erase("random");
   d["agents"]["initial"] = init;
   d["safety"]["filter"] = "off";
-  if (!clutter.is_null()) {
-    d["world"] = {{"clutter", clutter}};
+  if (!D.clutter.is_null()) {
+    d["world"] = {{"clutter", D.clutter}};
     d["safety"]["obstacles"] = true;
   }
-  apply(d);
+  apply_overrides(f, d);
   d["safety"]["filter"] = "off";
   return d;
 }
