@@ -116,85 +116,93 @@ const EdgeLife* find_edge(const Metrics& m, int i, int j) {
   return nullptr;
 }
 
-Metrics measure(const Trace& tr, double fit_until, double fit_floor) {
-  Metrics m;
-  if (tr.samples.empty()) return m;
-  const Scenario& s = tr.scenario;
-  const bool on = filter_on(s);
-  const Vec2 src = s.field.center;
-  std::map<Edge, EdgeLife> life;
-  std::vector<std::vector<std::pair<double, double>>> logs(static_cast<size_t>(s.n));
-  m.min_sum_offset_error = 1e300;
-  for (size_t k = 0; k < tr.samples.size(); ++k) {
-    const Sample& smp = tr.samples[k];
-    bool below = false, hneg = false;
-    for (const EdgeData& e : smp.directed) {
-      if (e.i < e.j) {
-        m.min_mu = std::min(m.min_mu, e.mu);
-        m.max_mu = std::max(m.max_mu, e.mu);
-        if (e.mu <= s.safety.d_r) below = true;
-      }
-      m.min_h = std::min(m.min_h, e.h);
-      if (e.h <= 0) hneg = true;
-      if (on) {
-        m.min_gamma = std::min(m.min_gamma, e.gamma);
-        m.max_gamma = std::max(m.max_gamma, e.gamma);
-      }
+namespace {
+
+using EioLogs = std::vector<std::vector<std::pair<double, double>>>;  // per agent: (t, log |e_io|)
+
+// μ, h and γ over one sample's edges.
+void measure_sample_edges(Metrics& m, const Sample& smp, const Scenario& s, bool on) {
+  bool below = false, hneg = false;
+  for (const EdgeData& e : smp.directed) {
+    if (e.i < e.j) {
+      m.min_mu = std::min(m.min_mu, e.mu);
+      m.max_mu = std::max(m.max_mu, e.mu);
+      if (e.mu <= s.safety.d_r) below = true;
     }
-    m.steps_mu_le_dr += below ? 1 : 0;
-    m.steps_h_le_0 += hneg ? 1 : 0;
-    if (components_of(s.n, smp.graph) > 1) m.always_connected = false;
-    if (k == 0) {
-      m.initially_connected = components_of(s.n, smp.graph) == 1;
-      m.initially_complete = static_cast<int>(smp.graph.size()) == s.n * (s.n - 1) / 2;
-      m.initial_edge_count = static_cast<int>(smp.graph.size());
-    }
-    for (const Edge& e : smp.graph) {
-      auto it = life.find(e);
-      if (it == life.end()) {
-        EdgeLife l;
-        l.e = e;
-        l.initial = k == 0;
-        l.first_seen = smp.t;
-        life.emplace(e, l);
-      }
-    }
-    for (auto& [e, l] : life) {
-      const bool present = std::binary_search(smp.graph.begin(), smp.graph.end(), e);
-      if (!present && l.first_break < 0) l.first_break = smp.t;
-      if (k + 1 == tr.samples.size()) l.present_at_end = present;
-    }
-    double sum_off = 0.0;
-    for (int i = 0; i < s.n; ++i) {
-      const AgentData& a = smp.agents[static_cast<size_t>(i)];
-      if (on) {
-        m.max_abs_a = std::max(m.max_abs_a, std::abs(a.a_cmd));
-        m.max_abs_omega = std::max(m.max_abs_omega, std::abs(a.omega_cmd));
-        m.max_a_violation = std::max({m.max_a_violation, s.safety.a_min - a.a_cmd, a.a_cmd - s.safety.a_max});
-        m.max_omega_violation =
-            std::max({m.max_omega_violation, s.safety.omega_min - a.omega_cmd, a.omega_cmd - s.safety.omega_max});
-      }
-      if (i == s.leader) {
-        const double dist = (a.p - src).norm();
-        if (k == 0) m.leader_initial_distance = dist;
-        m.leader_final_distance = dist;
-        if (m.time_to_source < 0 && dist <= s.source_tolerance) m.time_to_source = smp.t;
-        continue;
-      }
-      if (k == 0) m.initial_max_flock_err = std::max(m.initial_max_flock_err, a.flock_err);
-      if (s.law == FlockingLaw::kOrientationFree) {
-        sum_off += std::abs(a.mu_i - a.mu_io);
-        if (smp.t <= fit_until + 1e-12 && std::abs(a.e_io) >= fit_floor)
-          logs[static_cast<size_t>(i)].push_back({smp.t, std::log(std::abs(a.e_io))});
-      }
-    }
-    if (s.law == FlockingLaw::kOrientationFree) {
-      m.min_sum_offset_error = std::min(m.min_sum_offset_error, sum_off);
-      m.max_sum_offset_error = std::max(m.max_sum_offset_error, sum_off);
+    m.min_h = std::min(m.min_h, e.h);
+    if (e.h <= 0) hneg = true;
+    if (on) {
+      m.min_gamma = std::min(m.min_gamma, e.gamma);
+      m.max_gamma = std::max(m.max_gamma, e.gamma);
     }
   }
-  if (s.law != FlockingLaw::kOrientationFree) m.min_sum_offset_error = 0.0;
+  m.steps_mu_le_dr += below ? 1 : 0;
+  m.steps_h_le_0 += hneg ? 1 : 0;
+}
+
+void measure_sample_graph(Metrics& m, const Sample& smp, const Scenario& s, bool first) {
+  if (components_of(s.n, smp.graph) > 1) m.always_connected = false;
+  if (first) {
+    m.initially_connected = components_of(s.n, smp.graph) == 1;
+    m.initially_complete = static_cast<int>(smp.graph.size()) == s.n * (s.n - 1) / 2;
+    m.initial_edge_count = static_cast<int>(smp.graph.size());
+  }
+}
+
+// Sample k of `count`: new edges are born, missing ones break (once).
+void track_edge_lives(std::map<Edge, EdgeLife>& life, const Sample& smp, std::size_t k, std::size_t count) {
+  for (const Edge& e : smp.graph) {
+    auto it = life.find(e);
+    if (it == life.end()) {
+      EdgeLife l;
+      l.e = e;
+      l.initial = k == 0;
+      l.first_seen = smp.t;
+      life.emplace(e, l);
+    }
+  }
   for (auto& [e, l] : life) {
+    const bool present = std::binary_search(smp.graph.begin(), smp.graph.end(), e);
+    if (!present && l.first_break < 0) l.first_break = smp.t;
+    if (k + 1 == count) l.present_at_end = present;
+  }
+}
+
+void measure_sample_agents(Metrics& m, const Sample& smp, const Scenario& s, bool on, bool first, double fit_until,
+                           double fit_floor, EioLogs& logs) {
+  const Vec2 src = s.field.center;
+  double sum_off = 0.0;
+  for (int i = 0; i < s.n; ++i) {
+    const AgentData& a = smp.agents[static_cast<size_t>(i)];
+    if (on) {
+      m.max_abs_a = std::max(m.max_abs_a, std::abs(a.a_cmd));
+      m.max_abs_omega = std::max(m.max_abs_omega, std::abs(a.omega_cmd));
+      m.max_a_violation = std::max({m.max_a_violation, s.safety.a_min - a.a_cmd, a.a_cmd - s.safety.a_max});
+      m.max_omega_violation =
+          std::max({m.max_omega_violation, s.safety.omega_min - a.omega_cmd, a.omega_cmd - s.safety.omega_max});
+    }
+    if (i == s.leader) {
+      const double dist = (a.p - src).norm();
+      if (first) m.leader_initial_distance = dist;
+      m.leader_final_distance = dist;
+      if (m.time_to_source < 0 && dist <= s.source_tolerance) m.time_to_source = smp.t;
+      continue;
+    }
+    if (first) m.initial_max_flock_err = std::max(m.initial_max_flock_err, a.flock_err);
+    if (s.law == FlockingLaw::kOrientationFree) {
+      sum_off += std::abs(a.mu_i - a.mu_io);
+      if (smp.t <= fit_until + 1e-12 && std::abs(a.e_io) >= fit_floor)
+        logs[static_cast<size_t>(i)].push_back({smp.t, std::log(std::abs(a.e_io))});
+    }
+  }
+  if (s.law == FlockingLaw::kOrientationFree) {
+    m.min_sum_offset_error = std::min(m.min_sum_offset_error, sum_off);
+    m.max_sum_offset_error = std::max(m.max_sum_offset_error, sum_off);
+  }
+}
+
+void tally_edge_lives(Metrics& m, const std::map<Edge, EdgeLife>& life) {
+  for (const auto& [e, l] : life) {
     m.edges.push_back(l);
     if (l.initial) {
       m.initial_edges_broken += l.first_break >= 0 ? 1 : 0;
@@ -203,7 +211,22 @@ Metrics measure(const Trace& tr, double fit_until, double fit_floor) {
       m.new_edges_broken += l.first_break >= 0 ? 1 : 0;
     }
   }
-  const Sample& last = tr.samples.back();
+}
+
+// Least-squares slope of log |e_io| over t, negated: the exponential decay rate.
+double eio_decay_rate(const std::vector<std::pair<double, double>>& pts) {
+  double st = 0, sy = 0, stt = 0, sty = 0;
+  for (const auto& [t, y] : pts) {
+    st += t;
+    sy += y;
+    stt += t * t;
+    sty += t * y;
+  }
+  const double nn = static_cast<double>(pts.size());
+  return -(nn * sty - st * sy) / (nn * stt - st * st);
+}
+
+void measure_final_followers(Metrics& m, const Sample& last, const Scenario& s, const EioLogs& logs) {
   m.t_final = last.t;
   m.final_min_etilde = 1e300;
   for (int i = 0; i < s.n; ++i) {
@@ -220,23 +243,36 @@ Metrics measure(const Trace& tr, double fit_until, double fit_floor) {
       m.final_max_heading_misalignment = std::max(
           m.final_max_heading_misalignment, std::abs(wrap_angle(std::atan2(a.mu_tilde.y(), a.mu_tilde.x()) - a.theta)));
     const auto& pts = logs[static_cast<size_t>(i)];
-    if (s.law == FlockingLaw::kOrientationFree && pts.size() >= 3) {
-      double st = 0, sy = 0, stt = 0, sty = 0;
-      for (const auto& [t, y] : pts) {
-        st += t;
-        sy += y;
-        stt += t * t;
-        sty += t * y;
-      }
-      const double nn = static_cast<double>(pts.size());
-      m.eio_rate.push_back(-(nn * sty - st * sy) / (nn * stt - st * st));
-    }
+    if (s.law == FlockingLaw::kOrientationFree && pts.size() >= 3) m.eio_rate.push_back(eio_decay_rate(pts));
   }
+}
+
+}  // namespace
+
+Metrics measure(const Trace& tr, double fit_until, double fit_floor) {
+  Metrics m;
+  if (tr.samples.empty()) return m;
+  const Scenario& s = tr.scenario;
+  const bool on = filter_on(s);
+  std::map<Edge, EdgeLife> life;
+  EioLogs logs(static_cast<size_t>(s.n));
+  m.min_sum_offset_error = 1e300;
+  for (size_t k = 0; k < tr.samples.size(); ++k) {
+    const Sample& smp = tr.samples[k];
+    measure_sample_edges(m, smp, s, on);
+    measure_sample_graph(m, smp, s, k == 0);
+    track_edge_lives(life, smp, k, tr.samples.size());
+    measure_sample_agents(m, smp, s, on, k == 0, fit_until, fit_floor, logs);
+  }
+  if (s.law != FlockingLaw::kOrientationFree) m.min_sum_offset_error = 0.0;
+  tally_edge_lives(m, life);
+  measure_final_followers(m, tr.samples.back(), s, logs);
   if (tr.summary.contains("contacts")) {
     m.contacts = tr.summary["contacts"]["agent_agent"].get<long>();
     const auto& g = tr.summary["contacts"]["min_surface_gap"];
     m.min_surface_gap = g.is_null() ? 0.0 : g.get<double>();
   }
+  // Unseen minima (still at their 1e300 start) read as 0.
   if (m.min_mu > 1e299) m.min_mu = 0.0;
   if (m.min_h > 1e299) m.min_h = 0.0;
   if (m.min_gamma > 1e299) m.min_gamma = 0.0;
