@@ -549,122 +549,164 @@ render::HLine hline(double y, const std::string& label, render::Color c = {110, 
 
 }  // namespace
 
+namespace {
+
+// The panels of one figure, in order: frames of the run and plots of its trace.
+struct FigurePanels {
+  const Trace& tr;
+  const Scenario& s;
+  render::FrameStyle fs;
+  std::vector<render::Scene> scenes;
+  int cols = 2;
+
+  explicit FigurePanels(const Trace& t) : tr(t), s(t.scenario), fs(render::DefaultFrameStyle()) {
+    fs.gradient_scale = 0.25;
+    fs.show_heatmap = false;
+    fs.show_contours = false;
+    fs.show_time = false;  // the time goes into the panel title (the overlay would overlap it)
+  }
+  void traj(const std::string& title, bool edges, bool arrows) {
+    const size_t last = tr.samples.size() - 1;
+    scenes.push_back(render::build_frame_scene(
+        frame_at(tr, last, true, edges, arrows, title + ", t = " + num(tr.samples[last].t, 3) + " s"), kPanelW, kPanelH, fs));
+  }
+  void add_plot(const render::PlotSpec& p) { scenes.push_back(render::build_plot_scene(p, kPanelW, kPanelH)); }
+  std::string filter_label() const {
+    return s.safety.filter == FilterKind::kPaper ? " [paper filter]" : s.safety.filter == FilterKind::kFlockbox ? " [flockbox filter]" : "";
+  }
+  std::vector<render::HLine> band_lines() const {
+    return {hline(s.safety.d_r, "d_r", {200, 0, 0, 255}), hline(s.r, "r", {0, 0, 200, 255})};
+  }
+  static std::vector<render::HLine> box_lines(double lo, double hi) { return {hline(lo, "bound"), hline(hi, "")}; }
+  // (b) a*_i and (c) ω*_i against the input box.
+  void command_plots() {
+    auto b = plot("(b) a*_i", "a* [m/s²]", agent_series(tr, [](const AgentData& a) { return a.a_cmd; }, false));
+    b.hlines = box_lines(s.safety.a_min, s.safety.a_max);
+    add_plot(b);
+    auto c = plot("(c) ω*_i", "ω* [rad/s]", agent_series(tr, [](const AgentData& a) { return a.omega_cmd; }, false));
+    c.hlines = box_lines(s.safety.omega_min, s.safety.omega_max);
+    add_plot(c);
+  }
+  void e_tilde_plot(const std::string& letter) {
+    add_plot(plot(letter + " ‖ẽ_i‖", "‖ẽ_i‖ [signal/m]", agent_series(tr, [](const AgentData& a) { return a.e_tilde.norm(); }, true)));
+  }
+};
+
+void fig3_panels(FigurePanels& P) {
+  const Trace& tr = P.tr;
+  P.traj("(a) trajectories, orientation-free", true, true);
+  auto b = plot("(b) e_io = μ_io − d*", "e_io [signal/m]", agent_series(tr, [](const AgentData& a) { return a.e_io; }, true));
+  b.x_range = std::make_pair(0.0, std::min(3.0, tr.samples.back().t));
+  b.hlines = {hline(0.0, "")};
+  P.add_plot(b);
+  P.add_plot(plot("(c) μ_i − μ_io", "μ_i − μ_io [signal/m]",
+                  agent_series(tr, [](const AgentData& a) { return a.mu_i - a.mu_io; }, true)));
+  render::Series sum;
+  sum.label = "Σ_i |μ_i − μ_io|";
+  sum.color = render::Color{0, 0, 0, 255};
+  for (const Sample& smp : tr.samples) {
+    double acc = 0;
+    for (int i = 0; i < P.s.n; ++i)
+      if (i != P.s.leader) acc += std::abs(smp.agents[static_cast<size_t>(i)].mu_i - smp.agents[static_cast<size_t>(i)].mu_io);
+    sum.xs.push_back(smp.t);
+    sum.ys.push_back(acc);
+  }
+  auto d = plot("(d) Σ_i ‖μ_i − μ_io‖", "[signal/m]", {sum});
+  d.y_range = std::make_pair(0.0, *std::max_element(sum.ys.begin(), sum.ys.end()) * 1.1);
+  P.add_plot(d);
+}
+
+void fig5_panels(FigurePanels& P) {
+  const Trace& tr = P.tr;
+  render::FrameData f0 = frame_at(tr, 0, false, true, true, "(a) initial state and graph G(0)");
+  f0.gradient_arrows.clear();  // headings only: the gradient arrows are long at t = 0
+  P.scenes.push_back(render::build_frame_scene(f0, kPanelW, kPanelH, P.fs));
+  P.traj("(b) trajectories, no safety filter", false, false);
+  auto c = plot("(c) μ_ij", "μ_ij [signal/m]", edge_series(tr, [](const EdgeData& e) { return e.mu; }, false));
+  c.hlines = {hline(P.s.safety.d_r, "d_r", {200, 0, 0, 255})};
+  P.add_plot(c);
+  P.e_tilde_plot("(d)");
+}
+
+void fig6_panels(FigurePanels& P) {
+  const Trace& tr = P.tr;
+  P.cols = 4;
+  P.traj("(a) trajectories" + P.filter_label(), true, false);
+  P.command_plots();
+  P.e_tilde_plot("(d)");
+  P.add_plot(plot("(e) ‖μ̃_i‖", "‖μ̃_i‖ [signal/m]", agent_series(tr, [](const AgentData& a) { return a.mu_tilde.norm(); }, true)));
+  auto f = plot("(f) μ_ij (log scale)", "μ_ij [signal/m]", edge_series(tr, [](const EdgeData& e) { return e.mu; }, false));
+  f.hlines = P.band_lines();
+  f.log_y = true;
+  P.add_plot(f);
+  auto g = plot(P.s.safety.filter == FilterKind::kPaper ? "(g) γ*_ij (all directed edges, log scale)"
+                                                        : "(g) γ*_ij: none (the flockbox filter has no γ)",
+                "γ*",
+                edge_series(tr, [](const EdgeData& e) { return e.gamma; }, true));
+  g.log_y = true;
+  g.legend = false;
+  P.add_plot(g);
+  auto h = plot("(h) h_ij (clipped at 30)", "h_ij", edge_series(tr, [](const EdgeData& e) { return e.h; }, false));
+  h.hlines = {hline(0.0, "h = 0", {200, 0, 0, 255})};
+  double hmin = 0.0;
+  for (const Sample& smp : tr.samples)
+    for (const EdgeData& e : smp.directed) hmin = std::min(hmin, e.h);
+  h.y_range = std::make_pair(hmin - 0.1 * (30.0 - hmin), 30.0);
+  P.add_plot(h);
+}
+
+void fig7_panels(FigurePanels& P) {
+  const Trace& tr = P.tr;
+  render::FrameData f10 = frame_at(tr, sample_at(tr, 10.0), true, true, false, "");
+  const render::Rect cam = render::frame_extent(f10, P.fs);
+  for (auto [t, letter] : {std::pair{0.0, "(a)"}, std::pair{1.0, "(b)"}, std::pair{10.0, "(c)"}}) {
+    const size_t k = sample_at(tr, t);
+    render::FrameData f = frame_at(tr, k, k > 0, true, false, std::string(letter) + " graph and trajectories, t = " + num(tr.samples[k].t, 3) + " s");
+    f.camera = cam;
+    P.scenes.push_back(render::build_frame_scene(f, kPanelW, kPanelH, P.fs));
+  }
+  auto d = plot("(d) e_io", "e_io [signal/m]", agent_series(tr, [](const AgentData& a) { return a.e_io; }, true));
+  d.hlines = {hline(0.0, "")};
+  P.add_plot(d);
+}
+
+void fig8_panels(FigurePanels& P) {
+  const Trace& tr = P.tr;
+  P.cols = 3;
+  P.traj("(a) trajectories" + P.filter_label(), true, false);
+  P.command_plots();
+  auto d = plot("(d) h_ij", "h_ij", edge_series(tr, [](const EdgeData& e) { return e.h; }, false));
+  d.hlines = {hline(0.0, "h = 0", {200, 0, 0, 255})};
+  P.add_plot(d);
+  auto e = plot("(e) e_io", "e_io [signal/m]", agent_series(tr, [](const AgentData& a) { return a.e_io; }, true));
+  e.hlines = {hline(0.0, "")};
+  P.add_plot(e);
+  auto f = plot("(f) μ_ij (plotted while the edge exists)", "μ_ij [signal/m]",
+                edge_series(tr, [](const EdgeData& x) { return x.mu; }, false));
+  f.hlines = P.band_lines();
+  P.add_plot(f);
+}
+
+}  // namespace
+
 std::vector<std::string> render_figure(const std::string& fig, const Trace& tr, const std::filesystem::path& panel_dir,
                                        const std::filesystem::path& figure_png) {
   const Scenario& s = tr.scenario;
   if (tr.samples.empty()) throw std::invalid_argument("render_figure: empty trace for " + fig);
-  std::vector<render::Scene> scenes;
-  render::FrameStyle fs = render::DefaultFrameStyle();
-  fs.gradient_scale = 0.25;
-  fs.show_heatmap = false;
-  fs.show_contours = false;
-  fs.show_time = false;  // the time goes into the panel title (the overlay would overlap it)
-  const size_t last = tr.samples.size() - 1;
-  auto traj = [&](const std::string& title, bool edges, bool arrows) {
-    scenes.push_back(render::build_frame_scene(
-        frame_at(tr, last, true, edges, arrows, title + ", t = " + num(tr.samples[last].t, 3) + " s"), kPanelW, kPanelH, fs));
-  };
-  auto add_plot = [&](render::PlotSpec p) { scenes.push_back(render::build_plot_scene(p, kPanelW, kPanelH)); };
-  const std::string filt = s.safety.filter == FilterKind::kPaper ? " [paper filter]"
-                           : s.safety.filter == FilterKind::kFlockbox ? " [flockbox filter]" : "";
-  const auto band_lines = [&] {
-    return std::vector<render::HLine>{hline(s.safety.d_r, "d_r", {200, 0, 0, 255}), hline(s.r, "r", {0, 0, 200, 255})};
-  };
-  const auto box_lines = [](double lo, double hi) { return std::vector<render::HLine>{hline(lo, "bound"), hline(hi, "")}; };
-  int cols = 2;
+  FigurePanels P(tr);
   if (fig == "fig3") {
-    traj("(a) trajectories, orientation-free", true, true);
-    auto b = plot("(b) e_io = μ_io − d*", "e_io [signal/m]", agent_series(tr, [](const AgentData& a) { return a.e_io; }, true));
-    b.x_range = std::make_pair(0.0, std::min(3.0, tr.samples.back().t));
-    b.hlines = {hline(0.0, "")};
-    add_plot(b);
-    add_plot(plot("(c) μ_i − μ_io", "μ_i − μ_io [signal/m]",
-                  agent_series(tr, [](const AgentData& a) { return a.mu_i - a.mu_io; }, true)));
-    render::Series sum;
-    sum.label = "Σ_i |μ_i − μ_io|";
-    sum.color = render::Color{0, 0, 0, 255};
-    for (const Sample& smp : tr.samples) {
-      double acc = 0;
-      for (int i = 0; i < s.n; ++i)
-        if (i != s.leader) acc += std::abs(smp.agents[static_cast<size_t>(i)].mu_i - smp.agents[static_cast<size_t>(i)].mu_io);
-      sum.xs.push_back(smp.t);
-      sum.ys.push_back(acc);
-    }
-    auto d = plot("(d) Σ_i ‖μ_i − μ_io‖", "[signal/m]", {sum});
-    d.y_range = std::make_pair(0.0, *std::max_element(sum.ys.begin(), sum.ys.end()) * 1.1);
-    add_plot(d);
+    fig3_panels(P);
   } else if (fig == "fig4") {
-    traj("(a) trajectories, orientation-based", true, true);
-    add_plot(plot("(b) ‖ẽ_i‖", "‖ẽ_i‖ [signal/m]", agent_series(tr, [](const AgentData& a) { return a.e_tilde.norm(); }, true)));
+    P.traj("(a) trajectories, orientation-based", true, true);
+    P.e_tilde_plot("(b)");
   } else if (fig == "fig5") {
-    render::FrameData f0 = frame_at(tr, 0, false, true, true, "(a) initial state and graph G(0)");
-    f0.gradient_arrows.clear();  // headings only: the gradient arrows are long at t = 0
-    scenes.push_back(render::build_frame_scene(f0, kPanelW, kPanelH, fs));
-    traj("(b) trajectories, no safety filter", false, false);
-    auto c = plot("(c) μ_ij", "μ_ij [signal/m]", edge_series(tr, [](const EdgeData& e) { return e.mu; }, false));
-    c.hlines = {hline(s.safety.d_r, "d_r", {200, 0, 0, 255})};
-    add_plot(c);
-    add_plot(plot("(d) ‖ẽ_i‖", "‖ẽ_i‖ [signal/m]", agent_series(tr, [](const AgentData& a) { return a.e_tilde.norm(); }, true)));
+    fig5_panels(P);
   } else if (fig == "fig6") {
-    cols = 4;
-    traj("(a) trajectories" + filt, true, false);
-    auto b = plot("(b) a*_i", "a* [m/s²]", agent_series(tr, [](const AgentData& a) { return a.a_cmd; }, false));
-    b.hlines = box_lines(s.safety.a_min, s.safety.a_max);
-    add_plot(b);
-    auto c = plot("(c) ω*_i", "ω* [rad/s]", agent_series(tr, [](const AgentData& a) { return a.omega_cmd; }, false));
-    c.hlines = box_lines(s.safety.omega_min, s.safety.omega_max);
-    add_plot(c);
-    add_plot(plot("(d) ‖ẽ_i‖", "‖ẽ_i‖ [signal/m]", agent_series(tr, [](const AgentData& a) { return a.e_tilde.norm(); }, true)));
-    add_plot(plot("(e) ‖μ̃_i‖", "‖μ̃_i‖ [signal/m]", agent_series(tr, [](const AgentData& a) { return a.mu_tilde.norm(); }, true)));
-    auto f = plot("(f) μ_ij (log scale)", "μ_ij [signal/m]", edge_series(tr, [](const EdgeData& e) { return e.mu; }, false));
-    f.hlines = band_lines();
-    f.log_y = true;
-    add_plot(f);
-    auto g = plot(s.safety.filter == FilterKind::kPaper ? "(g) γ*_ij (all directed edges, log scale)"
-                                                        : "(g) γ*_ij: none (the flockbox filter has no γ)",
-                  "γ*",
-                  edge_series(tr, [](const EdgeData& e) { return e.gamma; }, true));
-    g.log_y = true;
-    g.legend = false;
-    add_plot(g);
-    auto h = plot("(h) h_ij (clipped at 30)", "h_ij", edge_series(tr, [](const EdgeData& e) { return e.h; }, false));
-    h.hlines = {hline(0.0, "h = 0", {200, 0, 0, 255})};
-    double hmin = 0.0;
-    for (const Sample& smp : tr.samples)
-      for (const EdgeData& e : smp.directed) hmin = std::min(hmin, e.h);
-    h.y_range = std::make_pair(hmin - 0.1 * (30.0 - hmin), 30.0);
-    add_plot(h);
+    fig6_panels(P);
   } else if (fig == "fig7") {
-    render::FrameData f10 = frame_at(tr, sample_at(tr, 10.0), true, true, false, "");
-    const render::Rect cam = render::frame_extent(f10, fs);
-    for (auto [t, letter] : {std::pair{0.0, "(a)"}, std::pair{1.0, "(b)"}, std::pair{10.0, "(c)"}}) {
-      const size_t k = sample_at(tr, t);
-      render::FrameData f = frame_at(tr, k, k > 0, true, false, std::string(letter) + " graph and trajectories, t = " + num(tr.samples[k].t, 3) + " s");
-      f.camera = cam;
-      scenes.push_back(render::build_frame_scene(f, kPanelW, kPanelH, fs));
-    }
-    auto d = plot("(d) e_io", "e_io [signal/m]", agent_series(tr, [](const AgentData& a) { return a.e_io; }, true));
-    d.hlines = {hline(0.0, "")};
-    add_plot(d);
+    fig7_panels(P);
   } else if (fig == "fig8") {
-    cols = 3;
-    traj("(a) trajectories" + filt, true, false);
-    auto b = plot("(b) a*_i", "a* [m/s²]", agent_series(tr, [](const AgentData& a) { return a.a_cmd; }, false));
-    b.hlines = box_lines(s.safety.a_min, s.safety.a_max);
-    add_plot(b);
-    auto c = plot("(c) ω*_i", "ω* [rad/s]", agent_series(tr, [](const AgentData& a) { return a.omega_cmd; }, false));
-    c.hlines = box_lines(s.safety.omega_min, s.safety.omega_max);
-    add_plot(c);
-    auto d = plot("(d) h_ij", "h_ij", edge_series(tr, [](const EdgeData& e) { return e.h; }, false));
-    d.hlines = {hline(0.0, "h = 0", {200, 0, 0, 255})};
-    add_plot(d);
-    auto e = plot("(e) e_io", "e_io [signal/m]", agent_series(tr, [](const AgentData& a) { return a.e_io; }, true));
-    e.hlines = {hline(0.0, "")};
-    add_plot(e);
-    auto f = plot("(f) μ_ij (plotted while the edge exists)", "μ_ij [signal/m]",
-                  edge_series(tr, [](const EdgeData& x) { return x.mu; }, false));
-    f.hlines = band_lines();
-    add_plot(f);
+    fig8_panels(P);
   } else {
     throw std::invalid_argument("render_figure: unknown figure '" + fig + "' (fig3 … fig8)");
   }
@@ -673,13 +715,13 @@ std::vector<std::string> render_figure(const std::string& fig, const Trace& tr, 
   const render::PngMetadata meta{{"scenario", s.name}, {"figure", fig}, {"software", "flockbox reproduce"}};
   std::vector<render::Image> imgs;
   std::vector<std::string> names;
-  for (size_t k = 0; k < scenes.size(); ++k) {
-    imgs.push_back(renderer().render(scenes[k]));
+  for (size_t k = 0; k < P.scenes.size(); ++k) {
+    imgs.push_back(renderer().render(P.scenes[k]));
     const std::string name = std::string(1, static_cast<char>('a' + k)) + ".png";
     render::write_png((panel_dir / name).string(), imgs.back(), meta);
     names.push_back(name);
   }
-  render::write_png(figure_png.string(), compose(imgs, cols), meta);
+  render::write_png(figure_png.string(), compose(imgs, P.cols), meta);
   return names;
 }
 

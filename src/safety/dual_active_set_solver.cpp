@@ -95,6 +95,151 @@ void DualActiveSetSolver::drop_active(int n, int pos) {
   for (int i = 0; i < nmax_; ++i) R_(i, q_) = 0.0;
 }
 
+void DualActiveSetSolver::invert_factor(int n) {
+  for (int c = 0; c < n; ++c) {
+    for (int i = n - 1; i >= 0; --i) {
+      double s = (i == c) ? 1.0 : 0.0;
+      for (int k = i + 1; k < n; ++k) s -= R_(k, i) * J_(k, c);
+      J_(i, c) = s / R_(i, i);
+    }
+  }
+}
+
+bool DualActiveSetSolver::start_unconstrained(const Mat& G, bool identity, const Vec& a, Eigen::Ref<Eigen::VectorXd> z,
+                                              int n) {
+  R_.topLeftCorner(n, n).setZero();
+  if (identity) {
+    J_.topLeftCorner(n, n).setIdentity();
+    for (int i = 0; i < n; ++i) z(i) = -a(i);
+    return true;
+  }
+  // Cholesky G = L Lᵀ (L in the lower part of R_), then J = L⁻ᵀ.
+  for (int j = 0; j < n; ++j) {
+    double s = G(j, j);
+    for (int k = 0; k < j; ++k) s -= R_(j, k) * R_(j, k);
+    if (!(s > 0.0)) return false;
+    R_(j, j) = std::sqrt(s);
+    for (int i = j + 1; i < n; ++i) {
+      double t = G(i, j);
+      for (int k = 0; k < j; ++k) t -= R_(i, k) * R_(j, k);
+      R_(i, j) = t / R_(j, j);
+    }
+  }
+  invert_factor(n);
+  R_.topLeftCorner(n, n).setZero();
+  for (int i = 0; i < n; ++i) {  // col_ = Jᵀa, z = −J col_
+    double s = 0.0;
+    for (int k = 0; k < n; ++k) s += J_(k, i) * a(k);
+    col_(i) = s;
+  }
+  for (int k = 0; k < n; ++k) {
+    double s = 0.0;
+    for (int i = 0; i < n; ++i) s += J_(k, i) * col_(i);
+    z(k) = -s;
+  }
+  return true;
+}
+
+double DualActiveSetSolver::objective_at(const Mat& G, bool identity, const Vec& a,
+                                         const Eigen::Ref<Eigen::VectorXd>& z, int n) const {
+  double f = 0.0;
+  for (int i = 0; i < n; ++i) {
+    double gz = 0.0;
+    if (identity) {
+      gz = z(i);
+    } else {
+      for (int k = 0; k < n; ++k) gz += G(i, k) * z(k);
+    }
+    f += z(i) * (0.5 * gz + a(i));
+  }
+  return f;
+}
+
+// Equalities: full steps, never dropped. False: dependent equalities.
+bool DualActiveSetSolver::add_equalities(const Mat& CE, const Vec& be, Eigen::Ref<Eigen::VectorXd> z, int n) {
+  for (int i = 0; i < static_cast<int>(CE.cols()); ++i) {
+    const double* np = CE.col(i).data();
+    compute_direction(n, np);
+    double zn = 0.0, dd = 0.0;
+    for (int j = 0; j < n; ++j) dd += d_(j) * d_(j);
+    for (int j = q_; j < n; ++j) zn += d_(j) * d_(j);
+    if (!(zn > 1e-20 * dd)) return false;
+    const double s = CE.col(i).dot(z) - be(i);
+    const double t = -s / zn;
+    for (int k = 0; k < n; ++k) z(k) += t * zstep_(k);
+    for (int k = 0; k < q_; ++k) mult_(k) -= t * r_(k);
+    mult_(q_) = t;
+    add_active(n, i);
+  }
+  return true;
+}
+
+int DualActiveSetSolver::most_violated(const Mat& CI, const Vec& bi, const Eigen::Ref<Eigen::VectorXd>& z, int n) const {
+  int p = -1;
+  double worst = 0.0;
+  for (int i = 0; i < static_cast<int>(CI.cols()); ++i) {
+    if (is_active_(i) || nrm_(i) == 0.0) {
+      if (nrm_(i) == 0.0 && bi(i) > 1e-12 * (1.0 + std::abs(bi(i)))) return -2;
+      continue;
+    }
+    double s = -bi(i), mag = std::abs(bi(i));
+    for (int k = 0; k < n; ++k) {
+      const double t = CI(k, i) * z(k);
+      s += t;
+      mag += std::abs(t);
+    }
+    if (s < -1e-12 * (1.0 + mag)) {
+      const double v = s / nrm_(i);
+      if (v < worst) {
+        worst = v;
+        p = i;
+      }
+    }
+  }
+  return p;
+}
+
+QpStatus DualActiveSetSolver::add_inequality(int p, const Mat& CI, const Vec& bi, Eigen::Ref<Eigen::VectorXd> z, int n,
+                                             int me) {
+  const double* np = CI.col(p).data();
+  double up = 0.0;
+  for (;;) {
+    if (++iterations_ > max_iterations) return QpStatus::kMaxIterations;
+    compute_direction(n, np);
+    int l = -1;
+    double t1 = kInf;
+    for (int k = 0; k < q_; ++k) {
+      if (active_(k) >= me && r_(k) > 0.0) {
+        const double ratio = mult_(k) / r_(k);
+        if (ratio < t1) {
+          t1 = ratio;
+          l = k;
+        }
+      }
+    }
+    double zn = 0.0, dd = 0.0;
+    for (int j = 0; j < n; ++j) dd += d_(j) * d_(j);
+    for (int j = q_; j < n; ++j) zn += d_(j) * d_(j);
+    const bool full = zn > 1e-20 * dd;
+    if (!full && l < 0) return QpStatus::kInfeasible;
+    const double s = CI.col(p).dot(z) - bi(p);
+    const double t2 = full ? std::max(-s / zn, 0.0) : kInf;
+    const double t = std::min(t1, t2);
+    if (full)
+      for (int k = 0; k < n; ++k) z(k) += t * zstep_(k);
+    for (int k = 0; k < q_; ++k) mult_(k) -= t * r_(k);
+    up += t;
+    if (full && t2 <= t1) {
+      mult_(q_) = up;
+      add_active(n, me + p);
+      is_active_(p) = true;
+      return QpStatus::kOptimal;
+    }
+    is_active_(active_(l) - me) = false;
+    drop_active(n, l);
+  }
+}
+
 QpStatus DualActiveSetSolver::run(const Eigen::Ref<const Eigen::MatrixXd>& G, bool identity,
                                   const Eigen::Ref<const Eigen::VectorXd>& a, const Eigen::Ref<const Eigen::MatrixXd>& CE,
                                   const Eigen::Ref<const Eigen::VectorXd>& be, const Eigen::Ref<const Eigen::MatrixXd>& CI,
@@ -110,138 +255,21 @@ QpStatus DualActiveSetSolver::run(const Eigen::Ref<const Eigen::MatrixXd>& G, bo
   if (!a.allFinite() || !be.allFinite() || !bi.allFinite() || (me > 0 && !CE.allFinite()) ||
       (mi > 0 && !CI.allFinite()) || (!identity && !G.allFinite()))
     return QpStatus::kInvalidInput;
-  R_.topLeftCorner(n, n).setZero();
-  if (identity) {
-    J_.topLeftCorner(n, n).setIdentity();
-    for (int i = 0; i < n; ++i) z(i) = -a(i);
-  } else {
-    // Cholesky G = L Lᵀ (L in the lower part of R_), then J = L⁻ᵀ.
-    for (int j = 0; j < n; ++j) {
-      double s = G(j, j);
-      for (int k = 0; k < j; ++k) s -= R_(j, k) * R_(j, k);
-      if (!(s > 0.0)) return QpStatus::kInvalidInput;
-      R_(j, j) = std::sqrt(s);
-      for (int i = j + 1; i < n; ++i) {
-        double t = G(i, j);
-        for (int k = 0; k < j; ++k) t -= R_(i, k) * R_(j, k);
-        R_(i, j) = t / R_(j, j);
-      }
-    }
-    for (int c = 0; c < n; ++c) {
-      for (int i = n - 1; i >= 0; --i) {
-        double s = (i == c) ? 1.0 : 0.0;
-        for (int k = i + 1; k < n; ++k) s -= R_(k, i) * J_(k, c);
-        J_(i, c) = s / R_(i, i);
-      }
-    }
-    R_.topLeftCorner(n, n).setZero();
-    for (int i = 0; i < n; ++i) {  // col_ = Jᵀa, z = −J col_
-      double s = 0.0;
-      for (int k = 0; k < n; ++k) s += J_(k, i) * a(k);
-      col_(i) = s;
-    }
-    for (int k = 0; k < n; ++k) {
-      double s = 0.0;
-      for (int i = 0; i < n; ++i) s += J_(k, i) * col_(i);
-      z(k) = -s;
-    }
-  }
+  if (!start_unconstrained(G, identity, a, z, n)) return QpStatus::kInvalidInput;
   for (int i = 0; i < mi; ++i) {
     nrm_(i) = CI.col(i).norm();
     is_active_(i) = false;
   }
   auto finish = [&](QpStatus st) {
-    double f = 0.0;
-    for (int i = 0; i < n; ++i) {
-      double gz = 0.0;
-      if (identity) {
-        gz = z(i);
-      } else {
-        for (int k = 0; k < n; ++k) gz += G(i, k) * z(k);
-      }
-      f += z(i) * (0.5 * gz + a(i));
-    }
-    objective_ = f;
+    objective_ = objective_at(G, identity, a, z, n);
     return st;
   };
-
-  // Equalities: full steps, never dropped.
-  for (int i = 0; i < me; ++i) {
-    const double* np = CE.col(i).data();
-    compute_direction(n, np);
-    double zn = 0.0, dd = 0.0;
-    for (int j = 0; j < n; ++j) dd += d_(j) * d_(j);
-    for (int j = q_; j < n; ++j) zn += d_(j) * d_(j);
-    if (!(zn > 1e-20 * dd)) return finish(QpStatus::kInfeasible);  // dependent equalities
-    const double s = CE.col(i).dot(z) - be(i);
-    const double t = -s / zn;
-    for (int k = 0; k < n; ++k) z(k) += t * zstep_(k);
-    for (int k = 0; k < q_; ++k) mult_(k) -= t * r_(k);
-    mult_(q_) = t;
-    add_active(n, i);
-  }
-
+  if (!add_equalities(CE, be, z, n)) return finish(QpStatus::kInfeasible);
   for (;;) {
-    // Most violated inequality, violation scaled by ‖n_i‖.
-    int p = -1;
-    double worst = 0.0;
-    for (int i = 0; i < mi; ++i) {
-      if (is_active_(i) || nrm_(i) == 0.0) {
-        if (nrm_(i) == 0.0 && bi(i) > 1e-12 * (1.0 + std::abs(bi(i)))) return finish(QpStatus::kInfeasible);
-        continue;
-      }
-      double s = -bi(i), mag = std::abs(bi(i));
-      for (int k = 0; k < n; ++k) {
-        const double t = CI(k, i) * z(k);
-        s += t;
-        mag += std::abs(t);
-      }
-      if (s < -1e-12 * (1.0 + mag)) {
-        const double v = s / nrm_(i);
-        if (v < worst) {
-          worst = v;
-          p = i;
-        }
-      }
-    }
+    const int p = most_violated(CI, bi, z, n);
+    if (p == -2) return finish(QpStatus::kInfeasible);
     if (p < 0) return finish(QpStatus::kOptimal);
-    const double* np = CI.col(p).data();
-    double up = 0.0;
-    for (;;) {
-      if (++iterations_ > max_iterations) return finish(QpStatus::kMaxIterations);
-      compute_direction(n, np);
-      int l = -1;
-      double t1 = kInf;
-      for (int k = 0; k < q_; ++k) {
-        if (active_(k) >= me && r_(k) > 0.0) {
-          const double ratio = mult_(k) / r_(k);
-          if (ratio < t1) {
-            t1 = ratio;
-            l = k;
-          }
-        }
-      }
-      double zn = 0.0, dd = 0.0;
-      for (int j = 0; j < n; ++j) dd += d_(j) * d_(j);
-      for (int j = q_; j < n; ++j) zn += d_(j) * d_(j);
-      const bool full = zn > 1e-20 * dd;
-      if (!full && l < 0) return finish(QpStatus::kInfeasible);
-      const double s = CI.col(p).dot(z) - bi(p);
-      const double t2 = full ? std::max(-s / zn, 0.0) : kInf;
-      const double t = std::min(t1, t2);
-      if (full)
-        for (int k = 0; k < n; ++k) z(k) += t * zstep_(k);
-      for (int k = 0; k < q_; ++k) mult_(k) -= t * r_(k);
-      up += t;
-      if (full && t2 <= t1) {
-        mult_(q_) = up;
-        add_active(n, me + p);
-        is_active_(p) = true;
-        break;
-      }
-      is_active_(active_(l) - me) = false;
-      drop_active(n, l);
-    }
+    if (const QpStatus st = add_inequality(p, CI, bi, z, n, me); st != QpStatus::kOptimal) return finish(st);
   }
 }
 

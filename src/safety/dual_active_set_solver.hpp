@@ -53,6 +53,18 @@ class DualActiveSetSolver {
                const Eigen::Ref<const Eigen::MatrixXd>& CE, const Eigen::Ref<const Eigen::VectorXd>& be,
                const Eigen::Ref<const Eigen::MatrixXd>& CI, const Eigen::Ref<const Eigen::VectorXd>& bi,
                Eigen::Ref<Eigen::VectorXd> z);
+  // The steps of run() (Goldfarb–Idnani): the unconstrained minimiser, the equalities, then for each most
+  // violated inequality the partial/full steps that add it (dropping blocking constraints).
+  using Mat = Eigen::Ref<const Eigen::MatrixXd>;
+  using Vec = Eigen::Ref<const Eigen::VectorXd>;
+  bool start_unconstrained(const Mat& G, bool identity, const Vec& a, Eigen::Ref<Eigen::VectorXd> z, int n);
+  void invert_factor(int n);  // J = L⁻ᵀ from the Cholesky factor L in R_
+  double objective_at(const Mat& G, bool identity, const Vec& a, const Eigen::Ref<Eigen::VectorXd>& z, int n) const;
+  bool add_equalities(const Mat& CE, const Vec& be, Eigen::Ref<Eigen::VectorXd> z, int n);
+  /// The inequality most violated at z (scaled by ‖n_i‖), -1 when none, -2 when a zero row is violated.
+  int most_violated(const Mat& CI, const Vec& bi, const Eigen::Ref<Eigen::VectorXd>& z, int n) const;
+  /// Adds inequality p; kOptimal when added (go on), else the status to stop with.
+  QpStatus add_inequality(int p, const Mat& CI, const Vec& bi, Eigen::Ref<Eigen::VectorXd> z, int n, int me);
   void compute_direction(int n, const double* np);  // d = Jᵀn, zstep = J₂d₂, r = R⁻¹d₁
   void add_active(int n, int index);
   void drop_active(int n, int pos);
