@@ -45,7 +45,7 @@ void check_obstacle_rows(const Scenario& s, JsonReader& root) {
 
 void check_navigation(const Scenario& s, JsonReader& root) {
   try {
-    validate(s.safety.navigation);
+    validate(s.safety.liveness.navigation);
   } catch (const std::invalid_argument& e) {
     root.fail_rule(e.what());
   }

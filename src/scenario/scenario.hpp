@@ -18,6 +18,7 @@
 #include "core/math_types.hpp"
 #include "field/gradient_sensor.hpp"
 #include "safety/filter_types.hpp"
+#include "safety/obstacle_guard.hpp"
 #include "world/world_defs.hpp"
 
 namespace flockbox {
@@ -83,20 +84,11 @@ struct SafetySpec {
   QpBackendChoice qp = QpBackendChoice::kFast;
   bool require_collision_free = false;  ///< fail at load when the radius rule does not hold
   bool obstacles = false;    ///< add agent–obstacle ZCBF rows (beyond the paper)
-  double obstacle_margin = 0.05;  ///< m
-  double sensing_range = 2.0;     ///< m, obstacle sensing range
-  /// flockbox-mode nominal additions (docs/safety.md §Liveness), each on by default but right_of_way; ignored by
-  /// other filters.
-  struct Liveness {
-    bool band_restoring = true;   ///< followers' nominal pulls edges back from the band ends
-    bool leader_pacing = true;    ///< the leader's nominal speed waits for its neighbours
-    bool deadlock_escape = true;  ///< stuck agents perturb their nominal (right-hand turn)
-    bool leader_newton = true;    ///< the leader seeks along −(∇²J)⁻¹∇J (its own Hessian) instead of ∇J
-    bool obstacle_detour = true;  ///< agents near an obstacle turn their planned motion along its tangent
-    bool flock_spacing = true;    ///< followers: pairwise spacing + leader-weighted alignment instead of the mean offset
-    bool boundary_following = true;  ///< the leader follows obstacle boundaries out of local minima
-    bool right_of_way = false;    ///< followers leave the leader's corridor (off: measured worse on clutter_flock50)
-  } liveness;
+  double obstacle_margin = DefaultObstacleGuardDef().margin;       ///< m
+  double sensing_range = DefaultObstacleGuardDef().sensing_range;  ///< m, obstacle sensing range
+  /// "safety.liveness": flockbox mode's nominal additions (docs/safety.md §Liveness), their switches and the
+  /// parameters of boundary_following ("safety.navigation") and right_of_way's corridor; ignored by other filters.
+  LivenessOptions liveness = DefaultLivenessOptionsDef();
   /// "safety.flockbox": the flockbox filter's own options (docs/safety.md); ignored by the other filters.
   struct Flockbox {
     std::optional<double> braking;  ///< braking deceleration b (m/s²); auto: min(−a_min, a_max)
@@ -118,9 +110,6 @@ struct SafetySpec {
       enum class OutsideRoom { kError, kWarn } outside_room = OutsideRoom::kError;
     } robust;
   } flockbox;
-  /// "safety.navigation": the parameters of boundary_following (the leader's) and right_of_way (the corridor).
-  NavigationOptions navigation = DefaultNavigationOptionsDef();
-  CorridorOptions corridor;
 };
 
 /// "render": how frames look. Read by viz; validated at load with every other section.
@@ -167,7 +156,7 @@ struct Scenario {
 
   FlockingLaw law = FlockingLaw::kOrientationBased;
   double k_v = DefaultLeaderGains().k_v, k_omega = DefaultLeaderGains().k_omega;  ///< leader, eq:SS
-  double d_star = 1.0;                      ///< desired gradient difference d* (signal/m)
+  double d_star = DefaultOrientationBasedGains().d_star;  ///< d* (signal/m); required in a scenario (the paper: 2)
   double K_f = DefaultOrientationFreeGains().K_f, d_o = DefaultOrientationFreeGains().d_o;  ///< orientation-free law
   double k_fv = DefaultOrientationBasedGains().k_fv, k_fomega = DefaultOrientationBasedGains().k_fomega;  ///< orientation-based law
   ImplicitSolverChoice implicit_solver = ImplicitSolverChoice::kDirect;

@@ -70,8 +70,8 @@ void read_safety_subsections(JsonReader& safety, SafetySpec& q) {
   read_section(safety, "liveness", liveness_keys(), q.liveness);
   read_section(safety, "flockbox", flockbox_keys(), q.flockbox, SectionPresence::kOptional, "",
                [](JsonReader& fb, SafetySpec::Flockbox& f) { read_section(fb, "robust", robust_keys(), f.robust); });
-  read_section(safety, "navigation", navigation_keys(), q.navigation, SectionPresence::kOptional, "",
-               [&q](JsonReader& nav, NavigationOptions&) { read_rows(nav, corridor_keys(), q.corridor); });
+  read_section(safety, "navigation", navigation_keys(), q.liveness.navigation, SectionPresence::kOptional, "",
+               [&q](JsonReader& nav, NavigationOptions&) { read_rows(nav, corridor_keys(), q.liveness.corridor); });
 }
 
 // The sections of a scenario document, in document order, each through its key table.

@@ -402,8 +402,8 @@ const KeyTable<SafetySpec>& safety_keys() {
   return t;
 }
 
-const KeyTable<SafetySpec::Liveness>& liveness_keys() {
-  using L = SafetySpec::Liveness;
+const KeyTable<LivenessOptions>& liveness_keys() {
+  using L = LivenessOptions;
   static const KeyTable<L> t{"safety.liveness", {
       bool_key<L>("band_restoring", &L::band_restoring, "followers' nominal pulls edges back from the band ends"),
       bool_key<L>("leader_pacing", &L::leader_pacing, "the leader's nominal speed waits for its neighbours"),

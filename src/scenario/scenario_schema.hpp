@@ -19,7 +19,7 @@ const KeyTable<Scenario>& leader_keys();            ///< "leader"
 const KeyTable<Scenario>& followers_keys();         ///< "followers"
 const KeyTable<Scenario>& graph_keys();             ///< "graph"
 const KeyTable<SafetySpec>& safety_keys();          ///< "safety"
-const KeyTable<SafetySpec::Liveness>& liveness_keys();  ///< "safety.liveness"
+const KeyTable<LivenessOptions>& liveness_keys();  ///< "safety.liveness" (the nominal additions' switches)
 const KeyTable<SafetySpec::Flockbox>& flockbox_keys();  ///< "safety.flockbox" (the flockbox filter's options)
 const KeyTable<SafetySpec::Flockbox::Robust>& robust_keys();  ///< "safety.flockbox.robust"
 const KeyTable<NavigationOptions>& navigation_keys();   ///< "safety.navigation" (boundary following)

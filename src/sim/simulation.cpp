@@ -34,22 +34,11 @@ namespace flockbox {
 namespace {
 // flockbox mode's nominal additions, or null when all are off.
 std::unique_ptr<LivenessExtension> make_liveness_extension(const Scenario& s, const SafetyParams& p) {
-  const auto& q = s.safety.liveness;
-  if (!q.band_restoring && !q.leader_pacing && !q.deadlock_escape && !q.flock_spacing &&
-      !q.obstacle_detour && !q.leader_newton && !q.boundary_following && !q.right_of_way)
+  LivenessOptions o = s.safety.liveness;
+  if (!o.band_restoring && !o.leader_pacing && !o.deadlock_escape && !o.flock_spacing && !o.obstacle_detour &&
+      !o.leader_newton && !o.boundary_following && !o.right_of_way)
     return nullptr;
-  LivenessOptions o = DefaultLivenessOptionsDef();
-  o.band_restoring = q.band_restoring;
-  o.leader_pacing = q.leader_pacing;
-  o.deadlock_escape = q.deadlock_escape;
-  o.flock_spacing = q.flock_spacing;
-  o.obstacle_detour = q.obstacle_detour;
-  o.leader_newton = q.leader_newton;
-  o.initial_edges_only = s.safety.flockbox.protect_initial_only;
-  o.boundary_following = q.boundary_following;
-  o.right_of_way = q.right_of_way;
-  o.navigation = s.safety.navigation;
-  o.corridor = s.safety.corridor;
+  o.initial_edges_only = s.safety.flockbox.protect_initial_only;  // the filter's choice, followed by the nominal
   // The flow's speed cap: what the formation cap lets any agent do (safety/flockbox_filter.hpp).
   const FlockboxFilter f(p);
   const double flow_speed = f.speed_cap(f.formation_cap());
