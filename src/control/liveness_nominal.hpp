@@ -3,61 +3,9 @@
 // the flockbox filter certifies any nominal, so none of them can break the band; they make the
 // filtered motion live. Each is a named option (LivenessOptions), on by default in flockbox mode.
 //
-//   band_restoring   edge near the upper band, follower i: desired ∇J-velocity k_r w_up(μ) π_j x_ij
-//                    (x_ij = ∇J_j − ∇J_i, π_j = leader_priority for the leader's edge, else 1); edge near
-//                    the lower band, any agent: k_r w_lo(μ) (r − d_r) (−x_ij/μ). Planar velocity
-//                    q = (∇²J_i)⁻¹ Σ (Δ∇J_i = ∇²J_i Δp_i), mapped like the orientation-free law:
-//                    v += ⟨o, q⟩, ω += −⟨o⊥, q⟩/lookahead. w_up, w_lo are smoothsteps that are 0 outside
-//                    the outer `zone` fraction of the band (upper end) and beyond zone_lower·d_r from
-//                    d_r + δ (lower end), so in the interior the paper's law (and its ė = −K_f e) is untouched.
-//   leader_pacing    the leader caps its nominal speed so that each edge's gradient distance grows at most
-//                    at k_p (μ_pace − μ) (μ_pace = r − δ − pace_margin (r − d_r)), using the neighbour's
-//                    broadcast (∇²J_j, θ_j, v_j) for its own ∇J-velocity: it waits for the followers.
-//   deadlock_escape  nominal speed ≥ want_speed while the measured speed stays ≤ stuck_speed for
-//                    detect_time: a deadlock (counted); for escape_time the agent adds a right-hand turn
-//                    bias escape_turn (rad/s, clockwise) and a right-hand sidestep to its nominal
-//                    (Wang–Ames–Egerstedt perturbation; consistent rule: all agents turn right).
-//                    Resolved (counted) when the speed then stays above stuck_speed for resolve_time or the
-//                    nominal no longer asks to move.
-//   flock_spacing    followers: the paper's mean-offset error term is replaced by a shared flow plus a
-//                    pairwise spacing term in gradient space, desired ∇J-velocity
-//                    ġ_i = f_i + k_s (1/N_i) Σ_j w_j (μ_ij − d*) x_ij/μ_ij, mapped to (v, ω) like band_restoring.
-//                    The flow f is one added message (2 doubles per agent and step): the leader broadcasts
-//                    f_L = ∇²J_L o_L v_L,nom (its eq:SS velocity in ∇J-space, speed capped at flow_speed), each
-//                    follower broadcasts f_i = Σ_k w_k f_k / Σ_k w_k over its neighbours' previous broadcasts
-//                    (w = leader_weight for the leader, else 1): a consensus with the leader as a stubborn agent,
-//                    so f_i → f_L over the connected graph. A common ∇J-velocity keeps every x_ij = ∇J_j − ∇J_i
-//                    fixed in any field, so the flock transported by f neither blocks the leader nor stretches its
-//                    edges. Spacing: a pair wants μ = d*, so a dense flock relaxes to a lattice instead of pushing
-//                    into the lower band (the paper's law has no equilibrium there, Lemma lemma:equil).
-//                    The pull (μ > d*) acts on initial edges and on parents: a second message relays the hop
-//                    count to the leader (h_L = 0, h_i = 1 + min over neighbours' previous broadcasts), and a
-//                    neighbour with a smaller count than agent i's pulls it, so the flock gathers toward the
-//                    leader along the hop tree; pulls are one-way, so they never press a crowd together.
-//                    The source ∇J = 0, the leader's goal, counts as the leader's final place: a follower with
-//                    ‖∇J_i‖ < d* adds k_s w_L (d* − ‖∇J_i‖) ∇J_i/‖∇J_i‖ (to the mean), so it never sits on the spot
-//                    the leader has to reach.
-//   leader_newton    the leader seeks along the Newton offset Δ = −(∇²J_L)⁻¹ ∇J_L (its own measurements: exactly
-//                    the vector to the source in a quadratic field) instead of ∇J_L: v = min(k_N ‖Δ‖, flow_speed)
-//                    ⟨o, Δ⟩/‖Δ‖, ω = k_Nω ⟨o⊥ccw, Δ⟩ / max(‖Δ‖, newton_radius). eq:SS's speed k_v ⟨o, ∇J⟩ vanishes
-//                    with the gradient, so on an anisotropic field it crawls along the weak axis; the Newton
-//                    offset converges at the rate k_N along every axis.
-//   obstacle_detour  any agent within detour_range (m, surface to surface) of a sensed obstacle whose planned
-//                    motion U = v o − ω ℓ o⊥ (the look-ahead point's velocity, ℓ = lookahead) points into it
-//                    (⟨U, n⟩ < 0, n the outward normal at the closest point) shrinks that inward part by the
-//                    share w = smoothstep((detour_range − d)/detour_range) and turns the rest along the tangent on
-//                    the side U already leans to (right when head-on), keeping |U|: the agent slides around the
-//                    obstacle at its speed instead of stopping at the filter's obstacle rows. The side chosen for
-//                    an obstacle is kept while the agent is passing it (a nearly head-on U would otherwise flip
-//                    sides from step to step and make the turn chatter).
-//   boundary_following  the leader escapes local minima at obstacles (control/leader_navigation.hpp): after
-//                    stall_time without progress while an obstacle lies across its goal direction it follows
-//                    the sensed boundary, and leaves once it is beyond the hit point and the goal direction
-//                    is free; while following it skips obstacle_detour. Nothing changes without obstacles.
-//   right_of_way     a follower that is the leader's neighbour and inside its corridor (ahead of it along its
-//                    heading o_L, 0 < ⟨p_i − p_L, o_L⟩ < corridor_length, |lateral| < corridor_width) adds the
-//                    planar velocity corridor_gain (corridor_width − |lateral|) toward its nearer side: the
-//                    flock makes way for the leader instead of holding the gap ahead of it.
+// Each addition is one behaviour, one file under control/nominal/, run in the order of
+// control/nominal/behaviour_list.cpp; its file states its law and how it combines with the command before it.
+#include <array>
 #include <span>
 #include <vector>
 
@@ -73,6 +21,32 @@ struct CorridorOptions {
   double gain = 2.0;    ///< 1/s, >= 0: the sidestep velocity per metre inside
 };
 
+/// trail_following: the leader's breadcrumbs and the followers' roadmap rule (control/nominal/trail_following.cpp).
+struct TrailOptions {
+  double crumb_spacing = 0.4;  ///< m the leader travels between crumbs, > 0
+  int capacity = 24;           ///< crumbs kept and relayed, 2..Trail::kMaxCrumbs (2 doubles each per message)
+  double lag = 0.5;            ///< m of trail behind the head a follower never targets, >= 0
+  double range = 1.0;          ///< m (surface to surface): a sensed obstacle this close engages the rule, > 0
+  double hold = 2.0;           ///< s the rule stays engaged after the last such obstacle, > 0
+  double gain = 1.0;           ///< 1/s: speed per metre of remaining way (capped at the flow speed), > 0
+};
+
+/// The leader's recent path as relayed (oldest first); newest = the sequence number of the last crumb.
+struct Trail {
+  static constexpr int kMaxCrumbs = 32;
+  long newest = -1;
+  int count = 0;
+  std::array<Vec2, kMaxCrumbs> crumbs{};  ///< (count) m
+};
+
+/// Whether one agent can go straight from `from` to `to` without meeting an obstacle (a sensor the simulation
+/// provides: the controllers never see the world).
+class LineOfSight {
+ public:
+  virtual ~LineOfSight() = default;
+  virtual bool clear(const Vec2& from, const Vec2& to) const = 0;
+};
+
 struct LivenessOptions {
   bool band_restoring = true;
   bool leader_pacing = true;
@@ -82,6 +56,8 @@ struct LivenessOptions {
   bool leader_newton = true;
   bool boundary_following = true;
   bool right_of_way = false;  // off by default: measured no gain (docs/safety.md)
+  bool trail_following = false;
+  TrailOptions trail;
   NavigationOptions navigation = DefaultNavigationOptionsDef();
   CorridorOptions corridor;
   double newton_gain = 1.0;        ///< k_N (1/s)
@@ -132,6 +108,8 @@ struct LivenessAgentState {
   double detour_side = 0.0;  ///< +1: passing it on the right of its normal (n turned clockwise), −1: on the left
   std::vector<int> initial;  ///< sorted ids of the neighbours at the first call (the initial edges)
   NavigationState nav;       ///< boundary_following (the leader)
+  Trail trail;               ///< trail_following: the leader's own trail, or the freshest received
+  double trail_hold = 0.0;   ///< s the roadmap rule stays engaged
 };
 
 struct LivenessCounters {
@@ -145,6 +123,7 @@ struct LivenessCounters {
   long follow_steps = 0;   ///< leader steps following a boundary
   long boundary_hits = 0;  ///< boundary-following episodes started
   long yield_steps = 0;    ///< follower steps making way (right_of_way)
+  long trail_steps = 0;    ///< follower steps on the leader's trail (trail_following)
 };
 
 /// Validates the options; throws std::invalid_argument naming the field and the value.
@@ -157,6 +136,8 @@ struct FlowMessages {
   Vec2 broadcast = Vec2::Zero();   ///< out: this agent's broadcast for the next step
   std::span<const int> hops_previous;  ///< (n) hop counts to the leader broadcast the previous step (empty: none)
   int hops = kNoHops;                  ///< out: 0 for the leader, 1 + the least received, kNoHops if none
+  std::span<const Trail> trails_previous;  ///< (n) trails broadcast the previous step (empty: none)
+  const Trail* trail = nullptr;            ///< out: this agent's trail broadcast (null: none)
   static constexpr int kNoHops = 1 << 20;
 };
 
@@ -164,7 +145,7 @@ struct FlowMessages {
 NominalCommand liveness_nominal(const LocalView& view, const NominalCommand& base, const LivenessOptions& opt,
                                 const LivenessBand& band, LivenessAgentState& state, LivenessCounters& counters,
                                 FlowMessages& flow, std::span<const SensedObstacle> obstacles = {},
-                                const Vec2& position = Vec2::Zero());
+                                const Vec2& position = Vec2::Zero(), const LineOfSight* sight = nullptr);
 
 /// One flock's extension: options, band, per-agent memory and counters (the simulation's one hook).
 class LivenessExtension {
@@ -172,8 +153,10 @@ class LivenessExtension {
   /// Throws std::invalid_argument (validate) for bad options or n < 0.
   LivenessExtension(const LivenessOptions& options, const LivenessBand& band, int n);
   /// `obstacles` (what the agent senses, nearest first) and its `position` serve obstacle_detour only.
+  /// `sight` serves trail_following (null: every crumb counts as visible).
   NominalCommand apply(int agent, const LocalView& view, const NominalCommand& base,
-                       std::span<const SensedObstacle> obstacles = {}, const Vec2& position = Vec2::Zero());
+                       std::span<const SensedObstacle> obstacles = {}, const Vec2& position = Vec2::Zero(),
+                       const LineOfSight* sight = nullptr);
   /// apply() for different agents may run on different threads: each touches only its agent's memory,
   /// flow and hop slots and counters. Ends a step: this step's flow and hop broadcasts become what the
   /// next step receives, and the agents' counters are summed in agent order.
@@ -188,6 +171,7 @@ class LivenessExtension {
   std::vector<LivenessAgentState> states_;
   std::vector<Vec2> flow_prev_, flow_next_;  // (n) flow broadcasts, previous step / this step
   std::vector<int> hops_prev_, hops_next_;   // (n) hop-count broadcasts, previous step / this step
+  std::vector<Trail> trails_prev_, trails_next_;  // (n) trail broadcasts, previous step / this step
   std::vector<LivenessCounters> agent_counters_;  // (n) this step's counters per agent
   LivenessCounters counters_;
 };

@@ -72,6 +72,7 @@ void read_safety_subsections(JsonReader& safety, SafetySpec& q) {
                [](JsonReader& fb, SafetySpec::Flockbox& f) { read_section(fb, "robust", robust_keys(), f.robust); });
   read_section(safety, "navigation", navigation_keys(), q.liveness.navigation, SectionPresence::kOptional, "",
                [&q](JsonReader& nav, NavigationOptions&) { read_rows(nav, corridor_keys(), q.liveness.corridor); });
+  read_section(safety, "trail", trail_keys(), q.liveness.trail, SectionPresence::kOptional);
 }
 
 // The sections of a scenario document, in document order, each through its key table.

@@ -413,6 +413,7 @@ const KeyTable<LivenessOptions>& liveness_keys() {
       bool_key<L>("leader_newton", &L::leader_newton, "the leader seeks along -(grad^2 J)^-1 grad J"),
       bool_key<L>("boundary_following", &L::boundary_following, "the leader follows obstacle boundaries out of local minima"),
       bool_key<L>("right_of_way", &L::right_of_way, "followers leave the leader's corridor (measured worse on clutter)"),
+      bool_key<L>("trail_following", &L::trail_following, "followers near obstacles head along the leader's relayed breadcrumbs"),
   }};
   return t;
 }
@@ -468,6 +469,19 @@ const KeyTable<CorridorOptions>& corridor_keys() {
       number_key<C>("corridor_length", &C::length, R::positive(), "m", "right_of_way: the corridor ahead of the leader"),
       number_key<C>("corridor_width", &C::width, R::positive(), "m", "its half width"),
       number_key<C>("corridor_gain", &C::gain, R::non_negative(), "1/s", "the sidestep gain"),
+  }};
+  return t;
+}
+
+const KeyTable<TrailOptions>& trail_keys() {
+  using T = TrailOptions;
+  static const KeyTable<T> t{"safety.trail", {
+      number_key<T>("crumb_spacing", &T::crumb_spacing, R::positive(), "m", "trail_following: leader travel between breadcrumbs"),
+      integer_key<T>("capacity", &T::capacity, 2, Trail::kMaxCrumbs, "", "breadcrumbs kept and relayed (2 doubles each per message)"),
+      number_key<T>("lag", &T::lag, R::non_negative(), "m", "trail behind the leader a follower never targets"),
+      number_key<T>("range", &T::range, R::positive(), "m", "a sensed obstacle this close (surface) engages the rule"),
+      number_key<T>("hold", &T::hold, R::positive(), "s", "the rule stays engaged this long after the last such obstacle"),
+      number_key<T>("gain", &T::gain, R::positive(), "1/s", "speed per metre of remaining way (capped at the flow speed)"),
   }};
   return t;
 }
@@ -595,6 +609,7 @@ std::vector<KeyDoc> scenario_key_docs() {
   add(describe(robust_keys()));
   add(describe(navigation_keys()));
   add(describe(corridor_keys()));
+  add(describe(trail_keys()));
   add(describe(actuation_world_keys()));
   add(describe(actuation_keys()));
   add(describe(world_keys()));

@@ -24,6 +24,7 @@ const KeyTable<SafetySpec::Flockbox>& flockbox_keys();  ///< "safety.flockbox" (
 const KeyTable<SafetySpec::Flockbox::Robust>& robust_keys();  ///< "safety.flockbox.robust"
 const KeyTable<NavigationOptions>& navigation_keys();   ///< "safety.navigation" (boundary following)
 const KeyTable<CorridorOptions>& corridor_keys();   ///< "safety.navigation" (right_of_way's corridor)
+const KeyTable<TrailOptions>& trail_keys();         ///< "safety.trail" (trail_following)
 const KeyTable<WorldDef>& actuation_world_keys();   ///< "actuation" (the Box2D world's)
 const KeyTable<Scenario>& actuation_keys();         ///< "actuation" (the nominal law's and auto ones)
 const KeyTable<Scenario>& world_keys();             ///< "world" (obstacles, clutter, map)

@@ -48,6 +48,7 @@ struct RunStats {
   long deadlocks_detected = 0, deadlocks_resolved = 0, escape_steps = 0, restore_steps = 0, paced_steps = 0,
        spacing_steps = 0, detour_steps = 0;
   long follow_steps = 0, boundary_hits = 0, yield_steps = 0;  ///< boundary_following, right_of_way
+  long trail_steps = 0;  ///< trail_following
   long steer_changed = 0;             ///< filter calls whose ω differs from clamp(ω_nom)
   double wall_seconds = 0.0;
 };

@@ -28,6 +28,7 @@
 #include "sim/comm_channel.hpp"
 #include "sim/safety_params.hpp"
 #include "sim/truth_monitor.hpp"
+#include "sim/world_line_of_sight.hpp"
 #include "world/world.hpp"
 
 namespace flockbox {
@@ -36,7 +37,7 @@ namespace {
 std::unique_ptr<LivenessExtension> make_liveness_extension(const Scenario& s, const SafetyParams& p) {
   LivenessOptions o = s.safety.liveness;
   if (!o.band_restoring && !o.leader_pacing && !o.deadlock_escape && !o.flock_spacing && !o.obstacle_detour &&
-      !o.leader_newton && !o.boundary_following && !o.right_of_way)
+      !o.leader_newton && !o.boundary_following && !o.right_of_way && !o.trail_following)
     return nullptr;
   o.initial_edges_only = s.safety.flockbox.protect_initial_only;  // the filter's choice, followed by the nominal
   // The flow's speed cap: what the formation cap lets any agent do (safety/flockbox_filter.hpp).
@@ -62,6 +63,7 @@ void copy_liveness_counters(const LivenessCounters& c, RunStats& st) {
   st.follow_steps = c.follow_steps;
   st.boundary_hits = c.boundary_hits;
   st.yield_steps = c.yield_steps;
+  st.trail_steps = c.trail_steps;
 }
 }  // namespace
 
@@ -98,6 +100,7 @@ struct Simulation::Impl {
   std::vector<std::vector<SensedObstacle>> sensed; // (n) when the stage senses obstacles
   ObstacleSensing sensing;
   std::unique_ptr<LivenessExtension> liveness;      // flockbox mode: the nominal's liveness additions
+  std::unique_ptr<WorldLineOfSight> sight;         // trail_following's line of sight (null: off)
   ZcbfParams zcbf;                                 // band-exit h of dropped edges (build_graph)
   long qp_sample_stride = 1;
   long qp_sample_counter = 0;
@@ -141,6 +144,8 @@ Simulation::Simulation(const Scenario& scenario) : scenario_(scenario), impl_(st
     // The liveness additions belong to the flockbox filter's nominal (docs/safety.md).
     if (s.safety.filter == FilterKind::kFlockbox)
       m.liveness = make_liveness_extension(s, safety_params_of(s, m.field->curvature_upper(), m.field->curvature_lower()));
+    if (m.liveness && s.safety.liveness.trail_following)
+      m.sight = std::make_unique<WorldLineOfSight>(*m.world, s.radius + std::max(0.0, s.safety.obstacle_margin));
   } catch (const std::invalid_argument& e) {
     throw ScenarioError(s.source_file + ": safety: " + e.what());
   }
@@ -451,7 +456,7 @@ void Simulation::nominal() {
       m.nominal[i] = law(i, LocalView{m.selves[i], m.msgs[i]});
       if (live) {
         const std::span<const SensedObstacle> seen = m.sensed.empty() ? std::span<const SensedObstacle>{} : m.sensed[i];
-        m.nominal[i] = live->apply(i, LocalView{m.selves[i], m.msgs[i]}, m.nominal[i], seen, data_.agents[i].p);
+        m.nominal[i] = live->apply(i, LocalView{m.selves[i], m.msgs[i]}, m.nominal[i], seen, data_.agents[i].p, m.sight.get());
       }
     });
     if (live) {

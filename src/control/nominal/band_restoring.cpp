@@ -1,0 +1,58 @@
+// band_restoring (add). Edge near the upper band, follower i: desired ∇J-velocity k_r w_up(μ) π_j x_ij
+// (x_ij = ∇J_j − ∇J_i, π_j = leader_priority for the leader's edge, else 1); edge near the lower band:
+// k_r w_lo(μ) (r − d_r) (−x_ij/μ). The sum is mapped to (v, ω) through the look-ahead point and added.
+// w_up, w_lo are smoothsteps that are 0 outside the outer `zone` fraction of the band (upper end) and beyond
+// zone_lower·d_r from d_r + δ (lower end), so in the interior the paper's law (ė = −K_f e) is untouched.
+#include <algorithm>
+
+#include "control/nominal/behaviour.hpp"
+
+namespace flockbox {
+namespace {
+
+Vec2 band_restoring_rate(const BehaviourContext& x) {
+  const LivenessOptions& opt = x.opt;
+  const LivenessBand& band = x.band;
+  const double W = band.r - band.d_r;
+  const double width = opt.zone * W;
+  const double width_lo = std::min(opt.zone_lower * band.d_r, 0.5 * W);
+  const double up_on = band.r - band.delta - width;
+  const double lo_on = band.d_r + band.delta + width_lo;
+  const bool follower = !x.view.self.is_leader;
+  Vec2 rate = Vec2::Zero();
+  for (const NeighborMessage& nb : x.view.neighbors) {
+    const Vec2 g = nb.grad - x.view.self.grad;
+    const double mu = g.norm();
+    if (follower && pulls(opt, x.state, nb.id)) {
+      const double pri = nb.is_leader ? opt.leader_priority : 1.0;
+      rate += opt.restore_gain * smoothstep01((mu - up_on) / width) * pri * g;
+    }
+    // With flock_spacing the followers make way for the leader, so the leader is not pushed off its course.
+    if (mu > 0.0 && (follower || !opt.flock_spacing))
+      rate -= opt.restore_gain * smoothstep01((lo_on - mu) / width_lo) * W * (g / mu);
+  }
+  return rate;
+}
+
+void apply(BehaviourContext& x, NominalCommand& c) {
+  if (x.view.neighbors.empty()) return;
+  const Vec2 rate = band_restoring_rate(x);
+  Vec2 q;
+  if (rate.squaredNorm() > 0.0 && planar_velocity(x.view.self, rate, q)) {
+    const Unicycle u = unicycle_of(x.view.self.theta, q, x.opt.lookahead);
+    c.v += u.v;
+    c.omega += u.omega;
+    ++x.counters.restore_steps;
+  }
+}
+
+bool enabled(const LivenessOptions& o) { return o.band_restoring; }
+
+}  // namespace
+
+const Behaviour& band_restoring_behaviour() {
+  static const Behaviour b{"band_restoring", Combine::kAdd, enabled, apply};
+  return b;
+}
+
+}  // namespace flockbox
