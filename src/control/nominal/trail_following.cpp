@@ -1,4 +1,4 @@
-// trail_following (replace, followers; message, every agent). Followers take the leader's way.
+// trail_following (rotate, followers; message, every agent). Followers take the leader's way.
 // The leader drops a breadcrumb (its position) every crumb_spacing m it travels and keeps the last
 // `capacity`; the trail is relayed hop by hop as a message field (2 doubles per crumb and a sequence number):
 // every agent rebroadcasts the freshest trail it has received (the largest newest-crumb number). A follower
@@ -6,9 +6,11 @@
 // ‖p − b_k‖ + (trail length from b_k to the head − lag) among the crumbs it sees (a clear line of sight,
 // LineOfSight) and at least `lag` m of trail behind the head: a roadmap rule, so it passes the gaps the
 // leader passed and orders itself behind the leader instead of around it. By the triangle inequality the
-// cost never rises along the trail, so the choice is the farthest-along visible crumb. Its planar velocity is
-// min(flow_speed, gain × cost) toward that crumb plus the spacing repulsion (pairs closer than d*); without a
-// trail, a visible crumb or a nearby obstacle, flock_spacing's command stands. Nothing changes in the open.
+// cost never rises along the trail, so the choice is the farthest-along visible crumb. The command so far
+// (flow, spacing, band_restoring: its pulls point straight at the neighbours, through any wall between) keeps
+// its speed, at least gain × cost and at most flow_speed, and is turned toward that crumb; the spacing
+// repulsion (pairs closer than d*) is added. Without a trail, a visible crumb or a nearby obstacle the command
+// stands. Nothing changes in the open.
 #include <algorithm>
 #include <cmath>
 
@@ -79,7 +81,10 @@ void apply(BehaviourContext& x, NominalCommand& c) {
   }
   relay(x.view, x.flow.trails_previous, trail);
   x.flow.trail = &trail;
-  const bool near = !x.obstacles.empty() && x.obstacles.front().distance < t.range;
+  // Engaged near an obstacle that hides the head of the trail (the leader's latest crumb).
+  const Vec2& head = trail.crumbs[static_cast<std::size_t>(std::max(0, trail.count - 1))];
+  const bool near = !x.obstacles.empty() && x.obstacles.front().distance < t.range && trail.count > 0 &&
+                    x.sight && !x.sight->clear(x.position, head);
   x.state.trail_hold = near ? t.hold : std::max(0.0, x.state.trail_hold - x.band.dt);
   if (!(x.state.trail_hold > 0.0) || trail.count < 2 || x.view.neighbors.empty()) return;
   Vec2 target;
@@ -87,9 +92,11 @@ void apply(BehaviourContext& x, NominalCommand& c) {
   if (!pick_crumb(x, trail, target, cost)) return;
   const Vec2 to = target - x.position;
   const double dist = to.norm();
+  const double theta = x.view.self.theta;
+  const double speed = planar_of(theta, c.v, c.omega, x.opt.lookahead).norm();
   Vec2 U = repulsion(x);
-  if (dist > 0.0) U += std::min(x.band.flow_speed, t.gain * cost) * (to / dist);
-  const Unicycle u = unicycle_of(x.view.self.theta, U, x.opt.lookahead);
+  if (dist > 0.0) U += std::min(x.band.flow_speed, std::max(speed, t.gain * cost)) * (to / dist);
+  const Unicycle u = unicycle_of(theta, U, x.opt.lookahead);
   c.v = u.v;
   c.omega = u.omega;
   ++x.counters.trail_steps;
@@ -100,7 +107,7 @@ bool enabled(const LivenessOptions& o) { return o.trail_following; }
 }  // namespace
 
 const Behaviour& trail_following_behaviour() {
-  static const Behaviour b{"trail_following", Combine::kReplace, enabled, apply};
+  static const Behaviour b{"trail_following", Combine::kRotate, enabled, apply};
   return b;
 }
 
