@@ -40,6 +40,8 @@ void validate(const LivenessOptions& o) {
   need(o.corridor.length > 0.0 && std::isfinite(o.corridor.length), "corridor_length", o.corridor.length, "must be > 0");
   need(o.corridor.width > 0.0 && std::isfinite(o.corridor.width), "corridor_width", o.corridor.width, "must be > 0");
   need(o.corridor.gain >= 0.0 && std::isfinite(o.corridor.gain), "corridor_gain", o.corridor.gain, "must be >= 0");
+  need(o.squeezing.fraction > 0.0 && o.squeezing.fraction <= 1.0, "squeeze.fraction", o.squeezing.fraction, "must be in (0, 1]");
+  need(o.squeezing.range > 0.0 && std::isfinite(o.squeezing.range), "squeeze.range", o.squeezing.range, "must be > 0");
   const TrailOptions& t = o.trail;
   need(t.crumb_spacing > 0.0 && std::isfinite(t.crumb_spacing), "trail.crumb_spacing", t.crumb_spacing, "must be > 0");
   need(t.capacity >= 2 && t.capacity <= Trail::kMaxCrumbs, "trail.capacity", t.capacity, "must be in [2, 32]");

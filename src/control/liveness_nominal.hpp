@@ -47,6 +47,12 @@ class LineOfSight {
   virtual bool clear(const Vec2& from, const Vec2& to) const = 0;
 };
 
+/// squeeze: flock_spacing's pair target near obstacles, d* → d_r + δ + fraction (d* − d_r − δ).
+struct SqueezeOptions {
+  double fraction = 0.3;  ///< (0, 1]: 1 keeps d*
+  double range = 1.0;     ///< m (surface to surface): a sensed obstacle this close squeezes, > 0
+};
+
 struct LivenessOptions {
   bool band_restoring = true;
   bool leader_pacing = true;
@@ -57,6 +63,8 @@ struct LivenessOptions {
   bool boundary_following = true;
   bool right_of_way = false;  // off by default: measured no gain (docs/safety.md)
   bool trail_following = false;
+  bool squeeze = false;
+  SqueezeOptions squeezing;
   TrailOptions trail;
   NavigationOptions navigation = DefaultNavigationOptionsDef();
   CorridorOptions corridor;

@@ -73,6 +73,7 @@ void read_safety_subsections(JsonReader& safety, SafetySpec& q) {
   read_section(safety, "navigation", navigation_keys(), q.liveness.navigation, SectionPresence::kOptional, "",
                [&q](JsonReader& nav, NavigationOptions&) { read_rows(nav, corridor_keys(), q.liveness.corridor); });
   read_section(safety, "trail", trail_keys(), q.liveness.trail, SectionPresence::kOptional);
+  read_section(safety, "squeeze", squeeze_keys(), q.liveness.squeezing, SectionPresence::kOptional);
 }
 
 // The sections of a scenario document, in document order, each through its key table.

@@ -414,6 +414,7 @@ const KeyTable<LivenessOptions>& liveness_keys() {
       bool_key<L>("boundary_following", &L::boundary_following, "the leader follows obstacle boundaries out of local minima"),
       bool_key<L>("right_of_way", &L::right_of_way, "followers leave the leader's corridor (measured worse on clutter)"),
       bool_key<L>("trail_following", &L::trail_following, "followers near obstacles head along the leader's relayed breadcrumbs"),
+      bool_key<L>("squeeze", &L::squeeze, "flock_spacing near obstacles: the spacing target shrinks toward the lower band"),
   }};
   return t;
 }
@@ -482,6 +483,16 @@ const KeyTable<TrailOptions>& trail_keys() {
       number_key<T>("range", &T::range, R::positive(), "m", "a sensed obstacle this close (surface) engages the rule"),
       number_key<T>("hold", &T::hold, R::positive(), "s", "the rule stays engaged this long after the last such obstacle"),
       number_key<T>("gain", &T::gain, R::positive(), "1/s", "speed per metre of remaining way (capped at the flow speed)"),
+  }};
+  return t;
+}
+
+const KeyTable<SqueezeOptions>& squeeze_keys() {
+  using Q = SqueezeOptions;
+  static const KeyTable<Q> t{"safety.squeeze", {
+      number_key<Q>("fraction", &Q::fraction, R::above_up_to(0.0, 1.0), "",
+                    "squeeze: d* -> d_r + delta + fraction (d* - d_r - delta) near obstacles"),
+      number_key<Q>("range", &Q::range, R::positive(), "m", "a sensed obstacle this close (surface) squeezes"),
   }};
   return t;
 }
@@ -610,6 +621,7 @@ std::vector<KeyDoc> scenario_key_docs() {
   add(describe(navigation_keys()));
   add(describe(corridor_keys()));
   add(describe(trail_keys()));
+  add(describe(squeeze_keys()));
   add(describe(actuation_world_keys()));
   add(describe(actuation_keys()));
   add(describe(world_keys()));

@@ -25,6 +25,7 @@ const KeyTable<SafetySpec::Flockbox::Robust>& robust_keys();  ///< "safety.flock
 const KeyTable<NavigationOptions>& navigation_keys();   ///< "safety.navigation" (boundary following)
 const KeyTable<CorridorOptions>& corridor_keys();   ///< "safety.navigation" (right_of_way's corridor)
 const KeyTable<TrailOptions>& trail_keys();         ///< "safety.trail" (trail_following)
+const KeyTable<SqueezeOptions>& squeeze_keys();     ///< "safety.squeeze" (squeeze)
 const KeyTable<WorldDef>& actuation_world_keys();   ///< "actuation" (the Box2D world's)
 const KeyTable<Scenario>& actuation_keys();         ///< "actuation" (the nominal law's and auto ones)
 const KeyTable<Scenario>& world_keys();             ///< "world" (obstacles, clutter, map)

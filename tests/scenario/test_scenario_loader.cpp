@@ -511,3 +511,24 @@ TEST(ScenarioLoader, NullIsRefusedForEveryKindOfKey) {
     expect_error(d, {(std::string("key '") + key + "' = null").c_str(), "must not be null"});
   }
 }
+
+TEST(ScenarioLoader, TrailAndSqueezeSectionsBindTheirRows) {
+  json d = minimal();
+  d["safety"]["liveness"] = {{"trail_following", true}, {"squeeze", true}};
+  d["safety"]["trail"] = {{"capacity", 12}, {"lag", 0.25}};
+  d["safety"]["squeeze"] = {{"fraction", 0.5}};
+  const Scenario s = load_scenario(d, "case.json");
+  EXPECT_TRUE(s.safety.liveness.trail_following);
+  EXPECT_EQ(s.safety.liveness.trail.capacity, 12);
+  EXPECT_EQ(s.safety.liveness.trail.lag, 0.25);
+  EXPECT_EQ(s.safety.liveness.trail.crumb_spacing, TrailOptions{}.crumb_spacing);
+  EXPECT_EQ(s.safety.liveness.squeezing.fraction, 0.5);
+  d["safety"]["trail"]["capacity"] = 40;
+  expect_error(d, {"safety.trail.capacity", "40"});
+  d = minimal();
+  d["safety"]["squeeze"] = {{"fraction", 0.0}};
+  expect_error(d, {"safety.squeeze.fraction", "0"});
+  d = minimal();
+  d["safety"]["trail"] = {{"spacing", 1.0}};
+  expect_error(d, {"safety.trail.spacing", "unknown key"});
+}

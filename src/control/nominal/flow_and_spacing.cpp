@@ -9,7 +9,9 @@
 // flock relaxes to a lattice instead of pushing into the lower band (the paper's law has no equilibrium
 // there, Lemma lemma:equil). The pull (μ > d*) acts on initial edges and on parents (a smaller hop count);
 // pulls are one-way, so they never press a crowd together. The source ∇J = 0 counts as the leader's final
-// place: a follower with ‖∇J_i‖ < d* is pushed to d* from it.
+// place: a follower with ‖∇J_i‖ < d* is pushed to d* from it. With `squeeze` (safety.squeeze), a follower
+// that senses an obstacle within range uses d_r + δ + fraction (d* − d_r − δ) for d*: at a passage the flock
+// packs toward the lower band (the filter still keeps d_r) so that it may pass as a column.
 #include <algorithm>
 
 #include "control/nominal/behaviour.hpp"
@@ -30,7 +32,12 @@ Vec2 received_flow(const LocalView& view, const LivenessOptions& opt, std::span<
 
 Vec2 spacing_rate(const BehaviourContext& x) {
   const LocalView& view = x.view;
-  const double d_star = x.band.d_star;
+  double d_star = x.band.d_star;
+  // squeeze: near an obstacle the pair target shrinks toward the lower band, so the flock passes as a column.
+  if (x.opt.squeeze && !x.obstacles.empty() && x.obstacles.front().distance < x.opt.squeezing.range) {
+    const double lo = x.band.d_r + x.band.delta;
+    d_star = lo + x.opt.squeezing.fraction * (d_star - lo);
+  }
   Vec2 spacing = Vec2::Zero();
   for (const NeighborMessage& nb : view.neighbors) {
     const double w = nb.is_leader ? x.opt.leader_weight : 1.0;
