@@ -205,7 +205,8 @@ class Progress {
       : on_(on), name_(std::move(name)), total_(total), skipped_(skipped), start_(Clock::now()) {
     if (on_ && skipped_ > 0) std::cerr << name_ << ": " << skipped_ << " of " << total_ << " runs already done\n";
     if (on_ && retried > 0)
-      std::cerr << name_ << ": retrying " << retried << " runs that crashed or failed for an environmental reason\n";
+      std::cerr << name_ << ": retrying " << retried
+                << " runs that crashed, failed for an environmental reason or lost their summary.json\n";
   }
   void done(const RunRecord& r) {
     ++executed_;
@@ -234,7 +235,17 @@ struct Selection {
   std::vector<SweepRun> selected;
   std::vector<SweepRun> todo;
   long retried = 0;
+  std::vector<std::string> damaged;  ///< folders of finished runs whose summary.json is missing or unreadable
 };
+
+// A finished run's summary.json is there and is a JSON object (truncated, emptied or deleted after the run:
+// the run is done again rather than scored from its result.json alone).
+bool summary_intact(const fs::path& dir) {
+  std::string text;
+  if (!read_text(dir / "summary.json", text)) return false;
+  const json j = json::parse(text, nullptr, false);
+  return !j.is_discarded() && j.is_object();
+}
 Selection select(const SweepSpec& spec, const SweepOptions& opts, const fs::path& out) {
   Selection s;
   int i = 0, n = 1;
@@ -249,12 +260,24 @@ Selection select(const SweepSpec& spec, const SweepOptions& opts, const fs::path
     }
     try {
       const RunRecord rec = record_from_json(json::parse(text));
-      if (!rec.ok && (rec.failure == kFailureEnvironment || rec.failure == kFailureCrash)) s.todo.push_back(r), ++s.retried;
+      if (!rec.ok && (rec.failure == kFailureEnvironment || rec.failure == kFailureCrash)) {
+        s.todo.push_back(r), ++s.retried;
+      } else if (rec.ok && !summary_intact(out / r.folder)) {  // result.json says done, its run folder disagrees
+        s.todo.push_back(r), ++s.retried;
+        s.damaged.push_back(r.folder);
+      }
     } catch (const std::exception&) {
       s.todo.push_back(r);  // unreadable: run again
     }
   }
   return s;
+}
+
+// Said even when quiet: results would otherwise change under the user without a word.
+void warn_damaged(const std::string& what, const Selection& sel) {
+  for (std::size_t k = 0; k < sel.damaged.size() && k < 5; ++k)
+    std::cerr << what << ": warning: " << sel.damaged[k] << "/summary.json is missing or unreadable; running it again\n";
+  if (sel.damaged.size() > 5) std::cerr << what << ": warning: " << sel.damaged.size() - 5 << " more such runs\n";
 }
 
 std::vector<RunRecord> collect(const SweepSpec& plan, const fs::path& out, int shard = 0, int shards = 1) {
@@ -508,6 +531,7 @@ SweepReport run_local(const SweepSpec& spec, const SweepOptions& opts) {
   const SweepFolderLock lock = lock_sweep_folder(out, opts);
   write_plan(spec, out);
   const Selection sel = select(spec, opts, out);
+  warn_damaged(opts.command + " " + spec.name, sel);
   const double timeout = effective_timeout(spec, opts);
   Progress progress(opts.progress, opts.command + " " + spec.name, static_cast<long>(sel.selected.size()),
                     static_cast<long>(sel.selected.size() - sel.todo.size()), sel.retried);
@@ -543,6 +567,7 @@ constexpr int kTagReady = 1, kTagResult = 2, kTagTask = 3, kTagStop = 4;
 SweepReport run_mpi_master(const SweepSpec& spec, const SweepOptions& opts, int size) {
   const fs::path& out = opts.out;
   const Selection sel = select(spec, opts, out);
+  warn_damaged(opts.command + " " + spec.name, sel);
   Progress progress(opts.progress, opts.command + " " + spec.name, static_cast<long>(sel.selected.size()),
                     static_cast<long>(sel.selected.size() - sel.todo.size()), sel.retried);
   Pool pool(spec, opts, effective_timeout(spec, opts), 1);

@@ -224,6 +224,29 @@ TEST(SweepRunner, FailureKindsAreRecordedAndEnvironmentalFailuresRetried) {
 
 // SIGINT to a sweep: runs in flight stop and are not recorded, no temporary is left, exit 130, and
 // the same command resumes to the uninterrupted results.
+// Issue 34 item 6: a finished run whose summary.json was truncated, emptied or deleted afterwards is run
+// again on resume (with a warning), not scored from its result.json alone.
+TEST(SweepRunner, ResumeRunsAgainARunWhoseSummaryWasDamaged) {
+  const SweepSpec spec = parse_sweep_spec(tiny_sweep(), "tiny.json");
+  const fs::path out = temp_dir("damaged");
+  ASSERT_EQ(run_sweep(spec, quiet(out)).executed, 6);
+  const std::string reference = slurp(out / "results.csv");
+  const std::string full = slurp(out / spec.runs[0].folder / "summary.json");
+  {
+    std::ofstream(out / spec.runs[0].folder / "summary.json") << full.substr(0, full.size() / 2);  // truncated
+    std::ofstream(out / spec.runs[1].folder / "summary.json");                                    // empty
+  }
+  fs::remove(out / spec.runs[2].folder / "summary.json");  // deleted
+  const SweepReport again = run_sweep(spec, quiet(out));
+  EXPECT_EQ(again.executed, 3);
+  EXPECT_EQ(again.skipped, 3);
+  // Rewritten by the run (timings aside, the same summary).
+  EXPECT_EQ(nlohmann::json::parse(slurp(out / spec.runs[0].folder / "summary.json"))["mission"],
+            nlohmann::json::parse(full)["mission"]);
+  EXPECT_EQ(slurp(out / "results.csv"), reference);
+  EXPECT_EQ(run_sweep(spec, quiet(out)).executed, 0);  // intact now: nothing to do
+}
+
 TEST(SweepRunner, InterruptedSweepStopsCleanlyAndResumes) {
   const SweepSpec spec = parse_sweep_spec(tiny_sweep(), "tiny.json");
   const fs::path full = temp_dir("int_full"), cut = temp_dir("int_cut");
