@@ -1,6 +1,7 @@
 #include "app/sweep_spec.hpp"
 
 #include <algorithm>
+#include <cstdio>
 #include <limits>
 #include <map>
 #include <set>
@@ -162,6 +163,14 @@ void read_base(JsonReader& r, const std::filesystem::path& spec_path, SweepSpec&
   if (!s.base.is_object()) r.fail("base", s.base, "the base scenario must be a JSON object");
 }
 
+// What makes two axis values one cell: numbers by value (1, 1.0 and 1e0 are one), anything else by its text.
+std::string distinct_value_key(const json& v) {
+  if (!v.is_number()) return v.dump();
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "#%.17g", v.get<double>());
+  return buf;
+}
+
 // Axes: {"dotted.key": [values]} in file order, or [{"key", "values", "name"}].
 void read_axes(JsonReader& r, const ordered_json& doc, SweepSpec& s) {
   auto add_axis = [&](const std::string& key, const json& values, const std::string& name) {
@@ -175,7 +184,7 @@ void read_axes(JsonReader& r, const ordered_json& doc, SweepSpec& s) {
     axis.name = name;
     std::set<std::string> seen;
     for (const auto& v : values) {
-      if (!seen.insert(v.dump()).second) r.fail(where, values, "values must be distinct");
+      if (!seen.insert(distinct_value_key(v)).second) r.fail(where, values, "values must be distinct (1 and 1.0 are one value)");
       axis.values.push_back(v);
     }
     for (const auto& other : s.axes)

@@ -126,6 +126,16 @@ TEST(SweepSpec, ValidationMessagesNameTheProblem) {
   ojson dup;
   dup["safety.filter"] = {"off", "off"};
   EXPECT_NE(error_of(spec_with(dup)).find("distinct"), std::string::npos);
+  // Issue 34 item 9: numbers are one value whatever their spelling (two identical cells otherwise).
+  ojson dup_number;
+  dup_number["graph.r"] = ojson::parse("[1, 1.0]");
+  EXPECT_NE(error_of(spec_with(dup_number)).find("1 and 1.0 are one value"), std::string::npos) << error_of(spec_with(dup_number));
+  ojson dup_exp;
+  dup_exp["graph.r"] = ojson::parse("[2, 0.5, 2e0]");
+  EXPECT_NE(error_of(spec_with(dup_exp)).find("distinct"), std::string::npos);
+  ojson fine;
+  fine["graph.r"] = ojson::parse("[1, 1.5, \"1\"]");  // a string is not the number (the key's rule judges it later)
+  EXPECT_EQ(error_of(spec_with(fine)).find("distinct"), std::string::npos);
 
   ojson not_array;
   not_array["safety.filter"] = "off";
