@@ -7,6 +7,8 @@
 #include <filesystem>
 #include <iostream>
 
+#include <nlohmann/json.hpp>
+
 #include "flockbox_source_dir.hpp"
 #include "app/commands.hpp"
 #include "app/scenario_keys.hpp"
@@ -35,6 +37,15 @@ int render_command(const RenderCommand& cmd) {
     std::cerr << "flockbox render: error: '" << dir.string()
               << "' is not a finished run folder (no summary.json): `flockbox run` writes one\n";
     return 2;
+  }
+  {  // A summary that is not one (truncated, replaced) says the folder was disturbed: render nothing from it.
+    std::ifstream in(dir / "summary.json");
+    const nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
+    if (j.is_discarded() || !j.is_object()) {
+      std::cerr << "flockbox render: error: '" << (dir / "summary.json").string()
+                << "' is not a run summary (not a JSON object); rerun `flockbox run` to rewrite the folder\n";
+      return 2;
+    }
   }
   try {
     render_run_folder(dir, o);

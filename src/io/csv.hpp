@@ -35,6 +35,8 @@ class CsvReader {
   /// The next non-empty row into `cells` (as many as the header; else throws naming the row). False at the end.
   bool next(std::vector<std::string>& cells);
   const std::string& source() const { return source_; }
+  /// 1-based line number of the row `next` returned last (1: the header).
+  long line() const { return row_; }
 
  private:
   std::ifstream in_;

@@ -1,8 +1,10 @@
 #include "viz/recorded_run.hpp"
 
+#include <cmath>
 #include <stdexcept>
 
 #include "io/csv.hpp"
+#include "scenario/input_limits.hpp"
 #include "scenario/scenario_loader.hpp"
 
 namespace flockbox::viz {
@@ -16,7 +18,7 @@ struct RecordedStepReader::Files {
   std::optional<long> last_step;  // the step read last
   bool edge_pending = false;  // `edge_row` holds an edge row not yet assigned to a step
   std::vector<std::string> edge_row;
-  int c_step, c_t, c_agent, c_x, c_y, c_th, c_v, c_a, c_w, c_fe, c_h, c_e, c_muio, c_mui, c_gx, c_gy, c_mx, c_my;
+  int c_step, c_t, c_agent, c_x, c_y, c_th, c_v, c_a, c_w, c_fe, c_h, c_e, c_muio, c_mui, c_gx, c_gy, c_mx, c_my, c_nn;
   int e_step, e_i, e_j, e_mu, e_d, e_h, e_g, e_act;
 
   Files(const fs::path& agents_csv, const fs::path& edges_csv, int n_agents)
@@ -26,7 +28,7 @@ struct RecordedStepReader::Files {
     c_w = agents.column("omega_cmd"), c_fe = agents.column("flock_err"), c_h = agents.column("min_h"),
     c_e = agents.column("e_io"), c_muio = agents.column("mu_io"), c_mui = agents.column("mu_i"),
     c_gx = agents.column("graddiff_x"), c_gy = agents.column("graddiff_y"), c_mx = agents.column("mutilde_x"),
-    c_my = agents.column("mutilde_y");
+    c_my = agents.column("mutilde_y"), c_nn = agents.column("n_neighbors");
     e_step = edges.column("step"), e_i = edges.column("i"), e_j = edges.column("j"), e_mu = edges.column("mu_ij"),
     e_d = edges.column("d_ij"), e_h = edges.column("h_ij"), e_g = edges.column("gamma_ij"), e_act = edges.column("active");
   }
@@ -35,7 +37,30 @@ struct RecordedStepReader::Files {
     if (!edge_pending) edge_pending = edges.next(edge_row);
     return edge_pending;
   }
-  long edge_step() const { return static_cast<long>(to_double(edge_row[static_cast<size_t>(e_step)])); }
+  long edge_step() const { return static_cast<long>(edge_cell(e_step)); }
+  // A cell as a number, or an error naming the file, the line and the column.
+  static double number(const CsvReader& r, const std::vector<std::string>& cells, int c) {
+    try {
+      return to_double(cells[static_cast<size_t>(c)]);
+    } catch (const std::runtime_error& e) {
+      throw std::runtime_error(r.source() + " line " + std::to_string(r.line()) + " column '" +
+                               r.header()[static_cast<size_t>(c)] + "': " + e.what());
+    }
+  }
+  double agent_cell(int c) const { return number(agents, row, c); }
+  double edge_cell(int c) const { return number(edges, edge_row, c); }
+  // Positions, headings and speeds a run can have written: finite and within the input limits.
+  double bounded_agent_cell(int c) const {
+    const double x = agent_cell(c);
+    if (!(std::abs(x) <= kMaxMagnitude))
+      throw std::runtime_error(agents.source() + " line " + std::to_string(agents.line()) + " column '" +
+                               agents.header()[static_cast<size_t>(c)] + "' = " + row[static_cast<size_t>(c)] +
+                               ": not a finite value within +-1e6 (a corrupt trace)");
+    return x;
+  }
+  [[noreturn]] void bad_edge(const std::string& why) const {
+    throw std::runtime_error(edges.source() + " line " + std::to_string(edges.line()) + ": " + why);
+  }
   [[noreturn]] void edge_not_in_agents() const {
     throw std::runtime_error(edges.source() + ": step " + std::to_string(edge_step()) + " is not in agents.csv");
   }
@@ -57,12 +82,14 @@ RecordedStepReader::~RecordedStepReader() = default;
 bool RecordedStepReader::next(RecordedStep& s) {
   Files& f = *files_;
   const auto& row = f.row;
-  const auto cell = [&](int c) { return to_double(row[static_cast<size_t>(c)]); };
+  const auto cell = [&](int c) { return f.agent_cell(c); };
+  const auto bounded = [&](int c) { return f.bounded_agent_cell(c); };
   if (!f.agents.next(f.row)) {
     if (f.next_edge()) f.edge_not_in_agents();  // edge rows after the last step
     return false;
   }
   s = RecordedStep{};
+  std::vector<long> neighbours(static_cast<size_t>(f.n), 0);  // (n) n_neighbors of agents.csv, matched by edge rows
   s.step = static_cast<long>(cell(f.c_step));
   s.t = cell(f.c_t);
   if (f.last_step && s.step <= *f.last_step)
@@ -74,9 +101,10 @@ bool RecordedStepReader::next(RecordedStep& s) {
       throw std::runtime_error(f.agents.source() + ": row count is not a multiple of n = " + std::to_string(f.n));
     if (static_cast<int>(cell(f.c_agent)) != k || static_cast<long>(cell(f.c_step)) != s.step)
       throw std::runtime_error(f.agents.source() + ": agents out of order at step " + std::to_string(s.step));
-    s.p.emplace_back(cell(f.c_x), cell(f.c_y));
-    s.theta.push_back(cell(f.c_th));
-    s.v.push_back(cell(f.c_v));
+    s.p.emplace_back(bounded(f.c_x), bounded(f.c_y));
+    s.theta.push_back(bounded(f.c_th));
+    s.v.push_back(bounded(f.c_v));
+    neighbours[static_cast<size_t>(k)] = static_cast<long>(cell(f.c_nn));
     s.a_cmd.push_back(cell(f.c_a));
     s.omega_cmd.push_back(cell(f.c_w));
     s.flock_err.push_back(cell(f.c_fe));
@@ -93,11 +121,23 @@ bool RecordedStepReader::next(RecordedStep& s) {
     if (step < s.step) f.edge_not_in_agents();
     if (step > s.step) break;
     const auto& e = f.edge_row;
-    const auto ec = [&](int c) { return to_double(e[static_cast<size_t>(c)]); };
-    s.edges.push_back({static_cast<int>(ec(f.e_i)), static_cast<int>(ec(f.e_j)), ec(f.e_mu), ec(f.e_d), ec(f.e_h), ec(f.e_g),
+    const auto ec = [&](int c) { return f.edge_cell(c); };
+    const double i = ec(f.e_i), j = ec(f.e_j);
+    if (!(i >= 0 && i < f.n && j >= 0 && j < f.n && i != j && i == std::floor(i) && j == std::floor(j)))
+      f.bad_edge("edge (" + e[static_cast<size_t>(f.e_i)] + ", " + e[static_cast<size_t>(f.e_j)] +
+                 ") needs two different agents in [0, " + std::to_string(f.n - 1) + "]");
+    if (--neighbours[static_cast<size_t>(i)] < 0)
+      f.bad_edge("agent " + e[static_cast<size_t>(f.e_i)] + " has more edge rows at step " + std::to_string(s.step) +
+                 " than its n_neighbors in agents.csv");
+    s.edges.push_back({static_cast<int>(i), static_cast<int>(j), ec(f.e_mu), ec(f.e_d), ec(f.e_h), ec(f.e_g),
                        e[static_cast<size_t>(f.e_act)] == "1"});
     f.edge_pending = false;
   }
+  for (int k = 0; k < f.n; ++k)
+    if (neighbours[static_cast<size_t>(k)] != 0)
+      throw std::runtime_error(f.edges.source() + ": agent " + std::to_string(k) + " has " +
+                               std::to_string(neighbours[static_cast<size_t>(k)]) + " fewer edge rows at step " +
+                               std::to_string(s.step) + " than its n_neighbors in agents.csv (a row missing?)");
   return true;
 }
 

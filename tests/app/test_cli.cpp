@@ -366,6 +366,14 @@ TEST(Cli, EveryMeansStepsInRunAndRenderAndRenderNeedsAFinishedRun) {
   const std::string err = testing::internal::GetCapturedStderr();
   EXPECT_NE(err.find("no summary.json"), std::string::npos) << err;
   EXPECT_FALSE(fs::exists(dir / "unfinished" / "final.png"));
+
+  // Issue 34 item 7: a summary.json replaced by junk is refused too, before anything is drawn.
+  std::ofstream(dir / "unfinished" / "summary.json") << "junk";
+  testing::internal::CaptureStderr();
+  EXPECT_EQ(run({"render", (dir / "unfinished").string()}), 2);
+  const std::string junk = testing::internal::GetCapturedStderr();
+  EXPECT_NE(junk.find("summary.json' is not a run summary"), std::string::npos) << junk;
+  EXPECT_FALSE(fs::exists(dir / "unfinished" / "final.png"));
 }
 
 TEST(Cli, PlotsAndFinalPngGetAProgressLine) {

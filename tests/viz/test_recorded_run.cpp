@@ -139,3 +139,58 @@ TEST(RecordedRun, CheckReadsEveryRowBeforeAnythingIsDrawn) {
   write(swapped);
   EXPECT_NE(refusal().find((f.dir / "trace").string()), std::string::npos) << refusal();  // edges.csv's step 10 first
 }
+
+// Issue 34 item 7: values a run cannot have written (nan, 1e308 positions), an edge row removed or naming an
+// agent that does not exist, and a cell that is not a number are refused, each naming the file and the line.
+TEST(RecordedRun, CorruptValuesAndMissingEdgeRowsAreRefusedNamingFileAndLine) {
+  const fbtest::RecordedFixture f = fbtest::recorded_default("recorded_run_corrupt", 40, 10);
+  const fs::path agents = f.dir / "trace" / "agents.csv", edges = f.dir / "trace" / "edges.csv";
+  const auto read_lines = [](const fs::path& p) {
+    std::ifstream in(p);
+    std::vector<std::string> ls;
+    for (std::string l; std::getline(in, l);) ls.push_back(l);
+    return ls;
+  };
+  const auto write = [](const fs::path& p, const std::vector<std::string>& ls) {
+    std::ofstream out(p, std::ios::trunc);
+    for (const auto& l : ls) out << l << "\n";
+  };
+  const auto refusal = [&]() -> std::string {
+    try {
+      viz::check_recorded_trace(f.dir);
+    } catch (const std::runtime_error& e) {
+      return e.what();
+    }
+    return "";
+  };
+  const std::vector<std::string> a = read_lines(agents), e = read_lines(edges);
+  ASSERT_EQ(refusal(), "");
+  // Column 4 is x (step,t,agent,role,x,...).
+  const auto with_x = [&](const std::string& x) {
+    std::vector<std::string> ls = a;
+    std::string& l = ls[5];  // line 6 of the file
+    std::size_t at = 0;
+    for (int c = 0; c < 4; ++c) at = l.find(',', at) + 1;
+    l = l.substr(0, at) + x + l.substr(l.find(',', at));
+    return ls;
+  };
+  for (const std::string bad : {"nan", "1e308", "inf"}) {
+    write(agents, with_x(bad));
+    EXPECT_NE(refusal().find(agents.string() + " line 6 column 'x' = " + bad + ": not a finite value"), std::string::npos)
+        << refusal();
+  }
+  write(agents, with_x("abc"));
+  EXPECT_NE(refusal().find(agents.string() + " line 6 column 'x': not a number: 'abc'"), std::string::npos) << refusal();
+  write(agents, a);
+  std::vector<std::string> removed = e;
+  removed.erase(removed.begin() + 2);  // one edge row of step 0
+  write(edges, removed);
+  EXPECT_NE(refusal().find("fewer edge rows at step 0 than its n_neighbors"), std::string::npos) << refusal();
+  std::vector<std::string> stranger = e;
+  std::string& l = stranger[2];
+  const std::size_t c3 = l.find(',', l.find(',', l.find(',') + 1) + 1) + 1;  // after step,t,i,
+  l = l.substr(0, c3) + "12345" + l.substr(l.find(',', c3));
+  write(edges, stranger);
+  EXPECT_NE(refusal().find(edges.string() + " line 3: edge ("), std::string::npos) << refusal();
+  EXPECT_NE(refusal().find("12345) needs two different agents in [0, 7]"), std::string::npos) << refusal();
+}
