@@ -115,7 +115,7 @@ NominalCommand LivenessExtension::apply(int agent, const LocalView& view, const 
                                        std::span<const SensedObstacle> obstacles, const Vec2& position,
                                        const LineOfSight* sight) {
   const std::size_t i = static_cast<std::size_t>(agent);
-  FlowMessages flow{flow_prev_, Vec2::Zero(), hops_prev_};
+  FlowMessages flow;
   flow.trails_previous = trails_prev_;
   const NominalCommand c =
       liveness_nominal(view, base, opt_, band_, states_.at(i), agent_counters_.at(i), flow, obstacles, position, sight);

@@ -137,16 +137,17 @@ struct LivenessCounters {
 /// Validates the options; throws std::invalid_argument naming the field and the value.
 void validate(const LivenessOptions& o);
 
-/// The flow messages of one step: what each agent received (its neighbours' previous broadcasts, combined)
-/// and what it broadcasts now.
+/// The relays one agent computes this step. What it received are fields of its neighbours' messages
+/// (NeighborMessage::flow, hops), so the radio's delay and loss apply to them as to the rest of the message;
+/// what it computes here goes into its next broadcast.
 struct FlowMessages {
-  std::span<const Vec2> previous;  ///< (n) every agent's broadcast of the previous step (read by id)
-  Vec2 broadcast = Vec2::Zero();   ///< out: this agent's broadcast for the next step
-  std::span<const int> hops_previous;  ///< (n) hop counts to the leader broadcast the previous step (empty: none)
-  int hops = kNoHops;                  ///< out: 0 for the leader, 1 + the least received, kNoHops if none
-  std::span<const Trail> trails_previous;  ///< (n) trails broadcast the previous step (empty: none)
-  const Trail* trail = nullptr;            ///< out: this agent's trail broadcast (null: none)
-  static constexpr int kNoHops = 1 << 20;
+  static constexpr int kNoHops = NeighborMessage::kNoHops;
+  Vec2 broadcast = Vec2::Zero();  ///< out: this agent's flow for its next broadcast
+  int hops = kNoHops;             ///< out: 0 for the leader, 1 + the least received, kNoHops if none
+  /// (n) trails broadcast the previous step (empty: none). Not yet through the radio: trail_following is off
+  /// by default and a trail is up to 32 crumbs per message.
+  std::span<const Trail> trails_previous;
+  const Trail* trail = nullptr;  ///< out: this agent's trail broadcast (null: none)
 };
 
 /// Extends one agent's nominal command (local data only: its view, its own memory and the flow messages).
@@ -172,6 +173,10 @@ class LivenessExtension {
   /// The counters summed over the steps ended so far.
   const LivenessCounters& counters() const { return counters_; }
   const LivenessOptions& options() const { return opt_; }
+  /// What agent j puts in this step's broadcast: the relays it computed in the step before (kNoHops and a zero
+  /// flow before its first step).
+  const Vec2& flow_broadcast(int j) const { return flow_prev_[static_cast<std::size_t>(j)]; }
+  int hops_broadcast(int j) const { return hops_prev_[static_cast<std::size_t>(j)]; }
 
  private:
   LivenessOptions opt_;

@@ -16,6 +16,11 @@ struct NeighborMessage {
   double theta = 0.0;         ///< j's heading (rad)
   Vec2 rel_pos = Vec2::Zero();///< p_j − p_i (m); bearing b_ij = rel_pos / ‖rel_pos‖
   bool is_leader = false;
+  /// flockbox mode's relays (safety.liveness), sent with the rest of the message: j's flow (∇J-velocity, 2 doubles)
+  /// and its hop count to the leader, as j had computed them in the step before it broadcast.
+  Vec2 flow = Vec2::Zero();
+  int hops = kNoHops;
+  static constexpr int kNoHops = 1 << 20;
   /// Steps since j broadcast what grad, hess, v and theta hold (0: this step's; comm models). kNever: j is in
   /// range but nothing from it has arrived yet: the fields are i's own estimate (own ∇J + ∇²J_i rel_pos).
   int age = 0;

@@ -21,7 +21,7 @@ inline constexpr double kMemoryBaseMb = 64.0;          ///< the process: librari
 inline constexpr double kMemoryPerAgentBytes = 12e3;   ///< body, agent state, local view, QP workspace
 inline constexpr double kMemoryPerEdgeBytes = 1.5e3;   ///< both directions: rows, trace terms, solver
 inline constexpr double kMemoryPerTraceRowBytes = 600; ///< one agent's row of one recorded step, buffered
-inline constexpr double kMemoryPerRadioMessageBytes = 64;  ///< one kept broadcast (gradient, Hessian, v, θ)
+inline constexpr double kMemoryPerRadioMessageBytes = 96;  ///< one kept broadcast (gradient, Hessian, v, θ, flow, hops)
 inline constexpr double kMemoryPerRadioLinkBytes = 256;    ///< one directed link's state, without its buckets
 /// The one line for a std::bad_alloc that reaches a command's top level.
 inline constexpr const char* kOutOfMemory =

@@ -12,7 +12,7 @@
 
 namespace flockbox {
 
-static_assert(sizeof(Broadcast) <= kMemoryPerRadioMessageBytes, "the memory estimate counts a broadcast as 64 B");
+static_assert(sizeof(Broadcast) <= kMemoryPerRadioMessageBytes, "the memory estimate counts a broadcast as 96 B");
 
 CommChannel::CommChannel(const CommDef& def, int agents) : def_(def), n_(agents) {
   static_assert(sizeof(Link) <= kMemoryPerRadioLinkBytes, "the memory estimate counts a link's state as 256 B");

@@ -7,7 +7,7 @@
 // Randomness is counter-based (seed, link, stamp): the outcome does not depend on threads or query order.
 // Cost: every stamp's arrival is drawn once per link and kept in a bucket by arrival step until then, so a
 // step costs O(1) per queried link (amortized) whatever the jitter and the run's length. Memory: the
-// broadcast history n·(d + J + 1)·64 B, and per directed link 8·(J + 1) B of buckets (J > 0) and J + 65 B
+// broadcast history n·(d + J + 1)·96 B, and per directed link 8·(J + 1) B of buckets (J > 0) and J + 65 B
 // of burst chain (bursts on); scenario/memory_estimate.hpp counts both.
 #include <cstdint>
 #include <vector>
@@ -24,6 +24,8 @@ struct Broadcast {
   Mat2 hess = Mat2::Zero();
   double v = 0.0;
   double theta = 0.0;
+  Vec2 flow = Vec2::Zero();  ///< flockbox liveness relays (NeighborMessage::flow, hops)
+  int hops = 1 << 20;        ///< NeighborMessage::kNoHops
 };
 
 class CommChannel {

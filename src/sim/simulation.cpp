@@ -331,11 +331,18 @@ void Simulation::build_graph() {
     msg.theta = m.selves[j].theta;
     msg.rel_pos = data_.agents[j].p - data_.agents[i].p;
     msg.is_leader = (j == s.leader);
+    if (m.liveness) {
+      msg.flow = m.liveness->flow_broadcast(j);
+      msg.hops = m.liveness->hops_broadcast(j);
+    }
     return msg;
   };
   const bool ideal = m.radio->ideal();
   if (!ideal) {
-    for (int j = 0; j < s.n; ++j) m.sent[j] = Broadcast{m.selves[j].grad, m.selves[j].hess, m.selves[j].v, m.selves[j].theta};
+    for (int j = 0; j < s.n; ++j) {
+      m.sent[j] = Broadcast{m.selves[j].grad, m.selves[j].hess, m.selves[j].v, m.selves[j].theta};
+      if (m.liveness) m.sent[j].flow = m.liveness->flow_broadcast(j), m.sent[j].hops = m.liveness->hops_broadcast(j);
+    }
     m.radio->broadcast(steps_done_, m.sent);
   }
   auto received = [&](int i, int j) {
@@ -347,12 +354,16 @@ void Simulation::build_graph() {
       msg.hess = b->hess;
       msg.v = b->v;
       msg.theta = b->theta;
+      msg.flow = b->flow;
+      msg.hops = b->hops;
       msg.age = age;
     } else {  // in range, nothing heard yet: i's own estimate (its filter gives the edge no budget)
       msg.grad = m.selves[i].grad + m.selves[i].hess * msg.rel_pos;
       msg.hess = m.selves[i].hess;
       msg.v = 0.0;
       msg.theta = 0.0;
+      msg.flow = Vec2::Zero();
+      msg.hops = NeighborMessage::kNoHops;
       msg.age = NeighborMessage::kNever;
     }
     return msg;

@@ -18,8 +18,7 @@ constexpr LivenessBand kBand{2.0, 0.4, 0.002, 0.01, 0.9, 1.0};
 // One call with no flow received (every neighbour broadcast 0 the step before).
 NominalCommand call(const LocalView& view, const NominalCommand& base, const LivenessOptions& o, LivenessAgentState& st,
                     LivenessCounters& cnt) {
-  static const std::vector<Vec2> kZeros(64, Vec2::Zero());
-  FlowMessages flow{kZeros, Vec2::Zero()};
+  FlowMessages flow;
   return liveness_nominal(view, base, o, kBand, st, cnt, flow);
 }
 
@@ -205,7 +204,8 @@ TEST(LivenessNominal, FlowConvergesToTheLeadersAlongAChain) {
     const Vec2 fL = H * heading(self[0].theta) * lead.v;
     for (int step = 0; step < 3000; ++step) {
       for (int i = 0; i < n; ++i) {
-        FlowMessages flow{prev, Vec2::Zero()};
+        for (NeighborMessage& m : nbs[i]) m.flow = prev[static_cast<std::size_t>(m.id)];  // the relay rides the message
+        FlowMessages flow;
         liveness_nominal(LocalView{self[i], nbs[i]}, i == 0 ? lead : NominalCommand{}, o, kBand, st[i], cnt, flow);
         next[i] = flow.broadcast;
       }
@@ -298,8 +298,7 @@ TEST(LivenessNominal, DetourRemovesTheInwardPartOfThePlannedMotion) {
     base.omega = rng.uniform(-2, 2);
     LivenessAgentState st;
     LivenessCounters cnt;
-    static const std::vector<Vec2> kZeros(4, Vec2::Zero());
-    FlowMessages flow{kZeros, Vec2::Zero()};
+    FlowMessages flow;
     const SensedObstacle obs[] = {ob};
     const NominalCommand out = liveness_nominal(LocalView{c.self, c.nbs}, base, o, kBand, st, cnt, flow, obs, p);
     const Vec2 h = heading(c.self.theta), hp = heading_perp_cw(c.self.theta);

@@ -84,7 +84,7 @@ TEST(MemoryEstimate, TheLimitIsAScenarioKey) {
   EXPECT_LT(estimate_memory(load_scenario(grid_scenario(50, 0.3, 10.0), "small"), 4096).total_mb(), 100);
 }
 
-// Issue 34, item 3: the radio keeps d + J + 1 broadcasts of 64 B per agent, allocated up front (n = 1000
+// Issue 34, item 3: the radio keeps d + J + 1 broadcasts of 96 B per agent (64 B before the flockbox relays), allocated up front (n = 1000
 // with d = J = 1000 peaked at 210 MB while estimated at 104 MB, as without the radio), plus each directed
 // link's state and arrival buckets. The estimate counts them, and a scenario whose radio is the largest
 // part is refused naming the comm keys.
@@ -92,10 +92,10 @@ TEST(MemoryEstimate, TheRadioHistoryIsCounted) {
   json doc = grid_scenario(1000, 0.3, 1.2);
   doc["safety"]["filter"] = "off";
   const MemoryEstimate ideal = estimate_memory(load_scenario(doc, "grid"), 4096);
-  EXPECT_NEAR(ideal.radio_mb, 1000 * 64 / 1048576.0, 1e-9) << "the ideal radio keeps one broadcast per agent";
+  EXPECT_NEAR(ideal.radio_mb, 1000 * kMemoryPerRadioMessageBytes / 1048576.0, 1e-9) << "the ideal radio keeps one broadcast per agent";
   doc["comm"] = {{"delay_steps", 1000}, {"delay_jitter_steps", 1000}};
   const MemoryEstimate e = estimate_memory(load_scenario(doc, "grid"), 4096);
-  const double history = 1000.0 * 2001 * 64 / 1048576.0;  // 122 MB
+  const double history = 1000.0 * 2001 * kMemoryPerRadioMessageBytes / 1048576.0;  // 183 MB
   const double links = 2.0 * static_cast<double>(e.edges) * (kMemoryPerRadioLinkBytes + 8.0 * 1001) / 1048576.0;
   EXPECT_NEAR(e.radio_mb, history + links, 1e-6);
   EXPECT_NEAR(e.total_mb() - ideal.total_mb(), e.radio_mb - ideal.radio_mb, 1e-9);
@@ -106,7 +106,7 @@ TEST(MemoryEstimate, TheRadioHistoryIsCounted) {
     FAIL() << "accepted";
   } catch (const ScenarioError& err) {
     const std::string m = err.what();
-    for (const char* part : {"radio.json: ", ", radio 1", "above memory_limit_mb = 200", "lower comm.delay_steps, "
+    for (const char* part : {"radio.json: ", ", radio 2", "above memory_limit_mb = 200", "lower comm.delay_steps, "
                              "comm.delay_jitter_steps or agents.count"})
       EXPECT_NE(m.find(part), std::string::npos) << part << "\n" << m;
   }

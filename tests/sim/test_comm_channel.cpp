@@ -24,6 +24,9 @@ std::vector<Broadcast> payload(long step, int n) {
     b[static_cast<std::size_t>(j)].v = static_cast<double>(step);
     b[static_cast<std::size_t>(j)].theta = static_cast<double>(j);
     b[static_cast<std::size_t>(j)].grad = Vec2(static_cast<double>(step), static_cast<double>(j));
+    // The flockbox relays ride the same message (issue 31: every message through the radio).
+    b[static_cast<std::size_t>(j)].flow = Vec2(static_cast<double>(j), static_cast<double>(step));
+    b[static_cast<std::size_t>(j)].hops = static_cast<int>(step);
   }
   return b;
 }
@@ -42,6 +45,8 @@ int age_of(CommChannel& ch, long step, int i, int j) {
   EXPECT_EQ(b->v, static_cast<double>(step - age)) << "payload of another stamp, step " << step << " link " << i << "<-" << j;
   EXPECT_EQ(b->theta, static_cast<double>(j)) << "payload of another sender";
   EXPECT_EQ(b->grad, Vec2(static_cast<double>(step - age), static_cast<double>(j)));
+  EXPECT_EQ(b->flow, Vec2(static_cast<double>(j), static_cast<double>(step - age))) << "relay of another stamp";
+  EXPECT_EQ(b->hops, static_cast<int>(step - age)) << "relay of another stamp";
   return age;
 }
 

@@ -108,7 +108,10 @@ TEST(TruthMonitor, AnImperfectRadioCountsItsMessages) {
   const long delivered = j.at("comm").at("messages_delivered").get<long>();
   ASSERT_GT(offered, 1000) << j.at("comm").dump();
   EXPECT_NEAR(1.0 - static_cast<double>(delivered) / static_cast<double>(offered), 0.2, 0.05);
-  // Exact readings: the truth graph is the measured one, so the figures still agree.
-  EXPECT_EQ(j.at("truth").at("min_mu").get<double>(), j.at("graph").at("min_mu").get<double>());
+  // Exact readings: the truth graph is the measured one. The graph block's μ is the one the agents computed
+  // from the messages they held (up to a few steps old under delay and loss), the truth's is from the current
+  // state: they agree up to the motion of a few steps (this held exactly only while the minimum fell on a
+  // step where every held message was fresh).
+  EXPECT_NEAR(j.at("truth").at("min_mu").get<double>(), j.at("graph").at("min_mu").get<double>(), 0.1);
   EXPECT_EQ(j.at("truth").at("initial_edges"), j.at("graph").at("initial_edges"));
 }

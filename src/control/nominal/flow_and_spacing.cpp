@@ -19,12 +19,14 @@
 namespace flockbox {
 namespace {
 
-Vec2 received_flow(const LocalView& view, const LivenessOptions& opt, std::span<const Vec2> previous) {
+// The weighted mean of the flows the neighbours' messages carry (neighbours heard from: age < kNever).
+Vec2 received_flow(const LocalView& view, const LivenessOptions& opt) {
   Vec2 f = Vec2::Zero();
   double wsum = 0.0;
   for (const NeighborMessage& nb : view.neighbors) {
+    if (nb.age == NeighborMessage::kNever) continue;
     const double w = nb.is_leader ? opt.leader_weight : 1.0;
-    f += w * previous[static_cast<std::size_t>(nb.id)];
+    f += w * nb.flow;
     wsum += w;
   }
   return wsum > 0.0 ? Vec2(f / wsum) : Vec2::Zero();
@@ -43,8 +45,7 @@ Vec2 spacing_rate(const BehaviourContext& x) {
     const double w = nb.is_leader ? x.opt.leader_weight : 1.0;
     const Vec2 g = nb.grad - view.self.grad;
     const double mu = g.norm();
-    const bool parent =
-        !x.flow.hops_previous.empty() && x.flow.hops_previous[static_cast<std::size_t>(nb.id)] < x.flow.hops;
+    const bool parent = nb.hops < x.flow.hops;
     if (mu > 0.0 && (mu < d_star || parent || pulls(x.opt, x.state, nb.id))) spacing += w * (mu - d_star) * (g / mu);
   }
   const double gn = view.self.grad.norm();
@@ -60,7 +61,7 @@ void apply(BehaviourContext& x, NominalCommand& c) {
     return;
   }
   if (x.view.neighbors.empty()) return;
-  x.flow.broadcast = received_flow(x.view, x.opt, x.flow.previous);
+  x.flow.broadcast = received_flow(x.view, x.opt);
   Vec2 q;
   if (planar_velocity(s, x.flow.broadcast + spacing_rate(x), q)) {
     const Unicycle u = unicycle_of(s.theta, q, x.opt.lookahead);

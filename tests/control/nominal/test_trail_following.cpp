@@ -54,9 +54,8 @@ struct Step {
 Step call(const OwnMeasurement& self, const std::vector<NeighborMessage>& nbs, const NominalCommand& base,
           LivenessAgentState& st, std::span<const Trail> previous, const Vec2& p,
           std::span<const SensedObstacle> obstacles, const LineOfSight* sight, const LivenessOptions& o = only_trail()) {
-  static const std::vector<Vec2> kZeros(8, Vec2::Zero());
   LivenessCounters cnt;
-  FlowMessages flow{kZeros, Vec2::Zero()};
+  FlowMessages flow;
   flow.trails_previous = previous;
   Step s;
   s.out = liveness_nominal(LocalView{self, nbs}, base, o, kBand, st, cnt, flow, obstacles, p, sight);
