@@ -119,7 +119,10 @@ void bind_episode(SimClass& cls) {
 scenario: a Scenario from load_scenario().
 trace_dir: if given, a run folder as ``flockbox run`` writes it: scenario.resolved.json, the same
   trace rows (trace/agents.csv, trace/edges.csv) and, from finish_trace(), summary.json; read_run()
-  and ``flockbox render`` read it.
+  and ``flockbox render`` read it. The CLI's folder rule holds (ValueError for a non-empty folder that
+  is no run, or one holding a file flockbox did not write); the folder is built beside trace_dir and
+  swapped in when the trace finishes, so a run already there stays whole until then. The trace
+  finishes at the horizon and when the Simulation is garbage-collected or reset, without a call.
 trails: keep each step's positions for render()'s trails (memory n x steps).)doc")
       .def("step", &step, py::arg("k") = 1, py::kw_only(), py::arg("nominal") = py::none(),
            py::arg("controller") = py::none(), R"doc(
@@ -242,8 +245,9 @@ void bind_run_outputs(SimClass& cls) {
       .def("summary", [](PySimulation& s) { return from_json(s.handle->summary()); },
            "summary.json of the run so far (docs/outputs.md); trace_hash is '' until finish_trace().")
       .def("finish_trace", [](PySimulation& s) { return s.handle->finish_trace(); },
-           "Write the last row if needed, move the trace files into place, write summary.json; returns the "
-           "trace hash (16 hex digits, the trace_hash `flockbox run` gives for the same scenario and seed).")
+           "Write the last row if needed, move the trace files into place, write summary.json and swap the "
+           "run folder in; returns the trace hash (16 hex digits, the trace_hash `flockbox run` gives for the "
+           "same scenario and seed). Once finished (also by itself at the horizon) it returns the same hash.")
       .def("__repr__", [](const PySimulation& s) {
         return "<flockbox.Simulation '" + s.scenario.model->name + "' step " + std::to_string(s.handle->steps_done()) + ">"; });
 }

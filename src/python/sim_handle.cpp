@@ -9,8 +9,10 @@
 
 #include "field/signal_field.hpp"
 #include "io/atomic_file.hpp"
+#include "io/staged_folder.hpp"
 #include "render/renderer.hpp"
 #include "scenario/scenario_loader.hpp"
+#include "sim/run.hpp"
 #include "sim/summary.hpp"
 #include "sim/trace_recorder.hpp"
 #include "viz/frame_maker.hpp"
@@ -21,9 +23,11 @@ namespace flockbox::python {
 SimHandle::SimHandle(const Scenario& scenario, std::optional<std::filesystem::path> trace_dir, bool trails)
     : sim_(std::make_unique<Simulation>(scenario)), trails_(trails) {
   if (trace_dir) {  // a run folder, as run_scenario() writes it: summary.json comes last, in finish_trace()
-    run_dir_ = *trace_dir;
-    std::filesystem::create_directories(run_dir_);
-    std::filesystem::remove(run_dir_ / "summary.json");
+    const std::filesystem::path out = normalized_folder(*trace_dir);
+    (void)recover_run_folder(out);
+    check_run_folder_replaceable(out);
+    staged_ = std::make_unique<StagedFolder>(out);
+    run_dir_ = staged_->path();
     write_file_atomic(run_dir_ / "scenario.resolved.json", scenario.json.dump(2) + "\n");
     rec_ = std::make_unique<TraceRecorder>(run_dir_, scenario.leader);
   }
@@ -34,7 +38,13 @@ SimHandle::SimHandle(const Scenario& scenario, std::optional<std::filesystem::pa
   }
 }
 
-SimHandle::~SimHandle() = default;
+SimHandle::~SimHandle() {
+  if (!rec_) return;
+  try {  // garbage collection, reset() or close(): the rows so far become a finished run folder
+    (void)finish_trace();
+  } catch (...) {  // a destructor must not throw; the staging folder is removed with staged_
+  }
+}
 
 void SimHandle::step(long k, std::span<const double> nominal, const Simulation::NominalOverride& controller) {
   if (!nominal.empty() && nominal.size() != 2 * static_cast<size_t>(n()))
@@ -69,6 +79,7 @@ void SimHandle::step(long k, std::span<const double> nominal, const Simulation::
     }
   }
   wall_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (rec_ && sim_->done()) (void)finish_trace();  // the horizon: the run folder is complete
 }
 
 int SimHandle::edge_count() const { return static_cast<int>(sim_->data().directed.size()); }
@@ -137,14 +148,18 @@ nlohmann::json SimHandle::summary() {
 }
 
 std::string SimHandle::finish_trace() {
-  if (!rec_) throw std::runtime_error(trace_hash_.empty() ? "finish_trace: this Simulation has no trace_dir"
-                                                          : "finish_trace: the trace is already finished");
+  if (!rec_) {
+    if (trace_hash_.empty()) throw std::runtime_error("finish_trace: this Simulation has no trace_dir");
+    return trace_hash_;  // finished already (at the horizon, or by an earlier call)
+  }
   if (sim_->steps_done() > 0 && last_recorded_ != sim_->data().step) rec_->record(sim_->data());
   char hex[24];
   std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(rec_->finish()));
   rec_.reset();
   trace_hash_ = hex;
   write_file_atomic(run_dir_ / "summary.json", summary().dump(2) + "\n");
+  staged_->commit();
+  run_dir_ = staged_->final_path();
   return trace_hash_;
 }
 

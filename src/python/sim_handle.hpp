@@ -19,6 +19,7 @@
 
 namespace flockbox {
 class TraceRecorder;
+class StagedFolder;
 namespace render { class Renderer; }
 namespace viz { class FrameMaker; }
 }  // namespace flockbox
@@ -27,8 +28,10 @@ namespace flockbox::python {
 
 class SimHandle {
  public:
-  /// trace_dir: make it a run folder as `flockbox run` does: scenario.resolved.json now, the trace rows
-  /// (trace/agents.csv, trace/edges.csv) while stepping, summary.json in finish_trace().
+  /// trace_dir: make it a run folder as `flockbox run` does, under the same folder rule (RunFolderError for a
+  /// folder that is not a run's or holds a user's file): built beside it (scenario.resolved.json now, the trace
+  /// rows while stepping) and swapped in, with summary.json, by finish_trace(); until then a run already there
+  /// stays whole. The trace finishes by itself at the horizon and when the handle is destroyed.
   /// trails: keep every step's positions for render() (n x steps memory).
   SimHandle(const Scenario& scenario, std::optional<std::filesystem::path> trace_dir, bool trails);
   ~SimHandle();
@@ -60,7 +63,8 @@ class SimHandle {
   /// summary.json of the run so far (trace_hash once finish_trace() ran, else "").
   nlohmann::json summary();
   /// Records the last step if the trace has not, renames the trace files into place, writes
-  /// summary.json and returns the trace hash as 16 hex digits (its trace_hash). Throws without a trace.
+  /// summary.json, swaps the folder in and returns the trace hash as 16 hex digits (its trace_hash); once
+  /// finished (also by itself at the horizon), returns the same hash again. Throws without a trace_dir.
   std::string finish_trace();
   bool has_trace() const { return rec_ != nullptr || !trace_hash_.empty(); }
 
@@ -69,7 +73,8 @@ class SimHandle {
 
  private:
   std::unique_ptr<Simulation> sim_;
-  std::filesystem::path run_dir_;
+  std::filesystem::path run_dir_;  // the staging folder while tracing, then the run folder
+  std::unique_ptr<StagedFolder> staged_;
   std::unique_ptr<TraceRecorder> rec_;
   long last_recorded_ = -1;
   std::string trace_hash_;

@@ -103,18 +103,28 @@ void check_not_a_link(const std::filesystem::path& given) {
 
 // One folder rule (docs/outputs.md): only a folder this program made is replaced, and only its own files.
 // A folder is ours when it is empty or holds summary.json (written last: the mark of a finished run); it is
-// replaced only when every entry in it is one a run or a render writes (or a temporary of one), so a
-// user's file beside them is never deleted by the swap.
-bool is_run_output_name(const std::string& n) {
-  static const char* const kOwn[] = {"scenario.resolved.json", "summary.json", "trace", "frames", "plots",
-                                     "final.png", "movie.mp4"};
-  for (const char* k : kOwn)
-    if (n == k) return true;
+// replaced only when every entry in it is one a run or a render writes, of the kind it writes (a regular file
+// named `frames` is a user's, not our folder of frames), or a temporary of one, so a user's file beside
+// them is never deleted by the swap.
+bool is_run_output_entry(const std::filesystem::directory_entry& e) {
+  namespace fs = std::filesystem;
+  const std::string n = e.path().filename().string();
+  std::error_code ec;
+  const fs::file_status st = e.symlink_status(ec);
+  if (ec || fs::is_symlink(st)) return false;  // a planted link is the user's, whatever its name
+  static const char* const kFiles[] = {"scenario.resolved.json", "summary.json", "final.png", "movie.mp4"};
+  static const char* const kFolders[] = {"trace", "frames", "plots"};
+  for (const char* k : kFiles)
+    if (n == k) return fs::is_regular_file(st);
+  for (const char* k : kFolders)
+    if (n == k) return fs::is_directory(st);
   // Temporaries of a killed run or render: <file>.tmp-<hex>, .movie-XXXXXX, .frames.old-<pid>-XXXXXX.
   return n.find(".tmp-") != std::string::npos || n.rfind(".movie-", 0) == 0 || n.rfind(".frames.", 0) == 0;
 }
 
-void check_replaceable(const std::filesystem::path& out) {
+}  // namespace
+
+void check_run_folder_replaceable(const std::filesystem::path& out) {
   namespace fs = std::filesystem;
   std::error_code ec;
   if (!fs::exists(out, ec)) return;
@@ -126,11 +136,13 @@ void check_replaceable(const std::filesystem::path& out) {
                          "' is not empty and holds no flockbox run (no summary.json): a run replaces only a folder "
                          "it made, so choose another --out or empty it");
   for (const auto& e : fs::directory_iterator(out, ec))
-    if (const std::string n = e.path().filename().string(); !is_run_output_name(n))
-      throw RunFolderError("run folder '" + out.string() + "' holds '" + n +
+    if (!is_run_output_entry(e))
+      throw RunFolderError("run folder '" + out.string() + "' holds '" + e.path().filename().string() +
                            "', which flockbox did not write: a re-run replaces the whole folder, so move it out "
                            "or choose another --out");
 }
+
+namespace {
 
 void check_interrupt(const Scenario& s, long done, const std::filesystem::path& out) {
   if (const int sig = interrupt_signal()) {
@@ -163,7 +175,7 @@ nlohmann::json run_scenario(const Scenario& scenario, const RunOptions& options)
   check_not_a_link(options.out_dir);
   const std::string recovered = recover_run_folder(options.out_dir);
   if (options.progress && !recovered.empty()) std::cerr << "note: " << recovered << "\n";
-  check_replaceable(normalized_folder(options.out_dir));
+  check_run_folder_replaceable(normalized_folder(options.out_dir));
   // Everything is written into a sibling staging folder; the previous run stays until the swap.
   StagedFolder folder(options.out_dir);
   const auto& out = folder.path();

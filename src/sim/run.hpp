@@ -46,6 +46,11 @@ class RunFolderError : public std::invalid_argument {
   using std::invalid_argument::invalid_argument;
 };
 
+/// The one folder rule of every command and of Python's traced Simulation (docs/outputs.md): `out` may be
+/// replaced when it does not exist, is empty, or is a finished run folder holding only what runs and renders
+/// write (of the kind they write). Throws RunFolderError naming the folder and the entry otherwise.
+void check_run_folder_replaceable(const std::filesystem::path& out);
+
 /// A finished run folder: it has summary.json.
 bool is_finished_run_folder(const std::filesystem::path& dir);
 

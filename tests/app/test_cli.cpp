@@ -601,6 +601,23 @@ TEST(Cli, OnlyAFolderThisProgramMadeIsReplacedAndOnlyItsOwnFiles) {
   EXPECT_NE(err.find("holds 'notes.txt', which flockbox did not write"), std::string::npos) << err;
   EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
   EXPECT_EQ(slurp(out / "notes.txt"), "mine");
+  fs::remove(out / "notes.txt");
+  // Issue 34 item 2: a regular file with the name of one of our folders (frames, plots) is the user's, and so
+  // is a link of any name.
+  for (const char* name : {"frames", "plots"}) {
+    std::ofstream(out / name) << "mine";
+    std::tie(rc, err) = run_capturing({"run", s, "--out", out.string(), "--quiet", "--frames", "--size", "64x64"});
+    EXPECT_EQ(rc, 2) << name << ": " << err;
+    EXPECT_NE(err.find(std::string("holds '") + name + "', which flockbox did not write"), std::string::npos) << err;
+    EXPECT_EQ(slurp(out / name), "mine");
+    fs::remove(out / name);
+  }
+  fs::create_symlink(dir / "s.json", out / "final.png");
+  std::tie(rc, err) = run_capturing({"run", s, "--out", out.string(), "--quiet", "--no-plots"});
+  EXPECT_EQ(rc, 2) << err;
+  EXPECT_TRUE(fs::is_symlink(out / "final.png"));
+  fs::remove(out / "final.png");
+  ASSERT_EQ(run({"run", s, "--out", out.string(), "--quiet", "--no-plots"}), 0) << "its own folder again";
   // A scenario.resolved.json alone does not make a folder ours (it used to: the user's files went).
   const auto half = dir / "half";
   fs::create_directories(half);

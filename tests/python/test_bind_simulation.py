@@ -189,3 +189,48 @@ def test_render_is_the_clis_frame(tmp_path):
     assert np.array_equal(flockbox.read_png(tmp_path / "me.png")[:, :, :3], img)
     with pytest.raises(RuntimeError, match="no step"):
         flockbox.render(flockbox.Simulation(small()))
+
+
+def test_a_traced_simulation_follows_the_clis_folder_rule(tmp_path):
+    # Issue 33 defect 1 / issue 34: a finished run survives until the new trace is finished, then is replaced
+    # whole (no mix of seeds); a folder holding a user's file, or a non-empty folder that is no run, is refused.
+    out = tmp_path / "A"
+    flockbox.run(DEFAULT, out=out, seed=4, steps=40, plots=False)
+    before = (out / "summary.json").read_bytes()
+    sim = flockbox.Simulation(flockbox.load_scenario(DEFAULT, seed=9, steps=60), trace_dir=out)
+    sim.step(k=20)
+    assert (out / "summary.json").read_bytes() == before, "the old run stays whole while the new one is traced"
+    assert json.loads((out / "scenario.resolved.json").read_text())["seed"] == 4
+    h = sim.finish_trace()
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["trace_hash"] == h and summary["seed"] == 9 and summary["steps"] == 20
+    assert json.loads((out / "scenario.resolved.json").read_text())["seed"] == 9
+    assert flockbox.read_run(out).recorded_steps > 0
+    assert (out / "trace" / "agents.csv").read_text().splitlines()[-1].startswith("19,"), "the last row is step 19 (the 20th)"
+    (out / "notes.txt").write_text("mine")
+    with pytest.raises(ValueError, match="holds 'notes.txt', which flockbox did not write"):
+        flockbox.Simulation(small(), trace_dir=out)
+    assert (out / "notes.txt").read_text() == "mine"
+    user = tmp_path / "user"
+    user.mkdir()
+    (user / "thesis.tex").write_text("mine")
+    with pytest.raises(ValueError, match="holds no flockbox run"):
+        flockbox.Simulation(small(), trace_dir=user)
+    assert sorted(p.name for p in user.iterdir()) == ["thesis.tex"]
+
+
+def test_a_trace_finishes_at_the_horizon_and_when_the_simulation_is_dropped(tmp_path):
+    # Issue 33 defect 2: no finish_trace() call is needed for a complete run folder.
+    sim = flockbox.Simulation(small(steps=50), trace_dir=tmp_path / "horizon")
+    sim.step(k=50)
+    summary = json.loads((tmp_path / "horizon" / "summary.json").read_text())
+    assert summary["steps"] == 50 and len(summary["trace_hash"]) == 16
+    assert sim.finish_trace() == summary["trace_hash"], "finishing again returns the same hash"
+    dropped = flockbox.Simulation(small(steps=50), trace_dir=tmp_path / "dropped")
+    dropped.step(k=30)
+    del dropped
+    import gc
+    gc.collect()
+    summary = json.loads((tmp_path / "dropped" / "summary.json").read_text())
+    assert summary["steps"] == 30
+    assert (tmp_path / "dropped" / "trace" / "agents.csv").read_text().splitlines()[-1].startswith("29,")
