@@ -280,6 +280,8 @@ void Simulation::sense() {
       const Vec2 off = a.p + s.d_o * heading(a.theta);
       o.grad_offset = m.sensor->gradient(i, off);
       o.hess_offset = m.sensor->hessian(i, off);
+      // The offset reading is one of the readings the truth block counts: judged like the centre's.
+      if (!exact && (o.grad_offset - m.field->gradient(off)).norm() > m.certified_error) ++m.outside_bound[i];
     } else {
       o.grad_offset = o.grad;
       o.hess_offset = o.hess;

@@ -115,3 +115,17 @@ TEST(TruthMonitor, AnImperfectRadioCountsItsMessages) {
   EXPECT_NEAR(j.at("truth").at("min_mu").get<double>(), j.at("graph").at("min_mu").get<double>(), 0.1);
   EXPECT_EQ(j.at("truth").at("initial_edges"), j.at("graph").at("initial_edges"));
 }
+
+// Issue 34 item 8: with the orientation-free law every agent reads at its centre and at its offset point;
+// both readings are judged against the bound (at gaussian_k = 0 the assumed bound is 0: every noisy reading
+// is outside, the offset ones included; they used to be counted but never checked).
+TEST(TruthMonitor, OffsetPointReadingsAreJudgedToo) {
+  const nlohmann::json patch = {
+      {"followers", {{"law", "orientation_free"}, {"K_f", 0.5}, {"d_o", 0.2}, {"k_fv", nullptr}, {"k_fomega", nullptr}}},
+      {"sensing", {{"noise_std", 0.01}}},
+      {"safety", {{"flockbox", {{"robust", {{"gaussian_k", 0.0}}}}}}}};
+  const nlohmann::json j = default_summary(100, patch);
+  const nlohmann::json& t = j.at("truth");
+  EXPECT_EQ(t.at("readings").get<long>(), 100L * 8 * 2);
+  EXPECT_EQ(t.at("readings_outside_bound").get<long>(), t.at("readings").get<long>()) << t.dump();
+}
