@@ -11,6 +11,24 @@
 
 namespace flockbox {
 
+std::vector<LevelPoint> robustness_points(const std::vector<ScorecardRow>& rows, const std::vector<FamilyLevel>& levels,
+                                          const std::string& axis, const std::string& filter, int which) {
+  std::map<double, LevelPoint> by_level;
+  for (const FamilyLevel& l : levels) {
+    if (l.axis != axis) continue;
+    for (const ScorecardRow& r : rows) {
+      if (r.family != l.family || r.filter != filter || r.scored() <= 0) continue;
+      LevelPoint& p = by_level[l.value];
+      p.level = l.value;
+      p.runs += r.scored();
+      p.count += which == 0 ? r.success : r.violated;
+    }
+  }
+  std::vector<LevelPoint> out;
+  for (const auto& [level, p] : by_level) out.push_back(p);
+  return out;
+}
+
 std::string write_robustness_figure(const std::filesystem::path& out, const std::vector<ScorecardRow>& rows,
                                     const std::vector<FamilyLevel>& levels) {
   std::vector<std::string> axes, filters;
@@ -30,14 +48,6 @@ std::string write_robustness_figure(const std::filesystem::path& out, const std:
       p.legend = which == 0 && a == 0;
       int color = 0;
       for (const std::string& filt : filters) {
-        // (level, row) of this filter on this axis, by level.
-        std::vector<std::pair<double, const ScorecardRow*>> pts;
-        for (const FamilyLevel& l : levels) {
-          if (l.axis != axes[a]) continue;
-          for (const ScorecardRow& r : rows)
-            if (r.family == l.family && r.filter == filt && r.scored() > 0) pts.emplace_back(l.value, &r);
-        }
-        std::sort(pts.begin(), pts.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
         render::Series mid, lo, hi;
         mid.label = filt;
         mid.markers = true;
@@ -45,15 +55,13 @@ std::string write_robustness_figure(const std::filesystem::path& out, const std:
         mid.color = lo.color = hi.color = render::categorical(color++);
         lo.dashed = hi.dashed = true;
         lo.width = hi.width = 1.0f;
-        for (const auto& [x, r] : pts) {
-          const long n = r->scored();
-          const long k = which == 0 ? r->success : r->violated;
-          const WilsonInterval ci = wilson_interval(k, n);
-          mid.xs.push_back(x);
-          mid.ys.push_back(static_cast<double>(k) / static_cast<double>(n));
-          lo.xs.push_back(x);
+        for (const LevelPoint& q : robustness_points(rows, levels, axes[a], filt, which)) {
+          const WilsonInterval ci = wilson_interval(q.count, q.runs);
+          mid.xs.push_back(q.level);
+          mid.ys.push_back(static_cast<double>(q.count) / static_cast<double>(q.runs));
+          lo.xs.push_back(q.level);
           lo.ys.push_back(ci.lo);
-          hi.xs.push_back(x);
+          hi.xs.push_back(q.level);
           hi.ys.push_back(ci.hi);
         }
         p.series.push_back(mid);

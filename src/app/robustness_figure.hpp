@@ -17,6 +17,17 @@ struct FamilyLevel {
   double value = 0.0;  ///< the family's level on it
 };
 
+/// One point of a curve: a level and the runs of every family at that level on the axis, pooled (two
+/// families at one level are one point, not a vertical segment).
+struct LevelPoint {
+  double level = 0.0;
+  long runs = 0;   ///< scored runs
+  long count = 0;  ///< of them: successes (which = 0) or runs with a violation (which = 1)
+};
+/// The points of `filter` on `axis`, by increasing level.
+std::vector<LevelPoint> robustness_points(const std::vector<ScorecardRow>& rows, const std::vector<FamilyLevel>& levels,
+                                          const std::string& axis, const std::string& filter, int which);
+
 /// Writes `out`/plots/robustness.png and returns its name; nothing (empty) when no family has a level.
 std::string write_robustness_figure(const std::filesystem::path& out, const std::vector<ScorecardRow>& rows,
                                     const std::vector<FamilyLevel>& levels);

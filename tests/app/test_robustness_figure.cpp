@@ -50,3 +50,27 @@ TEST(RobustnessFigure, NothingWithoutLevels) {
 
 }  // namespace
 }  // namespace flockbox
+
+namespace flockbox {
+namespace {
+
+// Issue 34 item 9: two families at one level on one axis are pooled into one point (they drew a vertical
+// segment between their two rates); levels come out in increasing order.
+TEST(RobustnessFigure, FamiliesAtOneLevelArePooledIntoOnePoint) {
+  const std::vector<ScorecardRow> rows = {row("a", "flockbox", 10, 10, 0), row("b", "flockbox", 10, 4, 2),
+                                          row("c", "flockbox", 5, 5, 0), row("a", "paper", 10, 0, 10)};
+  const std::vector<FamilyLevel> levels = {{"c", "delay", 3.0}, {"a", "delay", 1.0}, {"b", "delay", 1.0}};
+  const auto pts = robustness_points(rows, levels, "delay", "flockbox", 0);
+  ASSERT_EQ(pts.size(), 2u);
+  EXPECT_EQ(pts[0].level, 1.0);
+  EXPECT_EQ(pts[0].runs, 20);
+  EXPECT_EQ(pts[0].count, 14);
+  EXPECT_EQ(pts[1].level, 3.0);
+  EXPECT_EQ(pts[1].count, 5);
+  const auto viol = robustness_points(rows, levels, "delay", "flockbox", 1);
+  EXPECT_EQ(viol[0].count, 2);
+  EXPECT_TRUE(robustness_points(rows, levels, "noise", "flockbox", 0).empty());
+}
+
+}  // namespace
+}  // namespace flockbox
