@@ -127,8 +127,8 @@ void read_field(JsonReader& o, FamilyDef& d) {
 FamilyClutterDef read_clutter(JsonReader& o) {
   FamilyClutterDef c;
   const json* t = o.raw("type");
-  const bool walls = t && t->is_string() && (*t == "trap" || *t == "doorway");
-  c.type = choices(o, "type", {c.type}, {"forest", "uniform", "trap", "doorway"}).at(0);
+  const bool walls = t && t->is_string() && (*t == "trap" || *t == "doorway" || *t == "double_doorway");
+  c.type = choices(o, "type", {c.type}, {"forest", "uniform", "trap", "doorway", "double_doorway"}).at(0);
   if (!walls) {
     c.density = range(o, "density", c.density, 0.0, 0.5, false, "covered fraction");
     c.radius = range(o, "radius", c.radius, 0.0, kInf, true, "m");
@@ -142,9 +142,10 @@ FamilyClutterDef read_clutter(JsonReader& o) {
     c.length = range(o, "length", c.length, 0.0, kInf, true, "m, doorway wall length");
     c.offset = range(o, "offset", c.offset, -kInf, kInf, false, "fraction of width off the line");
     c.thickness = number_above(o, "thickness", c.thickness, 0.0, true);
+    if (c.type == "double_doorway") c.spacing = range(o, "spacing", c.spacing, 0.0, kInf, true, "m between the walls");
   }
   o.finish();
-  if (c.type == "doorway" && c.length.lo <= c.width.hi)
+  if ((c.type == "doorway" || c.type == "double_doorway") && c.length.lo <= c.width.hi)
     o.fail("length", json{c.length.lo, c.length.hi}, "must exceed the gap width (doorway)");
   return c;
 }
@@ -288,8 +289,14 @@ json wall_clutter(const FamilyClutterDef& c, const Vec2& src, Rng& rng) {
     const double gap_at = std::clamp(0.5 + offset * width / length, 0.0, 1.0);
     walls.push_back({{"from", pt(at, -0.5 * length)}, {"to", pt(at, 0.5 * length)},
                      {"gaps", json::array({{{"at", gap_at}, {"width", width}}})}});
+    if (c.type == "double_doorway") {  // the second gap on the other side: an S-shaped route
+      const double beyond = at + draw(rng, c.spacing);
+      const double gap2_at = std::clamp(0.5 - offset * width / length, 0.0, 1.0);
+      walls.push_back({{"from", pt(beyond, -0.5 * length)}, {"to", pt(beyond, 0.5 * length)},
+                       {"gaps", json::array({{{"at", gap2_at}, {"width", width}}})}});
+    }
   }
-  const double reach = 0.5 * std::max(width, c.length.hi) + c.depth.hi + dist;
+  const double reach = 0.5 * std::max(width, c.length.hi) + c.depth.hi + (c.type == "double_doorway" ? c.spacing.hi : 0.0) + dist;
   return {{"type", "corridor"},
           {"region", {{"min", {-reach, -reach}}, {"max", {reach, reach}}}},
           {"thickness", c.thickness},
@@ -367,7 +374,7 @@ FamilyGeometry draw_geometry(Rng& rng, const FamilyDef& f, double A) {
 json draw_clutter(Rng& rng, const FamilyDef& f, const FamilyGeometry& g) {
   if (!f.clutter) return json();
   const FamilyClutterDef& c = *f.clutter;
-  if (c.type == "trap" || c.type == "doorway") return wall_clutter(c, g.src, rng);
+  if (c.type == "trap" || c.type == "doorway" || c.type == "double_doorway") return wall_clutter(c, g.src, rng);
   const double half = 0.5 * draw(rng, c.extent) * g.dist;
   const double density = draw(rng, c.density);
   const Vec2 mid = 0.5 * g.src;

@@ -22,7 +22,9 @@ struct DrawRange {
 
 struct FamilyClutterDef {
   /// "forest" or "uniform" (a clutter square), "trap" (a U or L of walls across the way, opening toward the
-  /// start) or "doorway" (a wall across the way with one gap); the last two are world.clutter "corridor" walls.
+  /// start), "doorway" (a wall across the way with one gap) or "double_doorway" (two such walls `spacing` m
+  /// apart, their gaps offset to opposite sides: an S-shaped route); the last three are world.clutter
+  /// "corridor" walls.
   std::string type = "forest";
   DrawRange density{0.03, 0.03};  ///< covered fraction of the clutter square
   DrawRange radius{0.1, 0.25};    ///< m, obstacle radius / half extent
@@ -35,6 +37,7 @@ struct FamilyClutterDef {
   DrawRange depth{1.5, 1.5};      ///< m: trap arm length (toward the start)
   DrawRange length{12.0, 12.0};   ///< m: doorway wall length
   DrawRange offset{0.0, 0.0};     ///< trap centre / doorway gap off the line, fraction of width (signed)
+  DrawRange spacing{2.0, 2.0};    ///< m: double_doorway, the second wall's distance beyond the first
   double thickness = 0.3;         ///< m, wall thickness
 };
 

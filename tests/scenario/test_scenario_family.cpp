@@ -320,3 +320,32 @@ TEST(ScenarioFamily, FilesWithoutTheNewAxesDrawTheSameScenarios) {
   }
   // The shipped file's pin (SameFamilyAndSeedGiveTheSameScenario) holds the generator to its old draws.
 }
+
+// double_doorway: two walls `spacing` m apart across the way, their gaps offset to opposite sides of the line
+// (an S-shaped route); every draw loads, and `spacing` is refused for the other wall types.
+TEST(ScenarioFamily, DoubleDoorwayDrawsTwoWallsWithGapsOnOppositeSides) {
+  const ordered_json f = with(kRadioBase, "clutter",
+                              {{"type", "double_doorway"}, {"at", {0.4, 0.5}}, {"width", {1.2, 2.0}}, {"length", 14},
+                               {"offset", {1.0, 1.5}}, {"spacing", {1.5, 3.0}}});
+  const FamilyDef fam = family_of(f);
+  for (std::uint64_t seed = 1; seed <= 6; ++seed) {
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    json doc = family_scenario(fam, seed);
+    const json& walls = doc.at("world").at("clutter").at("walls");
+    ASSERT_EQ(walls.size(), 2u) << doc.at("world").dump();
+    const double g1 = walls[0].at("gaps")[0].at("at").get<double>(), g2 = walls[1].at("gaps")[0].at("at").get<double>();
+    EXPECT_NEAR(g1 + g2, 1.0, 1e-12) << "mirrored about the line";
+    EXPECT_GT(std::abs(g1 - 0.5), 0.05) << "off the line";
+    // The walls are parallel and spacing apart.
+    const Vec2 a0(walls[0]["from"][0], walls[0]["from"][1]), b0(walls[0]["to"][0], walls[0]["to"][1]);
+    const Vec2 a1(walls[1]["from"][0], walls[1]["from"][1]);
+    const Vec2 n = Vec2(-(b0 - a0).y(), (b0 - a0).x()).normalized();
+    const double gap = std::abs((a1 - a0).dot(n));
+    EXPECT_GE(gap, 1.5 - 1e-9);
+    EXPECT_LE(gap, 3.0 + 1e-9);
+    doc["safety"]["filter"] = "flockbox";
+    (void)load_scenario(doc, "generated");
+  }
+  ordered_json bad = with(kRadioBase, "clutter", {{"type", "doorway"}, {"spacing", 2.0}});
+  EXPECT_TRUE(has(error_of(one_family(bad)), "spacing")) << error_of(one_family(bad));
+}
