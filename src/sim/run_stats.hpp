@@ -16,7 +16,8 @@ struct RunStats {
   double min_gap = 1e300;             ///< min surface gap between agents (m)
   double min_obstacle_clearance = 1e300;
   long edges_broken = 0, edges_appeared = 0;
-  long initial_edges_broken = 0;      ///< edges present at t = 0 that later broke
+  long initial_edges_broken = 0;      ///< edges present at t = 0 that broke at least once (distinct edges)
+  long initial_edge_breaks = 0;       ///< break events of those edges (an edge that broke twice counts 2)
   long steps_disconnected = 0;
   bool stayed_connected = true;
   long steps_mu_below_dr = 0;         ///< steps with any edge μ ≤ d_r

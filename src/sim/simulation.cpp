@@ -83,6 +83,7 @@ struct Simulation::Impl {
   Adjacency adj;
   std::vector<Edge> prev_edges;
   std::vector<Edge> initial_edges;
+  std::vector<char> initial_broke;                 // (initial_edges) broke at least once
   EdgeDiff diff;
   BandExitCounter band_exits;                      // lower/upper exits, every filter mode
   double exit_min_h = 1e300;                       // min h over this step's upper exits (no trace row)
@@ -373,6 +374,7 @@ void Simulation::build_graph() {
   m.exit_min_h = 1e300;
   if (steps_done_ == 0) {
     m.initial_edges = data_.edges;
+    m.initial_broke.assign(m.initial_edges.size(), 0);
     data_.edges_appeared = data_.edges_broken = 0;
     m.band_exits.start(data_.edges, m.grad_points, s.safety.d_r, stats_);
   } else {
@@ -380,7 +382,12 @@ void Simulation::build_graph() {
     data_.edges_appeared = static_cast<int>(m.diff.appeared.size());
     data_.edges_broken = static_cast<int>(m.diff.broken.size());
     for (const Edge& e : m.diff.broken)
-      if (std::binary_search(m.initial_edges.begin(), m.initial_edges.end(), e)) ++stats_.initial_edges_broken;
+      if (const auto it = std::lower_bound(m.initial_edges.begin(), m.initial_edges.end(), e);
+          it != m.initial_edges.end() && *it == e) {
+        ++stats_.initial_edge_breaks;
+        char& once = m.initial_broke[static_cast<std::size_t>(it - m.initial_edges.begin())];
+        if (!once) once = 1, ++stats_.initial_edges_broken;
+      }
     // An upper exit leaves the graph before any filter or trace row sees it: its h (≤ 0) is taken here.
     const BandExitStep& bx = m.band_exits.update(data_.edges, m.diff.broken, m.grad_points, s.r, s.safety.d_r, stats_);
     for (const Edge& e : bx.upper_edges)

@@ -16,9 +16,16 @@ void TruthMonitor::update(long step, std::span<const Edge> edges, std::span<cons
     std::set_difference(prev_.begin(), prev_.end(), edges.begin(), edges.end(), std::back_inserter(broken_));
     exits_.update(edges, broken_, grads, r, d_r, exit_stats_);
     for (const Edge& e : broken_)
-      if (std::binary_search(initial_.begin(), initial_.end(), e)) ++st_.initial_edges_broken;
+      if (const auto it = std::lower_bound(initial_.begin(), initial_.end(), e); it != initial_.end() && *it == e) {
+        ++st_.initial_edge_breaks;
+        char& once = initial_broke_[static_cast<std::size_t>(it - initial_.begin())];
+        if (!once) once = 1, ++st_.initial_edges_broken;
+      }
   }
-  if (step == 0) initial_.assign(edges.begin(), edges.end());
+  if (step == 0) {
+    initial_.assign(edges.begin(), edges.end());
+    initial_broke_.assign(initial_.size(), 0);
+  }
   prev_.assign(edges.begin(), edges.end());
   st_.initial_edges_exited_lower = exit_stats_.initial_edges_exited_lower;
   st_.initial_edges_exited_upper = exit_stats_.initial_edges_exited_upper;

@@ -19,7 +19,8 @@ struct TruthStats {
   long initial_edges = 0;                ///< true edges at t = 0
   long initial_edges_exited_lower = 0;   ///< distinct initial edges that reached μ ≤ d_r
   long initial_edges_exited_upper = 0;   ///< distinct initial edges that reached μ ≥ r
-  long initial_edges_broken = 0;         ///< initial edges that left the true graph (any cause)
+  long initial_edges_broken = 0;         ///< initial edges that left the true graph at least once (distinct edges)
+  long initial_edge_breaks = 0;          ///< break events of those edges (an edge that broke twice counts 2)
   long steps_disconnected = 0;           ///< steps whose true graph is disconnected
   bool stayed_connected = true;
   long readings = 0;                     ///< gradient readings taken (centres and offset points)
@@ -40,6 +41,7 @@ class TruthMonitor {
   BandExitCounter exits_;
   RunStats exit_stats_;  // BandExitCounter's counters (only its band-exit fields are used)
   std::vector<Edge> initial_, prev_, broken_;  // sorted
+  std::vector<char> initial_broke_;            // (initial_) whether that initial edge has broken once
 };
 
 }  // namespace flockbox

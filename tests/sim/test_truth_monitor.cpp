@@ -61,6 +61,14 @@ TEST(TruthMonitor, CountsBandExitsBreaksAndDisconnectedSteps) {
   EXPECT_EQ(m.stats().initial_edges_broken, 2);
   EXPECT_EQ(m.stats().steps_disconnected, 2);
   EXPECT_EQ(m.stats().initial_edges, 2) << "initial edges are those of step 0";
+  EXPECT_EQ(m.stats().initial_edge_breaks, 2);
+
+  // Issue 31: 1-2 breaks a second time. initial_edges_broken counts edges (still 2), initial_edge_breaks events.
+  g = grads(1.0);
+  m.update(3, e0, g, true, r, d_r);
+  m.update(4, e1, grads(0.4), false, r, d_r);
+  EXPECT_EQ(m.stats().initial_edges_broken, 2) << "distinct initial edges that broke";
+  EXPECT_EQ(m.stats().initial_edge_breaks, 3) << "break events";
 
   m.count_readings(6, 1);
   m.count_readings(6, 0);
