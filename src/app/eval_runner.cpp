@@ -166,6 +166,30 @@ std::vector<std::string> write_eval_plots(const fs::path& out, const std::vector
   return written;
 }
 
+// The families' robustness levels, kept beside the plan so that `eval --merge` (which reads no family file)
+// draws the same robustness figure.
+void write_levels(const fs::path& out, const std::vector<FamilyLevel>& levels) {
+  nlohmann::json j = nlohmann::json::array();
+  for (const FamilyLevel& l : levels) j.push_back({{"family", l.family}, {"axis", l.axis}, {"value", l.value}});
+  write_file_atomic(out / "levels.json", j.dump(2) + "\n");
+}
+
+std::vector<FamilyLevel> read_levels(const fs::path& out) {
+  std::vector<FamilyLevel> levels;
+  std::ifstream in(out / "levels.json");
+  if (!in) return levels;  // an eval without robustness levels
+  const nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
+  if (!j.is_array()) throw std::runtime_error((out / "levels.json").string() + ": not an array of levels");
+  for (const auto& e : j) {
+    if (!e.is_object() || !e.contains("family") || !e.contains("axis") || !e.contains("value") ||
+        !e["family"].is_string() || !e["axis"].is_string() || !e["value"].is_number())
+      throw std::runtime_error((out / "levels.json").string() + ": entry " + e.dump() +
+                               " needs a string family and axis and a number value");
+    levels.push_back(FamilyLevel{e["family"].get<std::string>(), e["axis"].get<std::string>(), e["value"].get<double>()});
+  }
+  return levels;
+}
+
 int eval_main(const EvalOptions& in) {
   EvalOptions opts = in;
   SweepOptions so;
@@ -189,6 +213,7 @@ int eval_main(const EvalOptions& in) {
       if (so.out.empty()) throw std::invalid_argument("eval --merge: key 'out' is empty: give the eval output folder");
       const SweepReport rep = merge_sweep(so.out, so);
       name = so.out.filename().string();
+      levels = read_levels(so.out);
       if (opts.progress) std::cerr << "eval: merged " << rep.total << " planned runs (" << rep.failed << " failed)\n";
       return;
     }
@@ -210,6 +235,7 @@ int eval_main(const EvalOptions& in) {
     name = spec.name;
     so.out = !opts.out.empty() ? opts.out : fs::path("renders") / "eval" / spec.name;
     const SweepReport rep = run_sweep(spec, so);
+    if (rank == 0 && !levels.empty()) write_levels(so.out, levels);
     if (rank == 0 && opts.progress)
       std::cerr << "eval " << spec.name << ": " << rep.selected << " runs (" << rep.skipped << " resumed, " << rep.executed
                 << " run now, " << rep.failed << " failed) -> " << so.out.string() << "\n";

@@ -3,7 +3,8 @@
 // (scenario/scenario_family.hpp), run by the sweep machinery (fork isolation, --jobs, resume, MPI,
 // --shard, --merge), scored by the mission (sim/mission.hpp). Output folder:
 //   sweep.json, runs/family=<f>,filter=<k>/<seed>/{summary.json,result.json,...}
-//   results.csv, scorecard.csv, scorecard.md, plots/{success_rate,violation_rate,time_ratio}.png
+//   results.csv, scorecard.csv, scorecard.md, plots/{success_rate,violation_rate,time_ratio}.png, and for
+//   families with robustness levels levels.json (kept for --merge) and plots/robustness.png
 #include <cstdint>
 #include <filesystem>
 #include <string>

@@ -47,26 +47,32 @@ std::string write_robustness_figure(const std::filesystem::path& out, const std:
       p.y_range = std::make_pair(-0.05, 1.05);
       p.legend = which == 0 && a == 0;
       int color = 0;
-      for (const std::string& filt : filters) {
-        render::Series mid, lo, hi;
-        mid.label = filt;
+      // Coinciding series (several filters at 0 or 1) stay visible: each filter's points are dodged by a
+      // small fraction of the axis span, and its 95 % Wilson interval is a shaded band, not two more lines.
+      double lo_x = 0.0, hi_x = 0.0;
+      for (const FamilyLevel& l : levels)
+        if (l.axis == axes[a]) lo_x = std::min(lo_x, l.value), hi_x = std::max(hi_x, l.value);
+      const double dodge = 0.012 * std::max(hi_x - lo_x, 1e-9);
+      for (std::size_t f = 0; f < filters.size(); ++f) {
+        const double dx = (static_cast<double>(f) - 0.5 * static_cast<double>(filters.size() - 1)) * dodge;
+        render::Series mid;
+        render::Band band;
+        mid.label = filters[f];
         mid.markers = true;
         mid.width = 2.0f;
-        mid.color = lo.color = hi.color = render::categorical(color++);
-        lo.dashed = hi.dashed = true;
-        lo.width = hi.width = 1.0f;
-        for (const LevelPoint& q : robustness_points(rows, levels, axes[a], filt, which)) {
+        mid.color = render::categorical(color++);
+        band.color = *mid.color;
+        band.opacity = 0.10f;  // five filters overlap: light enough that every line stays readable
+        for (const LevelPoint& q : robustness_points(rows, levels, axes[a], filters[f], which)) {
           const WilsonInterval ci = wilson_interval(q.count, q.runs);
-          mid.xs.push_back(q.level);
+          mid.xs.push_back(q.level + dx);
           mid.ys.push_back(static_cast<double>(q.count) / static_cast<double>(q.runs));
-          lo.xs.push_back(q.level);
-          lo.ys.push_back(ci.lo);
-          hi.xs.push_back(q.level);
-          hi.ys.push_back(ci.hi);
+          band.xs.push_back(q.level + dx);
+          band.lo.push_back(ci.lo);
+          band.hi.push_back(ci.hi);
         }
         p.series.push_back(mid);
-        p.series.push_back(lo);
-        p.series.push_back(hi);
+        p.bands.push_back(band);
       }
     }
   }

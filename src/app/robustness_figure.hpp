@@ -1,8 +1,9 @@
 #pragma once
 // The robustness figure of an eval (plots/robustness.png): for families that declare a "level" on an axis
 // (assets/families/robustness.json: gradient noise, message delay, message loss), the success rate and the
-// violation rate (judged on the true state) against the level, one line per filter, 95 % Wilson intervals
-// dashed. One column of panels per axis: success on top, violations below.
+// violation rate (judged on the true state) against the level, one line per filter with its 95 % Wilson
+// interval as a shaded band; filters are dodged by 1.2 % of the axis span so that coinciding series stay
+// visible. One column of panels per axis: success on top, violations below.
 #include <filesystem>
 #include <string>
 #include <vector>

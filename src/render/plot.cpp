@@ -360,12 +360,32 @@ void draw_series(Layer& data, std::vector<Item>& markers, const Series& s, Color
     }
 }
 
+// A band as filled polygons (hi forward, lo back), one per finite run of points.
+void draw_band(Layer& data, const Band& b, const PlotFrame& F) {
+  Color fill = b.color;
+  fill.a = static_cast<std::uint8_t>(std::lround(fill.a * std::clamp(b.opacity, 0.0f, 1.0f)));
+  std::size_t start = 0;
+  for (std::size_t i = 0; i <= b.xs.size(); ++i) {
+    const bool ok = i < b.xs.size() && std::isfinite(b.xs[i]) && std::isfinite(y_of(b.lo[i], F.log_y)) &&
+                    std::isfinite(y_of(b.hi[i], F.log_y));
+    if (ok) continue;
+    if (i - start >= 2) {
+      Polygon poly{{}, fill};
+      for (std::size_t k = start; k < i; ++k) poly.points.emplace_back(b.xs[k], y_of(b.hi[k], F.log_y));
+      for (std::size_t k = i; k-- > start;) poly.points.emplace_back(b.xs[k], y_of(b.lo[k], F.log_y));
+      data.items.push_back(poly);
+    }
+    start = i + 1;
+  }
+}
+
 void draw_data(Scene& scene, const PlotSpec& spec, const Legend& lg, const PlotFrame& F) {
   const Rect& plot = F.plot;
   std::vector<Item> markers;  // screen space (round whatever the axes' aspect), above the lines
   Layer& data = scene.add_layer("plot.data", Space::World);
   data.view = F.view;
   data.clip = Rect{{plot.min.x() - 0.5, plot.min.y() - 0.5}, {plot.max.x() + 0.5, plot.max.y() + 0.5}};
+  for (const Band& b : spec.bands) draw_band(data, b, F);
   for (const HLine& h : spec.hlines) {
     const double y = y_of(h.y, F.log_y);
     if (std::isfinite(y)) data.items.push_back(Segment{{F.ex.x0, y}, {F.ex.x1, y}, LineStyle{h.color, 1.5f, h.dashed, 7.0f, 4.0f}});

@@ -20,6 +20,14 @@ struct Series {
   float marker_px = 3.5f;  ///< marker radius, px
 };
 
+/// A shaded band between two curves (e.g. a confidence interval), drawn under the series; it does not set
+/// the data extent (draw it with the series it surrounds). Points with a non-finite value break it.
+struct Band {
+  std::vector<double> xs, lo, hi;  ///< same length
+  Color color{0, 0, 0, 255};
+  float opacity = 0.18f;  ///< (0, 1]: the fill's alpha is color.a × opacity
+};
+
 /// Horizontal reference line (e.g. a safety distance), shown in the legend if labelled.
 struct HLine {
   double y = 0.0;
@@ -33,6 +41,7 @@ struct PlotSpec {
   std::string x_label;  ///< with units, e.g. "t [s]"
   std::string y_label;  ///< with units, e.g. "min distance [m]"
   std::vector<Series> series;
+  std::vector<Band> bands;
   std::vector<HLine> hlines;
   bool log_y = false;                             ///< non-positive values are dropped
   std::optional<std::pair<double, double>> x_range;  ///< unset → data extent

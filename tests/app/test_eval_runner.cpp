@@ -198,3 +198,33 @@ TEST(EvalRunner, BadInputExitsTwoAndWritesNothing) {
 
 }  // namespace
 }  // namespace flockbox
+
+namespace flockbox {
+namespace {
+
+// `eval --merge` reads no family file: the robustness levels are kept in levels.json beside the plan, so the
+// merged folder gets the same robustness figure (it used to get none).
+TEST(EvalRunner, MergeDrawsTheRobustnessFigureFromTheKeptLevels) {
+  const fs::path out = fbtest::scratch_dir("eval_levels") / "out";
+  EvalOptions o;
+  o.families = (fbtest::source_dir() / "assets/families/robustness.json").string();
+  o.out = out;
+  o.jobs = 2;
+  o.progress = false;
+  o.seeds = "1";
+  o.filters = "flockbox";
+  ASSERT_EQ(eval_main(o), 0);
+  ASSERT_TRUE(fs::exists(out / "levels.json"));
+  const auto levels = nlohmann::json::parse(slurp(out / "levels.json"));
+  EXPECT_EQ(levels.size(), 12u) << levels.dump();
+  fs::remove(out / "plots" / "robustness.png");
+  EvalOptions m;
+  m.out = out;
+  m.merge = true;
+  m.progress = false;
+  ASSERT_EQ(eval_main(m), 0);
+  EXPECT_TRUE(fs::exists(out / "plots" / "robustness.png"));
+}
+
+}  // namespace
+}  // namespace flockbox

@@ -209,3 +209,33 @@ TEST(Plot, MarkersAndPanelTags) {
   const Color c = img.at(static_cast<int>(v.to_pixels({2.5, 0.0}).x()), static_cast<int>(y0));
   EXPECT_LT(std::min({c.r, c.g, c.b}), 200);
 }
+
+// A band is one translucent polygon per finite run of points (hi forward, lo back), under the series, and it
+// shades the pixels between its curves.
+TEST(Plot, BandsAreTranslucentPolygonsBrokenAtNaN) {
+  PlotSpec p;
+  p.series.push_back(Series{"rate", Color{30, 90, 200, 255}, {0, 1, 2, 3, 4}, {0.5, 0.5, 0.5, 0.5, 0.5}});
+  Band b;
+  b.xs = {0, 1, 2, 3, 4};
+  b.lo = {0.3, 0.3, std::nan(""), 0.3, 0.3};
+  b.hi = {0.7, 0.7, 0.7, 0.7, 0.7};
+  b.color = Color{30, 90, 200, 255};
+  p.bands.push_back(b);
+  p.y_range = std::make_pair(0.0, 1.0);
+  const Scene s = build_plot_scene(p, 600, 400);
+  std::vector<const Polygon*> polys;
+  for (const Layer& l : s.layers)
+    if (l.name == "plot.data")
+      for (const Item& it : l.items)
+        if (const auto* q = std::get_if<Polygon>(&it)) polys.push_back(q);
+  ASSERT_EQ(polys.size(), 2u) << "broken at the NaN";
+  EXPECT_EQ(polys[0]->points.size(), 4u);
+  EXPECT_LT(polys[0]->fill.a, 255) << "translucent";
+  const Image img = plot_renderer().render(s);
+  const View v = *s.layers[1].view;
+  const Vec2 inside = v.to_pixels({3.5, 0.4}), outside = v.to_pixels({3.5, 0.85});
+  const Color ci = img.at(static_cast<int>(inside.x()), static_cast<int>(inside.y()));
+  const Color co = img.at(static_cast<int>(outside.x()), static_cast<int>(outside.y()));
+  EXPECT_LT(ci.r, co.r) << "shaded inside the band";
+  EXPECT_GT(ci.r, 100) << "but not opaque";
+}
