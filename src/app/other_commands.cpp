@@ -15,6 +15,7 @@
 #include "app/sweep_plots.hpp"
 #include "app/sweep_runner.hpp"
 #include "app/visual_outputs.hpp"
+#include "sim/interrupt.hpp"
 #include "sim/run.hpp"
 
 namespace flockbox {
@@ -48,10 +49,14 @@ int render_command(const RenderCommand& cmd) {
     }
   }
   try {
+    const InterruptGuard guard;  // SIGINT/SIGTERM stop the render between frames, leaving the folder as it was
     render_run_folder(dir, o);
   } catch (const std::invalid_argument& e) {
     std::cerr << "flockbox render: error: " << e.what() << "\n";
     return 2;
+  } catch (const Interrupted& e) {
+    std::cerr << "flockbox render: " << e.what() << "\n";
+    return e.exit_code();
   }
   std::cout << "rendered " << cmd.run_dir << (o.frames ? " (frames/, " : " (") << "final.png, plots/)\n";
   return 0;

@@ -138,7 +138,8 @@ std::string recover_frames(const fs::path& dir) {
 }
 
 // New frames go into an empty frames/: the old set (maybe at another interval or size) is moved aside,
-// removed once the new set is complete (commit), or put back if rendering fails.
+// removed once the new set is complete (commit), or put back if rendering fails; a failed first render
+// leaves no frames/ at all.
 class FrameSetSwap {
  public:
   explicit FrameSetSwap(const fs::path& dir)
@@ -148,11 +149,11 @@ class FrameSetSwap {
     had_ = fs::exists(frames_, ec);
     if (had_) fs::rename(frames_, old_);
   }
-  ~FrameSetSwap() {
-    if (committed_ || !had_) return;
+  ~FrameSetSwap() {  // not committed: the partial set goes, and the old one (if any) comes back
+    if (committed_) return;
     std::error_code ec;
     fs::remove_all(frames_, ec);
-    fs::rename(old_, frames_, ec);
+    if (had_) fs::rename(old_, frames_, ec);
   }
   FrameSetSwap(const FrameSetSwap&) = delete;
   FrameSetSwap& operator=(const FrameSetSwap&) = delete;
@@ -225,6 +226,10 @@ void render_run_folder(const fs::path& run_dir, const RenderFolderOptions& o) {
   bool have = reader.next(cur), first = true;
   long prev_step = 0;
   while (have) {
+    // SIGINT/SIGTERM (under the command's InterruptGuard): unwind; the swap puts the previous frames/ back.
+    if (const int sig = interrupt_signal())
+      throw Interrupted(sig, "interrupted by " + signal_name(sig) + " at step " + std::to_string(cur.step) + "; " +
+                                 run_dir.string() + " is as it was before this render");
     const bool more = reader.next(next);
     maker.push(cur);
     if (o.plots) series.add(cur);

@@ -4,8 +4,11 @@
 
 #include <gtest/gtest.h>
 
+#include <csignal>
+
 #include "render/png_writer.hpp"
 #include "scenario/scenario_loader.hpp"
+#include "sim/interrupt.hpp"
 #include "test_paths.hpp"
 
 namespace fs = std::filesystem;
@@ -59,4 +62,42 @@ TEST(VisualOutputs, RenderFolderRedrawsFromTheTrace) {
   EXPECT_EQ(fin.width, 64);
   EXPECT_EQ(fin.height, 48);
   EXPECT_FALSE(fs::exists(out / "plots"));
+}
+
+// Issue 34 item 7: SIGINT during `render` stops it between frames with Interrupted (the command prints one
+// line and exits 130), and the folder is as it was: the previous frames/ is put back, final.png untouched.
+TEST(VisualOutputs, AnInterruptedRenderLeavesTheFolderAsItWas) {
+  const fs::path out = fbtest::scratch_dir("visual_outputs_interrupt") / "run";
+  RunOptions o;
+  o.out_dir = out;
+  run_scenario(short_default(), o);
+  RenderFolderOptions r;
+  r.frame_every = 10;
+  r.size = {64, 48};
+  r.plots = false;
+  render_run_folder(out, r);  // a complete earlier render: 4 frames
+  const auto final_before = fs::last_write_time(out / "final.png");
+  r.frame_every = 5;  // would make 7 frames
+  {
+    const InterruptGuard guard;
+    std::raise(SIGINT);  // recorded by the guard's handler, seen at the first step boundary
+    try {
+      render_run_folder(out, r);
+      FAIL() << "not interrupted";
+    } catch (const Interrupted& e) {
+      EXPECT_EQ(e.exit_code(), 130);
+      EXPECT_NE(std::string(e.what()).find("interrupted by SIGINT"), std::string::npos) << e.what();
+    }
+  }
+  EXPECT_EQ(count_pngs(out / "frames"), 4) << "the earlier frames are back";
+  EXPECT_EQ(fs::last_write_time(out / "final.png"), final_before);
+  // A first render interrupted after some frames leaves no frames/ behind.
+  fs::remove_all(out / "frames");
+  r.frame_every = 1;
+  {
+    const InterruptGuard guard;
+    std::raise(SIGINT);
+    EXPECT_THROW(render_run_folder(out, r), Interrupted);
+  }
+  EXPECT_FALSE(fs::exists(out / "frames"));
 }
