@@ -162,7 +162,7 @@ class LivenessExtension {
   /// Throws std::invalid_argument (validate) for bad options or n < 0.
   LivenessExtension(const LivenessOptions& options, const LivenessBand& band, int n);
   /// `obstacles` (what the agent senses, nearest first) and its `position` serve obstacle_detour only.
-  /// `sight` serves trail_following (null: every crumb counts as visible).
+  /// `sight` serves trail_following (null: the rule never engages, it cannot tell that the trail's head is hidden).
   NominalCommand apply(int agent, const LocalView& view, const NominalCommand& base,
                        std::span<const SensedObstacle> obstacles = {}, const Vec2& position = Vec2::Zero(),
                        const LineOfSight* sight = nullptr);

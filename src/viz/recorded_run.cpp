@@ -81,7 +81,6 @@ RecordedStepReader::~RecordedStepReader() = default;
 
 bool RecordedStepReader::next(RecordedStep& s) {
   Files& f = *files_;
-  const auto& row = f.row;
   const auto cell = [&](int c) { return f.agent_cell(c); };
   const auto bounded = [&](int c) { return f.bounded_agent_cell(c); };
   if (!f.agents.next(f.row)) {

@@ -14,6 +14,28 @@
 namespace fs = std::filesystem;
 using namespace flockbox;
 
+namespace {
+std::vector<std::string> read_lines(const fs::path& p) {
+  std::ifstream in(p);
+  std::vector<std::string> ls;
+  for (std::string l; std::getline(in, l);) ls.push_back(l);
+  return ls;
+}
+void write_lines(const fs::path& p, const std::vector<std::string>& ls) {
+  std::ofstream out(p, std::ios::trunc);
+  for (const auto& l : ls) out << l << "\n";
+}
+// check_recorded_trace's message for the run folder, or "" when it accepts the trace.
+std::string refusal_of(const fs::path& dir) {
+  try {
+    viz::check_recorded_trace(dir);
+  } catch (const std::runtime_error& e) {
+    return e.what();
+  }
+  return "";
+}
+}  // namespace
+
 TEST(RecordedRun, ReadsBackExactlyWhatWasSimulated) {
   const fbtest::RecordedFixture f = fbtest::recorded_default("recorded_run");
   const viz::RecordedRun run = viz::load_recorded_run(f.dir);
@@ -107,23 +129,10 @@ TEST(RecordedRun, ExtentIsTheBoundingBoxOfEveryRecordedPosition) {
 TEST(RecordedRun, CheckReadsEveryRowBeforeAnythingIsDrawn) {
   const fbtest::RecordedFixture f = fbtest::recorded_default("recorded_run_check", 40, 10);
   const fs::path agents = f.dir / "trace" / "agents.csv";
-  std::ifstream in(agents);
-  std::vector<std::string> lines;
-  for (std::string l; std::getline(in, l);) lines.push_back(l);
-  in.close();
+  const std::vector<std::string> lines = read_lines(agents);
   ASSERT_EQ(lines.size(), 1u + 8u * 5u);  // header + 8 agents x steps 0, 10, 20, 30, 39
-  const auto write = [&](const std::vector<std::string>& ls) {
-    std::ofstream out(agents, std::ios::trunc);
-    for (const auto& l : ls) out << l << "\n";
-  };
-  const auto refusal = [&]() -> std::string {
-    try {
-      viz::check_recorded_trace(f.dir);
-    } catch (const std::runtime_error& e) {
-      return e.what();
-    }
-    return "";
-  };
+  const auto write = [&](const std::vector<std::string>& ls) { write_lines(agents, ls); };
+  const auto refusal = [&] { return refusal_of(f.dir); };
   EXPECT_EQ(refusal(), "");
   std::vector<std::string> removed = lines;
   removed.erase(removed.begin() + 20);  // one row of step 20
@@ -145,24 +154,8 @@ TEST(RecordedRun, CheckReadsEveryRowBeforeAnythingIsDrawn) {
 TEST(RecordedRun, CorruptValuesAndMissingEdgeRowsAreRefusedNamingFileAndLine) {
   const fbtest::RecordedFixture f = fbtest::recorded_default("recorded_run_corrupt", 40, 10);
   const fs::path agents = f.dir / "trace" / "agents.csv", edges = f.dir / "trace" / "edges.csv";
-  const auto read_lines = [](const fs::path& p) {
-    std::ifstream in(p);
-    std::vector<std::string> ls;
-    for (std::string l; std::getline(in, l);) ls.push_back(l);
-    return ls;
-  };
-  const auto write = [](const fs::path& p, const std::vector<std::string>& ls) {
-    std::ofstream out(p, std::ios::trunc);
-    for (const auto& l : ls) out << l << "\n";
-  };
-  const auto refusal = [&]() -> std::string {
-    try {
-      viz::check_recorded_trace(f.dir);
-    } catch (const std::runtime_error& e) {
-      return e.what();
-    }
-    return "";
-  };
+  const auto write = write_lines;
+  const auto refusal = [&] { return refusal_of(f.dir); };
   const std::vector<std::string> a = read_lines(agents), e = read_lines(edges);
   ASSERT_EQ(refusal(), "");
   // Column 4 is x (step,t,agent,role,x,...).

@@ -39,9 +39,7 @@ void apply(BehaviourContext& x, NominalCommand& c) {
   const Vec2 rate = band_restoring_rate(x);
   Vec2 q;
   if (rate.squaredNorm() > 0.0 && planar_velocity(x.view.self, rate, q)) {
-    const Unicycle u = unicycle_of(x.view.self.theta, q, x.opt.lookahead);
-    c.v += u.v;
-    c.omega += u.omega;
+    add_planar(c, x.view.self.theta, q, x.opt.lookahead);
     ++x.counters.restore_steps;
   }
 }

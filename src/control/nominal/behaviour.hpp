@@ -31,7 +31,7 @@ struct BehaviourContext {
   FlowMessages& flow;
   std::span<const SensedObstacle> obstacles;  ///< (k) what the agent senses, nearest first
   Vec2 position;                              ///< m, the agent's centre (odometry)
-  const LineOfSight* sight = nullptr;         ///< trail_following's sensor (null: every way counts as clear)
+  const LineOfSight* sight = nullptr;         ///< trail_following's sensor (null: the rule never engages)
   bool following = false;                     ///< set by boundary_following: the leader follows a boundary
 };
 
@@ -64,11 +64,10 @@ bool pulls(const LivenessOptions& opt, const LivenessAgentState& state, int id);
 /// Planar velocity q with ∇²J_i q = rate, or false when the Hessian is singular.
 bool planar_velocity(const OwnMeasurement& s, const Vec2& rate, Vec2& q);
 /// The look-ahead point (ℓ ahead of the centre) at planar velocity q ↔ the unicycle command:
-/// v = ⟨o, q⟩, ω = −⟨o⊥, q⟩/ℓ, and back q = v o − ω ℓ o⊥.
-struct Unicycle {
-  double v, omega;
-};
-Unicycle unicycle_of(double theta, const Vec2& q, double lookahead);
+/// v = ⟨o, q⟩, ω = −⟨o⊥, q⟩/ℓ, and back q = v o − ω ℓ o⊥. set_planar replaces c's (v, ω) with q's,
+/// add_planar adds q's (the two ways a behaviour's planar velocity enters the command).
+void set_planar(NominalCommand& c, double theta, const Vec2& q, double lookahead);
+void add_planar(NominalCommand& c, double theta, const Vec2& q, double lookahead);
 Vec2 planar_of(double theta, double v, double omega, double lookahead);
 
 }  // namespace flockbox

@@ -28,8 +28,14 @@ bool planar_velocity(const OwnMeasurement& s, const Vec2& rate, Vec2& q) {
   return q.allFinite();
 }
 
-Unicycle unicycle_of(double theta, const Vec2& q, double lookahead) {
-  return {heading(theta).dot(q), -heading_perp_cw(theta).dot(q) / lookahead};
+void set_planar(NominalCommand& c, double theta, const Vec2& q, double lookahead) {
+  c.v = heading(theta).dot(q);
+  c.omega = -heading_perp_cw(theta).dot(q) / lookahead;
+}
+
+void add_planar(NominalCommand& c, double theta, const Vec2& q, double lookahead) {
+  c.v += heading(theta).dot(q);
+  c.omega += -heading_perp_cw(theta).dot(q) / lookahead;
 }
 
 Vec2 planar_of(double theta, double v, double omega, double lookahead) {

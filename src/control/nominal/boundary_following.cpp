@@ -21,9 +21,7 @@ void apply(BehaviourContext& x, NominalCommand& c) {
   if (d.norm() > 0.0 &&
       navigate(d / d.norm(), s.grad, x.position, x.obstacles, std::min(x.opt.navigation.follow_speed, x.band.flow_speed),
                x.band.dt, x.opt.navigation, x.state.nav, U)) {
-    const Unicycle u = unicycle_of(s.theta, U, x.opt.lookahead);
-    c.v = u.v;
-    c.omega = u.omega;
+    set_planar(c, s.theta, U, x.opt.lookahead);
     x.following = true;
     ++x.counters.follow_steps;
   }

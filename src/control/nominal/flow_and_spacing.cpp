@@ -64,9 +64,7 @@ void apply(BehaviourContext& x, NominalCommand& c) {
   x.flow.broadcast = received_flow(x.view, x.opt);
   Vec2 q;
   if (planar_velocity(s, x.flow.broadcast + spacing_rate(x), q)) {
-    const Unicycle u = unicycle_of(s.theta, q, x.opt.lookahead);
-    c.v = u.v;
-    c.omega = u.omega;
+    set_planar(c, s.theta, q, x.opt.lookahead);
     ++x.counters.spacing_steps;
   }
 }

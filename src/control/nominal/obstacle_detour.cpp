@@ -48,9 +48,7 @@ void apply(BehaviourContext& x, NominalCommand& c) {
   const Vec2 U = planar_of(theta, c.v, c.omega, x.opt.lookahead);
   const Vec2 D = detoured(U, x.obstacles, x.position, x.opt.detour_range, x.state);
   if (D != U) {
-    const Unicycle u = unicycle_of(theta, D, x.opt.lookahead);
-    c.v = u.v;
-    c.omega = u.omega;
+    set_planar(c, theta, D, x.opt.lookahead);
     ++x.counters.detour_steps;
   }
 }

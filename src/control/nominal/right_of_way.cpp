@@ -24,9 +24,7 @@ void apply(BehaviourContext& x, NominalCommand& c) {
   if (x.view.self.is_leader) return;
   const Vec2 clear = corridor_clearing(x.view, x.opt.corridor);
   if (clear.squaredNorm() > 0.0) {
-    const Unicycle u = unicycle_of(x.view.self.theta, clear, x.opt.lookahead);
-    c.v += u.v;
-    c.omega += u.omega;
+    add_planar(c, x.view.self.theta, clear, x.opt.lookahead);
     ++x.counters.yield_steps;
   }
 }

@@ -63,7 +63,7 @@ bool pick_crumb(const BehaviourContext& x, const Trail& trail, Vec2& target, dou
     const Vec2& b = trail.crumbs[static_cast<std::size_t>(k)];
     if (k < trail.count - 1) left += (trail.crumbs[static_cast<std::size_t>(k + 1)] - b).norm();
     if (left < t.lag) continue;
-    if (x.sight && !x.sight->clear(x.position, b)) continue;
+    if (!x.sight->clear(x.position, b)) continue;  // engaged only with a sensor (apply)
     target = b;
     cost = (b - x.position).norm() + (left - t.lag);
     return true;  // the farthest-along eligible visible crumb has the least cost (triangle inequality)
@@ -96,9 +96,7 @@ void apply(BehaviourContext& x, NominalCommand& c) {
   const double speed = planar_of(theta, c.v, c.omega, x.opt.lookahead).norm();
   Vec2 U = repulsion(x);
   if (dist > 0.0) U += std::min(x.band.flow_speed, std::max(speed, t.gain * cost)) * (to / dist);
-  const Unicycle u = unicycle_of(theta, U, x.opt.lookahead);
-  c.v = u.v;
-  c.omega = u.omega;
+  set_planar(c, theta, U, x.opt.lookahead);
   ++x.counters.trail_steps;
 }
 
