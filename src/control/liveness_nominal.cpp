@@ -42,6 +42,11 @@ void validate(const LivenessOptions& o) {
   need(o.corridor.gain >= 0.0 && std::isfinite(o.corridor.gain), "corridor_gain", o.corridor.gain, "must be >= 0");
   need(o.squeezing.fraction > 0.0 && o.squeezing.fraction <= 1.0, "squeeze.fraction", o.squeezing.fraction, "must be in (0, 1]");
   need(o.squeezing.range > 0.0 && std::isfinite(o.squeezing.range), "squeeze.range", o.squeezing.range, "must be > 0");
+  const RoutingOptions& ro = o.routing;
+  need(ro.max_radius > 0.0 && std::isfinite(ro.max_radius), "routing.max_radius", ro.max_radius, "must be > 0");
+  need(ro.rings >= 1 && ro.rings <= 16, "routing.rings", ro.rings, "must be in [1, 16]");
+  need(ro.directions >= 4 && ro.directions <= 72, "routing.directions", ro.directions, "must be in [4, 72]");
+  need(ro.reach > 0.0 && std::isfinite(ro.reach), "routing.reach", ro.reach, "must be > 0");
   const TrailOptions& t = o.trail;
   need(t.crumb_spacing > 0.0 && std::isfinite(t.crumb_spacing), "trail.crumb_spacing", t.crumb_spacing, "must be > 0");
   need(t.capacity >= 2 && t.capacity <= Trail::kMaxCrumbs, "trail.capacity", t.capacity, "must be in [2, 32]");
@@ -107,6 +112,7 @@ void LivenessExtension::end_step() {
     counters_.boundary_hits += c.boundary_hits;
     counters_.yield_steps += c.yield_steps;
     counters_.trail_steps += c.trail_steps;
+    counters_.routed_pulls += c.routed_pulls;
     c = LivenessCounters{};
   }
 }

@@ -31,6 +31,21 @@ struct TrailOptions {
   double gain = 1.0;           ///< 1/s: speed per metre of remaining way (capped at the flow speed), > 0
 };
 
+/// routed_pulls: band_restoring's upper-band pull toward a neighbour the agent cannot see goes along the
+/// shortest clear two-leg way (control/nominal/pull_routing.cpp).
+struct RoutingOptions {
+  double max_radius = 3.0;  ///< m: the farthest waypoint tried, > 0
+  int rings = 4;            ///< waypoint distances tried, evenly up to max_radius, 1..16
+  int directions = 24;      ///< waypoint bearings tried, 4..72
+  double reach = 0.2;       ///< m: a waypoint this close is passed and a new way is sought, > 0
+};
+
+/// The waypoint an agent keeps toward one neighbour while the straight way is blocked.
+struct RouteMemo {
+  int id = -1;                        ///< the neighbour
+  Vec2 waypoint = Vec2::Zero();       ///< m, absolute (odometry frame)
+};
+
 /// The leader's recent path as relayed (oldest first); newest = the sequence number of the last crumb.
 struct Trail {
   static constexpr int kMaxCrumbs = 32;
@@ -64,7 +79,9 @@ struct LivenessOptions {
   bool right_of_way = false;  // off by default: measured no gain (docs/safety.md)
   bool trail_following = false;
   bool squeeze = false;
+  bool routed_pulls = false;
   SqueezeOptions squeezing;
+  RoutingOptions routing;
   TrailOptions trail;
   NavigationOptions navigation = DefaultNavigationOptionsDef();
   CorridorOptions corridor;
@@ -118,6 +135,7 @@ struct LivenessAgentState {
   NavigationState nav;       ///< boundary_following (the leader)
   Trail trail;               ///< trail_following: the leader's own trail, or the freshest received
   double trail_hold = 0.0;   ///< s the roadmap rule stays engaged
+  std::vector<RouteMemo> routes;  ///< routed_pulls: kept waypoints, one per blocked neighbour
 };
 
 struct LivenessCounters {
@@ -132,6 +150,7 @@ struct LivenessCounters {
   long boundary_hits = 0;  ///< boundary-following episodes started
   long yield_steps = 0;    ///< follower steps making way (right_of_way)
   long trail_steps = 0;    ///< follower steps on the leader's trail (trail_following)
+  long routed_pulls = 0;   ///< pulls sent around an obstacle (routed_pulls)
 };
 
 /// Validates the options; throws std::invalid_argument naming the field and the value.

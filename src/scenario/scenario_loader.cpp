@@ -74,6 +74,7 @@ void read_safety_subsections(JsonReader& safety, SafetySpec& q) {
                [&q](JsonReader& nav, NavigationOptions&) { read_rows(nav, corridor_keys(), q.liveness.corridor); });
   read_section(safety, "trail", trail_keys(), q.liveness.trail, SectionPresence::kOptional);
   read_section(safety, "squeeze", squeeze_keys(), q.liveness.squeezing, SectionPresence::kOptional);
+  read_section(safety, "routing", routing_keys(), q.liveness.routing, SectionPresence::kOptional);
 }
 
 // The sections of a scenario document, in document order, each through its key table.

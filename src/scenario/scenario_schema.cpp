@@ -415,6 +415,7 @@ const KeyTable<LivenessOptions>& liveness_keys() {
       bool_key<L>("right_of_way", &L::right_of_way, "followers leave the leader's corridor (measured worse on clutter)"),
       bool_key<L>("trail_following", &L::trail_following, "followers near obstacles head along the leader's relayed breadcrumbs"),
       bool_key<L>("squeeze", &L::squeeze, "flock_spacing near obstacles: the spacing target shrinks toward the lower band"),
+      bool_key<L>("routed_pulls", &L::routed_pulls, "band_restoring's pull toward a hidden neighbour goes around the obstacle"),
   }};
   return t;
 }
@@ -493,6 +494,17 @@ const KeyTable<SqueezeOptions>& squeeze_keys() {
       number_key<Q>("fraction", &Q::fraction, R::above_up_to(0.0, 1.0), "",
                     "squeeze: d* -> d_r + delta + fraction (d* - d_r - delta) near obstacles"),
       number_key<Q>("range", &Q::range, R::positive(), "m", "a sensed obstacle this close (surface) squeezes"),
+  }};
+  return t;
+}
+
+const KeyTable<RoutingOptions>& routing_keys() {
+  using O = RoutingOptions;
+  static const KeyTable<O> t{"safety.routing", {
+      number_key<O>("max_radius", &O::max_radius, R::positive(), "m", "routed_pulls: the farthest waypoint tried"),
+      integer_key<O>("rings", &O::rings, 1, 16, "", "waypoint distances tried, evenly up to max_radius"),
+      integer_key<O>("directions", &O::directions, 4, 72, "", "waypoint bearings tried"),
+      number_key<O>("reach", &O::reach, R::positive(), "m", "a waypoint this close is passed and a new way sought"),
   }};
   return t;
 }
@@ -622,6 +634,7 @@ std::vector<KeyDoc> scenario_key_docs() {
   add(describe(corridor_keys()));
   add(describe(trail_keys()));
   add(describe(squeeze_keys()));
+  add(describe(routing_keys()));
   add(describe(actuation_world_keys()));
   add(describe(actuation_keys()));
   add(describe(world_keys()));

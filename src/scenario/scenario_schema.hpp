@@ -26,6 +26,7 @@ const KeyTable<NavigationOptions>& navigation_keys();   ///< "safety.navigation"
 const KeyTable<CorridorOptions>& corridor_keys();   ///< "safety.navigation" (right_of_way's corridor)
 const KeyTable<TrailOptions>& trail_keys();         ///< "safety.trail" (trail_following)
 const KeyTable<SqueezeOptions>& squeeze_keys();     ///< "safety.squeeze" (squeeze)
+const KeyTable<RoutingOptions>& routing_keys();     ///< "safety.routing" (routed_pulls)
 const KeyTable<WorldDef>& actuation_world_keys();   ///< "actuation" (the Box2D world's)
 const KeyTable<Scenario>& actuation_keys();         ///< "actuation" (the nominal law's and auto ones)
 const KeyTable<Scenario>& world_keys();             ///< "world" (obstacles, clutter, map)

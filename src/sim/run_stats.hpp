@@ -50,6 +50,7 @@ struct RunStats {
        spacing_steps = 0, detour_steps = 0;
   long follow_steps = 0, boundary_hits = 0, yield_steps = 0;  ///< boundary_following, right_of_way
   long trail_steps = 0;  ///< trail_following
+  long routed_pulls = 0;  ///< routed_pulls
   long steer_changed = 0;             ///< filter calls whose ω differs from clamp(ω_nom)
   double wall_seconds = 0.0;
 };

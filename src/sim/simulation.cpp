@@ -64,6 +64,7 @@ void copy_liveness_counters(const LivenessCounters& c, RunStats& st) {
   st.boundary_hits = c.boundary_hits;
   st.yield_steps = c.yield_steps;
   st.trail_steps = c.trail_steps;
+  st.routed_pulls = c.routed_pulls;
 }
 }  // namespace
 
@@ -145,7 +146,7 @@ Simulation::Simulation(const Scenario& scenario) : scenario_(scenario), impl_(st
     // The liveness additions belong to the flockbox filter's nominal (docs/safety.md).
     if (s.safety.filter == FilterKind::kFlockbox)
       m.liveness = make_liveness_extension(s, safety_params_of(s, m.field->curvature_upper(), m.field->curvature_lower()));
-    if (m.liveness && s.safety.liveness.trail_following)
+    if (m.liveness && (s.safety.liveness.trail_following || s.safety.liveness.routed_pulls))
       m.sight = std::make_unique<WorldLineOfSight>(*m.world, s.radius + std::max(0.0, s.safety.obstacle_margin));
   } catch (const std::invalid_argument& e) {
     throw ScenarioError(s.source_file + ": safety: " + e.what());

@@ -162,7 +162,8 @@ nlohmann::json make_summary(const Simulation& sim, const std::vector<std::string
                    {"paced_steps", st.paced_steps},               {"steer_changed", st.steer_changed},
                    {"spacing_steps", st.spacing_steps},           {"detour_steps", st.detour_steps},
                    {"follow_steps", st.follow_steps},             {"boundary_hits", st.boundary_hits},
-                   {"yield_steps", st.yield_steps}, {"trail_steps", st.trail_steps}};
+                   {"yield_steps", st.yield_steps}, {"trail_steps", st.trail_steps},
+                   {"routed_pulls", st.routed_pulls}};
   j["wall_seconds"] = st.wall_seconds;
   j["steps_per_second"] = st.wall_seconds > 0 ? static_cast<double>(st.steps) / st.wall_seconds : 0.0;
   j["warnings"] = warnings;

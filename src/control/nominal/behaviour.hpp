@@ -70,4 +70,12 @@ void set_planar(NominalCommand& c, double theta, const Vec2& q, double lookahead
 void add_planar(NominalCommand& c, double theta, const Vec2& q, double lookahead);
 Vec2 planar_of(double theta, double v, double omega, double lookahead);
 
+// routed_pulls (pull_routing.cpp).
+/// The unit direction from p toward the kept or the best two-leg waypoint to `target` (neighbour `id`), both
+/// legs clear by `sight`; false when no waypoint within max_radius gives a clear way.
+bool routed_direction(const LineOfSight& sight, const Vec2& p, const Vec2& target, int id, const RoutingOptions& o,
+                      std::vector<RouteMemo>& memo, Vec2& dir);
+/// Drops the waypoint kept toward neighbour `id` (the straight way is clear again).
+void forget_route(int id, std::vector<RouteMemo>& memo);
+
 }  // namespace flockbox

@@ -8,26 +8,12 @@
 
 #include "control/nominal/behaviour.hpp"
 #include "core/random.hpp"
+#include "wall_sight.hpp"
 
 namespace flockbox {
 namespace {
 
 constexpr LivenessBand kBand{2.0, 0.4, 0.002, 0.01, 0.9, 1.0};
-
-// A wall from a to b: a way is clear unless the segment crosses it.
-class WallSight final : public LineOfSight {
- public:
-  WallSight(Vec2 a, Vec2 b) : a_(a), b_(b) {}
-  bool clear(const Vec2& p, const Vec2& q) const override {
-    auto cross = [](const Vec2& u, const Vec2& v) { return u.x() * v.y() - u.y() * v.x(); };
-    const double d1 = cross(b_ - a_, p - a_), d2 = cross(b_ - a_, q - a_);
-    const double d3 = cross(q - p, a_ - p), d4 = cross(q - p, b_ - p);
-    return !((d1 * d2 < 0.0) && (d3 * d4 < 0.0));
-  }
-
- private:
-  Vec2 a_, b_;
-};
 
 LivenessOptions only_trail() {
   LivenessOptions o;
