@@ -7,6 +7,7 @@
 
 #include "app/robustness_figure.hpp"
 #include "io/atomic_file.hpp"
+#include "safety/safety_filter_registry.hpp"
 #include "render/colormap.hpp"
 #include "render/plot.hpp"
 #include "render/png_writer.hpp"
@@ -50,14 +51,15 @@ void print_scorecard(const std::string& name, const std::vector<ScorecardRow>& r
 
 json eval_scenario(const FamilyDef& family, std::uint64_t seed, const std::string& filter) {
   json doc = family_scenario(family, seed);
-  // "flockbox:exact": the flockbox filter without its robust margins (what it certifies with exact
-  // gradients and messages), measured under the same models.
+  // "<filter>:exact": a certified filter (flockbox) without its robust margins (what it certifies with
+  // exact gradients and messages), measured under the same models.
   const auto colon = filter.find(':');
   doc["safety"]["filter"] = filter.substr(0, colon);
   if (colon != std::string::npos) {
     const std::string variant = filter.substr(colon + 1);
-    if (filter.substr(0, colon) != "flockbox" || variant != "exact")
-      throw ScenarioError("eval: filter '" + filter + "': the only variant is 'flockbox:exact' (robust margins off)");
+    const std::string base = filter.substr(0, colon);
+    if (!is_safety_filter(base) || !safety_filter_traits(base).certified || variant != "exact")
+      throw ScenarioError("eval: filter '" + filter + "': the only variant is '<certified filter>:exact' (robust margins off), e.g. 'flockbox:exact'");
     doc["safety"]["flockbox"]["robust"] = {{"enabled", false}};
   }
   return doc;

@@ -64,7 +64,7 @@ int components_of(int n, const std::vector<Edge>& edges) {
   return comps;
 }
 
-bool filter_on(const Scenario& s) { return s.safety.filter != FilterKind::kOff; }
+bool filter_on(const Scenario& s) { return s.safety.traits().filters; }
 
 }  // namespace
 
@@ -339,7 +339,7 @@ std::vector<ClaimRow> evaluate_claims(const std::string& fig, const Trace& tr, c
                         std::to_string(m.steps_h_le_0) + "; edges whose h reached 0 at μ = r (broke): " + std::to_string(left_at_r),
                     m.min_h > 0 && left_at_r == 0});
     const long infeasible = tr.summary["safety"]["degenerate"]["infeasible"].get<long>();
-    if (s.safety.filter == FilterKind::kPaper)
+    if (s.safety.traits().reports_gamma)
       rows.push_back({"γ*_ij ≥ 0", "γ* ∈ [" + num(m.min_gamma) + ", " + num(m.max_gamma) + "] (unbounded: ~1/h)", m.min_gamma >= 0});
     else
       rows.push_back({"γ*_ij ≥ 0", "no γ in this filter", true, false});
@@ -572,7 +572,8 @@ struct FigurePanels {
   }
   void add_plot(const render::PlotSpec& p) { scenes.push_back(render::build_plot_scene(p, kPanelW, kPanelH)); }
   std::string filter_label() const {
-    return s.safety.filter == FilterKind::kPaper ? " [paper filter]" : s.safety.filter == FilterKind::kFlockbox ? " [flockbox filter]" : "";
+    const std::string label = s.safety.traits().label;
+    return label.empty() ? label : " [" + label + "]";
   }
   std::vector<render::HLine> band_lines() const {
     return {hline(s.safety.d_r, "d_r", {200, 0, 0, 255}), hline(s.r, "r", {0, 0, 200, 255})};
@@ -639,7 +640,7 @@ void fig6_panels(FigurePanels& P) {
   f.hlines = P.band_lines();
   f.log_y = true;
   P.add_plot(f);
-  auto g = plot(P.s.safety.filter == FilterKind::kPaper ? "(g) γ*_ij (all directed edges, log scale)"
+  auto g = plot(P.s.safety.traits().reports_gamma ? "(g) γ*_ij (all directed edges, log scale)"
                                                         : "(g) γ*_ij: none (the flockbox filter has no γ)",
                 "γ*",
                 edge_series(tr, [](const EdgeData& e) { return e.gamma; }, true));

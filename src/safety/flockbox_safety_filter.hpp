@@ -19,6 +19,7 @@ class FlockboxSafetyFilter final : public SafetyFilter {
   void filter(const AgentSafetyInput& in, FilterResult& out) override;
   bool handles_obstacles() const override { return true; }
   bool independent_agents() const override { return true; }  ///< saved_ serves the obstacle guard only
+  double free_speed() const override { return filter_.speed_cap(filter_.formation_cap()); }
   const FlockboxFilterState& state(int agent) const { return state_.at(static_cast<std::size_t>(agent)); }
 
  private:

@@ -3,6 +3,7 @@
 // (off, paper, flockbox, si_barrier, dcbf) implements SafetyFilter and is built by name from the
 // registry (safety_filter_registry.hpp); SafetyStage (safety_stage.hpp) calls it once per agent and step.
 // A filter owns its per-agent memory (sized for SafetyFilterDef::agents at construction).
+#include <limits>
 #include <memory>
 #include <span>
 
@@ -60,6 +61,9 @@ class SafetyFilter {
   /// True when, without an obstacle guard, filter() for agent i touches only agent i's memory (no shared
   /// scratch, no shared counters): the stage may then run the agents on several threads.
   virtual bool independent_agents() const { return false; }
+  /// m/s: the speed every agent may take whatever its neighbours do (flockbox: the formation cap's speed), the
+  /// cap of the nominal flow relay; +inf when the filter has none.
+  virtual double free_speed() const { return std::numeric_limits<double>::infinity(); }
 };
 
 }  // namespace flockbox

@@ -4,7 +4,7 @@
 
 namespace flockbox {
 
-#define FLOCKBOX_SAFETY_FILTER(name, factory) std::unique_ptr<SafetyFilter> factory(const SafetyFilterDef& def);
+#define FLOCKBOX_SAFETY_FILTER(name, factory, traits) std::unique_ptr<SafetyFilter> factory(const SafetyFilterDef& def);
 #include "safety/safety_filters.def"
 #undef FLOCKBOX_SAFETY_FILTER
 
@@ -13,10 +13,11 @@ namespace {
 struct Entry {
   const char* name;
   std::unique_ptr<SafetyFilter> (*make)(const SafetyFilterDef&);
+  SafetyFilterTraits traits;
 };
 
 constexpr Entry kEntries[] = {
-#define FLOCKBOX_SAFETY_FILTER(name, factory) {#name, &factory},
+#define FLOCKBOX_SAFETY_FILTER(name, factory, traits) {#name, &factory, traits},
 #include "safety/safety_filters.def"
 #undef FLOCKBOX_SAFETY_FILTER
 };
@@ -38,12 +39,22 @@ bool is_safety_filter(std::string_view name) {
   return false;
 }
 
-std::unique_ptr<SafetyFilter> make_safety_filter(std::string_view name, const SafetyFilterDef& def) {
+namespace {
+
+const Entry& entry(std::string_view name) {
   for (const Entry& e : kEntries)
-    if (name == e.name) return e.make(def);
+    if (name == e.name) return e;
   std::string list;
   for (const Entry& e : kEntries) list += std::string(list.empty() ? "" : ", ") + "\"" + e.name + "\"";
   throw std::invalid_argument("unknown safety filter \"" + std::string(name) + "\" (registered: " + list + ")");
+}
+
+}  // namespace
+
+const SafetyFilterTraits& safety_filter_traits(std::string_view name) { return entry(name).traits; }
+
+std::unique_ptr<SafetyFilter> make_safety_filter(std::string_view name, const SafetyFilterDef& def) {
+  return entry(name).make(def);
 }
 
 }  // namespace flockbox

@@ -1,5 +1,7 @@
 #include "scenario/bench_scenes.hpp"
 
+#include "safety/safety_filter_registry.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <numbers>
@@ -28,8 +30,7 @@ double bench_scene_side(int n) {
 
 nlohmann::json bench_scene(int n, const std::string& filter, long steps) {
   if (n < 2) throw std::invalid_argument("bench_scene: n = " + std::to_string(n) + " < 2");
-  if (filter != "off" && filter != "paper" && filter != "flockbox")
-    throw std::invalid_argument("bench_scene: filter '" + filter + "' is not off|paper|flockbox");
+  if (!is_safety_filter(filter)) throw std::invalid_argument("bench_scene: filter '" + filter + "' is not a registered filter");
   const double side = bench_scene_side(n);
   // The square is centred on the source, so |∇J| ≤ √2·side everywhere; the leader's gains shrink with
   // the side so that its unfiltered command (v = k_v⟨o, ∇J⟩, ω = −k_ω⟨o, ∇J⊥⟩) stays ≲ 2 m/s and

@@ -28,8 +28,8 @@ CertificateRoom certificate_room(const Scenario& s) {
   const SafetySpec& q = s.safety;
   room.E = assumed_noise(s).certified_error(q.flockbox.robust.gaussian_k);
   room.delta = band_margin_of(s);
-  room.active = q.filter != FilterKind::kOff && room.E > 0.0;
-  room.certified = room.active && q.filter == FilterKind::kFlockbox && q.flockbox.robust.enabled;
+  room.active = q.traits().filters && room.E > 0.0;
+  room.certified = room.active && q.traits().certified && q.flockbox.robust.enabled;
   room.lo = q.d_r + room.delta + 4.0 * room.E;
   room.hi = s.r - room.delta - 8.0 * room.E;
   return room;

@@ -13,7 +13,7 @@ namespace flockbox {
 void check_band_rule(const Scenario& s, JsonReader& root) {
   const SafetySpec& q = s.safety;
   if (!(q.d_r > 0)) root.fail("safety.d_r", q.d_r, "rule r > d* > d_r > 0 broken: d_r must be > 0");
-  if (s.graph == GraphMode::kDynamic || q.filter != FilterKind::kOff) {
+  if (s.graph == GraphMode::kDynamic || q.traits().filters) {
     if (!(s.r > s.d_star))
       root.fail("graph.r", s.r,
                 "rule r > d* > d_r > 0 broken: r = " + format_number(s.r) + " <= d* = " + format_number(s.d_star));
@@ -21,7 +21,7 @@ void check_band_rule(const Scenario& s, JsonReader& root) {
       root.fail("safety.d_r", q.d_r,
                 "rule r > d* > d_r > 0 broken: d_r = " + format_number(q.d_r) + " >= d* = " + format_number(s.d_star));
   }
-  if (q.filter != FilterKind::kOff && s.graph == GraphMode::kComplete)
+  if (q.traits().filters && s.graph == GraphMode::kComplete)
     root.fail("safety.filter", q.filter, "the CBF filter needs graph.type = \"dynamic\" (edges exist while mu < r)");
 }
 

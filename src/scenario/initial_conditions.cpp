@@ -157,7 +157,7 @@ bool body_clear(const Scenario& s, const Vec2& p, double gap) {
 // in the band from a random placed agent, clear of all bodies, and (with a filter) keeping every new edge
 // inside the band, below the upper clearance and, under a noise model, inside the certificate's room R5.
 void draw_random_start(Scenario& s, const SignalField& field, const CertificateRoom& room) {
-  const bool filtered = s.safety.filter != FilterKind::kOff;
+  const bool filtered = s.safety.traits().filters;
   const double band_lo = s.safety.d_r;
   Rng rng(s.seed * 0x9E3779B97F4A7C15ull + 0x5EEDull);
   const auto& R = s.random_init;
@@ -254,7 +254,7 @@ void check_initial_graph(const Scenario& s, const std::vector<Vec2>& g) {
   if (!has_nb)
     throw ScenarioError(file + ": key 'agents.leader' = " + std::to_string(s.leader) +
                         ": the leader has no neighbour at t = 0; the theorems assume it neighbours a follower");
-  if (s.safety.filter == FilterKind::kOff) return;
+  if (!s.safety.traits().filters) return;
   const auto [i, j] = first_pair(g, s.r, [&](int a, int b) {
     const double mu = (g[a] - g[b]).norm();
     return mu < s.r && mu <= s.safety.d_r;

@@ -18,6 +18,7 @@
 #include "core/math_types.hpp"
 #include "field/gradient_sensor.hpp"
 #include "safety/filter_types.hpp"
+#include "safety/safety_filter_registry.hpp"
 #include "safety/obstacle_guard.hpp"
 #include "world/world_defs.hpp"
 
@@ -25,13 +26,6 @@ namespace flockbox {
 
 enum class FlockingLaw { kOrientationFree, kOrientationBased };
 enum class GraphMode { kDynamic, kComplete };
-/// Names of the shipped safety filters, for code that presents them (labels, plot panels). The
-/// registry (safety/safety_filter_registry.hpp) is the list of valid names; SafetySpec::filter holds one.
-struct FilterKind {
-  static constexpr std::string_view kOff = "off";
-  static constexpr std::string_view kPaper = "paper";
-  static constexpr std::string_view kFlockbox = "flockbox";
-};
 enum class AlphaChoice { kLinear, kCubic };
 enum class QpBackendChoice { kFast, kCgal };
 enum class CommModel { kGradient, kLineOfSight };
@@ -72,6 +66,8 @@ struct RandomInitSpec {
 
 struct SafetySpec {
   std::string filter = "off"; ///< a registered safety filter name (safety_filter_names())
+  /// What the chosen filter is (safety_filters.def): callers ask this, never the name.
+  const SafetyFilterTraits& traits() const { return safety_filter_traits(filter); }
   double d_r = DefaultSafetyParamsDef().d_r;            ///< minimum safe gradient difference (signal/m)
   double epsilon = DefaultSafetyParamsDef().epsilon;    ///< ZCBF offset ε (s/m)
   double gamma_ref = DefaultSafetyParamsDef().gamma_ref;  ///< γ_ref for every edge

@@ -8,13 +8,13 @@ namespace flockbox {
 
 void apply_robust_margins(const Scenario& s, SafetyParams& p) {
   const SafetySpec::Flockbox::Robust& b = s.safety.flockbox.robust;
-  if (s.safety.filter != FilterKind::kFlockbox || !b.enabled) return;
+  if (!s.safety.traits().certified || !b.enabled) return;
   p.meas_error = assumed_noise(s).certified_error(b.gaussian_k);
   p.one_sided = !CommChannel(s.radio, 0).ideal();
 }
 
 bool exact_turn_rate_of(const Scenario& s) {
-  return s.exact_turn_rate.value_or(s.safety.filter == FilterKind::kFlockbox);
+  return s.exact_turn_rate.value_or(s.safety.traits().exact_turn_rate);
 }
 
 SafetyParams safety_params_of(const Scenario& s, double lipschitz, double curvature_lower) {

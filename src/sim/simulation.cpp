@@ -12,7 +12,6 @@
 #include "control/implicit_speed.hpp"
 #include "control/leader_law.hpp"
 #include "control/liveness_nominal.hpp"
-#include "safety/flockbox_filter.hpp"
 #include "control/orientation_based_law.hpp"
 #include "control/orientation_free_law.hpp"
 #include "core/parallel_for.hpp"
@@ -34,15 +33,12 @@
 namespace flockbox {
 namespace {
 // flockbox mode's nominal additions, or null when all are off.
-std::unique_ptr<LivenessExtension> make_liveness_extension(const Scenario& s, const SafetyParams& p) {
+std::unique_ptr<LivenessExtension> make_liveness_extension(const Scenario& s, const SafetyParams& p, double flow_speed) {
   LivenessOptions o = s.safety.liveness;
   if (!o.band_restoring && !o.leader_pacing && !o.deadlock_escape && !o.flock_spacing && !o.obstacle_detour &&
       !o.leader_newton && !o.boundary_following && !o.right_of_way && !o.trail_following)
     return nullptr;
   o.initial_edges_only = s.safety.flockbox.protect_initial_only;  // the filter's choice, followed by the nominal
-  // The flow's speed cap: what the formation cap lets any agent do (safety/flockbox_filter.hpp).
-  const FlockboxFilter f(p);
-  const double flow_speed = f.speed_cap(f.formation_cap());
   return std::make_unique<LivenessExtension>(o, LivenessBand{p.r, p.d_r, p.band_margin, p.dt, s.d_star, flow_speed}, s.n);
 }
 
@@ -144,8 +140,10 @@ Simulation::Simulation(const Scenario& scenario) : scenario_(scenario), impl_(st
   try {
     m.safety = std::make_unique<SafetyStage>(safety_stage_def_of(s, m.field->curvature_upper(), m.field->curvature_lower()));
     // The liveness additions belong to the flockbox filter's nominal (docs/safety.md).
-    if (s.safety.filter == FilterKind::kFlockbox)
-      m.liveness = make_liveness_extension(s, safety_params_of(s, m.field->curvature_upper(), m.field->curvature_lower()));
+    if (s.safety.traits().liveness_nominal)
+      // The flow's speed cap: what the filter lets any agent do whatever its neighbours do.
+      m.liveness = make_liveness_extension(s, safety_params_of(s, m.field->curvature_upper(), m.field->curvature_lower()),
+                                           m.safety->filter().free_speed());
     if (m.liveness && (s.safety.liveness.trail_following || s.safety.liveness.routed_pulls))
       m.sight = std::make_unique<WorldLineOfSight>(*m.world, s.radius + std::max(0.0, s.safety.obstacle_margin));
   } catch (const std::invalid_argument& e) {

@@ -1,5 +1,6 @@
 #include "sim/summary.hpp"
 
+#include "safety/safety_filter_registry.hpp"
 #include "scenario/certificate_room.hpp"
 #include "scenario/key_table.hpp"
 
@@ -27,7 +28,7 @@ double percentile(std::vector<float> v, double q) {
 
 // Filter off: how the followers' implicit speeds were solved and how well (null with a filter on).
 nlohmann::json implicit_speeds_summary(const Scenario& s, const RunStats& st) {
-  if (s.safety.filter != FilterKind::kOff) return nlohmann::json();
+  if (s.safety.traits().filters) return nlohmann::json();
   return {{"solver", s.implicit_solver == ImplicitSolverChoice::kDirect ? "direct" : "jacobi"},
           {"tolerance", s.implicit_tol},
           {"max_residual", st.max_fixed_point_residual},
@@ -305,11 +306,13 @@ void write_step_cap_and_deadlock(std::ostream& o, const SummaryView& v) {
 }
 
 void write_safety_and_warnings(std::ostream& o, const SummaryView& v) {
-  if (v.at("/filter") != "off") {
+  const std::string filter = v.at("/filter").is_string() ? v.at("/filter").get<std::string>() : "";
+  const bool known = is_safety_filter(filter);
+  if (!known || safety_filter_traits(filter).filters) {
     const long hneg = v.count("/safety/steps_h_nonpositive");
     o << "  safety           " << (hneg > 0 ? "WARNING: h <= 0 on " + plural(hneg, "step", "steps") : "h > 0 throughout");
     if (v.at("/safety/min_h").is_number()) o << ", min h " << num(v.at("/safety/min_h"));
-    if (v.at("/filter") == "paper") o << ", max gamma " << num(v.at("/safety/max_gamma"));
+    if (known && safety_filter_traits(filter).reports_gamma) o << ", max gamma " << num(v.at("/safety/max_gamma"));
     o << ", QP p50 " << num(v.at("/safety/qp_time_us/p50")) << " us\n";
   }
   for (const auto& w : v.at("/warnings").is_array() ? v.at("/warnings") : json::array())

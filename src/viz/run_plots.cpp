@@ -62,7 +62,7 @@ PlotSpec per_edge(const RunSeries& run, EdgeValue what, bool directed = false) {
   return p;
 }
 
-bool filtered(const Scenario& s) { return s.safety.filter != FilterKind::kOff; }
+bool filtered(const Scenario& s) { return s.safety.traits().filters; }
 
 }  // namespace
 
@@ -220,7 +220,7 @@ std::vector<std::string> write_run_plots(const RunSeries& run, const std::filesy
   panels.emplace_back("mu_ij.png", plot_mu_ij(run));
   if (filtered(sc)) {
     panels.emplace_back("h_ij.png", plot_h_ij(run));
-    if (sc.safety.filter == FilterKind::kPaper) panels.emplace_back("gamma_ij.png", plot_gamma(run));
+    if (sc.safety.traits().reports_gamma) panels.emplace_back("gamma_ij.png", plot_gamma(run));
     panels.emplace_back("accel.png", plot_accel(run));
   }
   panels.emplace_back("omega.png", plot_omega(run));

@@ -88,7 +88,7 @@ TEST(PaperFig5, AgentsGetTooCloseAndFlockingStillConverges) {
 TEST(PaperFig6, FaithfulPaperFilterLeavesTheBand) {
   const PaperRun& r = run("fig6_collision_free_cbf");
   const auto& s = r.trace.scenario;
-  ASSERT_EQ(s.safety.filter, FilterKind::kPaper);
+  ASSERT_EQ(s.safety.filter, "paper");
   // The paper claims d_r < μ_ij < r and h_ij > 0 at all times. Measured: it fails. docs/math.md (last
   // section): Lg_i h_ij and α(h_ij) vanish with D_ij at μ → d_r while Lf_i h_ij does not; the free γ_ij
   // (~1/h) absorbs a fixed share of the deficit, so h reaches 0 in finite time.
@@ -112,7 +112,7 @@ TEST(PaperFig6, FaithfulPaperFilterLeavesTheBand) {
 TEST(PaperFig6, FlockboxFilterKeepsTheBandOnTheSameInitialState) {
   const PaperRun& r = run("fig6_collision_free_cbf", true);
   const auto& s = r.trace.scenario;
-  ASSERT_EQ(s.safety.filter, FilterKind::kFlockbox);
+  ASSERT_EQ(s.safety.filter, "flockbox");
   EXPECT_GT(r.m.min_mu, s.safety.d_r);
   EXPECT_LT(r.m.max_mu, s.r);
   EXPECT_EQ(r.m.steps_mu_le_dr, 0);
@@ -162,7 +162,7 @@ TEST(PaperFig7, LeaderFollowerEdgeBreaksNearOneSecond) {
 TEST(PaperFig8, FaithfulPaperFilterBreaksInitialEdges) {
   const PaperRun& r = run("fig8_connectivity_preserved");
   const auto& s = r.trace.scenario;
-  ASSERT_EQ(s.safety.filter, FilterKind::kPaper);
+  ASSERT_EQ(s.safety.filter, "paper");
   // The paper claims no edge breaks. Measured: initial edges break and the graph disconnects, at the
   // upper band edge μ → r where Lg_i h_ij and α(h_ij) vanish (docs/math.md, last section). The edge
   // disappears from the graph at μ = r, so h is only recorded while it is still > 0.

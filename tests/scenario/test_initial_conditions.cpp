@@ -28,7 +28,7 @@ namespace {
 // The generator as it was before the grid (all pairs per attempt), verbatim in its decisions.
 std::vector<InitialAgentState> reference_start(const Scenario& s) {
   const auto field = make_field(s.field);
-  const bool filtered = s.safety.filter != FilterKind::kOff;
+  const bool filtered = s.safety.traits().filters;
   auto obstacle_clear = [&](const Vec2& p, double gap) {
     for (const auto& o : s.obstacles)
       if (distance_to_obstacle(o, p) < s.radius + gap) return false;

@@ -106,7 +106,7 @@ TEST(Simulation, RowOmegaIsThisStepsTurnRate) {
 TEST(Simulation, ImplicitSpeedsMeetTheStatedResidual) {
   json d = read_scenario_json((fbtest::source_dir() / "assets/scenarios/paper/fig7_connectivity_break.json").string());
   const Scenario direct = load_scenario(d, "fig7");
-  ASSERT_EQ(direct.safety.filter, FilterKind::kOff);
+  ASSERT_EQ(direct.safety.filter, "off");
   ASSERT_EQ(direct.implicit_solver, ImplicitSolverChoice::kDirect);
   Simulation sim(direct);
   while (!sim.done()) {
