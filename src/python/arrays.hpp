@@ -22,7 +22,7 @@ pybind11::array_t<T> make_array(std::vector<pybind11::ssize_t> shape, F&& fill) 
 /// Checks a command array: `shape` exactly, finite values. Throws ValueError naming `what`.
 inline DoubleArray checked_commands(pybind11::handle obj, std::vector<pybind11::ssize_t> shape, const std::string& what) {
   DoubleArray a = DoubleArray::ensure(obj);
-  if (!a) throw pybind11::value_error(what + ": not convertible to a float64 array");
+  if (!a) throw pybind11::type_error(what + ": a " + std::string(Py_TYPE(obj.ptr())->tp_name) + " is not convertible to a float64 array");
   auto shape_str = [](const auto& s, auto ndim) {
     std::string r = "(";
     for (decltype(ndim) k = 0; k < ndim; ++k) r += std::to_string(s[k]) + (k + 1 < ndim ? ", " : "");

@@ -4,6 +4,7 @@
 #include <pybind11/stl.h>
 #include <pybind11/stl/filesystem.h>
 
+#include "python/args.hpp"
 #include "python/arrays.hpp"
 #include "python/bindings.hpp"
 #include "python/py_json.hpp"
@@ -43,13 +44,17 @@ py::tuple last_commands(const SimHandle& h) {
                         make_array<std::int32_t>({n}, [&](std::int32_t* p) { h.filter_status(p); }));
 }
 
-py::tuple step(py::object self, long k, py::object nominal, py::object controller) {
+py::tuple step(py::object self, py::object k_obj, const py::args& extra, py::object nominal, py::object controller,
+               const py::kwargs& unknown) {
   auto& s = self.cast<PySimulation&>();
+  no_extra_args("step", extra, unknown, {"k", "nominal", "controller"}, 1);
+  long k = count_arg(k_obj, "step: k", 0);
   SteppingGuard guard(s.stepping, "step");
   SimHandle& h = *s.handle;
   const py::ssize_t n = h.n();
-  if (k < 0) throw py::value_error("step: k = " + std::to_string(k) + ", need >= 0");
   if (!nominal.is_none() && !controller.is_none()) throw py::value_error("step: give nominal or controller, not both");
+  if (!controller.is_none() && !PyCallable_Check(controller.ptr()))
+    throw py::type_error("step: controller " + value_text(controller) + ": need a callable controller(sim) -> (n, 2)");
   const long total = h.sim().scenario().steps;
   const long left = std::max(0L, total - h.steps_done());
   if (k > 0 && left == 0)
@@ -141,7 +146,8 @@ reset() from inside a controller raises RuntimeError.
 
 Returns (filtered_commands, filter_status) of the last step: (n, 2) float64 (a m/s^2, omega rad/s)
 and (n,) int32; compare with nominal_commands / nominal_accel to see what the filter changed.)doc")
-      .def("reset", [](PySimulation& s, py::object seed) {
+      .def("reset", [](PySimulation& s, py::object seed, const py::args& extra, const py::kwargs& unknown) {
+             no_extra_args("reset", extra, unknown, {"seed"}, 1);
              SteppingGuard guard(s.stepping, "reset");
              const std::uint64_t sd = seed.is_none() ? next_seed(s.seed_state) : seed_arg(seed, "reset: seed");
              if (!seed.is_none()) s.seed_state = sd;

@@ -234,3 +234,26 @@ def test_a_trace_finishes_at_the_horizon_and_when_the_simulation_is_dropped(tmp_
     summary = json.loads((tmp_path / "dropped" / "summary.json").read_text())
     assert summary["steps"] == 30
     assert (tmp_path / "dropped" / "trace" / "agents.csv").read_text().splitlines()[-1].startswith("29,")
+
+
+def test_type_errors_are_one_line_naming_the_argument_and_the_type():
+    # Issue 33 item 9: pybind11's own message listed every argument's repr (whole arrays).
+    sim = flockbox.Simulation(small(), trails=False)
+    u = np.zeros((sim.n, 2))
+    cases = [
+        (lambda: sim.step(1, u), r"step: positional argument 2 \(numpy.ndarray of shape \(8, 2\), dtype float64\) is not taken"),
+        (lambda: sim.step(k=1.5), r"step: k = 1.5 \(float\): need an int >= 0"),
+        (lambda: sim.step(k="3"), r"step: k = '3' \(str\): need an int >= 0"),
+        (lambda: sim.step(nominl=u), r"step: unknown keyword argument 'nominl' \(numpy.ndarray of shape \(8, 2\), dtype float64\) \(allowed: k, nominal, controller\)"),
+        (lambda: sim.step(nominal="fast"), r"nominal: a str is not convertible to a float64 array"),
+        (lambda: sim.step(controller=u), r"step: controller \(numpy.ndarray of shape \(8, 2\), dtype float64\): need a callable"),
+        (lambda: sim.reset(1, 2), r"reset: positional argument 2 = 2 \(int\) is not taken"),
+    ]
+    for call, message in cases:
+        with pytest.raises(TypeError, match=message) as e:
+            call()
+        assert "\n" not in str(e.value) and "array(" not in str(e.value), str(e.value)
+    assert sim.step_index == 0  # nothing above stepped
+    assert sim.step(k=np.int64(2))[0].shape == (sim.n, 2) and sim.step_index == 2  # numpy ints are ints
+    with pytest.raises(ValueError, match="step: k = -1, need >= 0"):
+        sim.step(k=-1)
