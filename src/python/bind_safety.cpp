@@ -13,6 +13,7 @@
 #include "field/signal_field.hpp"
 #include "graph/graph_analysis.hpp"
 #include "graph/proximity_graph.hpp"
+#include "python/args.hpp"
 #include "python/arrays.hpp"
 #include "python/bindings.hpp"
 #include "safety/safety_stage.hpp"
@@ -30,6 +31,30 @@ std::string shape_text(const py::array& a) {
   return r + (a.ndim() == 1 ? ",)" : ")");
 }
 
+// The state dict's keys, as a scenario's: anything else (a typo such as 'gradient') is an error, not ignored.
+constexpr const char* kStateKeys[] = {"positions", "headings", "speeds", "gradients", "hessians", "edges", "leader"};
+
+void check_state_keys(const py::dict& state) {
+  std::string allowed;
+  for (const char* k : kStateKeys) allowed += std::string(allowed.empty() ? "" : ", ") + k;
+  for (auto kv : state) {
+    const std::string key = py::str(kv.first);
+    if (std::none_of(std::begin(kStateKeys), std::end(kStateKeys), [&](const char* k) { return key == k; }))
+      throw py::key_error("filter: state: unknown key '" + key + "' (allowed: " + allowed + ")");
+  }
+}
+
+// state[key] as a NumPy array whose dtype kind is one of `kinds` ('i' int, 'u' unsigned, 'f' float);
+// bool, complex, object and str arrays are refused rather than cast.
+py::array typed_state_value(const py::dict& state, const char* key, const std::string& kinds, const char* need) {
+  const py::array raw = py::module_::import("numpy").attr("asarray")(state[key]);
+  const char kind = raw.dtype().kind();
+  if (raw.size() > 0 && kinds.find(kind) == std::string::npos)
+    throw py::type_error(std::string("filter: state['") + key + "'] has dtype " + std::string(py::str(raw.dtype())) +
+                         ", need " + need);
+  return raw;
+}
+
 // state[key] as a finite float64 array of exactly `shape`, or nothing when absent and optional.
 std::optional<DoubleArray> state_array(const py::dict& state, const char* key, std::vector<py::ssize_t> shape,
                                        bool required) {
@@ -37,8 +62,8 @@ std::optional<DoubleArray> state_array(const py::dict& state, const char* key, s
     if (required) throw py::key_error(std::string("filter: state has no '") + key + "' (required)");
     return std::nullopt;
   }
-  DoubleArray a = DoubleArray::ensure(state[key]);
-  if (!a) throw py::value_error(std::string("filter: state['") + key + "'] is not convertible to a float64 array");
+  DoubleArray a = DoubleArray::ensure(typed_state_value(state, key, "iuf", "real numbers (int or float)"));
+  if (!a) throw py::type_error(std::string("filter: state['") + key + "'] is not convertible to a float64 array");
   bool ok = a.ndim() == static_cast<py::ssize_t>(shape.size());
   for (size_t k = 0; ok && k < shape.size(); ++k) ok = a.shape(static_cast<py::ssize_t>(k)) == shape[k];
   if (!ok) {
@@ -85,6 +110,7 @@ struct PySafetyFilter {
   }
 
   py::tuple call(const py::dict& state, py::handle nominal_obj) {
+    check_state_keys(state);
     if (!state.contains("positions")) throw py::key_error("filter: state has no 'positions' (required)");
     const DoubleArray p = *state_array(state, "positions", {n, 2}, true);
     const DoubleArray th = *state_array(state, "headings", {n}, true);
@@ -94,8 +120,8 @@ struct PySafetyFilter {
     const DoubleArray u = checked_commands(nominal_obj, {n, 2}, "filter: nominal");
     int lead = leader;
     if (state.contains("leader")) {
-      lead = state["leader"].cast<int>();
-      if (lead < 0 || lead >= n)
+      lead = static_cast<int>(count_arg(state["leader"], "filter: state['leader']", 0));
+      if (lead >= n)
         throw py::value_error("filter: state['leader'] = " + std::to_string(lead) + ", need 0 <= leader < n = " + std::to_string(n));
     }
     const Scenario& s = *scenario.model;
@@ -126,7 +152,8 @@ struct PySafetyFilter {
     // Neighbours: given pairs, or the scenario's graph rule on the gradients (as Simulation::build_graph).
     edges.clear();
     if (state.contains("edges")) {
-      const auto e = py::array_t<long long, py::array::c_style | py::array::forcecast>::ensure(state["edges"]);
+      const auto e = py::array_t<long long, py::array::c_style | py::array::forcecast>::ensure(
+          typed_state_value(state, "edges", "iu", "integers (agent indices; a float such as 0.5 names no agent)"));
       if (!e || (!(e.ndim() == 2 && e.shape(1) == 2) && !(e.ndim() == 1 && e.shape(0) == 0)))
         throw py::value_error("filter: state['edges'] must be an (E, 2) integer array of agent pairs (i, j)");
       for (py::ssize_t k = 0; k < e.size() / 2; ++k) {
@@ -224,6 +251,8 @@ state: dict of arrays (n agents)
   'edges' (E, 2) int pairs (i, j), either order, duplicates ignored: default the scenario's graph rule
   (|grad J_j - grad J_i| < r, or the complete graph);
   'leader' int: default the scenario's.
+  Any other key is a KeyError and a wrong dtype a TypeError (edges must be integers; the arrays real
+  numbers, not bool, complex or str), as unknown keys in scenario files.
 nominal: (n, 2) float64 (v_nom m/s, omega_nom rad/s), what the nominal laws or your policy ask.
 safe: (n, 2) float64 (a m/s^2, omega rad/s), the command the filter lets through;
 status: (n,) int32 QP status (0 optimal, 1 infeasible, 2 max iterations, 3 invalid input).)doc")

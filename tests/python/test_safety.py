@@ -69,3 +69,27 @@ def test_bad_inputs_name_the_value_and_the_rule():
         flockbox.SafetyFilter(flockbox.load_scenario(DEFAULT)).active
     with pytest.raises(ValueError, match="safety.obstacles"):
         flockbox.SafetyFilter(flockbox.load_scenario(DEFAULT, overrides={"safety.obstacles": True}))
+
+
+def test_state_keys_and_dtypes_are_checked_as_in_scenario_files():
+    f = flockbox.SafetyFilter(flockbox.load_scenario(DEFAULT))
+    n = f.n
+    good = {"positions": np.zeros((n, 2)) + np.arange(n)[:, None], "headings": np.zeros(n), "speeds": np.zeros(n)}
+    nominal = np.zeros((n, 2))
+    # A misspelled key used to be ignored (the scenario field's gradients were used instead).
+    with pytest.raises(KeyError, match=r"unknown key 'gradient' \(allowed: positions, headings, speeds, gradients"):
+        f({**good, "gradient": np.ones((n, 2))}, nominal)
+    # Non-integer edges used to be truncated to agents (0.5, 1.7) -> (0, 1).
+    with pytest.raises(TypeError, match=r"state\['edges'\] has dtype float64, need integers"):
+        f({**good, "edges": [[0.5, 1.7]]}, nominal)
+    with pytest.raises(TypeError, match=r"state\['speeds'\] has dtype bool, need real numbers"):
+        f({**good, "speeds": np.ones(n, dtype=bool)}, nominal)
+    with pytest.raises(TypeError, match=r"state\['positions'\] has dtype complex128"):
+        f({**good, "positions": good["positions"] + 1j}, nominal)
+    with pytest.raises(TypeError, match=r"state\['leader'\] = 1.5 \(float\): need an int >= 0"):
+        f({**good, "leader": 1.5}, nominal)
+    assert f.calls == 0  # nothing above reached the filter
+    # Integer dtypes of any width, and int positions, are accepted.
+    f({**good, "edges": np.array([[0, 1]], dtype=np.uint8), "positions": good["positions"].astype(int),
+       "leader": np.int64(0)}, nominal)
+    assert f.calls == 1 and np.array_equal(f.edges, [[0, 1]])
