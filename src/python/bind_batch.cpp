@@ -9,6 +9,7 @@
 #include <thread>
 
 #include "field/signal_field.hpp"
+#include "python/args.hpp"
 #include "python/arrays.hpp"
 #include "python/bindings.hpp"
 #include "python/py_json.hpp"
@@ -131,17 +132,38 @@ PyBatch make_batch(const PyScenario& scenario, py::iterable seed_values, std::op
   return b;
 }
 
-py::tuple reset(PyBatch& b, py::object seed, std::optional<int> index) {
+// Gymnasium's reset(seed, options): no option is defined here, so any key is refused by name.
+void check_options(py::handle options) {
+  if (options.is_none()) return;
+  if (!py::isinstance<py::dict>(options))
+    throw py::type_error("reset: options " + value_text(options) + ": need a dict or None");
+  for (auto kv : py::reinterpret_borrow<py::dict>(options))
+    throw py::value_error("reset: options key '" + std::string(py::str(kv.first)) + "' is not known "
+                          "(BatchSimulation.reset takes no options; pass {} or None)");
+}
+
+// A seed that is one int (int, numpy integer: anything with __index__) rather than a list of seeds.
+bool one_seed(py::handle seed) {
+  if (py::isinstance<py::array>(seed)) return py::reinterpret_borrow<py::array>(seed).ndim() == 0;
+  if (PyIndex_Check(seed.ptr()) || py::isinstance<py::str>(seed) || py::isinstance<py::bytes>(seed)) return true;
+  return !py::hasattr(seed, "__iter__");  // 1.5, True, objects: seed_arg refuses them with the rule
+}
+
+py::tuple reset(PyBatch& b, py::object seed, const py::args& extra, py::object index_obj, py::object options,
+                const py::kwargs& unknown) {
+  no_extra_args("BatchSimulation.reset", extra, unknown, {"seed", "index", "options"}, 1);
   if (b.stepping) throw std::runtime_error("reset: this BatchSimulation is being stepped (another thread?)");
+  check_options(options);
   std::vector<int> which;
-  if (index) {
-    if (*index < 0 || *index >= b.size())
-      throw py::index_error("reset: index " + std::to_string(*index) + " outside [0, " + std::to_string(b.size()) + ")");
-    which.push_back(*index);
-    b.seeds[static_cast<size_t>(*index)] = seed.is_none() ? next_seed(b.seed_state) : seed_arg(seed, "reset: seed");
+  if (!index_obj.is_none()) {
+    const long index = count_arg(index_obj, "reset: index", 0);
+    if (index >= b.size())
+      throw py::index_error("reset: index " + std::to_string(index) + " outside [0, " + std::to_string(b.size()) + ")");
+    which.push_back(static_cast<int>(index));
+    b.seeds[static_cast<size_t>(index)] = seed.is_none() ? next_seed(b.seed_state) : seed_arg(seed, "reset: seed");
   } else {
     for (int k = 0; k < b.size(); ++k) which.push_back(k);
-    if (py::isinstance<py::int_>(seed)) {
+    if (!seed.is_none() && one_seed(seed)) {
       // Gymnasium's vector convention: one int seeds member k with seed + k.
       const auto s0 = seed_arg(seed, "reset: seed");
       if (s0 > std::numeric_limits<std::uint64_t>::max() - (b.seeds.size() - 1))  // never wrap past 2^64 - 1
@@ -163,8 +185,12 @@ py::tuple reset(PyBatch& b, py::object seed, std::optional<int> index) {
   return py::make_tuple(b.obs(), b.info());
 }
 
-py::tuple step(PyBatch& b, py::object actions, long k) {
-  if (k < 0) throw py::value_error("step: k = " + std::to_string(k) + ", need >= 0");
+// The leader has reached the source: the episode is over (Gymnasium's terminated), the member is frozen.
+bool reached(const SimHandle& h) { return h.sim().stats().time_to_source >= 0; }
+
+py::tuple step(PyBatch& b, py::object actions, const py::args& extra, py::object k_obj, const py::kwargs& unknown) {
+  no_extra_args("BatchSimulation.step", extra, unknown, {"actions", "k"}, 1);
+  const long k = count_arg(k_obj, "step: k", 0);
   if (b.stepping) throw std::runtime_error("step: this BatchSimulation is already being stepped (another thread?)");
   DoubleArray a;
   const bool have = !actions.is_none();
@@ -174,7 +200,8 @@ py::tuple step(PyBatch& b, py::object actions, long k) {
     ~Flag() { f = false; }
   } flag{b.stepping = true};
   // Rewards and the filter's intervention are summed over the steps taken, so a call of k steps returns
-  // what k calls of one step return in total. A member stops at its horizon (scenario.steps).
+  // what k calls of one step return in total. A member stops at its horizon (scenario.steps) and once
+  // terminated: Gymnasium's episode is over there, and a frozen member keeps its final state.
   std::vector<double> reward(static_cast<size_t>(b.size()), 0.0), cost(static_cast<size_t>(b.size()), 0.0);
   std::vector<long> active(static_cast<size_t>(b.size()), 0), taken(static_cast<size_t>(b.size()), 0);
   const double* base = have ? a.data() : nullptr;
@@ -183,7 +210,7 @@ py::tuple step(PyBatch& b, py::object actions, long k) {
     b.pool->parallel_for(static_cast<int>(b.size()), [&](int m) {
       SimHandle& h = *b.sims[static_cast<size_t>(m)];
       const auto span = base ? std::span<const double>(base + static_cast<size_t>(m) * stride, stride) : std::span<const double>{};
-      for (long q = 0; q < c && !h.sim().done(); ++q) {
+      for (long q = 0; q < c && !h.sim().done() && !reached(h); ++q) {
         h.step(1, span);
         const Simulation& s = h.sim();
         reward[static_cast<size_t>(m)] -= (s.world().agent(s.scenario().leader).position - s.field().source()).norm();
@@ -198,10 +225,9 @@ py::tuple step(PyBatch& b, py::object actions, long k) {
   });
   py::array_t<bool> terminated(b.size()), truncated(b.size());
   for (py::ssize_t m = 0; m < b.size(); ++m) {
-    const Simulation& s = b.sims[static_cast<size_t>(m)]->sim();
-    const bool reached = s.stats().time_to_source >= 0;
-    terminated.mutable_data()[m] = reached;
-    truncated.mutable_data()[m] = !reached && s.done();
+    const SimHandle& h = *b.sims[static_cast<size_t>(m)];
+    terminated.mutable_data()[m] = reached(h);
+    truncated.mutable_data()[m] = !reached(h) && h.sim().done();
   }
   py::dict info = b.info();
   info["filter_cost"] = py::array_t<double>(b.size(), cost.data());
@@ -242,14 +268,19 @@ scenario's steps are used up without it. Members are not reset automatically.)do
       .def_property_readonly("filter_active", [](const PyBatch& b) {
         return b.stacked<std::int32_t>(1, [](const SimHandle& h, std::int32_t* p) { h.filter_active(p); }); },
         "(B, n) int32 last step's binding constraint rows per agent (0: the filter left the command alone)")
-      .def("reset", &reset, py::arg("seed") = py::none(), py::kw_only(), py::arg("index") = py::none(), R"doc(
+      .def("reset", &reset, py::arg("seed") = py::none(), py::kw_only(), py::arg("index") = py::none(),
+           py::arg("options") = py::none(), R"doc(
 Rebuild members from the scenario: all of them, or only member `index`. seed: None draws a fresh
 seed for each rebuilt member from the batch's own generator (SplitMix64, re-started by each explicit
 seed: new episodes, reproducibly; Gymnasium's rule); an int gives member k seed + k (with index:
 that member gets the int); a list gives one seed per member. Seeds follow the one seed rule (ints
-in [0, 2^64 - 1]; else ScenarioError). `seeds` shows the seeds in use. Returns (obs, info).)doc")
+in [0, 2^64 - 1], numpy integers included; anything else, e.g. 1.5, raises ScenarioError). options:
+Gymnasium's argument; None or {} (no option is defined: any key is a ValueError naming it). `seeds`
+shows the seeds in use. Returns (obs, info).)doc")
       .def("step", &step, py::arg("actions") = py::none(), py::kw_only(), py::arg("k") = 1, R"doc(
-Advance every member k steps (a member stops at its horizon, scenario.steps). actions: (B, n, 2)
+Advance every member k steps. A member stops at its horizon (scenario.steps) and once terminated: it
+is frozen (its state stays, it takes no more steps, steps_taken 0 and reward 0 from then on) and keeps
+reporting terminated until it is reset. actions: (B, n, 2)
 float64 (v m/s, omega rad/s) replacing the paper's nominal laws in every member for each of the k
 steps (the scenario's safety filter still applies), or None for the paper's laws. Returns (obs,
 reward, terminated, truncated, info). reward (B,) is summed over the steps taken, -(leader's distance

@@ -34,8 +34,13 @@ PyScenario with_seed(const PyScenario& s, unsigned long long seed) {
 std::uint64_t seed_arg(py::handle value, const std::string& what) {
   // Through the decimal text, so -1 and 2**64 meet the same check as `flockbox run --seed`.
   if (!PyBool_Check(value.ptr()) && PyIndex_Check(value.ptr())) {
-    const std::string text = py::str(py::reinterpret_steal<py::object>(PyNumber_Index(value.ptr())));
-    if (const auto s = seed_from_text(text)) return *s;
+    PyObject* index = PyNumber_Index(value.ptr());  // fails for e.g. a float or non-scalar numpy array
+    if (index == nullptr) {
+      PyErr_Clear();
+    } else {
+      const std::string text = py::str(py::reinterpret_steal<py::object>(index));
+      if (const auto s = seed_from_text(text)) return *s;
+    }
   }
   throw ScenarioError(what + " = " + std::string(py::repr(value)) + ": " + kSeedRule);
 }

@@ -94,3 +94,58 @@ def test_reset_per_member_and_with_seeds():
         batch.reset(seed=2**64 - 2)
     with pytest.raises(flockbox.ScenarioError, match=r"reset: seed\[2\] = 18446744073709551616"):
         batch.reset(seed=[1, 2, 2**64])
+
+
+def test_reset_takes_gymnasiums_options_and_numpy_seeds():
+    # Issue 33 item 4: options= was a TypeError; np.int64 and 1.5 gave "not iterable" TypeErrors.
+    batch = flockbox.BatchSimulation(scenario(), seeds=SEEDS)
+    obs, info = batch.reset(seed=10, options={})
+    assert batch.seeds == [10, 11, 12] and list(info["seed"]) == [10, 11, 12]
+    batch.reset(seed=np.int64(5), options=None)
+    assert batch.seeds == [5, 6, 7]
+    batch.reset(seed=np.uint64(2), index=np.int64(1))
+    assert batch.seeds == [5, 2, 7]
+    batch.reset(seed=np.array([3, 4, 5]))
+    assert batch.seeds == [3, 4, 5]
+    with pytest.raises(flockbox.ScenarioError, match=r"reset: seed = 1.5: a seed must be"):
+        batch.reset(seed=1.5)
+    with pytest.raises(flockbox.ScenarioError, match=r"reset: seed = True: a seed must be"):
+        batch.reset(seed=True)
+    with pytest.raises(flockbox.ScenarioError, match=r"reset: seed\[1\] = 2.5"):
+        batch.reset(seed=[1, 2.5, 3])
+    with pytest.raises(ValueError, match=r"options key 'render_mode' is not known"):
+        batch.reset(options={"render_mode": "human"})
+    with pytest.raises(TypeError, match=r"reset: options = 3 \(int\): need a dict or None"):
+        batch.reset(options=3)
+    assert batch.seeds == [3, 4, 5]  # the refused calls changed nothing
+
+
+def test_a_terminated_member_is_frozen_and_stays_terminated():
+    # Issue 33 item 4: members kept stepping after the leader reached the source. A wide success radius
+    # makes the leaders arrive early, at different steps.
+    sc = flockbox.load_scenario(DEFAULT, steps=1500, overrides={"metrics.source_tolerance": 6.5})
+    batch = flockbox.BatchSimulation(sc, seeds=SEEDS, threads=2)
+    frozen = {}  # member -> (step_index, positions) when it terminated
+    for _ in range(30):
+        before = batch.positions
+        obs, reward, terminated, truncated, info = batch.step(k=50)
+        for b in range(len(SEEDS)):
+            if b in frozen:
+                assert terminated[b] and not truncated[b]
+                assert info["step_index"][b] == frozen[b][0] and info["steps_taken"][b] == 0 and reward[b] == 0.0
+                assert np.array_equal(obs["positions"][b], frozen[b][1]) and np.array_equal(before[b], frozen[b][1])
+            elif terminated[b]:
+                frozen[b] = (info["step_index"][b], obs["positions"][b])
+        if terminated.all():
+            break
+    assert len(frozen) >= 2 and len({s for s, _ in frozen.values()}) >= 2, frozen
+    for b, (stop, positions) in frozen.items():
+        assert 0 < stop < sc.steps
+        # It stopped at the step the leader arrived: a single run of that many steps has just arrived.
+        sim = flockbox.Simulation(sc.with_seed(SEEDS[b]), trails=False)
+        sim.step(k=stop)
+        assert np.array_equal(sim.positions, positions)
+        assert sim.summary()["leader"]["reached_source"]
+        sim2 = flockbox.Simulation(sc.with_seed(SEEDS[b]), trails=False)
+        sim2.step(k=stop - 1)
+        assert not sim2.summary()["leader"]["reached_source"]
