@@ -124,7 +124,7 @@ class BatchSimulation:
     @property
     def seeds(self) -> list[int]: ...
     def reset(
-        self, seed: int | Sequence[int] | None = None, *, index: int | None = None
+        self, seed: int | Sequence[int] | None = None, *, index: int | None = None, options: Mapping[str, Any] | None = None
     ) -> tuple[dict[str, F64], dict[str, np.ndarray]]: ...
     def step(
         self, actions: npt.ArrayLike | None = None, *, k: int = 1  # (B, n, 2)
