@@ -1,4 +1,5 @@
-// flockbox.run (the CLI's `flockbox run`), flockbox.read_run, flockbox.render, flockbox.save_png.
+// flockbox.run (the CLI's `flockbox run`), flockbox.read_run, flockbox.render, flockbox.save_png, and the
+// CLI itself (flockbox._cli, for the installed `flockbox` command).
 #include <pybind11/numpy.h>
 #include <pybind11/stl.h>
 #include <pybind11/stl/filesystem.h>
@@ -10,15 +11,19 @@
 #include <map>
 #include <sstream>
 
+#include "app/cli.hpp"
 #include "app/commands.hpp"
 #include "app/eval_runner.hpp"
 #include "io/csv.hpp"
+#include "python/args.hpp"
 #include "python/arrays.hpp"
 #include "python/bindings.hpp"
 #include "python/py_json.hpp"
 #include "python/sim_handle.hpp"
 #include "render/png_writer.hpp"
 #include "scenario/scenario_error.hpp"
+#include "viz/frame_maker.hpp"
+#include "viz/recorded_run.hpp"
 
 namespace py = pybind11;
 namespace fs = std::filesystem;
@@ -181,6 +186,58 @@ py::array_t<std::uint8_t> to_array(const render::Image& img) {
   });
 }
 
+// (W, H) in [16, 8192] from a pair of ints, else one line naming the argument.
+std::pair<int, int> frame_size(py::handle size) {
+  const std::string rule = ": need (width, height), two ints in [16, 8192] px";
+  if (!py::isinstance<py::sequence>(size) || py::isinstance<py::str>(size) || py::len(size) != 2)
+    throw py::type_error("render: size " + value_text(size) + rule);
+  const auto seq = py::reinterpret_borrow<py::sequence>(size);
+  const long w = count_arg(seq[0], "render: size[0]", 0), h = count_arg(seq[1], "render: size[1]", 0);
+  if (w < 16 || h < 16 || w > 8192 || h > 8192)
+    throw py::value_error("render: size (" + std::to_string(w) + ", " + std::to_string(h) + ")" + rule);
+  return {static_cast<int>(w), static_cast<int>(h)};
+}
+
+// A recorded step of a run folder drawn as `flockbox render` draws its frames: the camera fitted to the
+// whole trace, trails up to that step. step: a recorded step number, or the last one.
+render::Image render_recorded(const fs::path& dir, std::optional<long> step, int width, int height,
+                              const std::string& title) {
+  // The GIL stays held: the cached renderer (one OSMesa context per size) is shared by every caller.
+  const viz::RecordedExtent extent = viz::check_recorded_trace(dir);
+  if (extent.last_step < 0) throw std::runtime_error("render: " + dir.string() + " has no recorded step");
+  viz::RecordedStepReader reader(dir);
+  viz::FrameOptions fo;
+  viz::read_render_options(reader.scenario(), fo);
+  viz::FrameMaker maker(reader.scenario(), fo);
+  maker.fit_camera(extent.box);
+  viz::RecordedStep cur;
+  while (reader.next(cur)) {
+    maker.push(cur);
+    if (step ? cur.step == *step : cur.step == extent.last_step)
+      return maker.image(cur, cached_renderer(width, height), title, width, height);
+    if (step && cur.step > *step) break;
+  }
+  throw py::value_error("render: step = " + std::to_string(step.value_or(extent.last_step)) + " is not a recorded step of " + dir.string() +
+                        " (steps 0.." + std::to_string(extent.last_step) + ", every scenario.record_every)");
+}
+
+py::array_t<std::uint8_t> render_any(py::handle source, const py::args& extra, py::handle size_obj, const std::string& title,
+                                     py::handle step_obj, const py::kwargs& unknown) {
+  no_extra_args("render", extra, unknown, {"source", "size", "title", "step"}, 1);
+  const auto [w, h] = frame_size(size_obj);
+  const std::optional<long> step = step_obj.is_none() ? std::nullopt : std::optional<long>(count_arg(step_obj, "render: step", 0));
+  if (SimHandle* sim = sim_handle_or_null(source)) {
+    if (step) throw py::value_error("render: step is for a run folder; a Simulation draws its last step taken");
+    return to_array(sim->render(w, h, title));  // the GIL stays held: one OSMesa context per size is shared
+  }
+  if (py::isinstance<RunData>(source)) return to_array(render_recorded(source.cast<const RunData&>().dir, step, w, h, title));
+  if (py::isinstance<py::str>(source) || py::hasattr(source, "__fspath__"))
+    return to_array(render_recorded(fs::path(std::string(py::str(py::module_::import("os").attr("fspath")(source)))),
+                                    step, w, h, title));
+  throw py::type_error("render: source " + value_text(source) +
+                       ": need a Simulation, a RunData (read_run) or a run folder path");
+}
+
 void save_png(py::array_t<std::uint8_t, py::array::c_style | py::array::forcecast> a, const fs::path& path) {
   if (a.ndim() != 3 || (a.shape(2) != 3 && a.shape(2) != 4))
     throw py::value_error("save_png: image must be (H, W, 3) or (H, W, 4) uint8");
@@ -243,17 +300,26 @@ scenario: scenario.resolved.json as a dict; summary: summary.json as a dict (Non
   m.def("read_run", &read_run, py::arg("dir"), "Read a run folder (flockbox run, flockbox.run or a Simulation's trace_dir) "
         "into NumPy arrays: a RunData.");
 
-  m.def("render", [](py::handle sim, std::pair<int, int> size, const std::string& title) {
-          if (size.first < 16 || size.second < 16 || size.first > 8192 || size.second > 8192)
-            throw py::value_error("render: size (" + std::to_string(size.first) + ", " + std::to_string(size.second) +
-                                  "): width and height must be in [16, 8192]");
-          // The GIL stays held: one OSMesa context per size is shared by all simulations.
-          return to_array(handle_of(sim).render(size.first, size.second, title));
+  m.def("render", &render_any, py::arg("source"), py::kw_only(), py::arg("size") = py::make_tuple(800, 800),
+        py::arg("title") = "", py::arg("step") = py::none(), R"doc(
+The frame ``flockbox run --frames`` draws (OSMesa): agents at their true radius, trails, edges
+(CBF-active ones highlighted), headings, gradient-difference arrows, obstacles, the source and the
+field's heat map. size = (W, H) px. Returns (H, W, 3) uint8.
+
+source: a Simulation: its last step taken, trails from the first step (before the first step: the
+  initial state, t = 0, without edges); a RunData (read_run) or a run folder path: a recorded step as
+  ``flockbox render DIR`` draws it (camera fitted to the whole trace), the last one or `step` (a
+  recorded step number, every scenario.record_every).)doc");
+  m.def("_cli", [](const std::vector<std::string>& argv) {
+          std::vector<std::string> args = argv;
+          std::vector<char*> ptrs;
+          for (auto& a : args) ptrs.push_back(a.data());
+          ptrs.push_back(nullptr);
+          py::gil_scoped_release nogil;
+          return run_cli(static_cast<int>(args.size()), ptrs.data());
         },
-        py::arg("sim"), py::kw_only(), py::arg("size") = std::pair<int, int>{800, 800}, py::arg("title") = "", R"doc(
-The frame ``flockbox run --frames`` draws for the simulation's last step (OSMesa): agents at their
-true radius, trails, edges (CBF-active ones highlighted), headings, gradient-difference arrows,
-obstacles, the source and the field's heat map. size = (W, H) px. Returns (H, W, 3) uint8.)doc");
+        py::arg("argv"), "The `flockbox` command (argv[0] is the program name) in this process; returns its exit code. "
+        "flockbox.__main__ and the installed `flockbox` script call it.");
   m.def("read_png", [](const fs::path& path) {
           const render::Image img = render::read_png(path.string());
           return make_array<std::uint8_t>({img.height, img.width, 4}, [&](std::uint8_t* p) {

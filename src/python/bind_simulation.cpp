@@ -275,6 +275,8 @@ Every property returns a fresh array (float64 unless stated).)doc");
 }
 
 // Used by render() (bind_run.cpp).
-SimHandle& handle_of(py::handle sim) { return *sim.cast<PySimulation&>().handle; }
+SimHandle* sim_handle_or_null(py::handle sim) {
+  return py::isinstance<PySimulation>(sim) ? sim.cast<PySimulation&>().handle.get() : nullptr;
+}
 
 }  // namespace flockbox::python

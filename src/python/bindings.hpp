@@ -39,8 +39,8 @@ inline std::uint64_t next_seed(std::uint64_t& state) {
 }
 
 class SimHandle;
-/// The SimHandle inside a flockbox.Simulation (throws TypeError for anything else).
-SimHandle& handle_of(pybind11::handle sim);
+/// The SimHandle inside a flockbox.Simulation, or nullptr for anything else.
+SimHandle* sim_handle_or_null(pybind11::handle sim);
 
 void bind_scenario(pybind11::module_& m);
 void bind_simulation(pybind11::module_& m);

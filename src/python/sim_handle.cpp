@@ -164,8 +164,7 @@ std::string SimHandle::finish_trace() {
 }
 
 render::Image SimHandle::render(int width, int height, const std::string& title) {
-  if (sim_->steps_done() == 0) throw std::runtime_error("render: no step taken yet (a frame shows a step's data)");
-  const viz::RecordedStep step = viz::step_of(sim_->data());
+  const viz::RecordedStep step = sim_->steps_done() > 0 ? viz::step_of(sim_->data()) : initial_step();
   if (!maker_) {  // no trails kept: a frame without them
     viz::FrameOptions fo;
     viz::read_render_options(sim_->scenario(), fo);
@@ -173,6 +172,22 @@ render::Image SimHandle::render(int width, int height, const std::string& title)
     return maker.image(step, cached_renderer(width, height), title, width, height);
   }
   return maker_->image(step, cached_renderer(width, height), title, width, height);
+}
+
+// t = 0: the bodies where they start, every per-agent series 0 and no edges (the graph is built in the first step).
+viz::RecordedStep SimHandle::initial_step() const {
+  viz::RecordedStep st;
+  const auto count = static_cast<size_t>(n());
+  for (auto* v : {&st.theta, &st.v, &st.a_cmd, &st.omega_cmd, &st.flock_err, &st.min_h, &st.e_io, &st.mu_io, &st.mu_i})
+    v->assign(count, 0.0);
+  st.grad_diff.assign(count, Vec2::Zero());
+  st.mu_tilde.assign(count, Vec2::Zero());
+  for (int i = 0; i < n(); ++i) {
+    st.p.push_back(sim_->world().agent(i).position);
+    st.theta[static_cast<size_t>(i)] = sim_->world().agent(i).theta;
+    st.v[static_cast<size_t>(i)] = sim_->world().agent(i).v;
+  }
+  return st;
 }
 
 render::Renderer& cached_renderer(int width, int height) {

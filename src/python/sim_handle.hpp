@@ -21,7 +21,10 @@ namespace flockbox {
 class TraceRecorder;
 class StagedFolder;
 namespace render { class Renderer; }
-namespace viz { class FrameMaker; }
+namespace viz {
+class FrameMaker;
+struct RecordedStep;
+}  // namespace viz
 }  // namespace flockbox
 
 namespace flockbox::python {
@@ -68,10 +71,12 @@ class SimHandle {
   std::string finish_trace();
   bool has_trace() const { return rec_ != nullptr || !trace_hash_.empty(); }
 
-  /// The frame `flockbox run --frames` draws for the last step (RGBA8, width x height px).
+  /// The frame `flockbox run --frames` draws for the last step (RGBA8, width x height px); before the
+  /// first step, the initial state (no edges, no commands yet).
   render::Image render(int width, int height, const std::string& title);
 
  private:
+  viz::RecordedStep initial_step() const;
   std::unique_ptr<Simulation> sim_;
   std::filesystem::path run_dir_;  // the staging folder while tracing, then the run folder
   std::unique_ptr<StagedFolder> staged_;

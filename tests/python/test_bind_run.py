@@ -72,3 +72,45 @@ def test_eval_bad_input_is_the_clis_line(tmp_path):
     assert p.returncode == 2
     assert p.stderr.splitlines()[0] == f"flockbox eval: error: {e.value}"
     assert "magic" in str(e.value)
+
+
+def test_render_draws_a_run_folder_as_flockbox_render_does(tmp_path):
+    # Issue 33 item 5: render(read_run(dir)) was a raw pybind cast error.
+    out = tmp_path / "r"
+    flockbox.run(DEFAULT, out=out, steps=60, plots=False)
+    cli("render", out, "--size", "320x240", "--no-frames")  # final.png: the last recorded step
+    ref = flockbox.read_png(out / "final.png")[:, :, :3]
+    run = flockbox.read_run(out)
+    img = flockbox.render(run, size=(320, 240))
+    assert img.shape == (240, 320, 3) and np.array_equal(img, ref)
+    assert np.array_equal(flockbox.render(out, size=(320, 240)), ref)  # a path
+    assert np.array_equal(flockbox.render(str(out), size=(320, 240), step=59), ref)  # the last step by number
+    early = flockbox.render(run, size=(320, 240), step=0)
+    assert not np.array_equal(early, ref)
+    with pytest.raises(ValueError, match=r"render: step = 3 is not a recorded step of .* \(steps 0..59, every"):
+        flockbox.render(run, step=3)
+    with pytest.raises(TypeError, match=r"render: source = 42 \(int\): need a Simulation, a RunData \(read_run\) or a run folder path"):
+        flockbox.render(42)
+    with pytest.raises(TypeError, match=r"render: size = '320x240' \(str\): need \(width, height\)"):
+        flockbox.render(run, size="320x240")
+    with pytest.raises(ValueError, match=r"render: size \(4, 4\): need \(width, height\), two ints in \[16, 8192\]"):
+        flockbox.render(run, size=(4, 4))
+
+
+def test_the_cli_runs_from_the_package(tmp_path):
+    # Issue 33 item 5: docstrings point to `flockbox render DIR`; the package runs the CLI itself
+    # (python -m flockbox, and the installed `flockbox` script, tests/python/test_install.py).
+    import subprocess
+    import sys
+
+    from conftest import python_env, SOURCE
+    flockbox.run(DEFAULT, out=tmp_path / "r", steps=30, plots=False)
+    p = subprocess.run([sys.executable, "-m", "flockbox", "render", str(tmp_path / "r"), "--size", "64x64", "--no-frames"],
+                       cwd=SOURCE, env=python_env(), capture_output=True, text=True)
+    assert p.returncode == 0, p.stderr
+    assert flockbox.read_png(tmp_path / "r" / "final.png").shape == (64, 64, 4)
+    p = subprocess.run([sys.executable, "-m", "flockbox", "render", str(tmp_path / "none")],
+                       cwd=SOURCE, env=python_env(), capture_output=True, text=True)
+    assert p.returncode == cli("render", tmp_path / "none", check=False).returncode != 0
+    from flockbox.__main__ import main
+    assert main(["--version"]) == 0

@@ -187,8 +187,14 @@ def test_render_is_the_clis_frame(tmp_path):
     assert np.array_equal(img, ref[:, :, :3])
     flockbox.save_png(img, tmp_path / "me.png")
     assert np.array_equal(flockbox.read_png(tmp_path / "me.png")[:, :, :3], img)
-    with pytest.raises(RuntimeError, match="no step"):
-        flockbox.render(flockbox.Simulation(small()))
+    # t = 0 (issue 33 item 5): the initial state, as the scenario placed the bodies.
+    fresh = flockbox.Simulation(small())
+    first = flockbox.render(fresh, size=(320, 240))
+    assert first.shape == (240, 320, 3) and np.array_equal(first, flockbox.render(fresh, size=(320, 240)))
+    other = flockbox.render(flockbox.Simulation(small(seed=6)), size=(320, 240))
+    assert not np.array_equal(first, other)  # another seed, other starts: the frame shows them
+    fresh.step()
+    assert not np.array_equal(first, flockbox.render(fresh, size=(320, 240)))
 
 
 def test_a_traced_simulation_follows_the_clis_folder_rule(tmp_path):

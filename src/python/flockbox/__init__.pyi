@@ -218,6 +218,8 @@ def eval(
     plots: bool = True,
     quiet: bool = True,
 ) -> list[dict[str, float | str]]: ...
-def render(sim: Simulation, *, size: tuple[int, int] = (800, 800), title: str = "") -> npt.NDArray[np.uint8]: ...  # (H, W, 3)
+def render(
+    source: Simulation | RunData | str | PathLike[str], *, size: tuple[int, int] = (800, 800), title: str = "", step: int | None = None
+) -> npt.NDArray[np.uint8]: ...  # (H, W, 3)
 def read_png(path: str | PathLike[str]) -> npt.NDArray[np.uint8]: ...  # (H, W, 4)
 def save_png(image: npt.ArrayLike, path: str | PathLike[str]) -> None: ...  # uint8 as is; float: round(255 x) clipped; other ints clipped to [0, 255]
