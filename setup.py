@@ -2,7 +2,8 @@
 
 The compiled module _flockbox and the package files are what CMake puts in <build dir>/python/flockbox
 (src/python/CMakeLists.txt); this file configures a build directory if needed, builds only the
-`_flockbox` target and copies that directory into the wheel.
+`_flockbox` target and copies that directory (with scenarios/, the named scenarios of assets/scenarios)
+into the wheel.
 
 Environment:
   FLOCKBOX_BUILD_DIR  CMake build directory to use (default: build/pip in the source tree). An existing
@@ -76,9 +77,11 @@ class CMakeBuild(build_ext):
             raise RuntimeError(f"setup.py: expected one _flockbox module in {package}, found {built}")
         out = pathlib.Path(self.get_ext_fullpath(ext.name)).parent
         out.mkdir(parents=True, exist_ok=True)
-        for f in package.iterdir():
+        for f in package.iterdir():  # the module, the package files and scenarios/ (package data)
             if f.is_file():
                 shutil.copy2(f, out / f.name)
+            elif f.is_dir() and f.name != "__pycache__":
+                shutil.copytree(f, out / f.name, dirs_exist_ok=True)
 
 
 # setuptools' own scratch (build/lib.*, *.egg-info) under build/setuptools, outside the tracked tree.

@@ -16,5 +16,15 @@ foreach(f ${FLOCKBOX_python_PACKAGE_FILES})
                      DEPENDS ${f})
   list(APPEND FLOCKBOX_python_PACKAGE_OUTPUTS ${FLOCKBOX_PYTHON_PACKAGE_DIR}/${name})
 endforeach()
+# Package data: the named scenarios (load_scenario("default")), so that an installed package has them.
+file(GLOB_RECURSE FLOCKBOX_python_SCENARIOS CONFIGURE_DEPENDS RELATIVE ${PROJECT_SOURCE_DIR}/assets/scenarios
+     ${PROJECT_SOURCE_DIR}/assets/scenarios/*.json)
+foreach(rel ${FLOCKBOX_python_SCENARIOS})
+  set(out ${FLOCKBOX_PYTHON_PACKAGE_DIR}/scenarios/${rel})
+  add_custom_command(OUTPUT ${out}
+                     COMMAND ${CMAKE_COMMAND} -E copy_if_different ${PROJECT_SOURCE_DIR}/assets/scenarios/${rel} ${out}
+                     DEPENDS ${PROJECT_SOURCE_DIR}/assets/scenarios/${rel})
+  list(APPEND FLOCKBOX_python_PACKAGE_OUTPUTS ${out})
+endforeach()
 add_custom_target(flockbox_python_package ALL DEPENDS ${FLOCKBOX_python_PACKAGE_OUTPUTS})
 add_dependencies(_flockbox flockbox_python_package)

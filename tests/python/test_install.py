@@ -32,3 +32,16 @@ def test_pip_install_into_a_fresh_venv_imports_outside_the_tree(tmp_path):
     assert p.returncode == 0, p.stderr
     path, n = p.stdout.split()
     assert path.startswith(str(venv)) and n == "2"
+    # Issue 33 item 6: the named scenarios are package data, loaded from outside any checkout.
+    probe = ("import flockbox; sc = flockbox.load_scenario('default', steps=20); "
+             "paper = flockbox.load_scenario('paper/fig6_collision_free_cbf'); "
+             "print(sc.name, sc.source.startswith(flockbox.__path__[0]), paper.n, 'clutter_forest' in flockbox.scenarios()); "
+             "flockbox.run(sc.source, out='run', steps=20, plots=False)")
+    p = subprocess.run([str(py), "-c", probe], cwd=tmp_path, env=env, capture_output=True, text=True)
+    assert p.returncode == 0, p.stderr
+    assert p.stdout.split() == ["default", "True", "5", "True"], p.stdout
+    # Issue 33 item 5: the `flockbox` command the docstrings name is installed with the package.
+    p = subprocess.run([str(venv / "bin" / "flockbox"), "render", "run", "--size", "64x64", "--no-frames"],
+                       cwd=tmp_path, env=env, capture_output=True, text=True)
+    assert p.returncode == 0, p.stderr
+    assert (tmp_path / "run" / "final.png").is_file()

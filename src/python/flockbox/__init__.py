@@ -1,7 +1,8 @@
 """flockbox from Python: scenarios, stepping, state as NumPy arrays, your own controller under a
 safety filter, batched simulations, frames and run folders (docs/python.md).
 
-Everything runs in the compiled C++ module (_flockbox); this file only re-exports it.
+Everything runs in the compiled C++ module (_flockbox); this file re-exports it and adds
+the named scenarios (package data), save_png's dtype rule and RunData.to_pandas.
 """
 from ._flockbox import (  # noqa: F401
     BatchSimulation,
@@ -13,7 +14,6 @@ from ._flockbox import (  # noqa: F401
     __version__,
     bench_scene,
     eval,
-    load_scenario,
     read_png,
     filter,
     read_run,
@@ -21,7 +21,38 @@ from ._flockbox import (  # noqa: F401
     run,
     scenario_keys,
 )
+from ._flockbox import load_scenario as _load_scenario
 from ._flockbox import save_png as _save_png_uint8
+
+import os as _os
+import pathlib as _pathlib
+
+# Package data: assets/scenarios of the checkout, copied in by the build (and so into the wheel).
+_SCENARIOS = _pathlib.Path(__file__).resolve().parent / "scenarios"
+
+
+def scenarios():
+    """The named scenarios shipped with the package, e.g. 'default', 'paper/fig6_collision_free_cbf'."""
+    return sorted(p.relative_to(_SCENARIOS).with_suffix("").as_posix() for p in _SCENARIOS.rglob("*.json"))
+
+
+def load_scenario(source, *, seed=None, steps=None, overrides=None):
+    """Load and validate a scenario: a JSON file, a dict, or a named scenario (flockbox.scenarios()).
+
+    A str that is no existing file and does not end in .json is a name: load_scenario("default") is the
+    package's copy of assets/scenarios/default.json. seed, steps, overrides and errors as the compiled
+    load_scenario (ScenarioError with the CLI's one line; unknown keys are errors).
+    """
+    if isinstance(source, (str, _os.PathLike)) and not isinstance(source, bytes):
+        text = _os.fspath(source)
+        if not text.endswith(".json") and not _os.path.exists(text):
+            named = _SCENARIOS / (text + ".json")
+            if not named.is_file():
+                raise ScenarioError(f"load_scenario: '{text}' is neither a file nor a named scenario "
+                                    f"(named: {', '.join(scenarios())})")
+            source = str(named)
+    return _load_scenario(source, seed=seed, steps=steps, overrides=overrides)
+
 
 
 def _to_pandas(self):
@@ -75,4 +106,5 @@ __all__ = [
     "run",
     "save_png",
     "scenario_keys",
+    "scenarios",
 ]
