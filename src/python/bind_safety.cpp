@@ -274,6 +274,17 @@ status: (n,) int32 QP status (0 optimal, 1 infeasible, 2 max iterations, 3 inval
         return make_array<double>({f.n}, [&](double* q) {
           for (int i = 0; i < f.n; ++i) q[i] = f.out.agents[i].min_h;
         }); }, "(n,) the last call's min_j h_ij per agent (0 without neighbours)")
+      .def_property_readonly("slack", [](const PySafetyFilter& f) {
+        f.need_call("slack");
+        return make_array<double>({f.n}, [&](double* q) {
+          for (int i = 0; i < f.n; ++i) q[i] = f.out.agents[i].slack;
+        }); }, "(n,) the last call's largest row violation allowed per agent (dcbf's slack; 0 for hard rows)")
+      .def_property_readonly("certificate_holds", [](const PySafetyFilter& f) {
+        f.need_call("certificate_holds");
+        const bool has = f.stage->filter_name() != "off";
+        return make_array<bool>({f.n}, [&](bool* q) {
+          for (int i = 0; i < f.n; ++i) q[i] = has && certificate_holds(f.out.agents[i]);
+        }); }, "(n,) bool: the last call's own verdict on the certificate (Simulation.certificate_holds)")
       .def_property_readonly("edges", [](const PySafetyFilter& f) {
         f.need_call("edges");
         return make_array<std::int32_t>({static_cast<py::ssize_t>(f.edges.size()), 2}, [&](std::int32_t* q) {

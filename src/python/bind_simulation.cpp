@@ -213,7 +213,8 @@ void bind_last_step(SimClass& cls) {
         "(n, 2): last step's applied (a m/s^2, omega rad/s); = (a_nom, omega_nom) with the filter off")
       .def_property_readonly("filter_status", [](const PySimulation& s) {
         return make_array<std::int32_t>({s.handle->n()}, [&](std::int32_t* p) { s.handle->filter_status(p); }); },
-        "(n,) int32: last step's QP status per agent (0 optimal, 1 infeasible, 2 max iterations, 3 invalid input)")
+        "(n,) int32: last step's QP status per agent (0 optimal, 1 infeasible, 2 max iterations, 3 invalid input); "
+        "'optimal' means the QP was solved, not that it was safe: see certificate_holds and filter_slack")
       .def_property_readonly("filter_active", [](const PySimulation& s) {
         return make_array<std::int32_t>({s.handle->n()}, [&](std::int32_t* p) { s.handle->filter_active(p); }); },
         "(n,) int32: last step's binding constraint rows per agent (0: the filter left the command alone)")
@@ -227,7 +228,29 @@ void bind_last_step(SimClass& cls) {
         std::vector<std::int32_t> ij(2 * static_cast<size_t>(e));
         std::vector<double> h(static_cast<size_t>(e));
         return make_array<double>({e}, [&](double* p) { s.handle->edges(ij.data(), p, h.data()); }); },
-        "(E,) signal/m: mu_ij = |grad J_j - grad J_i| per edge")
+        "(E,) signal/m: the *measured* mu_ij = |grad J_j - grad J_i| per edge, what agent i's filter used: its own "
+        "reading and j's message, both with the sensing noise (sensing.*), j's possibly old under a delaying or "
+        "lossy radio (message_ages). Without noise and with an ideal radio it equals mu_true.")
+      .def_property_readonly("mu_true", [](const PySimulation& s) {
+        return make_array<double>({s.handle->edge_count()}, [&](double* p) { s.handle->true_mu(p); }); },
+        "(E,) signal/m: the true mu_ij per edge, in the order of edges: the noise-free grad J at both agents' "
+        "positions at the start of the last step (when they sensed), with no delay")
+      .def_property_readonly("message_ages", [](const PySimulation& s) {
+        return make_array<std::int32_t>({s.handle->edge_count()}, [&](std::int32_t* p) { s.handle->message_ages(p); }); },
+        "(E,) int32 per edge, in the order of edges: steps since j broadcast the message i used in the last step "
+        "(0: this step's; always 0 with an ideal radio); -1: j is in range but nothing from it has arrived, "
+        "i used its own estimate")
+      .def_property_readonly("filter_slack", [](const PySimulation& s) {
+        return make_array<double>({s.handle->n()}, [&](double* p) { s.handle->filter_slack(p); }); },
+        "(n,) last step's largest row violation the filter allowed per agent (the dcbf filter's slack s = gamma/w, "
+        "in row units; 0 for filters with hard rows and when no row was relaxed)")
+      .def_property_readonly("max_slack", [](const PySimulation& s) { return s.handle->max_slack(); },
+        "the largest filter_slack of any agent and step since the start (0: the filter never relaxed a row)")
+      .def_property_readonly("certificate_holds", [](const PySimulation& s) {
+        return make_array<bool>({s.handle->n()}, [&](bool* p) { s.handle->certificate(p); }); },
+        "(n,) bool: the filter's own verdict on its certificate for the last step: QP optimal, no brake "
+        "fallback, no slack used, every edge inside its band, no adopted edge lost. filter_status 0 ('optimal') "
+        "alone does not say this (dcbf's soft rows are solved optimally while violated). False with the filter off.")
       .def_property_readonly("h", [](const PySimulation& s) {
         const py::ssize_t e = s.handle->edge_count();
         std::vector<std::int32_t> ij(2 * static_cast<size_t>(e));

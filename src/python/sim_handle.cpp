@@ -1,5 +1,6 @@
 #include "python/sim_handle.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -71,6 +72,7 @@ void SimHandle::step(long k, std::span<const double> nominal, const Simulation::
       rec_->record(d);
       last_recorded_ = d.step;
     }
+    for (const AgentData& a : d.agents) max_slack_ = std::max(max_slack_, a.qp_slack);
     if (maker_) {
       viz::RecordedStep p;
       p.p.reserve(d.agents.size());
@@ -129,6 +131,28 @@ void SimHandle::filter_status(std::int32_t* out) const {
 void SimHandle::filter_active(std::int32_t* out) const {
   const auto& a = sim_->data().agents;
   for (int i = 0; i < n(); ++i) out[i] = a[i].qp_active;
+}
+void SimHandle::filter_slack(double* out) const {
+  const auto& a = sim_->data().agents;
+  for (int i = 0; i < n(); ++i) out[i] = a[i].qp_slack;
+}
+void SimHandle::certificate(bool* out) const {
+  const auto& a = sim_->data().agents;
+  for (int i = 0; i < n(); ++i) out[i] = a[i].certificate;
+}
+// Both below walk the messages in the order the filter stage built `directed` from them (i, then i's list).
+void SimHandle::true_mu(double* out) const {
+  const auto& a = sim_->data().agents;
+  size_t k = 0;
+  for (int i = 0; i < n(); ++i)
+    for (const NeighborMessage& m : sim_->messages()[static_cast<size_t>(i)])
+      out[k++] = (sim_->field().gradient(a[static_cast<size_t>(m.id)].p) - sim_->field().gradient(a[static_cast<size_t>(i)].p)).norm();
+}
+void SimHandle::message_ages(std::int32_t* out) const {
+  size_t k = 0;
+  for (int i = 0; i < n(); ++i)
+    for (const NeighborMessage& m : sim_->messages()[static_cast<size_t>(i)])
+      out[k++] = m.age == NeighborMessage::kNever ? -1 : m.age;
 }
 void SimHandle::edges(std::int32_t* ij, double* mu, double* h) const {
   const auto& d = sim_->data().directed;

@@ -61,7 +61,15 @@ class SimHandle {
   void filtered_commands(double* out) const; ///< (n x 2) a_cmd m/s², ω_cmd rad/s
   void filter_status(std::int32_t* out) const;  ///< (n) QpStatus
   void filter_active(std::int32_t* out) const;  ///< (n) binding rows
+  void filter_slack(double* out) const;         ///< (n) largest row violation the filter allowed (dcbf's slack)
+  void certificate(bool* out) const;            ///< (n) certificate_holds (safety/filter_types.hpp)
+  /// The largest filter_slack of any agent and step so far (0: no row was relaxed).
+  double max_slack() const { return max_slack_; }
   void edges(std::int32_t* ij, double* mu, double* h) const;  ///< (E x 2), (E), (E)
+  /// (E) per directed edge: μ_ij from the true ∇J at both sensed-time positions (no noise, no delay).
+  void true_mu(double* out) const;
+  /// (E) per directed edge: steps since j broadcast the message i used (0 fresh; -1 nothing arrived yet).
+  void message_ages(std::int32_t* out) const;
 
   /// summary.json of the run so far (trace_hash once finish_trace() ran, else "").
   nlohmann::json summary();
@@ -86,6 +94,7 @@ class SimHandle {
   std::unique_ptr<viz::FrameMaker> maker_;
   bool trails_;
   double wall_seconds_ = 0.0;
+  double max_slack_ = 0.0;
 };
 
 /// Renderers are costly (GL context, font atlas): one per size, kept for the process.

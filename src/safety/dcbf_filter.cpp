@@ -126,6 +126,7 @@ void DcbfFilter::filter(const AgentSafetyInput& in, FilterResult& out) {
     return;
   }
   out.status = sol.status;
+  for (std::size_t r = 0; r < rows.size(); ++r) out.slack = std::max(out.slack, sol.gamma[r] / d_.slack_weight);  // obstacle rows too
   const Vec2 u(std::clamp(sol.u.x(), p_.a_min, p_.a_max), std::clamp(sol.u.y(), p_.omega_min, p_.omega_max));
   // γ_ij: the larger slack of the pair's two rows (in row units / w: the violation s it allowed).
   for (std::size_t r = 0; r < idx.size(); ++r) {

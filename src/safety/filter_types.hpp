@@ -109,6 +109,16 @@ struct FilterResult {
   int adopted_lost = 0;      ///< flockbox: adopted edges no longer in the view (assumption violated)
   bool omega_changed = false;///< flockbox directional: ω ≠ clamp(ω_nom) chosen (the turn tightened the rows)
   int hessian_mismatch = 0;  ///< flockbox, affine_gradient: edges with ∇²J_i ≠ ∇²J_j (not quadratic): curvature model used
+  double slack = 0.0;        ///< largest violation s a soft row was allowed (dcbf: γ/w, row units); 0 for hard rows
 };
+
+/// The filter's own verdict on its certificate for this call: a regular QP solution (status optimal, no
+/// brake fallback) that violates none of its rows (no slack used), with every edge inside its band
+/// (band_edge) and no adopted edge lost. "optimal" alone says the QP was solved, not that it was safe:
+/// dcbf's soft rows are solved optimally while they let a violation through.
+inline bool certificate_holds(const FilterResult& r) {
+  return r.status == QpStatus::kOptimal && !r.infeasible && !r.nan_input && r.slack <= 0.0 && r.band_edge == 0 &&
+         r.adopted_lost == 0;
+}
 
 }  // namespace flockbox

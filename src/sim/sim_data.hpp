@@ -24,6 +24,8 @@ struct AgentData {
   // Filter diagnostics (zero with the filter off).
   int qp_status = 0, qp_active = 0, qp_iters = 0;
   double min_h = 0.0;
+  double qp_slack = 0.0;        ///< FilterResult::slack (not in the trace)
+  bool certificate = false;     ///< certificate_holds(FilterResult); false with the filter off (no certificate)
   // Law diagnostics (paper figure panels).
   double e_io = 0.0, mu_io = 0.0, mu_i = 0.0;
   Vec2 mu_tilde = Vec2::Zero(), e_tilde = Vec2::Zero();

@@ -541,6 +541,8 @@ void Simulation::filter() {
     a.qp_active = fr.active_rows;
     a.qp_iters = fr.iterations;
     a.min_h = fr.min_h;
+    a.qp_slack = fr.slack;
+    a.certificate = s.safety.filter != FilterKind::kOff && certificate_holds(fr);
     stats_.degenerate_speed += fr.degenerate_speed;
     stats_.band_edge += fr.band_edge;
     stats_.coincident += fr.coincident;

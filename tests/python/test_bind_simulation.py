@@ -263,3 +263,49 @@ def test_type_errors_are_one_line_naming_the_argument_and_the_type():
     assert sim.step(k=np.int64(2))[0].shape == (sim.n, 2) and sim.step_index == 2  # numpy ints are ints
     with pytest.raises(ValueError, match="step: k = -1, need >= 0"):
         sim.step(k=-1)
+
+
+def test_the_certificates_verdict_and_slack_are_exposed_per_step():
+    # Issue 33 item 7: dcbf's status says "optimal" while its soft rows let bodies touch (Fig. 6 set-up).
+    sc = flockbox.load_scenario("paper/fig6_collision_free_cbf", overrides={"safety.filter": "dcbf"})
+    sim = flockbox.Simulation(sc, trails=False)
+    while sim.contacts()["agent_agent"] == 0:
+        sim.step()
+        assert sim.step_index < sc.steps, "the set-up no longer makes dcbf bodies touch"
+    assert np.all(sim.filter_status == 0)  # "optimal" ...
+    assert not sim.certificate_holds.all() and sim.filter_slack.max() > 0  # ... with its rows violated
+    assert sim.certificate_holds.dtype == np.bool_ and sim.filter_slack.shape == (sim.n,)
+    assert np.array_equal(sim.certificate_holds, sim.filter_slack == 0)  # here the slack is what breaks it
+    assert sim.max_slack >= sim.filter_slack.max() > 0
+    # The flockbox filter's certificate holds at every step of the default run, with no slack; "off" has none.
+    fb = flockbox.Simulation(small(steps=200), trails=False)
+    off = flockbox.Simulation(small(steps=200, overrides={"safety.filter": "off"}), trails=False)
+    for _ in range(200):
+        fb.step()
+        off.step()
+        assert fb.certificate_holds.all() and not off.certificate_holds.any()
+    assert fb.max_slack == 0.0 and off.max_slack == 0.0
+
+
+def test_mu_is_the_measured_value_and_mu_true_and_message_ages_say_what_was_true_and_received():
+    # Issue 33 item 8. Exact sensing, ideal radio: the two are the same numbers.
+    exact = flockbox.Simulation(small(), trails=False)
+    exact.step(k=5)
+    assert np.array_equal(exact.mu, exact.mu_true) and not exact.message_ages.any()
+    assert exact.mu_true.shape == exact.mu.shape == (exact.edges.shape[0],)
+    # Noisy readings: mu is measured (off by up to a few noise sigmas), mu_true is the field's.
+    noisy = flockbox.Simulation(small(overrides={"sensing.noise_std": 0.05}), trails=False)
+    noisy.step(k=5)
+    g = noisy.scenario.grad_J(noisy.sensed_state()["positions"])  # noise-free, where the agents sensed
+    e = noisy.edges
+    assert np.allclose(noisy.mu_true, np.linalg.norm(g[e[:, 1]] - g[e[:, 0]], axis=1), rtol=0, atol=1e-12)
+    err = np.abs(noisy.mu - noisy.mu_true)
+    assert err.max() > 0 and err.max() < 0.5
+    # Delay and loss: the age of what each agent used, per edge.
+    late = flockbox.Simulation(small(overrides={"comm.delay_steps": 3, "comm.loss": 0.3}), trails=False)
+    late.step(k=40)
+    ages = late.message_ages
+    assert ages.dtype == np.int32 and ages.shape == (late.edges.shape[0],)
+    assert ages.min() >= 3 or (ages.min() == -1 and (ages[ages >= 0] >= 3).all())
+    assert ages.max() > 3  # a lost message leaves an older one in use
+    assert not np.array_equal(late.mu, late.mu_true)

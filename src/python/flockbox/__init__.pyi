@@ -109,6 +109,16 @@ class Simulation:
     def mu(self) -> F64: ...  # (E,) signal/m
     @property
     def h(self) -> F64: ...  # (E,)
+    @property
+    def mu_true(self) -> F64: ...  # (E,) signal/m, noise-free, no delay
+    @property
+    def message_ages(self) -> I32: ...  # (E,) steps; -1: nothing arrived yet
+    @property
+    def filter_slack(self) -> F64: ...  # (n,)
+    @property
+    def max_slack(self) -> float: ...
+    @property
+    def certificate_holds(self) -> npt.NDArray[np.bool_]: ...  # (n,)
     def contacts(self) -> dict[str, int | float]: ...  # agent_agent, agent_obstacle, touching_agent_pairs: int; min_surface_gap: float (m, now)
     def summary(self) -> dict[str, Any]: ...
     def finish_trace(self) -> str: ...
@@ -171,6 +181,10 @@ class SafetyFilter:
     def v_next(self) -> F64: ...  # (n,) m/s
     @property
     def min_h(self) -> F64: ...  # (n,)
+    @property
+    def slack(self) -> F64: ...  # (n,)
+    @property
+    def certificate_holds(self) -> npt.NDArray[np.bool_]: ...  # (n,)
     @property
     def edges(self) -> I32: ...  # (E, 2) undirected, i < j
 
