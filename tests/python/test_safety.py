@@ -6,9 +6,10 @@ import flockbox
 from conftest import DEFAULT
 
 
-@pytest.mark.parametrize("name", ["flockbox", "paper", "off"])
+@pytest.mark.parametrize("name", ["flockbox", "paper", "off", "dcbf"])
 def test_the_array_filter_is_bit_identical_to_the_simulations_filter_stage(name):
-    sc = flockbox.load_scenario(DEFAULT, steps=150, overrides={"safety.filter": name})
+    steps = 300 if name == "dcbf" else 150  # dcbf first relaxes a row (slack) after step 233
+    sc = flockbox.load_scenario(DEFAULT, steps=steps, overrides={"safety.filter": name})
     sim = flockbox.Simulation(sc, trails=False)
     filt = flockbox.SafetyFilter(sc)  # one per run: the flockbox filter keeps per-agent memory
     assert (filt.name, filt.n) == (name, sc.n)
@@ -20,7 +21,9 @@ def test_the_array_filter_is_bit_identical_to_the_simulations_filter_stage(name)
         assert np.array_equal(safe, sim.filtered_commands)
         assert np.array_equal(status, sim.filter_status)
         assert np.array_equal(filt.active, sim.filter_active)
-        changed += int(np.any(filt.active > 0))
+        assert np.array_equal(filt.slack, sim.filter_slack)
+        assert np.array_equal(filt.certificate_holds, sim.certificate_holds)
+        changed += int(np.any(filt.active > 0) or np.any(filt.slack > 0))
     if name != "off":
         assert changed > 0  # the comparison covered steps where the filter did something
 
