@@ -4,6 +4,8 @@
 #include <pybind11/stl.h>
 #include <pybind11/stl/filesystem.h>
 
+#include <cstring>
+
 #include "python/args.hpp"
 #include "python/arrays.hpp"
 #include "python/bindings.hpp"
@@ -16,6 +18,32 @@ namespace py = pybind11;
 namespace flockbox::python {
 namespace {
 
+// The external input of consecutive steps: the (n x 2) commands that replaced the laws, or none (empty).
+struct InputRun {
+  long steps = 0;
+  std::vector<double> nominal;
+};
+// Every input since the episode's start. Replaying it on a rebuilt simulation is the one exact copy:
+// Box2D 2.4 cannot copy a b2World (contacts, warm starts, islands).
+using InputLog = std::vector<InputRun>;
+
+void log_input(InputLog& log, long steps, std::span<const double> nominal) {
+  if (steps <= 0) return;
+  const auto same = [&](const InputRun& r) {  // bitwise: -0.0 and 0.0 must not merge
+    return r.nominal.size() == nominal.size() &&
+           (nominal.empty() || std::memcmp(r.nominal.data(), nominal.data(), nominal.size_bytes()) == 0);
+  };
+  if (!log.empty() && same(log.back())) log.back().steps += steps;
+  else log.push_back(InputRun{steps, {nominal.begin(), nominal.end()}});
+}
+
+struct PySnapshot {
+  PyScenario scenario;
+  std::uint64_t seed_state = 0;
+  long step_index = 0;
+  std::shared_ptr<const InputLog> inputs;
+};
+
 struct PySimulation {
   PyScenario scenario;
   std::unique_ptr<SimHandle> handle;
@@ -23,8 +51,12 @@ struct PySimulation {
   bool trails = true;
   bool stepping = false;          // inside step(): re-entrant and concurrent calls are refused
   std::uint64_t seed_state = 0;   // reset(seed=None) draws the next episode's seed from here
+  InputLog inputs{};              // since the episode's start, for snapshot()
 
-  void build() { handle = std::make_unique<SimHandle>(*scenario.model, trace_dir, trails); }
+  void build() {
+    handle = std::make_unique<SimHandle>(*scenario.model, trace_dir, trails);
+    inputs.clear();
+  }
 };
 
 struct SteppingGuard {
@@ -64,14 +96,30 @@ py::tuple step(py::object self, py::object k_obj, const py::args& extra, py::obj
   DoubleArray a;
   if (!nominal.is_none()) a = checked_commands(nominal, {n, 2}, "nominal");
   // Called inside each step, after the laws and before the filter: the GIL is taken back for it.
+  std::vector<double> asked;  // the controller's commands, step after step (for the input log)
   const Simulation::NominalOverride hook = [&](const SimData&, std::span<double> vw) {
     py::gil_scoped_acquire gil;
     const DoubleArray c = checked_commands(controller(self), {n, 2}, "controller(sim)");
     std::copy(c.data(), c.data() + c.size(), vw.begin());
+    asked.insert(asked.end(), c.data(), c.data() + c.size());
   };
   const std::span<const double> fixed = nominal.is_none() ? std::span<const double>{}
                                                           : std::span<const double>(a.data(), static_cast<size_t>(a.size()));
   const Simulation::NominalOverride none;
+  struct LogTaken {  // also when Ctrl-C or a controller's exception ends the call: the steps taken stay logged
+    PySimulation& s;
+    long before;
+    const std::vector<double>& asked;
+    std::span<const double> fixed;
+    bool per_step;
+    ~LogTaken() {
+      const long taken = s.handle->steps_done() - before;
+      const size_t row = 2 * static_cast<size_t>(s.handle->n());
+      if (!per_step) log_input(s.inputs, taken, fixed);
+      else
+        for (long q = 0; q < taken; ++q) log_input(s.inputs, 1, std::span<const double>(asked).subspan(q * row, row));
+    }
+  } log{s, h.steps_done(), asked, fixed, !controller.is_none()};
   run_interruptible(k, [&](long c) { h.step(c, fixed, controller.is_none() ? none : hook); });
   return last_commands(h);
 }
@@ -108,6 +156,28 @@ py::array_t<double> kinematics(const SimHandle& h, py::ssize_t width, F&& f) {
   return make_array<double>(shape, [&](double* q) {
     for (int i = 0; i < h.n(); ++i) f(h.sim().world().agent(i), q + width * i);
   });
+}
+
+// Rebuilds `s` from the snapshot's scenario and replays its inputs: the same steps, bit for bit.
+void restore(PySimulation& s, const PySnapshot& snap) {
+  SteppingGuard guard(s.stepping, "restore");
+  s.scenario = snap.scenario;
+  s.seed_state = snap.seed_state;
+  s.build();
+  {
+    py::gil_scoped_release nogil;
+    for (const InputRun& r : *snap.inputs) s.handle->step(r.steps, r.nominal);
+  }
+  s.inputs = *snap.inputs;
+  if (s.handle->steps_done() != snap.step_index)
+    throw std::logic_error("restore: replay reached step " + std::to_string(s.handle->steps_done()) + ", not " +
+                           std::to_string(snap.step_index));
+}
+
+PySnapshot snapshot(const PySimulation& s) {
+  if (s.stepping)  // the running call's steps are not logged yet
+    throw std::runtime_error("snapshot: this Simulation is inside step() (a controller cannot snapshot or copy it)");
+  return PySnapshot{s.scenario, s.seed_state, s.handle->steps_done(), std::make_shared<const InputLog>(s.inputs)};
 }
 
 using SimClass = py::class_<PySimulation>;
@@ -161,6 +231,29 @@ generator (SplitMix64 started at the scenario's seed, re-started by each explici
 reset() calls give new, reproducible episodes. A scenario without random draws (listed starts, exact
 sensing, ideal radio) is the same episode for every seed. scenario.seed shows the seed in use.
 With trace_dir the run folder is started again.)doc")
+      .def("snapshot", &snapshot, R"doc(
+A Snapshot of this run: its scenario (with the episode's seed), the step index, the reset() generator's
+state and every external input since the episode's start (each step's nominal commands or
+controller outputs; runs of equal steps are stored once). Box2D 2.4 cannot copy its world, so this
+is a record to replay, not a copy of the state: cheap to take (the input log is copied: about 16 n + 32
+bytes per step driven by a controller or a changing nominal, 32 bytes per run of equal steps).)doc")
+      .def("restore", [](PySimulation& s, const PySnapshot& snap, const py::args& extra, const py::kwargs& unknown) {
+             no_extra_args("restore", extra, unknown, {"snapshot"}, 1);
+             restore(s, snap);
+           }, py::arg("snapshot"), R"doc(
+Go back to a Snapshot (of this or any Simulation): the run is rebuilt from the snapshot's scenario and
+its inputs replayed in C++ (GIL released, no Python controller called), so continuing from here gives
+bit-identical positions and trace rows. Cost: as much time as running snapshot.step_index steps
+again. With trace_dir the run folder is started again and the replayed steps traced, as reset()
+does. The Simulation keeps its own trace_dir and trails.)doc")
+      .def("copy", [](const PySimulation& s) {
+             PySimulation c{s.scenario, nullptr, std::nullopt, s.trails};
+             c.seed_state = s.seed_state;
+             restore(c, snapshot(s));
+             return c;
+           }, R"doc(
+An independent Simulation at the same step: restore(snapshot()) into a new one (no trace_dir; the
+same trails setting). Costs a replay of step_index steps.)doc")
       .def("sensed_state", [](const PySimulation& s) { return sensed_state(*s.handle); }, R"doc(
 The last step's input to its safety filter, as SafetyFilter takes it: {'positions' (n, 2) m,
 'headings' (n,) rad, 'speeds' (n,) m/s, 'gradients' (n, 2) measured grad J (noise included),
@@ -284,6 +377,16 @@ void bind_run_outputs(SimClass& cls) {
 }  // namespace
 
 void bind_simulation(py::module_& m) {
+  py::class_<PySnapshot>(m, "Snapshot", R"doc(
+Simulation.snapshot(): the scenario, the step index and every external input since the episode's
+start; Simulation.restore(snapshot) rebuilds the run and replays them (bit-identical continuation).)doc")
+      .def_property_readonly("step_index", [](const PySnapshot& s) { return s.step_index; }, "steps taken when it was taken")
+      .def_property_readonly("scenario", [](const PySnapshot& s) { return s.scenario; }, "the Scenario (with the episode's seed)")
+      .def_property_readonly("input_runs", [](const PySnapshot& s) { return s.inputs->size(); },
+                             "runs of equal steps in the input log (its size: 16 n bytes each with commands)")
+      .def("__repr__", [](const PySnapshot& s) {
+        return "<flockbox.Snapshot '" + s.scenario.model->name + "' step " + std::to_string(s.step_index) + ">"; });
+
   SimClass cls(m, "Simulation", R"doc(
 One run of a scenario: the C++ step (sense -> graph -> nominal law -> safety filter -> actuate ->
 Box2D -> record) driven from Python.

@@ -309,3 +309,41 @@ def test_mu_is_the_measured_value_and_mu_true_and_message_ages_say_what_was_true
     assert ages.min() >= 3 or (ages.min() == -1 and (ages[ages >= 0] >= 3).all())
     assert ages.max() > 3  # a lost message leaves an older one in use
     assert not np.array_equal(late.mu, late.mu_true)
+
+
+def test_a_restored_snapshot_continues_bit_identically(tmp_path):
+    # snapshot() records the scenario, the step index and every input; restore() rebuilds and replays.
+    sc = small(steps=120, overrides={"sensing.noise_std": 0.02})  # noise: the replay must redraw it identically
+    u = np.tile([0.3, 0.1], (sc.n, 1))
+
+    def law(s):
+        return s.nominal_commands * np.array([0.8, 1.0]) + 0.01 * s.step_index
+
+    a = flockbox.Simulation(sc, trace_dir=tmp_path / "a")
+    a.step(k=20)
+    a.step(k=10, nominal=u)
+    a.step(k=15, controller=law)
+    snap = a.snapshot()
+    assert snap.step_index == 45 and snap.input_runs == 17  # laws, u, then 15 controller steps
+    b = flockbox.Simulation(sc.with_seed(9), trace_dir=tmp_path / "b")
+    b.step(k=7)  # another episode first: restore replaces it
+    b.restore(snap)
+    c = a.copy()
+    assert b.step_index == c.step_index == 45 and b.scenario.seed == sc.seed
+    for sim in (a, b, c):
+        assert np.array_equal(sim.positions, a.positions) and np.array_equal(sim.filtered_commands, a.filtered_commands)
+    at45 = a.positions
+    d = flockbox.Simulation(sc)
+    d.step(k=45)
+    assert not np.array_equal(d.positions, at45)  # the inputs mattered: a replay without them would differ
+    for sim in (a, b, c):
+        sim.step(k=25, controller=law)
+        sim.step(k=50)
+    assert a.done and b.done and c.done
+    for sim in (b, c):
+        assert np.array_equal(sim.positions, a.positions) and np.array_equal(sim.mu, a.mu)
+    assert a.finish_trace() == b.finish_trace()
+    for name in ("agents.csv", "edges.csv"):
+        assert (tmp_path / "a" / "trace" / name).read_bytes() == (tmp_path / "b" / "trace" / name).read_bytes()
+    with pytest.raises(RuntimeError, match="snapshot: this Simulation is inside step"):
+        flockbox.Simulation(sc).step(controller=lambda s: s.snapshot())
