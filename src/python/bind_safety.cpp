@@ -222,6 +222,17 @@ PyScenario default_scenario() {
   return s;
 }
 
+// The call's arguments as py::object, so that a wrong call is one line (python/args.hpp), not pybind11's
+// listing of every array.
+py::dict call_args(const std::string& fn, py::handle state, py::handle nominal, const py::args& extra,
+                   const py::kwargs& unknown, std::initializer_list<const char*> names) {
+  no_extra_args(fn, extra, unknown, names, 2);
+  if (!py::isinstance<py::dict>(state))
+    throw py::type_error(fn + ": state " + value_text(state) + ": need a dict of arrays (positions, headings, speeds, ...)");
+  if (nominal.is_none()) throw py::type_error(fn + ": nominal is missing: need the (n, 2) commands (v_nom m/s, omega_nom rad/s)");
+  return py::reinterpret_borrow<py::dict>(state);
+}
+
 }  // namespace
 
 void bind_safety(py::module_& m) {
@@ -242,7 +253,10 @@ scenario: the filter's name and parameters (safety.*, r, dt, k_a, the field's cu
   unit quadratic field J = -|p|^2 / 2 (source at the origin, r = 10).
 n: agents per call (default scenario.n); the leader is scenario.leader (0 if that is >= n).
 Raises ValueError for safety.obstacles = true (obstacle rows need a Box2D world).)doc")
-      .def("__call__", &PySafetyFilter::call, py::arg("state"), py::arg("nominal"), R"doc(
+      .def("__call__", [](PySafetyFilter& f, py::object state, py::object nominal, const py::args& extra,
+                          const py::kwargs& unknown) {
+             return f.call(call_args("SafetyFilter", state, nominal, extra, unknown, {"state", "nominal"}), nominal);
+           }, py::arg("state") = py::none(), py::arg("nominal") = py::none(), R"doc(
 Filter one step's nominal commands: returns (safe, status).
 
 state: dict of arrays (n agents)
@@ -296,12 +310,16 @@ status: (n,) int32 QP status (0 optimal, 1 infeasible, 2 max iterations, 3 inval
       .def("__repr__", [](const PySafetyFilter& f) {
         return "<flockbox.SafetyFilter '" + f.stage->filter_name() + "' n=" + std::to_string(f.n) + ">"; });
 
-  m.def("filter", [](const py::dict& state, py::handle nominal, std::optional<PyScenario> scenario) {
+  m.def("filter", [](py::object state_obj, py::object nominal, const py::args& extra, py::object scenario,
+                     const py::kwargs& unknown) {
+          const py::dict state = call_args("filter", state_obj, nominal, extra, unknown, {"state", "nominal", "scenario"});
+          if (!scenario.is_none() && !py::isinstance<PyScenario>(scenario))
+            throw py::type_error("filter: scenario " + value_text(scenario) + ": need a Scenario (load_scenario) or None");
           const auto n = static_cast<int>(py::len(state.contains("positions") ? state["positions"] : py::list()));
-          PySafetyFilter f(scenario ? *scenario : default_scenario(), n);
+          PySafetyFilter f(scenario.is_none() ? default_scenario() : scenario.cast<PyScenario>(), n);
           return f.call(state, nominal);
         },
-        py::arg("state"), py::arg("nominal"), py::kw_only(), py::arg("scenario") = py::none(), R"doc(
+        py::arg("state") = py::none(), py::arg("nominal") = py::none(), py::kw_only(), py::arg("scenario") = py::none(), R"doc(
 One call of a fresh SafetyFilter(scenario, n=len(state['positions'])): returns (safe, status).
 
 The flockbox filter's memory starts empty, so this is the first step's decision for the given state;

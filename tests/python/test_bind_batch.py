@@ -149,3 +149,20 @@ def test_a_terminated_member_is_frozen_and_stays_terminated():
         sim2 = flockbox.Simulation(sc.with_seed(SEEDS[b]), trails=False)
         sim2.step(k=stop - 1)
         assert not sim2.summary()["leader"]["reached_source"]
+
+
+def test_wrong_calls_are_one_line_naming_the_argument():
+    # Issue 33 item 9 for the batch: pybind11's message listed the whole (B, n, 2) actions array.
+    batch = flockbox.BatchSimulation(scenario(), seeds=SEEDS)
+    actions = np.zeros((3, 8, 2))
+    cases = [
+        (lambda: batch.step(actions, 5), r"BatchSimulation.step: positional argument 2 = 5 \(int\) is not taken"),
+        (lambda: batch.step(actions, k=1.5), r"step: k = 1.5 \(float\): need an int >= 0"),
+        (lambda: batch.step(actoins=actions), r"unknown keyword argument 'actoins' \(numpy.ndarray of shape \(3, 8, 2\)"),
+        (lambda: batch.reset(index=0.5), r"reset: index = 0.5 \(float\): need an int >= 0"),
+    ]
+    for call, message in cases:
+        with pytest.raises(TypeError, match=message) as e:
+            call()
+        assert "\n" not in str(e.value) and "array(" not in str(e.value), str(e.value)
+    assert list(batch.step(actions, k=np.int64(2))[4]["steps_taken"]) == [2, 2, 2]

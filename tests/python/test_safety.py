@@ -96,3 +96,25 @@ def test_state_keys_and_dtypes_are_checked_as_in_scenario_files():
     f({**good, "edges": np.array([[0, 1]], dtype=np.uint8), "positions": good["positions"].astype(int),
        "leader": np.int64(0)}, nominal)
     assert f.calls == 1 and np.array_equal(f.edges, [[0, 1]])
+
+
+def test_wrong_calls_are_one_line_naming_the_argument():
+    # Issue 33 item 9 for the array filter: pybind11's message listed the state dict's arrays.
+    f = flockbox.SafetyFilter(flockbox.load_scenario(DEFAULT))
+    n = f.n
+    good = {"positions": np.zeros((n, 2)) + np.arange(n)[:, None], "headings": np.zeros(n), "speeds": np.zeros(n)}
+    u = np.zeros((n, 2))
+    cases = [
+        (lambda: f(good, u, 3), r"SafetyFilter: positional argument 3 = 3 \(int\) is not taken"),
+        (lambda: f(good, nominl=u), r"SafetyFilter: unknown keyword argument 'nominl' \(numpy.ndarray of shape \(8, 2\)"),
+        (lambda: f(good), r"SafetyFilter: nominal is missing"),
+        (lambda: f(good["positions"], u), r"SafetyFilter: state \(numpy.ndarray of shape \(8, 2\), dtype float64\): need a dict"),
+        (lambda: flockbox.filter(good, u, scenario="default"), r"filter: scenario = 'default' \(str\): need a Scenario"),
+        (lambda: flockbox.filter(good, u, u), r"filter: positional argument 3 \(numpy.ndarray"),
+    ]
+    for call, message in cases:
+        with pytest.raises(TypeError, match=message) as e:
+            call()
+        assert "\n" not in str(e.value) and "array(" not in str(e.value), str(e.value)
+    assert f.calls == 0
+    assert f(state=good, nominal=u)[0].shape == (n, 2)  # keywords still work
