@@ -45,3 +45,5 @@ def test_pip_install_into_a_fresh_venv_imports_outside_the_tree(tmp_path):
                        cwd=tmp_path, env=env, capture_output=True, text=True)
     assert p.returncode == 0, p.stderr
     assert (tmp_path / "run" / "final.png").is_file()
+    p = subprocess.run([str(venv / "bin" / "flockbox"), "list"], cwd=tmp_path, env=env, capture_output=True, text=True)
+    assert p.returncode == 0 and str(venv) in p.stdout and "default.json" in p.stdout, p.stdout + p.stderr
