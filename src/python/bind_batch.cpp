@@ -203,7 +203,8 @@ py::tuple step(PyBatch& b, py::object actions, const py::args& extra, py::object
   // what k calls of one step return in total. A member stops at its horizon (scenario.steps) and once
   // terminated: Gymnasium's episode is over there, and a frozen member keeps its final state.
   std::vector<double> reward(static_cast<size_t>(b.size()), 0.0), cost(static_cast<size_t>(b.size()), 0.0);
-  std::vector<long> active(static_cast<size_t>(b.size()), 0), taken(static_cast<size_t>(b.size()), 0);
+  std::vector<long> active(static_cast<size_t>(b.size()), 0), taken(static_cast<size_t>(b.size()), 0),
+      broken(static_cast<size_t>(b.size()), 0);
   const double* base = have ? a.data() : nullptr;
   const size_t stride = 2 * static_cast<size_t>(b.n);
   run_interruptible(k, [&](long c) {
@@ -218,6 +219,7 @@ py::tuple step(PyBatch& b, py::object actions, const py::args& extra, py::object
           const double da = ad.a_cmd - ad.a_nom, dw = ad.omega_cmd - ad.omega_nom;
           cost[static_cast<size_t>(m)] += da * da + dw * dw;
           active[static_cast<size_t>(m)] += ad.qp_active > 0 ? 1 : 0;
+          broken[static_cast<size_t>(m)] += ad.certificate ? 0 : 1;
         }
         ++taken[static_cast<size_t>(m)];
       }
@@ -232,6 +234,7 @@ py::tuple step(PyBatch& b, py::object actions, const py::args& extra, py::object
   py::dict info = b.info();
   info["filter_cost"] = py::array_t<double>(b.size(), cost.data());
   info["filter_active"] = py::array_t<long>(b.size(), active.data());
+  info["certificate_broken"] = py::array_t<long>(b.size(), broken.data());
   info["steps_taken"] = py::array_t<long>(b.size(), taken.data());
   return py::make_tuple(b.obs(), py::array_t<double>(b.size(), reward.data()), terminated, truncated, info);
 }
@@ -287,7 +290,9 @@ reward, terminated, truncated, info). reward (B,) is summed over the steps taken
 to the source, m) after each, so it does not depend on how the steps are split into calls; info adds
 'filter_cost' (B,) = sum over those steps and agents of (a - a_nom)^2 + (omega - omega_nom)^2 (the
 filter's intervention, a safe-RL cost; 0 with the filter off), 'filter_active' (B,) agent-steps with
-a binding constraint row, 'steps_taken' (B,). Ctrl-C raises KeyboardInterrupt with every member at
+a binding constraint row, 'certificate_broken' (B,) agent-steps whose certificate did not hold
+(Simulation.certificate_holds False: slack used, fallback, an edge out of its band; every agent-step
+with the filter off), 'steps_taken' (B,). Ctrl-C raises KeyboardInterrupt with every member at
 the same step boundary.)doc")
       .def_property_readonly("positions", [](const PyBatch& b) {
         return b.stacked<double>(2, [](const SimHandle& h, double* p) { h.positions(p); }); }, "(B, n, 2) m")

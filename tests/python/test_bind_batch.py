@@ -166,3 +166,19 @@ def test_wrong_calls_are_one_line_naming_the_argument():
             call()
         assert "\n" not in str(e.value) and "array(" not in str(e.value), str(e.value)
     assert list(batch.step(actions, k=np.int64(2))[4]["steps_taken"]) == [2, 2, 2]
+
+
+def test_info_counts_the_agent_steps_whose_certificate_broke():
+    # Issue 33 item 7 for the batch: dcbf relaxes its rows (slack) while its status stays "optimal".
+    for name, expect_broken in (("flockbox", False), ("dcbf", True)):
+        sc = flockbox.load_scenario(DEFAULT, steps=300, overrides={"safety.filter": name})
+        batch = flockbox.BatchSimulation(sc, seeds=[5])
+        sim = flockbox.Simulation(sc.with_seed(5), trails=False)
+        total, broken = 0, 0
+        for _ in range(30):
+            *_, info = batch.step(k=10)
+            total += int(info["certificate_broken"][0])
+            for _ in range(10):
+                sim.step()
+                broken += int((~sim.certificate_holds).sum())
+        assert total == broken and (total > 0) == expect_broken, (name, total)
