@@ -52,6 +52,7 @@ struct PySimulation {
   bool stepping = false;          // inside step(): re-entrant and concurrent calls are refused
   std::uint64_t seed_state = 0;   // reset(seed=None) draws the next episode's seed from here
   InputLog inputs{};              // since the episode's start, for snapshot()
+  bool record_inputs = true;      // false: no log (and no snapshot), for long controller-driven runs
 
   void build() {
     handle = std::make_unique<SimHandle>(*scenario.model, trace_dir, trails);
@@ -115,6 +116,7 @@ py::tuple step(py::object self, py::object k_obj, const py::args& extra, py::obj
     ~LogTaken() {
       const long taken = s.handle->steps_done() - before;
       const size_t row = 2 * static_cast<size_t>(s.handle->n());
+      if (!s.record_inputs) return;
       if (!per_step) log_input(s.inputs, taken, fixed);
       else
         for (long q = 0; q < taken; ++q) log_input(s.inputs, 1, std::span<const double>(asked).subspan(q * row, row));
@@ -177,6 +179,8 @@ void restore(PySimulation& s, const PySnapshot& snap) {
 PySnapshot snapshot(const PySimulation& s) {
   if (s.stepping)  // the running call's steps are not logged yet
     throw std::runtime_error("snapshot: this Simulation is inside step() (a controller cannot snapshot or copy it)");
+  if (!s.record_inputs)
+    throw std::runtime_error("snapshot: this Simulation was made with record_inputs=False (no input log to replay)");
   return PySnapshot{s.scenario, s.seed_state, s.handle->steps_done(), std::make_shared<const InputLog>(s.inputs)};
 }
 
@@ -184,13 +188,16 @@ using SimClass = py::class_<PySimulation>;
 
 // Construction, stepping and episode resets.
 void bind_episode(SimClass& cls) {
-  cls.def(py::init([](const PyScenario& sc, std::optional<std::filesystem::path> trace_dir, bool trails) {
+  cls.def(py::init([](const PyScenario& sc, std::optional<std::filesystem::path> trace_dir, bool trails,
+                      bool record_inputs) {
              PySimulation s{sc, nullptr, trace_dir, trails};
              s.seed_state = sc.model->seed;
+             s.record_inputs = record_inputs;
              s.build();
              return s;
            }),
-           py::arg("scenario"), py::kw_only(), py::arg("trace_dir") = py::none(), py::arg("trails") = true, R"doc(
+           py::arg("scenario"), py::kw_only(), py::arg("trace_dir") = py::none(), py::arg("trails") = true,
+           py::arg("record_inputs") = true, R"doc(
 scenario: a Scenario from load_scenario().
 trace_dir: if given, a run folder as ``flockbox run`` writes it: scenario.resolved.json, the same
   trace rows (trace/agents.csv, trace/edges.csv) and, from finish_trace(), summary.json; read_run()
@@ -198,7 +205,10 @@ trace_dir: if given, a run folder as ``flockbox run`` writes it: scenario.resolv
   is no run, or one holding a file flockbox did not write); the folder is built beside trace_dir and
   swapped in when the trace finishes, so a run already there stays whole until then. The trace
   finishes at the horizon and when the Simulation is garbage-collected or reset, without a call.
-trails: keep each step's positions for render()'s trails (memory n x steps).)doc")
+trails: keep each step's positions for render()'s trails (memory n x steps).
+record_inputs: keep the input log snapshot() replays (memory about 16 n bytes per step driven by a
+  controller or a changing nominal, like trails; 32 bytes per run of equal steps); False: none, and
+  snapshot() / copy() raise.)doc")
       .def("step", &step, py::arg("k") = 1, py::kw_only(), py::arg("nominal") = py::none(),
            py::arg("controller") = py::none(), R"doc(
 Advance k steps of dt (the GIL is released while C++ runs).
@@ -248,6 +258,7 @@ again. With trace_dir the run folder is started again and the replayed steps tra
 does. The Simulation keeps its own trace_dir and trails.)doc")
       .def("copy", [](const PySimulation& s) {
              PySimulation c{s.scenario, nullptr, std::nullopt, s.trails};
+             c.record_inputs = s.record_inputs;
              c.seed_state = s.seed_state;
              restore(c, snapshot(s));
              return c;

@@ -347,3 +347,5 @@ def test_a_restored_snapshot_continues_bit_identically(tmp_path):
         assert (tmp_path / "a" / "trace" / name).read_bytes() == (tmp_path / "b" / "trace" / name).read_bytes()
     with pytest.raises(RuntimeError, match="snapshot: this Simulation is inside step"):
         flockbox.Simulation(sc).step(controller=lambda s: s.snapshot())
+    with pytest.raises(RuntimeError, match="record_inputs=False"):
+        flockbox.Simulation(sc, record_inputs=False).copy()

@@ -59,7 +59,9 @@ def bench_scene(n: int, filter: str = "flockbox", steps: int = 1000) -> dict[str
 def scenario_keys() -> list[dict[str, str]]: ...  # {'key', 'type', 'default', 'unit', 'rule', 'meaning', 'applies'}
 
 class Simulation:
-    def __init__(self, scenario: Scenario, *, trace_dir: str | PathLike[str] | None = None, trails: bool = True) -> None: ...
+    def __init__(
+        self, scenario: Scenario, *, trace_dir: str | PathLike[str] | None = None, trails: bool = True, record_inputs: bool = True
+    ) -> None: ...
     def step(
         self,
         k: int = 1,
