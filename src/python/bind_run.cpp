@@ -199,9 +199,8 @@ std::pair<int, int> frame_size(py::handle size) {
 }
 
 // A recorded step of a run folder drawn as `flockbox render` draws its frames: the camera fitted to the
-// whole trace, trails up to that step. step: a recorded step number, or the last one.
-render::Image render_recorded(const fs::path& dir, std::optional<long> step, int width, int height,
-                              const std::string& title) {
+// whole trace, trails up to that step. step: a recorded step number, or -1 for the last one.
+render::Image render_recorded(const fs::path& dir, long step, int width, int height, const std::string& title) {
   // The GIL stays held: the cached renderer (one OSMesa context per size) is shared by every caller.
   const viz::RecordedExtent extent = viz::check_recorded_trace(dir);
   if (extent.last_step < 0) throw std::runtime_error("render: " + dir.string() + " has no recorded step");
@@ -210,14 +209,14 @@ render::Image render_recorded(const fs::path& dir, std::optional<long> step, int
   viz::read_render_options(reader.scenario(), fo);
   viz::FrameMaker maker(reader.scenario(), fo);
   maker.fit_camera(extent.box);
+  const long want = step < 0 ? extent.last_step : step;
   viz::RecordedStep cur;
   while (reader.next(cur)) {
     maker.push(cur);
-    if (step ? cur.step == *step : cur.step == extent.last_step)
-      return maker.image(cur, cached_renderer(width, height), title, width, height);
-    if (step && cur.step > *step) break;
+    if (cur.step == want) return maker.image(cur, cached_renderer(width, height), title, width, height);
+    if (cur.step > want) break;
   }
-  throw py::value_error("render: step = " + std::to_string(step.value_or(extent.last_step)) + " is not a recorded step of " + dir.string() +
+  throw py::value_error("render: step = " + std::to_string(want) + " is not a recorded step of " + dir.string() +
                         " (steps 0.." + std::to_string(extent.last_step) + ", every scenario.record_every)");
 }
 
@@ -225,9 +224,9 @@ py::array_t<std::uint8_t> render_any(py::handle source, const py::args& extra, p
                                      py::handle step_obj, const py::kwargs& unknown) {
   no_extra_args("render", extra, unknown, {"source", "size", "title", "step"}, 1);
   const auto [w, h] = frame_size(size_obj);
-  const std::optional<long> step = step_obj.is_none() ? std::nullopt : std::optional<long>(count_arg(step_obj, "render: step", 0));
+  const long step = step_obj.is_none() ? -1 : count_arg(step_obj, "render: step", 0);
   if (SimHandle* sim = sim_handle_or_null(source)) {
-    if (step) throw py::value_error("render: step is for a run folder; a Simulation draws its last step taken");
+    if (step >= 0) throw py::value_error("render: step is for a run folder; a Simulation draws its last step taken");
     return to_array(sim->render(w, h, title));  // the GIL stays held: one OSMesa context per size is shared
   }
   if (py::isinstance<RunData>(source)) return to_array(render_recorded(source.cast<const RunData&>().dir, step, w, h, title));
