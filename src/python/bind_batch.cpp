@@ -265,7 +265,7 @@ scenario's steps are used up without it. Members are not reset automatically.)do
       .def_property_readonly("edges", [](const PyBatch& b) { return edge_lists(b, 0); },
         "list of B (E_b, 2) int32: each member's last-step directed edges (i, j) (Simulation.edges)")
       .def_property_readonly("mu", [](const PyBatch& b) { return edge_lists(b, 1); },
-        "list of B (E_b,) signal/m: mu_ij per directed edge, in the order of edges")
+        "list of B (E_b,) signal/m: the measured mu_ij per directed edge, in the order of edges (Simulation.mu)")
       .def_property_readonly("h", [](const PyBatch& b) { return edge_lists(b, 2); },
         "list of B (E_b,): the ZCBF value h_ij per directed edge, in the order of edges")
       .def_property_readonly("filter_active", [](const PyBatch& b) {
