@@ -100,6 +100,13 @@ TEST(DcbfFilter, OnlyTheSlackViolatesARowAndTheBoxHolds) {
       EXPECT_LE(r.omega, p.omega_max);
       const auto rows = f.rows(in);
       const auto idx = f.constrained(in);
+      double largest = 0.0;
+      for (std::size_t k = 0; k < idx.size(); ++k) largest = std::max(largest, r.neighbors[static_cast<std::size_t>(idx[k])].gamma);
+      EXPECT_EQ(r.slack, largest) << trial;  // no obstacles here: the pairs' slacks are all there is
+      if (r.slack > 0.0) {
+        EXPECT_FALSE(certificate_holds(r)) << trial;  // "optimal", yet a row is violated
+      }
+      EXPECT_EQ(r.status, QpStatus::kOptimal);
       for (std::size_t k = 0; k < idx.size(); ++k) {
         const double s = r.neighbors[static_cast<std::size_t>(idx[k])].gamma;  // violation allowed (row units)
         for (int e = 0; e < 2; ++e) {
@@ -112,6 +119,7 @@ TEST(DcbfFilter, OnlyTheSlackViolatesARowAndTheBoxHolds) {
     }
   }
   EXPECT_GT(total, 500);
+  EXPECT_GT(slack_used, 0);  // the slack and certificate checks above were exercised
   std::printf("dcbf: rows %d, pairs using slack %d (w = %g)\n", total, slack_used, w);
 }
 
@@ -130,10 +138,13 @@ TEST(DcbfFilter, DefinedBehaviours) {
   f.filter(in, r);
   EXPECT_NEAR(r.a, std::min(p.a_max, p.k_a * (0.2 + 0.3)), 1e-9);
   EXPECT_NEAR(r.omega, p.omega_min, 1e-9);
+  EXPECT_EQ(r.slack, 0.0);  // no neighbour: no row, nothing relaxed
+  EXPECT_TRUE(certificate_holds(r));
   in.omega_nom = std::numeric_limits<double>::infinity();
   r = FilterResult{};
   f.filter(in, r);
   EXPECT_TRUE(r.nan_input);
+  EXPECT_FALSE(certificate_holds(r));  // the brake fallback certifies nothing
   EXPECT_EQ(r.a, std::min(p.brake, 0.3 / p.dt));
   EXPECT_THROW(DcbfFilter(p, QpBackend::kFast, DcbfParams{0, 0.2, 1e3}), std::invalid_argument);
   EXPECT_THROW(DcbfFilter(p, QpBackend::kFast, DcbfParams{8, 1.5, 1e3}), std::invalid_argument);

@@ -155,6 +155,39 @@ TEST(Simulation, HeadOnWithoutFilterCollidesInBox2D) {
   EXPECT_GE(sim.world().contacts().agent_agent_begins, 1);
 }
 
+// AgentData's filter verdict: dcbf in the Fig. 6 set-up relaxes rows (slack) while every status is
+// "optimal", and then its certificate does not hold; the flockbox filter's holds; "off" has none.
+TEST(Simulation, CertificateVerdictAndSlackReachAgentData) {
+  auto doc = read_scenario_json((fbtest::source_dir() / "assets/scenarios/paper/fig6_collision_free_cbf.json").string());
+  doc["steps"] = 300;
+  for (const char* f : {"dcbf", "flockbox", "off"}) {
+    SCOPED_TRACE(f);
+    doc["safety"]["filter"] = f;
+    Simulation sim(load_scenario(doc, "fig6"));
+    long relaxed = 0, broken = 0, agent_steps = 0;
+    while (!sim.done()) {
+      sim.step();
+      for (const AgentData& a : sim.data().agents) {
+        ++agent_steps;
+        broken += a.certificate ? 0 : 1;
+        if (a.qp_slack > 0.0) {
+          ++relaxed;
+          EXPECT_FALSE(a.certificate);
+          EXPECT_EQ(a.qp_status, 0);  // "optimal" all the same
+        }
+      }
+    }
+    const std::string name = f;
+    if (name == "dcbf") {
+      EXPECT_GT(relaxed, 0);
+      EXPECT_GE(broken, relaxed);
+    } else {
+      EXPECT_EQ(relaxed, 0);
+      EXPECT_EQ(broken, name == "off" ? agent_steps : 0);
+    }
+  }
+}
+
 // A whole simulation with CGAL's exact QP solver (`safety.qp: "cgal"`) follows the fast backend's
 // trace: same statuses, commands and states to round-off growth over the horizon.
 TEST(Simulation, CgalQpBackendRunMatchesFastRun) {
