@@ -1,5 +1,6 @@
 #include "python/sim_handle.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -71,6 +72,7 @@ void SimHandle::step(long k, std::span<const double> nominal, const Simulation::
       rec_->record(d);
       last_recorded_ = d.step;
     }
+    for (const AgentData& a : d.agents) max_slack_ = std::max(max_slack_, a.qp_slack);
     if (maker_) {
       viz::RecordedStep p;
       p.p.reserve(d.agents.size());
@@ -130,6 +132,28 @@ void SimHandle::filter_active(std::int32_t* out) const {
   const auto& a = sim_->data().agents;
   for (int i = 0; i < n(); ++i) out[i] = a[i].qp_active;
 }
+void SimHandle::filter_slack(double* out) const {
+  const auto& a = sim_->data().agents;
+  for (int i = 0; i < n(); ++i) out[i] = a[i].qp_slack;
+}
+void SimHandle::certificate(bool* out) const {
+  const auto& a = sim_->data().agents;
+  for (int i = 0; i < n(); ++i) out[i] = a[i].certificate;
+}
+// Both below walk the messages in the order the filter stage built `directed` from them (i, then i's list).
+void SimHandle::true_mu(double* out) const {
+  const auto& a = sim_->data().agents;
+  size_t k = 0;
+  for (int i = 0; i < n(); ++i)
+    for (const NeighborMessage& m : sim_->messages()[static_cast<size_t>(i)])
+      out[k++] = (sim_->field().gradient(a[static_cast<size_t>(m.id)].p) - sim_->field().gradient(a[static_cast<size_t>(i)].p)).norm();
+}
+void SimHandle::message_ages(std::int32_t* out) const {
+  size_t k = 0;
+  for (int i = 0; i < n(); ++i)
+    for (const NeighborMessage& m : sim_->messages()[static_cast<size_t>(i)])
+      out[k++] = m.age == NeighborMessage::kNever ? -1 : m.age;
+}
 void SimHandle::edges(std::int32_t* ij, double* mu, double* h) const {
   const auto& d = sim_->data().directed;
   for (size_t k = 0; k < d.size(); ++k) {
@@ -164,8 +188,7 @@ std::string SimHandle::finish_trace() {
 }
 
 render::Image SimHandle::render(int width, int height, const std::string& title) {
-  if (sim_->steps_done() == 0) throw std::runtime_error("render: no step taken yet (a frame shows a step's data)");
-  const viz::RecordedStep step = viz::step_of(sim_->data());
+  const viz::RecordedStep step = sim_->steps_done() > 0 ? viz::step_of(sim_->data()) : initial_step();
   if (!maker_) {  // no trails kept: a frame without them
     viz::FrameOptions fo;
     viz::read_render_options(sim_->scenario(), fo);
@@ -173,6 +196,22 @@ render::Image SimHandle::render(int width, int height, const std::string& title)
     return maker.image(step, cached_renderer(width, height), title, width, height);
   }
   return maker_->image(step, cached_renderer(width, height), title, width, height);
+}
+
+// t = 0: the bodies where they start, every per-agent series 0 and no edges (the graph is built in the first step).
+viz::RecordedStep SimHandle::initial_step() const {
+  viz::RecordedStep st;
+  const auto count = static_cast<size_t>(n());
+  for (auto* v : {&st.theta, &st.v, &st.a_cmd, &st.omega_cmd, &st.flock_err, &st.min_h, &st.e_io, &st.mu_io, &st.mu_i})
+    v->assign(count, 0.0);
+  st.grad_diff.assign(count, Vec2::Zero());
+  st.mu_tilde.assign(count, Vec2::Zero());
+  for (int i = 0; i < n(); ++i) {
+    st.p.push_back(sim_->world().agent(i).position);
+    st.theta[static_cast<size_t>(i)] = sim_->world().agent(i).theta;
+    st.v[static_cast<size_t>(i)] = sim_->world().agent(i).v;
+  }
+  return st;
 }
 
 render::Renderer& cached_renderer(int width, int height) {

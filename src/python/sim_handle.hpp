@@ -21,7 +21,10 @@ namespace flockbox {
 class TraceRecorder;
 class StagedFolder;
 namespace render { class Renderer; }
-namespace viz { class FrameMaker; }
+namespace viz {
+class FrameMaker;
+struct RecordedStep;
+}  // namespace viz
 }  // namespace flockbox
 
 namespace flockbox::python {
@@ -58,7 +61,15 @@ class SimHandle {
   void filtered_commands(double* out) const; ///< (n x 2) a_cmd m/s², ω_cmd rad/s
   void filter_status(std::int32_t* out) const;  ///< (n) QpStatus
   void filter_active(std::int32_t* out) const;  ///< (n) binding rows
+  void filter_slack(double* out) const;         ///< (n) largest row violation the filter allowed (dcbf's slack)
+  void certificate(bool* out) const;            ///< (n) certificate_holds (safety/filter_types.hpp)
+  /// The largest filter_slack of any agent and step so far (0: no row was relaxed).
+  double max_slack() const { return max_slack_; }
   void edges(std::int32_t* ij, double* mu, double* h) const;  ///< (E x 2), (E), (E)
+  /// (E) per directed edge: μ_ij from the true ∇J at both sensed-time positions (no noise, no delay).
+  void true_mu(double* out) const;
+  /// (E) per directed edge: steps since j broadcast the message i used (0 fresh; -1 nothing arrived yet).
+  void message_ages(std::int32_t* out) const;
 
   /// summary.json of the run so far (trace_hash once finish_trace() ran, else "").
   nlohmann::json summary();
@@ -68,10 +79,12 @@ class SimHandle {
   std::string finish_trace();
   bool has_trace() const { return rec_ != nullptr || !trace_hash_.empty(); }
 
-  /// The frame `flockbox run --frames` draws for the last step (RGBA8, width x height px).
+  /// The frame `flockbox run --frames` draws for the last step (RGBA8, width x height px); before the
+  /// first step, the initial state (no edges, no commands yet).
   render::Image render(int width, int height, const std::string& title);
 
  private:
+  viz::RecordedStep initial_step() const;
   std::unique_ptr<Simulation> sim_;
   std::filesystem::path run_dir_;  // the staging folder while tracing, then the run folder
   std::unique_ptr<StagedFolder> staged_;
@@ -81,6 +94,7 @@ class SimHandle {
   std::unique_ptr<viz::FrameMaker> maker_;
   bool trails_;
   double wall_seconds_ = 0.0;
+  double max_slack_ = 0.0;
 };
 
 /// Renderers are costly (GL context, font atlas): one per size, kept for the process.

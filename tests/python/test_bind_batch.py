@@ -94,3 +94,91 @@ def test_reset_per_member_and_with_seeds():
         batch.reset(seed=2**64 - 2)
     with pytest.raises(flockbox.ScenarioError, match=r"reset: seed\[2\] = 18446744073709551616"):
         batch.reset(seed=[1, 2, 2**64])
+
+
+def test_reset_takes_gymnasiums_options_and_numpy_seeds():
+    # Issue 33 item 4: options= was a TypeError; np.int64 and 1.5 gave "not iterable" TypeErrors.
+    batch = flockbox.BatchSimulation(scenario(), seeds=SEEDS)
+    obs, info = batch.reset(seed=10, options={})
+    assert batch.seeds == [10, 11, 12] and list(info["seed"]) == [10, 11, 12]
+    batch.reset(seed=np.int64(5), options=None)
+    assert batch.seeds == [5, 6, 7]
+    batch.reset(seed=np.uint64(2), index=np.int64(1))
+    assert batch.seeds == [5, 2, 7]
+    batch.reset(seed=np.array([3, 4, 5]))
+    assert batch.seeds == [3, 4, 5]
+    with pytest.raises(flockbox.ScenarioError, match=r"reset: seed = 1.5: a seed must be"):
+        batch.reset(seed=1.5)
+    with pytest.raises(flockbox.ScenarioError, match=r"reset: seed = True: a seed must be"):
+        batch.reset(seed=True)
+    with pytest.raises(flockbox.ScenarioError, match=r"reset: seed\[1\] = 2.5"):
+        batch.reset(seed=[1, 2.5, 3])
+    with pytest.raises(ValueError, match=r"options key 'render_mode' is not known"):
+        batch.reset(options={"render_mode": "human"})
+    with pytest.raises(TypeError, match=r"reset: options = 3 \(int\): need a dict or None"):
+        batch.reset(options=3)
+    assert batch.seeds == [3, 4, 5]  # the refused calls changed nothing
+
+
+def test_a_terminated_member_is_frozen_and_stays_terminated():
+    # Issue 33 item 4: members kept stepping after the leader reached the source. A wide success radius
+    # makes the leaders arrive early, at different steps.
+    sc = flockbox.load_scenario(DEFAULT, steps=1500, overrides={"metrics.source_tolerance": 6.5})
+    batch = flockbox.BatchSimulation(sc, seeds=SEEDS, threads=2)
+    frozen = {}  # member -> (step_index, positions) when it terminated
+    for _ in range(30):
+        before = batch.positions
+        obs, reward, terminated, truncated, info = batch.step(k=50)
+        for b in range(len(SEEDS)):
+            if b in frozen:
+                assert terminated[b] and not truncated[b]
+                assert info["step_index"][b] == frozen[b][0] and info["steps_taken"][b] == 0 and reward[b] == 0.0
+                assert np.array_equal(obs["positions"][b], frozen[b][1]) and np.array_equal(before[b], frozen[b][1])
+            elif terminated[b]:
+                frozen[b] = (info["step_index"][b], obs["positions"][b])
+        if terminated.all():
+            break
+    assert len(frozen) >= 2 and len({s for s, _ in frozen.values()}) >= 2, frozen
+    for b, (stop, positions) in frozen.items():
+        assert 0 < stop < sc.steps
+        # It stopped at the step the leader arrived: a single run of that many steps has just arrived.
+        sim = flockbox.Simulation(sc.with_seed(SEEDS[b]), trails=False)
+        sim.step(k=stop)
+        assert np.array_equal(sim.positions, positions)
+        assert sim.summary()["leader"]["reached_source"]
+        sim2 = flockbox.Simulation(sc.with_seed(SEEDS[b]), trails=False)
+        sim2.step(k=stop - 1)
+        assert not sim2.summary()["leader"]["reached_source"]
+
+
+def test_wrong_calls_are_one_line_naming_the_argument():
+    # Issue 33 item 9 for the batch: pybind11's message listed the whole (B, n, 2) actions array.
+    batch = flockbox.BatchSimulation(scenario(), seeds=SEEDS)
+    actions = np.zeros((3, 8, 2))
+    cases = [
+        (lambda: batch.step(actions, 5), r"BatchSimulation.step: positional argument 2 = 5 \(int\) is not taken"),
+        (lambda: batch.step(actions, k=1.5), r"step: k = 1.5 \(float\): need an int >= 0"),
+        (lambda: batch.step(actoins=actions), r"unknown keyword argument 'actoins' \(numpy.ndarray of shape \(3, 8, 2\)"),
+        (lambda: batch.reset(index=0.5), r"reset: index = 0.5 \(float\): need an int >= 0"),
+    ]
+    for call, message in cases:
+        with pytest.raises(TypeError, match=message) as e:
+            call()
+        assert "\n" not in str(e.value) and "array(" not in str(e.value), str(e.value)
+    assert list(batch.step(actions, k=np.int64(2))[4]["steps_taken"]) == [2, 2, 2]
+
+
+def test_info_counts_the_agent_steps_whose_certificate_broke():
+    # Issue 33 item 7 for the batch: dcbf relaxes its rows (slack) while its status stays "optimal".
+    for name, expect_broken in (("flockbox", False), ("dcbf", True)):
+        sc = flockbox.load_scenario(DEFAULT, steps=300, overrides={"safety.filter": name})
+        batch = flockbox.BatchSimulation(sc, seeds=[5])
+        sim = flockbox.Simulation(sc.with_seed(5), trails=False)
+        total, broken = 0, 0
+        for _ in range(30):
+            *_, info = batch.step(k=10)
+            total += int(info["certificate_broken"][0])
+            for _ in range(10):
+                sim.step()
+                broken += int((~sim.certificate_holds).sum())
+        assert total == broken and (total > 0) == expect_broken, (name, total)

@@ -187,8 +187,14 @@ def test_render_is_the_clis_frame(tmp_path):
     assert np.array_equal(img, ref[:, :, :3])
     flockbox.save_png(img, tmp_path / "me.png")
     assert np.array_equal(flockbox.read_png(tmp_path / "me.png")[:, :, :3], img)
-    with pytest.raises(RuntimeError, match="no step"):
-        flockbox.render(flockbox.Simulation(small()))
+    # t = 0 (issue 33 item 5): the initial state, as the scenario placed the bodies.
+    fresh = flockbox.Simulation(small())
+    first = flockbox.render(fresh, size=(320, 240))
+    assert first.shape == (240, 320, 3) and np.array_equal(first, flockbox.render(fresh, size=(320, 240)))
+    other = flockbox.render(flockbox.Simulation(small(seed=6)), size=(320, 240))
+    assert not np.array_equal(first, other)  # another seed, other starts: the frame shows them
+    fresh.step()
+    assert not np.array_equal(first, flockbox.render(fresh, size=(320, 240)))
 
 
 def test_a_traced_simulation_follows_the_clis_folder_rule(tmp_path):
@@ -234,3 +240,112 @@ def test_a_trace_finishes_at_the_horizon_and_when_the_simulation_is_dropped(tmp_
     summary = json.loads((tmp_path / "dropped" / "summary.json").read_text())
     assert summary["steps"] == 30
     assert (tmp_path / "dropped" / "trace" / "agents.csv").read_text().splitlines()[-1].startswith("29,")
+
+
+def test_type_errors_are_one_line_naming_the_argument_and_the_type():
+    # Issue 33 item 9: pybind11's own message listed every argument's repr (whole arrays).
+    sim = flockbox.Simulation(small(), trails=False)
+    u = np.zeros((sim.n, 2))
+    cases = [
+        (lambda: sim.step(1, u), r"step: positional argument 2 \(numpy.ndarray of shape \(8, 2\), dtype float64\) is not taken"),
+        (lambda: sim.step(k=1.5), r"step: k = 1.5 \(float\): need an int >= 0"),
+        (lambda: sim.step(k="3"), r"step: k = '3' \(str\): need an int >= 0"),
+        (lambda: sim.step(nominl=u), r"step: unknown keyword argument 'nominl' \(numpy.ndarray of shape \(8, 2\), dtype float64\) \(allowed: k, nominal, controller\)"),
+        (lambda: sim.step(nominal="fast"), r"nominal: a str is not convertible to a float64 array"),
+        (lambda: sim.step(controller=u), r"step: controller \(numpy.ndarray of shape \(8, 2\), dtype float64\): need a callable"),
+        (lambda: sim.reset(1, 2), r"reset: positional argument 2 = 2 \(int\) is not taken"),
+    ]
+    for call, message in cases:
+        with pytest.raises(TypeError, match=message) as e:
+            call()
+        assert "\n" not in str(e.value) and "array(" not in str(e.value), str(e.value)
+    assert sim.step_index == 0  # nothing above stepped
+    assert sim.step(k=np.int64(2))[0].shape == (sim.n, 2) and sim.step_index == 2  # numpy ints are ints
+    with pytest.raises(ValueError, match="step: k = -1, need >= 0"):
+        sim.step(k=-1)
+
+
+def test_the_certificates_verdict_and_slack_are_exposed_per_step():
+    # Issue 33 item 7: dcbf's status says "optimal" while its soft rows let bodies touch (Fig. 6 set-up).
+    sc = flockbox.load_scenario("paper/fig6_collision_free_cbf", overrides={"safety.filter": "dcbf"})
+    sim = flockbox.Simulation(sc, trails=False)
+    while sim.contacts()["agent_agent"] == 0:
+        sim.step()
+        assert sim.step_index < sc.steps, "the set-up no longer makes dcbf bodies touch"
+    assert np.all(sim.filter_status == 0)  # "optimal" ...
+    assert not sim.certificate_holds.all() and sim.filter_slack.max() > 0  # ... with its rows violated
+    assert sim.certificate_holds.dtype == np.bool_ and sim.filter_slack.shape == (sim.n,)
+    assert np.array_equal(sim.certificate_holds, sim.filter_slack == 0)  # here the slack is what breaks it
+    assert sim.max_slack >= sim.filter_slack.max() > 0
+    # The flockbox filter's certificate holds at every step of the default run, with no slack; "off" has none.
+    fb = flockbox.Simulation(small(steps=200), trails=False)
+    off = flockbox.Simulation(small(steps=200, overrides={"safety.filter": "off"}), trails=False)
+    for _ in range(200):
+        fb.step()
+        off.step()
+        assert fb.certificate_holds.all() and not off.certificate_holds.any()
+    assert fb.max_slack == 0.0 and off.max_slack == 0.0
+
+
+def test_mu_is_the_measured_value_and_mu_true_and_message_ages_say_what_was_true_and_received():
+    # Issue 33 item 8. Exact sensing, ideal radio: the two are the same numbers.
+    exact = flockbox.Simulation(small(), trails=False)
+    exact.step(k=5)
+    assert np.array_equal(exact.mu, exact.mu_true) and not exact.message_ages.any()
+    assert exact.mu_true.shape == exact.mu.shape == (exact.edges.shape[0],)
+    # Noisy readings: mu is measured (off by up to a few noise sigmas), mu_true is the field's.
+    noisy = flockbox.Simulation(small(overrides={"sensing.noise_std": 0.05}), trails=False)
+    noisy.step(k=5)
+    g = noisy.scenario.grad_J(noisy.sensed_state()["positions"])  # noise-free, where the agents sensed
+    e = noisy.edges
+    assert np.allclose(noisy.mu_true, np.linalg.norm(g[e[:, 1]] - g[e[:, 0]], axis=1), rtol=0, atol=1e-12)
+    err = np.abs(noisy.mu - noisy.mu_true)
+    assert err.max() > 0 and err.max() < 0.5
+    # Delay and loss: the age of what each agent used, per edge.
+    late = flockbox.Simulation(small(overrides={"comm.delay_steps": 3, "comm.loss": 0.3}), trails=False)
+    late.step(k=40)
+    ages = late.message_ages
+    assert ages.dtype == np.int32 and ages.shape == (late.edges.shape[0],)
+    assert ages.min() >= 3 or (ages.min() == -1 and (ages[ages >= 0] >= 3).all())
+    assert ages.max() > 3  # a lost message leaves an older one in use
+    assert not np.array_equal(late.mu, late.mu_true)
+
+
+def test_a_restored_snapshot_continues_bit_identically(tmp_path):
+    # snapshot() records the scenario, the step index and every input; restore() rebuilds and replays.
+    sc = small(steps=120, overrides={"sensing.noise_std": 0.02})  # noise: the replay must redraw it identically
+    u = np.tile([0.3, 0.1], (sc.n, 1))
+
+    def law(s):
+        return s.nominal_commands * np.array([0.8, 1.0]) + 0.01 * s.step_index
+
+    a = flockbox.Simulation(sc, trace_dir=tmp_path / "a")
+    a.step(k=20)
+    a.step(k=10, nominal=u)
+    a.step(k=15, controller=law)
+    snap = a.snapshot()
+    assert snap.step_index == 45 and snap.input_runs == 17  # laws, u, then 15 controller steps
+    b = flockbox.Simulation(sc.with_seed(9), trace_dir=tmp_path / "b")
+    b.step(k=7)  # another episode first: restore replaces it
+    b.restore(snap)
+    c = a.copy()
+    assert b.step_index == c.step_index == 45 and b.scenario.seed == sc.seed
+    for sim in (a, b, c):
+        assert np.array_equal(sim.positions, a.positions) and np.array_equal(sim.filtered_commands, a.filtered_commands)
+    at45 = a.positions
+    d = flockbox.Simulation(sc)
+    d.step(k=45)
+    assert not np.array_equal(d.positions, at45)  # the inputs mattered: a replay without them would differ
+    for sim in (a, b, c):
+        sim.step(k=25, controller=law)
+        sim.step(k=50)
+    assert a.done and b.done and c.done
+    for sim in (b, c):
+        assert np.array_equal(sim.positions, a.positions) and np.array_equal(sim.mu, a.mu)
+    assert a.finish_trace() == b.finish_trace()
+    for name in ("agents.csv", "edges.csv"):
+        assert (tmp_path / "a" / "trace" / name).read_bytes() == (tmp_path / "b" / "trace" / name).read_bytes()
+    with pytest.raises(RuntimeError, match="snapshot: this Simulation is inside step"):
+        flockbox.Simulation(sc).step(controller=lambda s: s.snapshot())
+    with pytest.raises(RuntimeError, match="record_inputs=False"):
+        flockbox.Simulation(sc, record_inputs=False).copy()

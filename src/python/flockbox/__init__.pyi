@@ -54,11 +54,14 @@ def load_scenario(
     steps: int | None = None,
     overrides: Mapping[str, Any] | None = None,
 ) -> Scenario: ...
+def scenarios() -> list[str]: ...  # named scenarios shipped with the package: 'default', 'paper/fig6_collision_free_cbf', ...
 def bench_scene(n: int, filter: str = "flockbox", steps: int = 1000) -> dict[str, Any]: ...
 def scenario_keys() -> list[dict[str, str]]: ...  # {'key', 'type', 'default', 'unit', 'rule', 'meaning', 'applies'}
 
 class Simulation:
-    def __init__(self, scenario: Scenario, *, trace_dir: str | PathLike[str] | None = None, trails: bool = True) -> None: ...
+    def __init__(
+        self, scenario: Scenario, *, trace_dir: str | PathLike[str] | None = None, trails: bool = True, record_inputs: bool = True
+    ) -> None: ...
     def step(
         self,
         k: int = 1,
@@ -67,6 +70,9 @@ class Simulation:
         controller: Callable[[Simulation], npt.ArrayLike] | None = None,  # -> (n, 2)
     ) -> tuple[F64, I32]: ...  # filtered commands (n, 2) a m/s^2, omega rad/s; status (n,)
     def reset(self, seed: int | None = None) -> None: ...
+    def snapshot(self) -> Snapshot: ...
+    def restore(self, snapshot: Snapshot) -> None: ...  # rebuild and replay: costs step_index steps
+    def copy(self) -> Simulation: ...
     def sensed_state(self) -> dict[str, Any]: ...  # SafetyFilter's state: positions, headings, speeds, gradients, hessians, edges, leader
     @property
     def velocities(self) -> F64: ...  # (n, 2) m/s world frame
@@ -108,9 +114,27 @@ class Simulation:
     def mu(self) -> F64: ...  # (E,) signal/m
     @property
     def h(self) -> F64: ...  # (E,)
+    @property
+    def mu_true(self) -> F64: ...  # (E,) signal/m, noise-free, no delay
+    @property
+    def message_ages(self) -> I32: ...  # (E,) steps; -1: nothing arrived yet
+    @property
+    def filter_slack(self) -> F64: ...  # (n,)
+    @property
+    def max_slack(self) -> float: ...
+    @property
+    def certificate_holds(self) -> npt.NDArray[np.bool_]: ...  # (n,)
     def contacts(self) -> dict[str, int | float]: ...  # agent_agent, agent_obstacle, touching_agent_pairs: int; min_surface_gap: float (m, now)
     def summary(self) -> dict[str, Any]: ...
     def finish_trace(self) -> str: ...
+
+class Snapshot:
+    @property
+    def step_index(self) -> int: ...
+    @property
+    def scenario(self) -> Scenario: ...
+    @property
+    def input_runs(self) -> int: ...
 
 class BatchSimulation:
     def __init__(self, scenario: Scenario, *, seeds: Sequence[int], threads: int | None = None) -> None: ...
@@ -124,7 +148,7 @@ class BatchSimulation:
     @property
     def seeds(self) -> list[int]: ...
     def reset(
-        self, seed: int | Sequence[int] | None = None, *, index: int | None = None
+        self, seed: int | Sequence[int] | None = None, *, index: int | None = None, options: Mapping[str, Any] | None = None
     ) -> tuple[dict[str, F64], dict[str, np.ndarray]]: ...
     def step(
         self, actions: npt.ArrayLike | None = None, *, k: int = 1  # (B, n, 2)
@@ -170,6 +194,10 @@ class SafetyFilter:
     def v_next(self) -> F64: ...  # (n,) m/s
     @property
     def min_h(self) -> F64: ...  # (n,)
+    @property
+    def slack(self) -> F64: ...  # (n,)
+    @property
+    def certificate_holds(self) -> npt.NDArray[np.bool_]: ...  # (n,)
     @property
     def edges(self) -> I32: ...  # (E, 2) undirected, i < j
 
@@ -218,6 +246,8 @@ def eval(
     plots: bool = True,
     quiet: bool = True,
 ) -> list[dict[str, float | str]]: ...
-def render(sim: Simulation, *, size: tuple[int, int] = (800, 800), title: str = "") -> npt.NDArray[np.uint8]: ...  # (H, W, 3)
+def render(
+    source: Simulation | RunData | str | PathLike[str], *, size: tuple[int, int] = (800, 800), title: str = "", step: int | None = None
+) -> npt.NDArray[np.uint8]: ...  # (H, W, 3)
 def read_png(path: str | PathLike[str]) -> npt.NDArray[np.uint8]: ...  # (H, W, 4)
 def save_png(image: npt.ArrayLike, path: str | PathLike[str]) -> None: ...  # uint8 as is; float: round(255 x) clipped; other ints clipped to [0, 255]
