@@ -7,6 +7,7 @@
 //   Hessian    ∇²J + ΔH per reading, ΔH symmetric with ‖ΔH‖₂ ≤ η‖∇²J‖₂
 // Every reading of agent i is ∇J(p) + b_i + n, ‖b_i + n‖ ≤ ε + β for the bounded models.
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 #include "core/math_types.hpp"
@@ -21,6 +22,8 @@ struct GradientNoiseDef {
   double bias_bound = 0.0;     ///< β (signal/m), one bias per agent, uniform in the disk
   double hessian_noise = 0.0;  ///< η (dimensionless, < 1): relative Hessian error bound
   std::uint64_t seed = 7;      ///< the agents' streams derive from it (splitmix64 per agent)
+  bool gate = false;           ///< readings gated against the agent's own prediction (field/reading_gate.hpp)
+  std::optional<double> run_risk;  ///< per-run risk: sets gaussian_k by the union bound (eq. T2); unset: k as given
 
   /// E = ε + β + kσ: the bound every reading obeys (Gaussian noise at confidence kσ); the robust margins'
   /// one formula (docs/safety.md §Robust margins, R2).

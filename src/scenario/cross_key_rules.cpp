@@ -1,8 +1,10 @@
 #include "scenario/cross_key_rules.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <stdexcept>
 
+#include "field/reading_gate.hpp"
 #include "scenario/certificate_room.hpp"
 #include "scenario/field_factory.hpp"
 #include "scenario/input_limits.hpp"
@@ -105,7 +107,41 @@ void check_radius_rule(const Scenario& s, JsonReader& root) {
                   format_number(s.radius) + " m, A = " + format_number(A) + ")");
 }
 
+void check_gate(const Scenario& s, JsonReader& root) {
+  if (s.sensing.gate && !(assumed_noise(s).noise_std > 0.0))
+    root.fail("sensing.gate", true,
+              "needs Gaussian noise: sensing.noise_std (or safety.flockbox.robust.noise_std) > 0 (the gate's reference "
+              "is certified in sigma)");
+}
+
+void resolve_run_risk(Scenario& s, const nlohmann::json& doc, JsonReader& root) {
+  if (!s.sensing.run_risk) return;
+  const double risk = *s.sensing.run_risk;
+  // The readings the truth block counts: the centre, and the offset point of the orientation-free law.
+  const double per_step = s.law == FlockingLaw::kOrientationFree ? 2.0 : 1.0;
+  const double readings = per_step * static_cast<double>(s.n) * static_cast<double>(s.steps);
+  double k = 0.0;
+  try {
+    k = GaussianTail::k_for_run(readings, risk);
+  } catch (const std::invalid_argument& e) {
+    root.fail("sensing.run_risk", risk, e.what());
+  }
+  const nlohmann::json* given = nullptr;
+  if (doc.contains("safety") && doc["safety"].is_object() && doc["safety"].contains("flockbox") &&
+      doc["safety"]["flockbox"].is_object() && doc["safety"]["flockbox"].contains("robust") &&
+      doc["safety"]["flockbox"]["robust"].is_object() && doc["safety"]["flockbox"]["robust"].contains("gaussian_k"))
+    given = &doc["safety"]["flockbox"]["robust"]["gaussian_k"];
+  // A resolved document carries the derived k: the same value reloads; any other is a contradiction.
+  if (given && !(std::abs(s.safety.flockbox.robust.gaussian_k - k) <= 1e-12 * k))
+    root.fail("safety.flockbox.robust.gaussian_k", *given,
+              "contradicts sensing.run_risk = " + format_number(risk) + ", which sets k = sqrt(2 ln(" +
+                  format_number(readings) + " readings / risk)) = " + format_number(k) + "; give one of the two");
+  s.safety.flockbox.robust.gaussian_k = k;
+  root.resolved()["safety"]["flockbox"]["robust"]["gaussian_k"] = k;
+}
+
 void check_cross_key_rules(const Scenario& s, JsonReader& root) {
+  check_gate(s, root);
   check_band_rule(s, root);
   check_input_box(s, root);
   check_obstacle_rows(s, root);

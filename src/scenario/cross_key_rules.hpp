@@ -24,6 +24,13 @@ void check_robust_room(const Scenario& s, JsonReader& root);
 /// With safety.require_collision_free: the radius rule d_r >= 2 radius A (A: the field's curvature bound).
 void check_radius_rule(const Scenario& s, JsonReader& root);
 
+/// sensing.gate needs Gaussian noise (an assumed sigma > 0): the gate's reference is certified in sigma.
+void check_gate(const Scenario& s, JsonReader& root);
+
+/// sensing.run_risk set: safety.flockbox.robust.gaussian_k := sqrt(2 ln(N / risk)), N the run's readings
+/// (eq. T2), also in the resolved document. A given gaussian_k (in `doc`) that differs is an error.
+void resolve_run_risk(Scenario& s, const nlohmann::json& doc, JsonReader& root);
+
 /// Every rule above, in that order.
 void check_cross_key_rules(const Scenario& s, JsonReader& root);
 

@@ -161,6 +161,7 @@ Scenario load_scenario(const nlohmann::json& given, const std::string& source) {
   const nlohmann::json doc = upgrade_old_spellings(given, source, s.deprecations);
   JsonReader root(doc, "", source);
   read_sections(root, s);
+  resolve_run_risk(s, doc, root);
   check_cross_key_rules(s, root);
   s.json = root.resolved();
 

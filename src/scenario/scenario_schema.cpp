@@ -547,6 +547,9 @@ const KeyTable<GradientNoiseDef>& sensing_keys() {
       number_key<G>("noise_bound", &G::noise_bound, R::in(0.0, kMaxMagnitude), "signal/m", "epsilon: uniform in the disk per reading"),
       number_key<G>("bias_bound", &G::bias_bound, R::in(0.0, kMaxMagnitude), "signal/m", "beta: one constant bias per agent"),
       number_key<G>("hessian_noise", &G::hessian_noise, R::in(0.0, 0.99), "", "eta: relative Hessian error"),
+      bool_key<G>("gate", &G::gate, "reject readings whose innovation against the own prediction exceeds the gate"),
+      auto_number_key<G>("run_risk", &G::run_risk, R::above_up_to(0.0, 0.5), "",
+                         "per-run risk of a reading beyond k sigma; sets gaussian_k = sqrt(2 ln(readings/risk)); auto: unset"),
   }};
   return t;
 }

@@ -17,6 +17,7 @@
 #include "control/orientation_free_law.hpp"
 #include "core/parallel_for.hpp"
 #include "field/gradient_sensor.hpp"
+#include "field/reading_gate.hpp"
 #include "graph/graph_analysis.hpp"
 #include "graph/proximity_graph.hpp"
 #include "safety/safety_stage.hpp"
@@ -77,6 +78,12 @@ struct Simulation::Impl {
   std::vector<Edge> true_edges;                    // the graph of true_grad
   std::vector<long> outside_bound;                 // (n) readings this step beyond the certified bound
   double certified_error = 0.0;                    // E the readings are judged against (ε + β + kσ)
+  std::vector<ReadingGate> gates;                  // sensing.gate: (n) centres, then (n) offset points
+  std::vector<signed char> verdicts;               // (2n) this step's GateVerdict, −1 for none
+  std::vector<signed char> gated_out;              // (2n) a gated estimate outside E this step
+  std::vector<double> gate_risk;                   // (2n) this step's GateStep::risk
+  bool gate_exact_model = false;                   // prediction by the measured Hessian (quadratic field)
+  Mat2 gate_model = Mat2::Zero();                  // else the curvature model −(A+B)/2 I
   TruthMonitor truth;
   std::unique_ptr<World> world;
   ProximityGraphBuilder graph_builder;
@@ -119,6 +126,27 @@ Simulation::Simulation(const Scenario& scenario) : scenario_(scenario), impl_(st
   }
   // Readings are judged against the bound the filter assumed (safety.flockbox.robust.*, else the model's).
   m.certified_error = assumed_noise(s).certified_error(s.safety.flockbox.robust.gaussian_k);
+  if (s.sensing.gate) {
+    // The prediction model and its error per metre ρ (docs/math.md, eq. G2): on a quadratic field the
+    // measured Hessian, off by at most ηA; otherwise the curvature model, off by at most (A − B)/2.
+    const GradientNoiseDef a = assumed_noise(s);
+    const double A = m.field->curvature_upper(), B = m.field->curvature_lower();
+    ReadingGateDef g;
+    g.bounded = a.noise_bound + a.bias_bound;
+    g.sigma = a.noise_std;
+    g.k = s.safety.flockbox.robust.gaussian_k;
+    m.gate_exact_model = s.field.type == "quadratic";
+    g.rho = m.gate_exact_model ? s.sensing.hessian_noise * A : 0.5 * (A - B);
+    m.gate_model = -0.5 * (A + B) * Mat2::Identity();
+    try {
+      m.gates.assign(2 * static_cast<std::size_t>(s.n), ReadingGate(g));
+    } catch (const std::invalid_argument& e) {
+      throw ScenarioError(s.source_file + ": sensing.gate: " + e.what());
+    }
+    m.verdicts.assign(2 * static_cast<std::size_t>(s.n), -1);
+    m.gated_out.assign(2 * static_cast<std::size_t>(s.n), 0);
+    m.gate_risk.assign(2 * static_cast<std::size_t>(s.n), 0.0);
+  }
 
   WorldDef wd = s.world;
   wd.max_force_accel = std::max({10.0, -s.safety.a_min * 1.01, s.safety.a_max * 1.01});
@@ -267,13 +295,23 @@ void Simulation::sense() {
     a.v = k.v;
     a.omega = k.omega;
     a.grad = m.sensor->gradient(i, a.p);
+    OwnMeasurement& o = m.selves[i];
+    o.hess = m.sensor->hessian(i, a.p);
+    const bool gated = !m.gates.empty();
+    // sensing.gate: the reading against the agent's own prediction; an outlier is replaced by it (eq. G3).
+    auto gate = [&](std::size_t slot, Vec2& g, const Vec2& at, const Mat2& hess) {
+      const GateStep r = m.gates[slot].step(g, at, m.gate_exact_model ? hess : m.gate_model);
+      g = r.estimate;
+      m.verdicts[slot] = static_cast<signed char>(r.verdict);
+      m.gate_risk[slot] = r.risk;
+      m.gated_out[slot] = r.verdict != GateVerdict::kNotReady && (g - m.field->gradient(at)).norm() > m.certified_error;
+    };
+    if (gated) gate(static_cast<std::size_t>(i), a.grad, a.p, o.hess);
     m.grad_points[i] = a.grad;
     m.true_grad[i] = exact ? a.grad : m.field->gradient(a.p);
     m.outside_bound[i] = (a.grad - m.true_grad[i]).norm() > m.certified_error ? 1 : 0;
-    OwnMeasurement& o = m.selves[i];
     o.id = i;
     o.grad = a.grad;
-    o.hess = m.sensor->hessian(i, a.p);
     o.theta = a.theta;
     o.v = a.v;
     o.is_leader = (i == s.leader);
@@ -281,6 +319,7 @@ void Simulation::sense() {
       const Vec2 off = a.p + s.d_o * heading(a.theta);
       o.grad_offset = m.sensor->gradient(i, off);
       o.hess_offset = m.sensor->hessian(i, off);
+      if (gated) gate(static_cast<std::size_t>(s.n + i), o.grad_offset, off, o.hess_offset);
       // The offset reading is one of the readings the truth block counts: judged like the centre's.
       if (!exact && (o.grad_offset - m.field->gradient(off)).norm() > m.certified_error) ++m.outside_bound[i];
     } else {
@@ -323,6 +362,19 @@ void Simulation::build_graph() {
   long outside = 0;
   for (long k : m.outside_bound) outside += k;
   m.truth.count_readings(s.law == FlockingLaw::kOrientationFree ? 2L * s.n : s.n, outside);
+  if (!m.verdicts.empty()) {
+    long acc = 0, rej = 0, nr = 0, out = 0;
+    double risk = 0.0;
+    for (std::size_t k = 0; k < m.verdicts.size(); ++k) {
+      signed char& v = m.verdicts[k];
+      acc += v == static_cast<signed char>(GateVerdict::kAccepted);
+      rej += v == static_cast<signed char>(GateVerdict::kRejected);
+      nr += v == static_cast<signed char>(GateVerdict::kNotReady);
+      if (v >= 0) out += m.gated_out[k], risk += m.gate_risk[k];
+      v = -1;
+    }
+    m.truth.count_gate(acc, rej, nr, out, risk);
+  }
   // This step's broadcast (measured state), and each neighbour's message as i holds it plus the relative
   // position i measures.
   auto message = [&](int i, int j) {

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "field/reading_gate.hpp"
 #include "safety/obstacle_guard.hpp"
 #include "sim/mission.hpp"
 #include "sim/mission_diagnosis.hpp"
@@ -54,6 +55,23 @@ nlohmann::json certificate_block(const Scenario& s, const TruthStats& tr) {
               " readings outside the bound E = " + format_number(room.E) + " (assumption R2)";
   return {{"relied_on", true}, {"held", start_ok && readings_ok}, {"start_in_room", start_ok},
           {"readings_within_bound", readings_ok}, {"reason", reason}};
+}
+
+// The run-level view of the Gaussian readings (docs/outputs.md, truth.run_risk): the k in use, the union bound
+// on the run's probability of any estimate outside E (eq. T2; a gated reading fails only with its reference,
+// GateStep::risk), the expected count, and what was measured.
+nlohmann::json run_risk_block(const Scenario& s, const TruthStats& tr) {
+  const double k = s.safety.flockbox.robust.gaussian_k;
+  const bool gauss = s.sensing.noise_std > 0.0;
+  const double expected = !gauss ? 0.0 : s.sensing.gate ? tr.gate_risk : static_cast<double>(tr.readings) * GaussianTail::beyond(k);
+  nlohmann::json j = {{"declared", s.sensing.run_risk ? nlohmann::json(*s.sensing.run_risk) : nlohmann::json()},
+                      {"gaussian_k", k},
+                      {"readings_outside_bound_expected", expected},
+                      {"run_outside_bound_predicted_at_most", std::min(1.0, expected)},
+                      {"run_outside_bound", tr.readings_outside_bound > 0}};
+  j["gate"] = {{"enabled", s.sensing.gate}, {"accepted", tr.gate_accepted}, {"rejected", tr.gate_rejected},
+               {"not_ready", tr.gate_not_ready}, {"gated_outside_bound", tr.gated_outside_bound}};
+  return j;
 }
 
 }  // namespace
@@ -155,6 +173,7 @@ nlohmann::json make_summary(const Simulation& sim, const std::vector<std::string
                 // (the norm of a 2-D Gaussian is Rayleigh; ε + β only widen the bound); 0 without σ.
                 {"readings_outside_bound_predicted_at_most",
                  s.sensing.noise_std > 0.0 ? std::exp(-0.5 * s.safety.flockbox.robust.gaussian_k * s.safety.flockbox.robust.gaussian_k) : 0.0}};
+  j["truth"]["run_risk"] = run_risk_block(s, tr);
   j["truth"]["certificate"] = certificate_block(s, tr);
   j["comm"] = {{"messages_arrived_or_lost", sim.messages_offered()}, {"messages_delivered", sim.messages_delivered()}};
   j["liveness"] = {{"deadlocks_detected", st.deadlocks_detected}, {"deadlocks_resolved", st.deadlocks_resolved},

@@ -48,4 +48,12 @@ void TruthMonitor::count_readings(long readings, long outside) {
   st_.readings_outside_bound += outside;
 }
 
+void TruthMonitor::count_gate(long accepted, long rejected, long not_ready, long gated_outside, double risk) {
+  st_.gated_outside_bound += gated_outside;
+  st_.gate_risk += risk;
+  st_.gate_accepted += accepted;
+  st_.gate_rejected += rejected;
+  st_.gate_not_ready += not_ready;
+}
+
 }  // namespace flockbox

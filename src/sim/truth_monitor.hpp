@@ -24,7 +24,12 @@ struct TruthStats {
   long steps_disconnected = 0;           ///< steps whose true graph is disconnected
   bool stayed_connected = true;
   long readings = 0;                     ///< gradient readings taken (centres and offset points)
-  long readings_outside_bound = 0;       ///< of them, with ‖reading − ∇J‖ > the certified E (Gaussian tails)
+  long readings_outside_bound = 0;       ///< of them, with ‖estimate − ∇J‖ > the certified E (Gaussian tails)
+  long gate_accepted = 0;                ///< sensing.gate: readings within the gate (used as read)
+  long gate_rejected = 0;                ///< readings beyond it, replaced by the prediction
+  long gate_not_ready = 0;               ///< readings used ungated: the prediction's bound was not below E
+  long gated_outside_bound = 0;          ///< accepted or rejected readings whose estimate left E (G2 failed)
+  double gate_risk = 0.0;                ///< Σ over readings of P(estimate outside its bound) (GateStep::risk)
 };
 
 class TruthMonitor {
@@ -34,6 +39,7 @@ class TruthMonitor {
   void update(long step, std::span<const Edge> edges, std::span<const Vec2> grads, bool connected, double r,
               double d_r);
   void count_readings(long readings, long outside);
+  void count_gate(long accepted, long rejected, long not_ready, long gated_outside, double risk);
   const TruthStats& stats() const { return st_; }
 
  private:
