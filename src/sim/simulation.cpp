@@ -582,6 +582,7 @@ void Simulation::filter() {
     throw std::logic_error("Simulation::filter: safety input sizes do not match n = " + std::to_string(s.n));
   if (stage_timing_) stage_times_.safety_update += thread_cpu_seconds() - t0;
   stats_.box_violations += m.safety_out.box_violations;
+  const bool filtered = s.safety.traits().filters;
   for (int i = 0; i < s.n; ++i) {
     AgentData& a = data_.agents[i];
     const FilterResult& fr = m.safety_out.agents[i];
@@ -593,7 +594,7 @@ void Simulation::filter() {
     a.qp_iters = fr.iterations;
     a.min_h = fr.min_h;
     a.qp_slack = fr.slack;
-    a.certificate = s.safety.filter != FilterKind::kOff && certificate_holds(fr);
+    a.certificate = filtered && certificate_holds(fr);
     stats_.degenerate_speed += fr.degenerate_speed;
     stats_.band_edge += fr.band_edge;
     stats_.coincident += fr.coincident;
