@@ -50,6 +50,9 @@ struct SafetyParams {
   // Robust margins (docs/safety.md §Robust margins). Both 0/false: the exact filter, bit for bit.
   double meas_error = 0.0;      ///< E (gradient units): every reading obeys ‖measured ∇J − ∇J‖ ≤ E (ε + β + kσ)
   bool one_sided = false;       ///< messages may be old or lost (NeighborMessage::age): one-sided agnostic rows
+  /// one_sided: every edge's lower band on the bearing row (docs/safety.md §"Bearing rows"): each agent's own
+  /// estimate of the pair's bearing with a cone for its error, direction-free commitments; no agreement needed.
+  bool bearing_lower = false;
 };
 
 /// The one source of the safety defaults: the scenario loader (SafetySpec, Scenario::r, k_a, dt) reads them here.

@@ -393,6 +393,11 @@ class FilterCall {
     w.up = 0;
     w.one_sided = true;
     w.face_begin = w.face_end = static_cast<int>(faces_.size());
+    if (p_.bearing_lower && nb.age != NeighborMessage::kNever) {  // every edge: the bearing row (step 2d)
+      step2d_bearing_row(nb, age, n, w);
+      if (n.adopted) step2c_polygon_faces(nb, age, w);
+      return;
+    }
     if (!n.adopted || nb.age == NeighborMessage::kNever) {  // a later edge: the agnostic lower row
       w.sym_cap = f_.speed_cap(c_i + std::max(s_lo, 0.0) / (2.0 * L));
       return;
@@ -409,6 +414,30 @@ class FilterCall {
     n.h_dir = h;
     if (h < 2.0 * L * f_.formation_cap())
       faces_.push_back(FaceRow{alpha_vec(w.md, view_.self.hess, e), w.md.rho, q_i + 0.5 * std::max(h, 0.0)});
+    w.face_end = static_cast<int>(faces_.size());
+  }
+
+  // Step 2d (§"Bearing rows"): the lower band without agreement. The common half-plane is the true bearing
+  // x̂(t_k), which neither agent knows: i's own estimate ê = x̃/μ̃ is within the chord 2·err/μ̃ of it (err =
+  // ‖x − x̃‖ ≤ 2E + L·D_j), so i's approach along x̂ is at most its approach along ê plus that chord times
+  // L per metre. The commitments are direction-free (Q = L·c), so re-aligning with the bearing each step keeps
+  // h = μ − d_r − δ − L(c_i + c_j) ≥ 0; i's lower bound of it uses j's c̄_j. The two rows sum as in step 2b.
+  void step2d_bearing_row(const NeighborMessage& nb, const AgeBounds& age, NeighborSafetyTerms& n, EdgeRows& w) {
+    const double L = p_.lipschitz;
+    const Model md = p_.affine_gradient ? Model{true, 0.0, 0.0}
+                                        : Model{false, 0.5 * (L + p_.curvature_lower), 0.5 * (L - p_.curvature_lower)};
+    w.md = md;
+    const Vec2 xt = nb.grad - view_.self.grad;
+    const double mu = xt.norm();
+    const double q_i = L * f_.commitment(view_.self.v);
+    const double h = (mu - age.error - p_.d_r - p_.band_margin) - q_i - L * age.cbar;
+    n.h_dir = h;
+    if (!(mu > age.error)) {  // the bearing is unknown: the agnostic row with no budget beyond braking
+      w.sym_cap = std::min(w.sym_cap, f_.speed_cap(f_.commitment(view_.self.v)));
+      return;
+    }
+    const double cone = std::min(2.0, 2.0 * age.error / mu) * L;
+    faces_.push_back(FaceRow{alpha_vec(md, view_.self.hess, Vec2(xt / mu)), md.rho, q_i + 0.5 * std::max(h, 0.0), cone});
     w.face_end = static_cast<int>(faces_.size());
   }
 
@@ -620,14 +649,31 @@ class FilterCall {
   // The lower-band row shape, shared by edges and obstacles: approach rate ⟨ce, u⟩ + ρ per metre along u,
   // over the step's arc and for the new backup; caps on v' > 0 (s = 0) and v' < 0 (s = 1).
   double halfplane_cap(const Vec2& ce, double rho, double K, int s, double dth, const Vec2& o0, const Vec2& o1) const {
-    const bool wide = !(std::abs(dth) < std::numbers::pi);
-    const double sg = s == 0 ? 1.0 : -1.0;
-    const Vec2 u1 = s == 0 ? o1 : Vec2(-o1);
-    const double ab = ce.dot(u1) + rho;
-    const Vec2 cs = sg * ce;
-    const double arc = wide ? cs.norm() : arc_support_fast(cs, o0, o1, dth);
-    const double as = dth == 0.0 ? ab : std::max(ab, arc + rho);
+    double as, ab;
+    approach_rates(ce, rho, s, dth, o0, o1, as, ab);
     return lower_cap(std::max(0.0, as), std::max(0.0, ab), K, p_.brake, p_.dt);
+  }
+
+  // Approach per metre along a half-plane (covector ce, spread rho) on side s: `as` over this step's arc of
+  // headings θ → θ', `ab` of the backup along the heading after it.
+  void approach_rates(const Vec2& ce, double rho, int s, double dth, const Vec2& o0, const Vec2& o1, double& as,
+                      double& ab) const {
+    const bool wide = !(std::abs(dth) < std::numbers::pi);
+    const Vec2 u1 = s == 0 ? o1 : Vec2(-o1);
+    ab = ce.dot(u1) + rho;
+    const Vec2 cs = (s == 0 ? 1.0 : -1.0) * ce;
+    const double arc = wide ? cs.norm() : arc_support_fast(cs, o0, o1, dth);
+    as = dth == 0.0 ? ab : std::max(ab, arc + rho);
+  }
+
+  // Step 2d's row (§"Bearing rows"): the approach along the true bearing is at most the approach along the
+  // agent's own estimate plus the cone, and never more than L per metre; the backup's approach is bounded
+  // direction-free by L, so that re-aligning the half-plane with the bearing each step cannot lower h.
+  double bearing_cap(const Vec2& ce, double rho, double K, double cone, int s, double dth, const Vec2& o0,
+                     const Vec2& o1) const {
+    double as, ab;
+    approach_rates(ce, rho, s, dth, o0, o1, as, ab);
+    return lower_cap(std::max(0.0, std::min(p_.lipschitz, as + cone)), p_.lipschitz, K, p_.brake, p_.dt);
   }
 
   // One edge's caps on v' > 0 and on −v' (v' < 0) at the turn θ → θ' = θ + ω dt ("Exactness": every row
@@ -637,7 +683,10 @@ class FilterCall {
     cap[0] = cap[1] = w.sym_cap;
     if (w.one_sided) {
       for (int f = w.face_begin; f < w.face_end; ++f)
-        for (int s = 0; s < 2; ++s) cap[s] = std::min(cap[s], halfplane_cap(faces_[f].ce, faces_[f].rho, faces_[f].K, s, dth, o0, o1));
+        for (int s = 0; s < 2; ++s) {
+          const FaceRow& r = faces_[f];
+          cap[s] = std::min(cap[s], r.cone >= 0.0 ? bearing_cap(r.ce, r.rho, r.K, r.cone, s, dth, o0, o1) : halfplane_cap(r.ce, r.rho, r.K, s, dth, o0, o1));
+        }
       return;
     }
     if (!p_.directional) return;
@@ -819,6 +868,7 @@ class FilterCall {
     Vec2 ce;     // approach per metre along u is ⟨ce, u⟩ + rho
     double rho;
     double K;    // budget Q_i + max(h_lb, 0)/2
+    double cone = -1.0;  // ≥ 0: a bearing row (step 2d): this step's approach + cone, the backup's approach L
   };
   std::vector<FaceRow> faces_;  // step 2c, all edges of the call
   FilterResult res_;

@@ -447,6 +447,10 @@ const KeyTable<SafetySpec::Flockbox::Robust>& robust_keys() {
                                     {{"error", B::OutsideRoom::kError}, {"warn", B::OutsideRoom::kWarn}},
                                     "an explicit start with an initial edge outside assumption R5's room: refused, or run "
                                     "uncertified with a warning (truth.certificate)"),
+      choice_key<B, B::LowerRows>("lower_rows", &B::lower_rows,
+                                  {{"fixed", B::LowerRows::kFixed}, {"bearing", B::LowerRows::kBearing}},
+                                  "old or lost messages: the lower band on the fixed half-plane (initial edges) and the "
+                                  "agnostic row (later edges), or on each agent's own bearing with a cone for its error"),
   }};
   return t;
 }

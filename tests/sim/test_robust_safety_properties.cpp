@@ -114,6 +114,28 @@ void check_model(const Model& m) {
   if (m.sigma > 0.0) EXPECT_LE(robust_violations, 1) << m.name;
 }
 
+// safety.flockbox.robust.lower_rows = "bearing" (docs/safety.md §Bearing rows): every edge's lower band on each
+// agent's own bearing estimate with a cone for its error. Certified like the fixed rows: on the radio models
+// and on everything at once, no true violation and no infeasible call.
+TEST(RobustSafetyProperties, BearingLowerRowsUnderRadioFaults) {
+  for (int k = 2; k < 6; ++k) {
+    const Model& m = kModels[k];
+    int violations = 0;
+    for (PropertyLaw law : {PropertyLaw::kOrientationFree, PropertyLaw::kOrientationBased}) {
+      for (int seed = 1; seed <= kSeeds; ++seed) {
+        const test::PropertyCase c = test::property_case(law, static_cast<std::uint64_t>(seed), "flockbox", kSteps);
+        nlohmann::json d = with_model(c, m, true);
+        d["safety"]["flockbox"]["robust"]["lower_rows"] = "bearing";
+        const Truth r = run_case(d);
+        violations += r.violated;
+        EXPECT_FALSE(r.violated) << m.name << ", " << test::law_name(law) << " seed " << seed << ": " << r.what;
+        EXPECT_EQ(r.infeasible, 0) << m.name << ", " << test::law_name(law) << " seed " << seed;
+      }
+    }
+    std::printf("bearing rows | %s | %d runs | %d with a true violation\n", m.name, 2 * kSeeds, violations);
+  }
+}
+
 TEST(RobustSafetyProperties, BoundedNoiseAndBias) { check_model(kModels[0]); }
 TEST(RobustSafetyProperties, GaussianNoiseAtFourSigma) { check_model(kModels[1]); }
 TEST(RobustSafetyProperties, DelayAndJitter) { check_model(kModels[2]); }
