@@ -16,6 +16,8 @@
 // Outputs: v, ω, flock_err = ‖ẽ_i‖, mu_tilde = μ̃_i, e_tilde = ẽ_i (stored as columns).
 // No neighbours → v = ω = 0, no_neighbors. Non-finite input, c_i ≈ 0 (not strongly concave) or
 // d* ≤ 0 → v = ω = 0, invalid_input.
+#include <span>
+
 #include "control/local_view.hpp"
 
 namespace flockbox {
@@ -31,5 +33,10 @@ struct OrientationBasedGains {
 OrientationBasedGains DefaultOrientationBasedGains();
 
 NominalCommand orientation_based_law(const LocalView& view, const OrientationBasedGains& gains);
+
+/// The follower's row of the implicit speed map, v_i = b + Σ_k coef[k] v_k (coef: one per neighbour, in
+/// view order; the neighbours' v are ignored). Returns b. Bit-identical to probing the law with v = 0 and
+/// then v = e_k (what the rows were before), at one heading per neighbour instead of N_i + 1.
+double orientation_based_speed_row(const LocalView& view, const OrientationBasedGains& gains, std::span<double> coef);
 
 }  // namespace flockbox

@@ -16,6 +16,8 @@
 // Outputs: v, ω, flock_err = |e_io|, and diagnostics e_io (signed), mu_io, mu_i = ‖m_i − ∇J_i‖.
 // No neighbours → v = ω = 0, no_neighbors. Non-finite input, singular ∇²J_io or d_o ≤ 0 → v = ω = 0,
 // invalid_input.
+#include <span>
+
 #include "control/local_view.hpp"
 
 namespace flockbox {
@@ -30,5 +32,10 @@ struct OrientationFreeGains {
 OrientationFreeGains DefaultOrientationFreeGains();
 
 NominalCommand orientation_free_law(const LocalView& view, const OrientationFreeGains& gains);
+
+/// The follower's row of the implicit speed map, v_i = b + Σ_k coef[k] v_k (coef: one per neighbour, in
+/// view order; the neighbours' v are ignored). Returns b. Bit-identical to probing the law with v = 0 and
+/// then v = e_k (what the rows were before), at one heading per neighbour instead of N_i + 1.
+double orientation_free_speed_row(const LocalView& view, const OrientationFreeGains& gains, std::span<double> coef);
 
 }  // namespace flockbox

@@ -475,7 +475,7 @@ void Simulation::nominal() {
   if (m.safety->kinematic()) {
     for (int i = 0; i < s.n; ++i) m.v_iter[i] = steps_done_ == 0 ? m.selves[i].v : data_.agents[i].v_nom;
     // Both follower laws are affine in the neighbours' speeds, v_i = b_i + Σ_k c_ik v_k. Each agent
-    // extracts its own row from N_i + 1 evaluations of its law (local data only).
+    // extracts its own row from its law's terms (local data only; same values as probing the law).
     AffineSpeedRows& rows = m.rows;
     rows.offsets.assign(static_cast<size_t>(s.n) + 1, 0);
     for (int i = 0; i < s.n; ++i) rows.offsets[i + 1] = rows.offsets[i] + static_cast<int>(m.msgs[i].size());
@@ -483,18 +483,16 @@ void Simulation::nominal() {
     rows.coef.assign(static_cast<size_t>(rows.offsets[s.n]), 0.0);
     rows.b.assign(static_cast<size_t>(s.n), 0.0);
     parallel_for(s.n, threads_, kLawGrain, [&](int i) {
-      auto& box = m.msgs[i];
-      for (auto& msg : box) msg.v = 0.0;
-      const double b = law(i, LocalView{m.selves[i], box}).v;
-      rows.b[i] = b;
-      for (size_t k = 0; k < box.size(); ++k) {
-        const size_t at = static_cast<size_t>(rows.offsets[i]) + k;
-        rows.cols[at] = box[k].id;
-        if (i == s.leader) continue;  // eq:SS does not use the neighbours' speeds
-        box[k].v = 1.0;
-        rows.coef[at] = law(i, LocalView{m.selves[i], box}).v - b;
-        box[k].v = 0.0;
-      }
+      const auto& box = m.msgs[i];
+      const size_t at = static_cast<size_t>(rows.offsets[i]);
+      for (size_t k = 0; k < box.size(); ++k) rows.cols[at + k] = box[k].id;
+      const std::span<double> coef(rows.coef.data() + at, box.size());
+      const LocalView view{m.selves[i], box};
+      if (i == s.leader)  // eq:SS does not use the neighbours' speeds
+        rows.b[i] = leader_law(view.self, lg).v;
+      else
+        rows.b[i] = s.law == FlockingLaw::kOrientationFree ? orientation_free_speed_row(view, ofg, coef)
+                                                            : orientation_based_speed_row(view, obg, coef);
     });
     // Solved to implicit_tol by sparse LU per component, or by the Remark's distributed Jacobi
     // iteration on the rows (the reference; it stalls at its sweep cap when the contraction is weak).

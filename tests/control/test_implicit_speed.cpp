@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <bit>
+#include <cstdint>
 #include <limits>
 #include <random>
 
@@ -340,6 +342,60 @@ TEST(ImplicitSpeed, SweepValidatesIds) {
   EXPECT_THROW(sweep(in, out), std::invalid_argument);
   std::vector<std::vector<NeighborMessage>> two(2);
   EXPECT_THROW(make_speed_sweep(selves, two, law), std::invalid_argument);
+}
+
+// The speed rows the laws extract directly are bit for bit what probing the law gives (v = 0, then v = e_k):
+// the traces of filter-off runs did not move when the probing was replaced.
+TEST(ImplicitSpeed, LawSpeedRowsEqualProbingBitForBit) {
+  Rng rng(41);
+  const OrientationBasedGains bg{1.3, 20.0, 2.0};
+  const OrientationFreeGains fg{5.0, 2.0, 0.1};
+  auto random_mat = [&] {
+    Mat2 H;
+    const double a = rng.uniform(-3.0, -0.2), b = rng.uniform(-0.5, 0.5), c = rng.uniform(-3.0, -0.2);
+    H << a, b, b, c;
+    return H;
+  };
+  int checked = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    OwnMeasurement self;
+    self.grad = Vec2(rng.uniform(-4.0, 4.0), rng.uniform(-4.0, 4.0));
+    self.hess = random_mat();
+    self.grad_offset = self.grad + Vec2(rng.uniform(-0.1, 0.1), rng.uniform(-0.1, 0.1));
+    self.hess_offset = random_mat();
+    self.theta = rng.uniform(-7.0, 7.0);
+    std::vector<NeighborMessage> nbrs(static_cast<std::size_t>(trial % 9));
+    for (std::size_t k = 0; k < nbrs.size(); ++k) {
+      nbrs[k].id = static_cast<int>(k);
+      nbrs[k].grad = Vec2(rng.uniform(-4.0, 4.0), rng.uniform(-4.0, 4.0));
+      nbrs[k].hess = k % 4 == 3 ? Mat2::Zero() : random_mat();  // zero terms: the signed-zero cases
+      nbrs[k].theta = rng.uniform(-7.0, 7.0);
+      nbrs[k].v = rng.uniform(-1.0, 1.0);  // ignored by the rows
+    }
+    for (int law = 0; law < 2; ++law) {
+      auto eval = [&](const std::vector<NeighborMessage>& box) {
+        const LocalView view{self, box};
+        return law == 0 ? orientation_based_law(view, bg).v : orientation_free_law(view, fg).v;
+      };
+      std::vector<NeighborMessage> box = nbrs;
+      for (auto& m : box) m.v = 0.0;
+      const double b_probe = eval(box);
+      std::vector<double> coef(nbrs.size(), -1.0);
+      const LocalView view{self, nbrs};
+      const double b = law == 0 ? orientation_based_speed_row(view, bg, coef) : orientation_free_speed_row(view, fg, coef);
+      EXPECT_EQ(std::bit_cast<std::uint64_t>(b), std::bit_cast<std::uint64_t>(b_probe)) << trial << " law " << law;
+      for (std::size_t k = 0; k < nbrs.size(); ++k) {
+        box[k].v = 1.0;
+        const double c_probe = eval(box) - b_probe;
+        box[k].v = 0.0;
+        EXPECT_EQ(std::bit_cast<std::uint64_t>(coef[k]), std::bit_cast<std::uint64_t>(c_probe)) << trial << " " << k;
+        ++checked;
+      }
+    }
+  }
+  EXPECT_GT(checked, 2000);
+  std::vector<double> wrong(2);
+  EXPECT_THROW(orientation_based_speed_row(LocalView{OwnMeasurement{}, {}}, bg, wrong), std::invalid_argument);
 }
 
 }  // namespace
