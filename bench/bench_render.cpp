@@ -19,6 +19,7 @@
 #include "render/frame.hpp"
 #include "render/png_writer.hpp"
 #include "render/renderer.hpp"
+#include "scenario/bench_scenes.hpp"
 #include "scenario/scenario_loader.hpp"
 #include "sim/simulation.hpp"
 #include "test_paths.hpp"
@@ -181,6 +182,38 @@ int main(int argc, char** argv) {
     std::printf("\ndefault.json live frames (800x800, %zu timed, one per %d steps), CPU ms median: %d steps %.2f | "
                 "render %.2f | encode %.2f | (render + encode) / steps %.1fx (target <= 0.3x)\n",
                 sim_ms.size(), every, every, sm, rm, em, (rm + em) / sm);
+  }
+
+  // Trails at their cap (FrameMaker::push, 1000 agents, trail_steps = 2000, every push timed after the trails
+  // are full) beside the former trimming, push_back + erase(begin) per agent, on the same points.
+  {
+    const Scenario sc = load_scenario(bench_scene(1000, "off", 100), "trails");
+    viz::FrameOptions fo;
+    fo.trail_steps = 2000;
+    viz::FrameMaker maker(sc, fo);
+    std::vector<std::vector<Vec2>> old_trails(static_cast<std::size_t>(sc.n));
+    viz::RecordedStep st;
+    st.p.resize(static_cast<std::size_t>(sc.n));
+    std::vector<double> t_new, t_old;
+    for (int k = 0; k < fo.trail_steps + (quick ? 200 : 1000); ++k) {
+      for (int i = 0; i < sc.n; ++i) st.p[static_cast<std::size_t>(i)] = Vec2(0.001 * k, i);
+      const double a = now_ms(kThread);
+      maker.push(st);
+      const double b = now_ms(kThread);
+      for (int i = 0; i < sc.n; ++i) {
+        auto& t = old_trails[static_cast<std::size_t>(i)];
+        t.push_back(st.p[static_cast<std::size_t>(i)]);
+        if (static_cast<int>(t.size()) > fo.trail_steps) t.erase(t.begin());
+      }
+      const double c = now_ms(kThread);
+      if (k < fo.trail_steps) continue;
+      t_new.push_back(b - a);
+      t_old.push_back(c - b);
+    }
+    const double mn = median(t_new), mo = median(t_old);
+    std::printf("\ntrails at the cap (1000 agents x 2000 points), CPU ms per pushed step, median of %zu: FrameMaker::push "
+                "%.4f | push_back + erase(begin) %.4f | %.1fx\n",
+                t_new.size(), mn, mo, mo / mn);
   }
 
   // Encoder settings, all on the same rendered image, side by side. Lossless: each decodes to `img`.

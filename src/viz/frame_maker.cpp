@@ -44,6 +44,7 @@ RecordedStep step_of(const SimData& d) {
 FrameMaker::FrameMaker(const Scenario& scenario, FrameOptions options)
     : s_(scenario), opt_(std::move(options)), field_(make_field(scenario.field)) {
   trails_.resize(static_cast<size_t>(s_.n));
+  trail_start_.assign(static_cast<size_t>(s_.n), 0);
   for (const auto& st : s_.initial) initial_.push_back(st.p);
   // Live frames cannot see the future: fit the start and the source with room to move.
   std::vector<Vec2> pts = initial_;
@@ -117,8 +118,14 @@ const std::optional<render::FieldGrid>& FrameMaker::grid_for(const render::Rect&
 void FrameMaker::push(const RecordedStep& step) {
   for (size_t i = 0; i < trails_.size() && i < step.p.size(); ++i) {
     auto& t = trails_[i];
+    std::size_t& start = trail_start_[i];
     t.push_back(step.p[i]);
-    if (static_cast<int>(t.size()) > opt_.trail_steps) t.erase(t.begin());
+    const std::size_t keep = static_cast<std::size_t>(std::max(opt_.trail_steps, 0));
+    if (t.size() - start > keep) ++start;
+    if (start > 0 && start >= std::max<std::size_t>(keep, 64)) {  // amortised O(1) per point
+      t.erase(t.begin(), t.begin() + static_cast<std::ptrdiff_t>(start));
+      start = 0;
+    }
   }
 }
 
@@ -131,7 +138,9 @@ render::FrameData FrameMaker::frame(const RecordedStep& step, const std::string&
   f.roles.assign(static_cast<size_t>(n), render::AgentRole::Follower);
   f.roles[static_cast<size_t>(s_.leader)] = render::AgentRole::Leader;
   f.initial_positions = initial_;
-  f.trails = trails_;
+  f.trails.resize(trails_.size());
+  for (size_t i = 0; i < trails_.size(); ++i)
+    f.trails[i].assign(trails_[i].begin() + static_cast<std::ptrdiff_t>(trail_start_[i]), trails_[i].end());
   // Either direction's QP may bind: an undirected edge (i < j) is active if i's or j's view of it is.
   // The reverse views (i > j) are sorted by (j, i) once, so each lookup is a binary search (E log E).
   struct Reverse {

@@ -63,7 +63,10 @@ class FrameMaker {
   const Scenario& s_;
   FrameOptions opt_;
   std::unique_ptr<SignalField> field_;
-  std::vector<std::vector<Vec2>> trails_;  // (n x k)
+  // (n x k) trail i is trails_[i][trail_start_[i]..]: dropping the oldest point is an index step, the
+  // storage is compacted once it holds twice the kept length (erase(begin) per step was quadratic).
+  std::vector<std::vector<Vec2>> trails_;
+  std::vector<std::size_t> trail_start_;
   std::vector<Vec2> initial_;
   render::Rect camera_;
   // Heat maps (caches): over the camera rect (frame()) and over the last fitted view drawn (image()).
