@@ -240,40 +240,31 @@ double thread_cpu_seconds() {
 }  // namespace
 
 void Simulation::step() {
-  if (stage_timing_) {
-    StageTimes& T = stage_times_;
-    double t = thread_cpu_seconds();
-    auto lap = [&](double& acc) {
-      const double now = thread_cpu_seconds();
-      acc += now - t;
-      t = now;
-    };
-    sense();
-    lap(T.sense);
-    build_graph();
-    lap(T.graph);
-    nominal();
-    override_nominal();
-    lap(T.nominal);
-    filter();
-    lap(T.filter);
-    actuate();
-    lap(T.actuate);
-    physics();
-    lap(T.physics);
-    record();
-    lap(T.record);
-    ++T.steps;
-    return;
-  }
+  // The one step; stage timing only observes it (a no-op lap unless set_stage_timing(true)).
+  StageTimes* T = stage_timing_ ? &stage_times_ : nullptr;
+  double t = T ? thread_cpu_seconds() : 0.0;
+  auto lap = [&](double StageTimes::*acc) {
+    if (!T) return;
+    const double now = thread_cpu_seconds();
+    T->*acc += now - t;
+    t = now;
+  };
   sense();
+  lap(&StageTimes::sense);
   build_graph();
+  lap(&StageTimes::graph);
   nominal();
   override_nominal();
+  lap(&StageTimes::nominal);
   filter();
+  lap(&StageTimes::filter);
   actuate();
+  lap(&StageTimes::actuate);
   physics();
+  lap(&StageTimes::physics);
   record();
+  lap(&StageTimes::record);
+  if (T) ++T->steps;
 }
 
 // Stage 1: read the bodies back and measure ∇J (and ∇²J) at the centre and the offset point.
