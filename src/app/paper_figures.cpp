@@ -18,7 +18,10 @@
 #include "render/plot.hpp"
 #include "render/png_writer.hpp"
 #include "render/renderer.hpp"
+#include "scenario/reachability.hpp"
 #include "scenario/scenario_loader.hpp"
+#include "sim/mission_diagnosis.hpp"
+#include "sim/reference_run.hpp"
 #include "sim/simulation.hpp"
 #include "sim/summary.hpp"
 
@@ -95,7 +98,8 @@ Trace simulate(const nlohmann::json& doc, const std::vector<std::string>& overri
     sim.step();
     obs(sim, sim.done());
   }
-  tr.summary = make_summary(sim, scenario_warnings(s));
+  const Reachability reach = source_reachability(s);
+  tr.summary = make_summary(sim, judge_mission(sim, leader_alone_time_to_source(s), reach), scenario_warnings(s, &reach));
   return tr;
 }
 
@@ -267,10 +271,9 @@ Metrics measure(const Trace& tr, double fit_until, double fit_floor) {
   if (s.law != FlockingLaw::kOrientationFree) m.min_sum_offset_error = 0.0;
   tally_edge_lives(m, life);
   measure_final_followers(m, tr.samples.back(), s, logs);
-  if (tr.summary.contains("contacts")) {
-    m.contacts = tr.summary["contacts"]["agent_agent"].get<long>();
-    const auto& g = tr.summary["contacts"]["min_surface_gap"];
-    m.min_surface_gap = g.is_null() ? 0.0 : g.get<double>();
+  if (tr.summary) {
+    m.contacts = tr.summary->contacts.agent_agent;
+    m.min_surface_gap = tr.summary->contacts.min_surface_gap.value_or(0.0);
   }
   // Unseen minima (still at their 1e300 start) read as 0.
   if (m.min_mu > 1e299) m.min_mu = 0.0;
@@ -338,7 +341,7 @@ std::vector<ClaimRow> evaluate_claims(const std::string& fig, const Trace& tr, c
                     "min h = " + num(m.min_h, 4) + " (recorded while the edge exists); steps with some h ≤ 0: " +
                         std::to_string(m.steps_h_le_0) + "; edges whose h reached 0 at μ = r (broke): " + std::to_string(left_at_r),
                     m.min_h > 0 && left_at_r == 0});
-    const long infeasible = tr.summary["safety"]["degenerate"]["infeasible"].get<long>();
+    const long infeasible = tr.summary ? tr.summary->safety.degenerate.infeasible : 0;
     if (s.safety.traits().reports_gamma)
       rows.push_back({"γ*_ij ≥ 0", "γ* ∈ [" + num(m.min_gamma) + ", " + num(m.max_gamma) + "] (unbounded: ~1/h)", m.min_gamma >= 0});
     else

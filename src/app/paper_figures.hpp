@@ -4,6 +4,7 @@
 // the claims table of REPORT.md. Shared by `flockbox reproduce` and tests/app/test_paper_claims.cpp.
 #include <filesystem>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -11,6 +12,7 @@
 
 #include "graph/edge.hpp"
 #include "scenario/scenario.hpp"
+#include "sim/run_summary.hpp"
 #include "sim/sim_data.hpp"
 
 namespace flockbox {
@@ -31,7 +33,7 @@ struct Sample {
 struct Trace {
   Scenario scenario;             ///< the resolved model (constants, initial state)
   std::vector<Sample> samples;   ///< every `every`-th step and the last one
-  nlohmann::json summary;        ///< summary.json of the run (make_summary)
+  std::optional<RunSummary> summary;  ///< summary.json of the run (make_summary); none before it ends
 };
 
 /// Observer for RunOptions::observer: records into `trace` every `every` steps (and the last).

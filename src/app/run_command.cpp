@@ -74,7 +74,7 @@ int run_command(const RunCommand& cmd) {
   vis.video = cmd.video;
   vis.plots = !cmd.no_plots;
   attach_visual_outputs(opt, vis);
-  nlohmann::json summary;
+  RunSummary summary;
   try {
     summary = run_scenario(scenario, opt);
   } catch (const Interrupted& e) {

@@ -146,7 +146,7 @@ RunRecord finish(const SweepSpec& spec, const Child& c, int status, bool timed_o
   } else if (WIFEXITED(status) && WEXITSTATUS(status) == 0) {
     if (read_text(dir / "summary.json", text)) {
       try {
-        fill_metrics(r, json::parse(text));
+        fill_metrics(r, summary_from_json(json::parse(text), (dir / "summary.json").string()));
         r.ok = true;
       } catch (const std::exception& e) {
         r.error = std::string("unreadable summary.json: ") + e.what();

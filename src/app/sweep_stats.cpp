@@ -55,44 +55,38 @@ double median(std::vector<double> v) {
   return v.size() % 2 ? v[m] : 0.5 * (v[m - 1] + v[m]);
 }
 
-void fill_metrics(RunRecord& r, const json& s) {
-  r.reached = bool_or(s, "/leader/reached_source", false);
-  r.time_to_source = r.reached ? num_or(s, "/leader/time_to_source", std::nan("")) : std::nan("");
-  r.agent_agent_contacts = int_or(s, "/contacts/agent_agent", 0);
-  r.agent_obstacle_contacts = int_or(s, "/contacts/agent_obstacle", 0);
+void fill_metrics(RunRecord& r, const RunSummary& s) {
+  const double none = std::nan("");
+  r.agent_agent_contacts = s.contacts.agent_agent;
+  r.agent_obstacle_contacts = s.contacts.agent_obstacle;
   r.collided = r.agent_agent_contacts > 0;
-  r.connected = bool_or(s, "/graph/stayed_connected", false);
-  r.deadlock = bool_or(s, "/mission/deadlock", false);  // the one deadlock definition (docs/mission.md)
-  r.final_distance = num_or(s, "/leader/final_distance_to_source", std::nan(""));
-  r.min_surface_gap = num_or(s, "/contacts/min_surface_gap", std::nan(""));
-  r.min_h = num_or(s, "/safety/min_h", std::nan(""));
-  r.steps = int_or(s, "/steps", 0);
-  r.wall_seconds = num_or(s, "/wall_seconds", 0.0);
-  r.success = r.reached && !r.collided && r.connected;
-  // The mission (sim/mission.hpp) is the one definition of success when the summary has it.
-  if (const json* m = at(s, "/mission"); m && m->is_object()) {
-    r.mission = *m;
-    r.success = bool_or(*m, "/success", false);
-    r.reached = bool_or(*m, "/reached", false);
-    r.mission["agent_agent_contacts"] = r.agent_agent_contacts;
-    r.mission["agent_obstacle_contacts"] = r.agent_obstacle_contacts;
-    // Violations are judged on the truth (summary "truth": noise-free gradients at the true positions);
-    // what the agents measured stays beside it under "measured".
-    const bool truth = at(s, "/truth") != nullptr;
-    auto judged = [&](const char* t, const char* g) { return int_or(s, truth ? t : g, 0); };
-    r.mission["steps_mu_below_d_r"] = judged("/truth/steps_mu_below_d_r", "/graph/steps_mu_below_d_r");
-    r.mission["steps_disconnected"] = judged("/truth/steps_disconnected", "/graph/steps_disconnected");
-    r.mission["initial_edges"] = judged("/truth/initial_edges", "/graph/initial_edges");
-    if (const json* b = at(s, "/graph/band_exits")) r.mission["band_exits"] = *b;
-    if (truth) {
-      r.mission["band_exits"]["initial_edges_exited_lower"] = int_or(s, "/truth/initial_edges_exited_lower", 0);
-      r.mission["band_exits"]["initial_edges_exited_upper"] = int_or(s, "/truth/initial_edges_exited_upper", 0);
-    }
-    r.mission["measured"] = {{"steps_mu_below_d_r", int_or(s, "/graph/steps_mu_below_d_r", 0)},
-                             {"initial_edges_exited_lower", int_or(s, "/graph/band_exits/initial_edges_exited_lower", 0)},
-                             {"initial_edges_exited_upper", int_or(s, "/graph/band_exits/initial_edges_exited_upper", 0)}};
-    r.mission["infeasible"] = int_or(s, "/safety/degenerate/infeasible", 0);
-  }
+  r.connected = s.graph.stayed_connected;
+  r.deadlock = s.mission.deadlock;  // the one deadlock definition (docs/mission.md)
+  r.final_distance = s.leader.final_distance_to_source;
+  r.min_surface_gap = s.contacts.min_surface_gap.value_or(none);
+  r.min_h = s.safety.min_h.value_or(none);
+  r.steps = s.steps;
+  r.wall_seconds = s.wall_seconds;
+  r.time_to_source = s.leader.reached_source ? s.leader.time_to_source.value_or(none) : none;
+  // The mission (sim/mission.hpp) is the one definition of success.
+  r.success = s.mission.success;
+  r.reached = s.mission.reached;
+  const json doc = to_json(s);
+  r.mission = doc.at("mission");
+  r.mission["agent_agent_contacts"] = r.agent_agent_contacts;
+  r.mission["agent_obstacle_contacts"] = r.agent_obstacle_contacts;
+  // Violations are judged on the truth (summary "truth": noise-free gradients at the true positions);
+  // what the agents measured stays beside it under "measured".
+  r.mission["steps_mu_below_d_r"] = s.truth.steps_mu_below_d_r;
+  r.mission["steps_disconnected"] = s.truth.steps_disconnected;
+  r.mission["initial_edges"] = s.truth.initial_edges;
+  r.mission["band_exits"] = doc.at("graph").at("band_exits");
+  r.mission["band_exits"]["initial_edges_exited_lower"] = s.truth.initial_edges_exited_lower;
+  r.mission["band_exits"]["initial_edges_exited_upper"] = s.truth.initial_edges_exited_upper;
+  r.mission["measured"] = {{"steps_mu_below_d_r", s.graph.steps_mu_below_d_r},
+                           {"initial_edges_exited_lower", s.graph.band_exits.initial_edges_exited_lower},
+                           {"initial_edges_exited_upper", s.graph.band_exits.initial_edges_exited_upper}};
+  r.mission["infeasible"] = s.safety.degenerate.infeasible;
 }
 
 json record_to_json(const RunRecord& r, const SweepSpec& spec) {

@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "app/sweep_spec.hpp"
+#include "sim/run_summary.hpp"
 
 namespace flockbox {
 
@@ -46,7 +47,7 @@ struct RunRecord {
   double min_surface_gap = std::numeric_limits<double>::quiet_NaN();
   double min_h = std::numeric_limits<double>::quiet_NaN();
   long steps = 0;
-  bool success = false;    ///< summary.json mission.success (older summaries: reached && !collided && connected)
+  bool success = false;    ///< summary.json mission.success
   /// summary.json's "mission" object plus the violation counters `flockbox eval` reports (null if absent).
   nlohmann::json mission;
 };
@@ -57,8 +58,8 @@ inline constexpr const char* kFailureCrash = "crash";              ///< a signal
 inline constexpr const char* kFailureTimeout = "timeout";          ///< killed by the sweep after its timeout
 inline constexpr const char* kFailureEnvironment = "environment";  ///< disk full, out of memory, killed from outside
 
-/// Metrics from a run's summary.json (missing keys keep their defaults).
-void fill_metrics(RunRecord& r, const nlohmann::json& summary);
+/// Metrics from a run's summary.json.
+void fill_metrics(RunRecord& r, const RunSummary& summary);
 nlohmann::json record_to_json(const RunRecord& r, const SweepSpec& spec);
 RunRecord record_from_json(const nlohmann::json& j);
 

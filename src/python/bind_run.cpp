@@ -22,6 +22,7 @@
 #include "python/sim_handle.hpp"
 #include "render/png_writer.hpp"
 #include "scenario/scenario_error.hpp"
+#include "sim/run_summary.hpp"
 #include "viz/frame_maker.hpp"
 #include "viz/recorded_run.hpp"
 
@@ -86,7 +87,7 @@ py::dict run(const fs::path& scenario, const fs::path& out, py::object seed,
   cmd.no_plots = !plots;
   cmd.quiet = quiet;
   call_cli("run", quiet, [&] { return run_command(cmd); });
-  return from_json(read_json_file(out / "summary.json"));
+  return from_json(to_json(read_summary_file((out / "summary.json").string())));  // checked: every key, typed
 }
 
 // "a,b" from None, a str or a sequence.
@@ -161,7 +162,7 @@ RunData read_run(const fs::path& dir) {
   r.dir = dir;
   const nlohmann::json sc = read_json_file(dir / "scenario.resolved.json");
   r.scenario = from_json(sc);
-  r.summary = fs::exists(dir / "summary.json") ? from_json(read_json_file(dir / "summary.json")) : py::none();
+  r.summary = fs::exists(dir / "summary.json") ? from_json(to_json(read_summary_file((dir / "summary.json").string()))) : py::none();
   CsvTable agents, edges;
   {
     py::gil_scoped_release nogil;

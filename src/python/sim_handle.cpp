@@ -14,6 +14,9 @@
 #include "render/renderer.hpp"
 #include "scenario/scenario_loader.hpp"
 #include "sim/run.hpp"
+#include "scenario/reachability.hpp"
+#include "sim/mission_diagnosis.hpp"
+#include "sim/reference_run.hpp"
 #include "sim/summary.hpp"
 #include "sim/trace_recorder.hpp"
 #include "viz/frame_maker.hpp"
@@ -166,9 +169,13 @@ void SimHandle::edges(std::int32_t* ij, double* mu, double* h) const {
 
 nlohmann::json SimHandle::summary() {
   sim_->mutable_stats().wall_seconds = wall_seconds_;  // this session's stepping time
-  nlohmann::json j = make_summary(*sim_, scenario_warnings(sim_->scenario()));
-  j["trace_hash"] = trace_hash_;
-  return j;
+  const Scenario& s = sim_->scenario();
+  // The stages that depend on the scenario only run once, however often the summary is asked for.
+  if (!reference_) reference_ = Reference{source_reachability(s), leader_alone_time_to_source(s)};
+  RunSummary j = make_summary(*sim_, judge_mission(*sim_, reference_->leader_alone_time, reference_->reach),
+                              scenario_warnings(s, &reference_->reach));
+  j.trace_hash = trace_hash_;
+  return to_json(j);
 }
 
 std::string SimHandle::finish_trace() {

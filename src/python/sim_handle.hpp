@@ -14,6 +14,7 @@
 #include <nlohmann/json.hpp>
 
 #include "render/image.hpp"
+#include "scenario/reachability.hpp"
 #include "scenario/scenario.hpp"
 #include "sim/simulation.hpp"
 
@@ -95,6 +96,12 @@ class SimHandle {
   bool trails_;
   double wall_seconds_ = 0.0;
   double max_slack_ = 0.0;
+  // The reachability and reference-run stages of summary(), computed on its first call.
+  struct Reference {
+    Reachability reach;
+    double leader_alone_time = -1.0;
+  };
+  std::optional<Reference> reference_;
 };
 
 /// Renderers are costly (GL context, font atlas): one per size, kept for the process.

@@ -1,5 +1,7 @@
 #include "scenario/reachability.hpp"
 
+#include "scenario/scenario.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <deque>
@@ -114,6 +116,12 @@ Reachability disc_reachable(std::span<const ObstacleDef> obstacles, const ArenaD
     }
   }
   return out;
+}
+
+Reachability source_reachability(const Scenario& s) {
+  if (s.initial.empty()) return {};
+  const Vec2 start = s.initial.at(static_cast<std::size_t>(s.leader)).p;
+  return disc_reachable(s.obstacles, s.arena, s.radius, start, s.field.center, s.source_tolerance);
 }
 
 }  // namespace flockbox

@@ -10,6 +10,8 @@
 
 namespace flockbox {
 
+struct Scenario;
+
 struct ReachabilityDef {
   double cell = 0.0;            ///< m, grid cell; 0 = radius / 2
   long max_cells = 4'000'000;   ///< larger grids are not searched (decided = false)
@@ -27,5 +29,9 @@ struct Reachability {
 Reachability disc_reachable(std::span<const ObstacleDef> obstacles, const ArenaDef& arena, double radius,
                             const Vec2& start, const Vec2& goal, double tolerance,
                             const ReachabilityDef& def = ReachabilityDef{});
+
+/// The source's reachability from the leader's start (a disc of the agents' radius, within
+/// source_tolerance): computed once per run, read by the warnings and by the mission diagnosis.
+Reachability source_reachability(const Scenario& s);
 
 }  // namespace flockbox

@@ -179,7 +179,7 @@ Scenario load_scenario(const nlohmann::json& given, const std::string& source) {
   return s;
 }
 
-std::vector<std::string> scenario_warnings(const Scenario& s) {
+std::vector<std::string> scenario_warnings(const Scenario& s, const Reachability* reach) {
   std::vector<std::string> w = s.deprecations;
   if (!s.certificate_start.empty()) w.push_back("key 'agents.initial' = " + s.certificate_start);
   // Clutter layers and maps that could not meet their target (the generator says so instead of hanging).
@@ -198,8 +198,7 @@ std::vector<std::string> scenario_warnings(const Scenario& s) {
                   " (listed and generated obstacles, in order): no agent can reach it");
     }
   if (!inside && !s.initial.empty() && (!s.obstacles.empty() || s.arena.enabled)) {
-    const Vec2 start = s.initial.at(static_cast<std::size_t>(s.leader)).p;
-    const Reachability r = disc_reachable(s.obstacles, s.arena, s.radius, start, src, s.source_tolerance);
+    const Reachability r = reach ? *reach : source_reachability(s);
     if (r.decided && !r.reachable)
       w.push_back(at + ": the source is unreachable for a disc of radius " + fmt(s.radius) +
                   " m from the leader's start (within metrics.source_tolerance = " + fmt(s.source_tolerance) + " m)");

@@ -13,6 +13,8 @@
 
 namespace flockbox {
 
+struct Reachability;
+
 /// Scenario and sweep names name folders (renders/<name>) and reach ffmpeg's command line: 1 to 64
 /// characters from [A-Za-z0-9_.-], not starting with '.' or '-'.
 bool is_safe_name(const std::string& name);
@@ -30,8 +32,9 @@ void set_dotted(nlohmann::json& doc, const std::string& dotted_key, const nlohma
 /// `source` names the file in messages.
 Scenario load_scenario(const nlohmann::json& doc, const std::string& source);
 
-/// Warnings the loader found (e.g. the radius rule does not hold); not errors.
-std::vector<std::string> scenario_warnings(const Scenario& s);
+/// Warnings the loader found (e.g. the radius rule does not hold); not errors. `reach`: the run's
+/// source_reachability() when the caller has it (computed here only when needed otherwise).
+std::vector<std::string> scenario_warnings(const Scenario& s, const Reachability* reach = nullptr);
 
 /// Throws ScenarioError when `doc` is not a valid scenario (for sweeps: checked before any run).
 void validate_scenario(const nlohmann::json& doc, const std::string& source = "<scenario>");

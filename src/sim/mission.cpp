@@ -11,20 +11,6 @@ namespace flockbox {
 
 MissionDef DefaultMissionDef() { return MissionDef{0.25, 1.0}; }
 
-double leader_alone_time_to_source(const Scenario& scenario) {
-  // The same model with the followers removed: what the leader's own law, navigation and obstacle handling
-  // (the run's filter and obstacle rows) need from this start.
-  Scenario solo = scenario;
-  solo.n = 1;
-  solo.initial = {scenario.initial.at(static_cast<std::size_t>(scenario.leader))};
-  solo.leader = 0;
-  solo.random_init.enabled = false;
-  solo.graph = GraphMode::kDynamic;
-  Simulation sim(solo);
-  while (!sim.done() && sim.stats().time_to_source < 0) sim.step();
-  return sim.stats().time_to_source;
-}
-
 MissionResult evaluate_mission(const Simulation& sim, double leader_alone_time, const MissionDef& def) {
   const Scenario& s = sim.scenario();
   const RunStats& st = sim.stats();
@@ -65,26 +51,6 @@ MissionResult evaluate_mission(const Simulation& sim, double leader_alone_time, 
   const double still = s.deadlock_speed * std::min(s.deadlock_time, static_cast<double>(st.steps) * s.dt);
   m.deadlock = !at_end && m.leader_progress_end < still;
   return m;
-}
-
-nlohmann::json mission_json(const MissionResult& m) {
-  auto opt = [](double x) { return x >= 0 ? nlohmann::json(x) : nlohmann::json(); };
-  return {{"success", m.success},
-          {"reached", m.reached},
-          {"flocked", m.flocked},
-          {"law_flocked", m.law_flocked},
-          {"collision_free", m.collision_free},
-          {"connected", m.connected},
-          {"deadlock", m.deadlock},
-          {"time_to_source", opt(m.time_to_source)},
-          {"leader_alone_time", opt(m.leader_alone_time)},
-          {"time_ratio", opt(m.time_ratio)},
-          {"final_flock_error", m.final_flock_error},
-          {"followers_not_flocked", m.followers_not_flocked},
-          {"followers_law_not_flocked", m.followers_law_not_flocked},
-          {"gather_radius", m.gather_radius},
-          {"final_spread", m.final_spread},
-          {"leader_progress_final_window", m.leader_progress_end}};
 }
 
 }  // namespace flockbox

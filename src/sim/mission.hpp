@@ -2,9 +2,7 @@
 // The mission, defined once: the leader reaches the source, the followers arrive with it as a flock,
 // no two bodies touch, and no initial edge breaks (docs/mission.md says why each part is defined so).
 // Evaluated after a run from RunStats, the world's contacts and the last step's data; written to
-// summary.json under "mission" and read by `flockbox eval`.
-#include <nlohmann/json.hpp>
-
+// summary.json under "mission" (sim/run_summary.hpp) and read by `flockbox eval`.
 #include "scenario/scenario.hpp"
 
 namespace flockbox {
@@ -39,15 +37,7 @@ struct MissionResult {
   double leader_progress_end = 0.0; ///< m, decrease of the leader's distance over the final window
 };
 
-/// First time (s) the leader alone reaches the source: the scenario with only the leader (same
-/// initial state, same world and obstacles, the same filter, obstacle handling and leader law), the same dt
-/// and horizon. −1 when it does not.
-double leader_alone_time_to_source(const Scenario& scenario);
-
-/// The mission of a finished run. `leader_alone_time` from leader_alone_time_to_source().
+/// The mission of a finished run. `leader_alone_time` from the reference run (sim/reference_run.hpp).
 MissionResult evaluate_mission(const Simulation& sim, double leader_alone_time, const MissionDef& def = DefaultMissionDef());
-
-/// summary.json's "mission" object.
-nlohmann::json mission_json(const MissionResult& m);
 
 }  // namespace flockbox

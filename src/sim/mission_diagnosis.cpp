@@ -1,15 +1,12 @@
 #include "sim/mission_diagnosis.hpp"
 
-#include "scenario/reachability.hpp"
 #include "sim/simulation.hpp"
 
 namespace flockbox {
 
-MissionDiagnosis diagnose_mission(const Simulation& sim, const MissionResult& m) {
+MissionDiagnosis diagnose_mission(const Simulation& sim, const MissionResult& m, const Reachability& r) {
   const Scenario& s = sim.scenario();
   MissionDiagnosis d;
-  const Vec2 start = s.initial.at(static_cast<std::size_t>(s.leader)).p;
-  const Reachability r = disc_reachable(s.obstacles, s.arena, s.radius, start, s.field.center, s.source_tolerance);
   d.reachability_decided = r.decided;
   d.unreachable = r.decided && !r.reachable;
   if (m.deadlock && !m.reached && m.leader_alone_time > 0 && !d.unreachable) {
@@ -20,10 +17,11 @@ MissionDiagnosis diagnose_mission(const Simulation& sim, const MissionResult& m)
   return d;
 }
 
-void add_mission_diagnosis(nlohmann::json& mission, const MissionDiagnosis& d) {
-  mission["unreachable"] = d.unreachable;
-  mission["reachability_decided"] = d.reachability_decided;
-  mission["blocked_by_band"] = d.blocked_by_band;
+JudgedMission judge_mission(const Simulation& sim, double leader_alone_time, const Reachability& reach) {
+  JudgedMission j;
+  static_cast<MissionResult&>(j) = evaluate_mission(sim, leader_alone_time);
+  static_cast<MissionDiagnosis&>(j) = diagnose_mission(sim, j, reach);
+  return j;
 }
 
 }  // namespace flockbox

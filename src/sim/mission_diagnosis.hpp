@@ -2,8 +2,7 @@
 // Why a mission failed, when the reason is not the controller's (docs/mission.md): the source cannot be
 // reached by one disc of the agents' radius (unreachable: excluded from eval's success rate, counted on its
 // own), or the flock is held by its own band (blocked_by_band). Written to summary.json → mission.
-#include <nlohmann/json.hpp>
-
+#include "scenario/reachability.hpp"
 #include "sim/mission.hpp"
 
 namespace flockbox {
@@ -21,9 +20,14 @@ struct MissionDiagnosis {
 
 inline constexpr double kTautFraction = 0.1;
 
-MissionDiagnosis diagnose_mission(const Simulation& sim, const MissionResult& m);
+/// `reach`: source_reachability() of the run's scenario, computed once per run.
+MissionDiagnosis diagnose_mission(const Simulation& sim, const MissionResult& m, const Reachability& reach);
 
-/// Adds "unreachable", "reachability_decided" and "blocked_by_band" to summary.json's "mission" object.
-void add_mission_diagnosis(nlohmann::json& mission, const MissionDiagnosis& d);
+/// summary.json's "mission": the mission and its diagnosis.
+struct JudgedMission : MissionResult, MissionDiagnosis {};
+
+/// The judge stage: the mission of the finished main run, from the reference run's time (leader alone,
+/// sim/reference_run.hpp) and the source's reachability.
+JudgedMission judge_mission(const Simulation& sim, double leader_alone_time, const Reachability& reach);
 
 }  // namespace flockbox

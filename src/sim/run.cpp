@@ -10,8 +10,11 @@
 
 #include "io/atomic_file.hpp"
 #include "io/staged_folder.hpp"
+#include "scenario/reachability.hpp"
 #include "scenario/scenario_loader.hpp"
 #include "sim/interrupt.hpp"
+#include "sim/mission_diagnosis.hpp"
+#include "sim/reference_run.hpp"
 #include "sim/simulation.hpp"
 #include "sim/summary.hpp"
 #include "sim/trace_recorder.hpp"
@@ -156,7 +159,7 @@ void check_interrupt(const Scenario& s, long done, const std::filesystem::path& 
 
 }  // namespace
 
-nlohmann::json run_scenario(const nlohmann::json& scenario_doc, const RunOptions& options) {
+RunSummary run_scenario(const nlohmann::json& scenario_doc, const RunOptions& options) {
   nlohmann::json doc = scenario_doc;
   apply_overrides(doc, options.overrides);
   if (options.seed) doc["seed"] = *options.seed;
@@ -165,25 +168,19 @@ nlohmann::json run_scenario(const nlohmann::json& scenario_doc, const RunOptions
   return run_scenario(load_scenario(doc, label), options);
 }
 
-nlohmann::json run_scenario(const Scenario& scenario, const RunOptions& options) {
-  const std::string label = options.source_label.empty() ? std::string("<scenario>") : options.source_label;
-  const auto warnings = scenario_warnings(scenario);
-  if (options.progress)
-    for (const auto& w : warnings) std::cerr << "warning: " << label << ": " << w << "\n";
+namespace {
 
-  InterruptGuard interrupts;
-  check_not_a_link(options.out_dir);
-  const std::string recovered = recover_run_folder(options.out_dir);
-  if (options.progress && !recovered.empty()) std::cerr << "note: " << recovered << "\n";
-  check_run_folder_replaceable(normalized_folder(options.out_dir));
-  // Everything is written into a sibling staging folder; the previous run stays until the swap.
-  StagedFolder folder(options.out_dir);
-  const auto& out = folder.path();
-  write_file_atomic(out / "scenario.resolved.json", scenario.json.dump(2) + "\n");
+// What the main simulation leaves for the judge: its Simulation is gone by then (outputs read the trace).
+struct MainRun {
+  std::unique_ptr<Simulation> sim;
+  std::uint64_t trace_hash = 0;
+};
 
+// The main simulation: every step recorded to the trace, shown to the observer and the progress line.
+MainRun simulate_main(const Scenario& scenario, const RunOptions& options, const std::filesystem::path& out) {
   const auto t0 = std::chrono::steady_clock::now();
-  auto owned = std::make_unique<Simulation>(scenario);
-  Simulation& sim = *owned;
+  MainRun run{std::make_unique<Simulation>(scenario)};
+  Simulation& sim = *run.sim;
   sim.set_threads(options.threads);
   // The trace rows' rule below; an observer (frames, figures) may read any step's terms.
   sim.set_trace_terms_every(options.observer ? 1 : options.write_trace ? scenario.record_every : 0);
@@ -199,32 +196,59 @@ nlohmann::json run_scenario(const Scenario& scenario, const RunOptions& options)
     if (options.observer) options.observer(sim, last);
     progress.update(sim.steps_done());
   }
-  const std::uint64_t trace_hash = rec ? rec->finish() : 0;
+  run.trace_hash = rec ? rec->finish() : 0;
   sim.mutable_stats().wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return run;
+}
 
-  nlohmann::json summary = make_summary(sim, warnings);
-  const long steps_done = sim.steps_done();
+// Frames/plots, read back from the finished trace.
+void write_outputs(const Scenario& scenario, const RunOptions& options, const std::filesystem::path& out) {
+  if (!options.on_finished) return;
+  const auto f0 = std::chrono::steady_clock::now();
+  const bool say = options.progress && !options.finishing_label.empty();  // nothing to write, nothing to say
+  if (say) std::cerr << scenario.name << ": writing " << options.finishing_label << " ..." << std::flush;
+  options.on_finished(out);
+  if (say) {
+    char took[32];
+    std::snprintf(took, sizeof took, "%.1f s", std::chrono::duration<double>(std::chrono::steady_clock::now() - f0).count());
+    std::cerr << " done in " << took << "\n";
+  }
+}
+
+}  // namespace
+
+RunSummary run_scenario(const Scenario& scenario, const RunOptions& options) {
+  const std::string label = options.source_label.empty() ? std::string("<scenario>") : options.source_label;
+  // Reachability, once: the warnings and the mission's diagnosis both read it.
+  const Reachability reach = source_reachability(scenario);
+  const auto warnings = scenario_warnings(scenario, &reach);
+  if (options.progress)
+    for (const auto& w : warnings) std::cerr << "warning: " << label << ": " << w << "\n";
+
+  InterruptGuard interrupts;
+  check_not_a_link(options.out_dir);
+  const std::string recovered = recover_run_folder(options.out_dir);
+  if (options.progress && !recovered.empty()) std::cerr << "note: " << recovered << "\n";
+  check_run_folder_replaceable(normalized_folder(options.out_dir));
+  // Everything is written into a sibling staging folder; the previous run stays until the swap.
+  StagedFolder folder(options.out_dir);
+  const auto& out = folder.path();
+  write_file_atomic(out / "scenario.resolved.json", scenario.json.dump(2) + "\n");
+
+  MainRun main_run = simulate_main(scenario, options, out);
+  const double leader_alone_time = leader_alone_time_to_source(scenario);  // the reference run
+  RunSummary summary = make_summary(*main_run.sim, judge_mission(*main_run.sim, leader_alone_time, reach), warnings);
+  const long steps_done = main_run.sim->steps_done();
   // The outputs (final.png, plots) read the trace back, not the simulation: its memory (Box2D, graph,
   // filters) goes before theirs comes.
-  rec.reset();
-  owned.reset();
+  main_run.sim.reset();
   char hex[24];
-  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(trace_hash));
-  summary["trace_hash"] = options.write_trace ? std::string(hex) : std::string();
+  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(main_run.trace_hash));
+  summary.trace_hash = options.write_trace ? std::string(hex) : std::string();
   // Frames/plots first: summary.json is the last file, the mark of a finished run.
-  if (options.on_finished) {
-    const auto f0 = std::chrono::steady_clock::now();
-    const bool say = options.progress && !options.finishing_label.empty();  // nothing to write, nothing to say
-    if (say) std::cerr << scenario.name << ": writing " << options.finishing_label << " ..." << std::flush;
-    options.on_finished(out);
-    if (say) {
-      char took[32];
-      std::snprintf(took, sizeof took, "%.1f s", std::chrono::duration<double>(std::chrono::steady_clock::now() - f0).count());
-      std::cerr << " done in " << took << "\n";
-    }
-  }
+  write_outputs(scenario, options, out);
   check_interrupt(scenario, steps_done, options.out_dir);
-  write_file_atomic(out / "summary.json", summary.dump(2) + "\n");
+  write_file_atomic(out / "summary.json", to_json(summary).dump(2) + "\n");
   folder.commit();
   return summary;
 }

@@ -10,6 +10,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "sim/run_summary.hpp"
+
 namespace flockbox {
 
 class Simulation;
@@ -59,12 +61,13 @@ bool is_finished_run_folder(const std::filesystem::path& dir);
 std::string recover_run_folder(const std::filesystem::path& dir);
 
 /// Validates the scenario (throws flockbox::ScenarioError with key, value and rule on bad input),
-/// simulates it and writes the run folder. Returns the summary (also written as summary.json).
+/// simulates it and writes the run folder. Returns the summary (also written as summary.json). The stages:
+/// load, resolve, reachability, main simulation, reference simulation (the leader alone), judge, write.
 /// SIGINT/SIGTERM stop the run at a step boundary: the temporary folder is removed, out_dir is left
 /// as it was and flockbox::Interrupted is thrown (sim/interrupt.hpp).
-nlohmann::json run_scenario(const nlohmann::json& scenario, const RunOptions& options);
+RunSummary run_scenario(const nlohmann::json& scenario, const RunOptions& options);
 /// The same for a scenario already loaded (options.seed, steps and overrides are not applied again):
 /// a caller that needed the scenario first (e.g. for its name) does not load it twice.
-nlohmann::json run_scenario(const Scenario& scenario, const RunOptions& options);
+RunSummary run_scenario(const Scenario& scenario, const RunOptions& options);
 
 }  // namespace flockbox

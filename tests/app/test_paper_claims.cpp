@@ -100,7 +100,7 @@ TEST(PaperFig6, FaithfulPaperFilterLeavesTheBand) {
   EXPECT_GE(r.m.min_gamma, 0.0);
   EXPECT_GT(r.m.max_gamma, 100.0);
   // Once rows with h ≤ 0 appear the QP becomes infeasible and the agent brakes (docs/safety.md).
-  EXPECT_GT(r.trace.summary["safety"]["degenerate"]["infeasible"].get<long>(), 0);
+  EXPECT_GT(r.trace.summary.value().safety.degenerate.infeasible, 0);
   // a*, ω* inside the box: holds.
   EXPECT_LE(r.m.max_a_violation, kBoxTol);
   EXPECT_LE(r.m.max_omega_violation, kBoxTol);
@@ -120,7 +120,7 @@ TEST(PaperFig6, FlockboxFilterKeepsTheBandOnTheSameInitialState) {
   EXPECT_EQ(r.m.initial_edges_broken, 0);
   EXPECT_EQ(r.m.contacts, 0);
   EXPECT_GT(r.m.min_surface_gap, 0.0);
-  EXPECT_EQ(r.trace.summary["safety"]["degenerate"]["infeasible"].get<long>(), 0);
+  EXPECT_EQ(r.trace.summary.value().safety.degenerate.infeasible, 0);
   EXPECT_LE(r.m.max_a_violation, kBoxTol);
   EXPECT_LE(r.m.max_omega_violation, kBoxTol);
   EXPECT_GE(r.m.time_to_source, 0.0);

@@ -10,6 +10,8 @@
 #include "scenario/scenario_loader.hpp"
 #include "sim/simulation.hpp"
 #include "sim/summary.hpp"
+#include "sim/reference_run.hpp"
+#include "summary_json.hpp"
 #include "test_paths.hpp"
 #include "world/world.hpp"
 
@@ -23,7 +25,7 @@ nlohmann::json summary_of(const std::string& file, const std::vector<std::string
   apply_overrides(doc, overrides);
   Simulation sim(load_scenario(doc, file));
   while (!sim.done()) sim.step();
-  return make_summary(sim, {});
+  return judged_summary(sim, {});
 }
 
 // The four parts, checked against the raw counters they are defined from.

@@ -12,6 +12,7 @@
 #include "scenario/scenario_loader.hpp"
 #include "sim/interrupt.hpp"
 #include "sim/simulation.hpp"
+#include "summary_json.hpp"
 #include "sim/summary.hpp"
 #include "sim/trace_recorder.hpp"
 #include "test_paths.hpp"
@@ -32,7 +33,7 @@ TEST(Run, WritesTraceAndSummary) {
   const auto dir = fbtest::scratch_dir("run");
   RunOptions o;
   o.out_dir = dir;
-  const auto summary = run_scenario(small(), o);
+  const auto summary = to_json(run_scenario(small(), o));
   ASSERT_TRUE(fs::exists(dir / "summary.json"));
   ASSERT_TRUE(fs::exists(dir / "scenario.resolved.json"));
   const auto agents = read_csv((dir / "trace/agents.csv").string());
@@ -92,7 +93,7 @@ TEST(Run, AFarAwayAgentRunsToTheEndAndTheSummarySaysItsCommandsWereHeld) {
   RunOptions o;
   o.out_dir = dir;
   nlohmann::json summary;
-  ASSERT_NO_THROW(summary = run_scenario(d, o));
+  ASSERT_NO_THROW(summary = to_json(run_scenario(d, o)));
   ASSERT_TRUE(fs::exists(dir / "summary.json"));
   EXPECT_EQ(summary["steps"], 200);
   const auto& cap = summary["step_cap"];
@@ -104,7 +105,7 @@ TEST(Run, AFarAwayAgentRunsToTheEndAndTheSummarySaysItsCommandsWereHeld) {
   // The shipped default runs within the caps: nothing held.
   RunOptions p;
   p.out_dir = fbtest::scratch_dir("run_far_agent_plain");
-  const auto plain = run_scenario(small(), p);
+  const auto plain = to_json(run_scenario(small(), p));
   EXPECT_EQ(plain["step_cap"]["held_commands"], 0);
   EXPECT_TRUE(plain["step_cap"]["first_agent"].is_null());
 }
@@ -159,9 +160,9 @@ TEST(Run, SameSeedSameTraceOtherSeedOtherTrace) {
   ob.out_dir = b;
   oc.out_dir = c;
   oc.seed = 99;
-  const auto sa = run_scenario(small(), oa);
-  const auto sb = run_scenario(small(), ob);
-  const auto sc = run_scenario(small(), oc);
+  const auto sa = to_json(run_scenario(small(), oa));
+  const auto sb = to_json(run_scenario(small(), ob));
+  const auto sc = to_json(run_scenario(small(), oc));
   std::printf("observed trace hash: %s\n", sa["trace_hash"].get<std::string>().c_str());
   EXPECT_EQ(sa["trace_hash"], sb["trace_hash"]);
   EXPECT_NE(sa["trace_hash"], sc["trace_hash"]);

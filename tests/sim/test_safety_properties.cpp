@@ -436,8 +436,8 @@ TEST(SafetyProperties, DeterminismDefaultScenarioTraceHashIsPinned) {
   a.out_dir = base / "a";
   b.out_dir = base / "b";
   a.source_label = b.source_label = "default.json";
-  const nlohmann::json sa = run_scenario(doc, a);
-  const nlohmann::json sb = run_scenario(doc, b);
+  const nlohmann::json sa = to_json(run_scenario(doc, a));
+  const nlohmann::json sb = to_json(run_scenario(doc, b));
   const std::string ha = sa.at("trace_hash").get<std::string>(), hb = sb.at("trace_hash").get<std::string>();
   std::printf("default.json trace_hash: run 1 %s, run 2 %s\n", ha.c_str(), hb.c_str());
   std::filesystem::remove_all(base);
@@ -467,7 +467,7 @@ TEST(SafetyProperties, DeterminismTraceHashDoesNotDependOnThreads) {
     o.threads = threads;
     o.steps = steps;
     o.overrides = {"safety.filter=" + filter};
-    return run_scenario(doc, o).at("trace_hash").get<std::string>();
+    return run_scenario(doc, o).trace_hash.value_or("");
   };
   for (const char* filter : {"flockbox", "paper", "off"}) {
     const std::string one = hash(def, filter, 1, 600), two = hash(def, filter, 2, 600);

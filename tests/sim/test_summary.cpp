@@ -1,4 +1,5 @@
 #include "sim/summary.hpp"
+#include "summary_json.hpp"
 
 #include <gtest/gtest.h>
 
@@ -17,7 +18,7 @@ nlohmann::json summary_of(const std::string& file, long steps, const std::vector
   apply_overrides(doc, overrides);
   Simulation sim(load_scenario(doc, file));
   while (!sim.done()) sim.step();
-  return make_summary(sim, {});
+  return judged_summary(sim, {});
 }
 
 bool has(const std::string& text, const std::string& what) { return text.find(what) != std::string::npos; }
@@ -97,7 +98,7 @@ nlohmann::json three_agents(const std::string& filter) {
 TEST(Summary, ReportsTheRunStatistics) {
   Simulation sim(load_scenario(three_agents("paper"), "sum.json"));
   while (!sim.done()) sim.step();
-  const nlohmann::json j = make_summary(sim, {"a warning"});
+  const nlohmann::json j = judged_summary(sim, {"a warning"});
   const RunStats& st = sim.stats();
   EXPECT_EQ(j["scenario"], "sum");
   EXPECT_EQ(j["n"], 3);
@@ -120,7 +121,7 @@ TEST(Summary, ReportsTheRunStatistics) {
 TEST(Summary, FilterOffReportsTheImplicitSolve) {
   Simulation sim(load_scenario(three_agents("off"), "sum.json"));
   while (!sim.done()) sim.step();
-  const nlohmann::json j = make_summary(sim, {});
+  const nlohmann::json j = judged_summary(sim, {});
   const nlohmann::json& is = j["flocking"]["implicit_speeds"];
   ASSERT_TRUE(is.is_object()) << j.dump(2);
   EXPECT_EQ(is["solver"], "direct");

@@ -9,6 +9,7 @@
 #include "scenario/scenario_loader.hpp"
 #include "sim/simulation.hpp"
 #include "sim/summary.hpp"
+#include "summary_json.hpp"
 #include "test_paths.hpp"
 
 using namespace flockbox;
@@ -24,7 +25,7 @@ nlohmann::json default_summary(long steps, const nlohmann::json& patch = nlohman
   doc.merge_patch(patch);
   Simulation sim(load_scenario(doc, "default.json"));
   while (!sim.done()) sim.step();
-  return make_summary(sim, {});
+  return judged_summary(sim, {});
 }
 
 }  // namespace
