@@ -104,9 +104,9 @@ struct SafetySpec {
       /// An explicit start with an initial edge outside assumption R5's room (scenario/certificate_room.hpp):
       /// an error at load, or a warning and a run whose truth.certificate says it is not certified.
       enum class OutsideRoom { kError, kWarn } outside_room = OutsideRoom::kError;
-      /// Old or lost messages: the lower band of initial edges on the half-plane fixed at the first call and of
-      /// later edges on the agnostic row, or of every edge on the bearing row (SafetyParams::bearing_lower).
-      enum class LowerRows { kFixed, kBearing } lower_rows = LowerRows::kFixed;
+      /// Old or lost messages: the lower band of every edge on the bearing row (SafetyParams::bearing_lower), or
+      /// of initial edges on the half-plane fixed at the first call and of later edges on the agnostic row.
+      enum class LowerRows { kFixed, kBearing } lower_rows = LowerRows::kBearing;
     } robust;
   } flockbox;
 };

@@ -449,8 +449,8 @@ const KeyTable<SafetySpec::Flockbox::Robust>& robust_keys() {
                                     "uncertified with a warning (truth.certificate)"),
       choice_key<B, B::LowerRows>("lower_rows", &B::lower_rows,
                                   {{"fixed", B::LowerRows::kFixed}, {"bearing", B::LowerRows::kBearing}},
-                                  "old or lost messages: the lower band on the fixed half-plane (initial edges) and the "
-                                  "agnostic row (later edges), or on each agent's own bearing with a cone for its error"),
+                                  "old or lost messages: the lower band on each agent's own bearing with a cone for its "
+                                  "error, or on the fixed half-plane (initial edges) and the agnostic row (later edges)"),
   }};
   return t;
 }

@@ -114,10 +114,11 @@ void check_model(const Model& m) {
   if (m.sigma > 0.0) EXPECT_LE(robust_violations, 1) << m.name;
 }
 
-// safety.flockbox.robust.lower_rows = "bearing" (docs/safety.md §Bearing rows): every edge's lower band on each
-// agent's own bearing estimate with a cone for its error. Certified like the fixed rows: on the radio models
-// and on everything at once, no true violation and no infeasible call.
-TEST(RobustSafetyProperties, BearingLowerRowsUnderRadioFaults) {
+// The models above run the default lower rows, "bearing" (docs/safety.md §Bearing rows). The previous rows,
+// safety.flockbox.robust.lower_rows = "fixed" (the initial edges' half-plane fixed at the first call, the agnostic
+// row for later edges), are certified too: on the radio models and on everything at once, no true violation and
+// no infeasible call.
+TEST(RobustSafetyProperties, FixedLowerRowsUnderRadioFaults) {
   for (int k = 2; k < 6; ++k) {
     const Model& m = kModels[k];
     int violations = 0;
@@ -125,14 +126,14 @@ TEST(RobustSafetyProperties, BearingLowerRowsUnderRadioFaults) {
       for (int seed = 1; seed <= kSeeds; ++seed) {
         const test::PropertyCase c = test::property_case(law, static_cast<std::uint64_t>(seed), "flockbox", kSteps);
         nlohmann::json d = with_model(c, m, true);
-        d["safety"]["flockbox"]["robust"]["lower_rows"] = "bearing";
+        d["safety"]["flockbox"]["robust"]["lower_rows"] = "fixed";
         const Truth r = run_case(d);
         violations += r.violated;
         EXPECT_FALSE(r.violated) << m.name << ", " << test::law_name(law) << " seed " << seed << ": " << r.what;
         EXPECT_EQ(r.infeasible, 0) << m.name << ", " << test::law_name(law) << " seed " << seed;
       }
     }
-    std::printf("bearing rows | %s | %d runs | %d with a true violation\n", m.name, 2 * kSeeds, violations);
+    std::printf("fixed rows | %s | %d runs | %d with a true violation\n", m.name, 2 * kSeeds, violations);
   }
 }
 
