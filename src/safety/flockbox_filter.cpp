@@ -417,6 +417,13 @@ class FilterCall {
     w.face_end = static_cast<int>(faces_.size());
   }
 
+  // The rows' gradient model: affine (quadratic fields), or the curvature model from L and the lower
+  // curvature bound (mid-curvature c_mid and radius ρ).
+  Model gradient_model(bool affine) const {
+    const double L = p_.lipschitz;
+    return affine ? Model{true, 0.0, 0.0} : Model{false, 0.5 * (L + p_.curvature_lower), 0.5 * (L - p_.curvature_lower)};
+  }
+
   // Step 2d (§"Bearing rows"): the lower band without agreement. The common half-plane is the true bearing
   // x̂(t_k), which neither agent knows: i's own estimate ê = x̃/μ̃ is within the chord 2·err/μ̃ of it (err =
   // ‖x − x̃‖ ≤ 2E + L·D_j), so i's approach along x̂ is at most its approach along ê plus that chord times
@@ -424,16 +431,16 @@ class FilterCall {
   // h = μ − d_r − δ − L(c_i + c_j) ≥ 0; i's lower bound of it uses j's c̄_j. The two rows sum as in step 2b.
   void step2d_bearing_row(const NeighborMessage& nb, const AgeBounds& age, NeighborSafetyTerms& n, EdgeRows& w) {
     const double L = p_.lipschitz;
-    const Model md = p_.affine_gradient ? Model{true, 0.0, 0.0}
-                                        : Model{false, 0.5 * (L + p_.curvature_lower), 0.5 * (L - p_.curvature_lower)};
+    const Model md = gradient_model(p_.affine_gradient);
     w.md = md;
     const Vec2 xt = nb.grad - view_.self.grad;
     const double mu = xt.norm();
-    const double q_i = L * f_.commitment(view_.self.v);
+    const double c_i = f_.commitment(view_.self.v);
+    const double q_i = L * c_i;
     const double h = (mu - age.error - p_.d_r - p_.band_margin) - q_i - L * age.cbar;
     n.h_dir = h;
     if (!(mu > age.error)) {  // the bearing is unknown: the agnostic row with no budget beyond braking
-      w.sym_cap = std::min(w.sym_cap, f_.speed_cap(f_.commitment(view_.self.v)));
+      w.sym_cap = std::min(w.sym_cap, f_.speed_cap(c_i));
       return;
     }
     const double cone = std::min(2.0, 2.0 * age.error / mu) * L;
@@ -449,8 +456,7 @@ class FilterCall {
   void step2c_polygon_faces(const NeighborMessage& nb, const AgeBounds& age, EdgeRows& w) {
     constexpr int K = kPolygonFaces;
     const double L = p_.lipschitz;
-    const Model md = p_.affine_gradient ? Model{true, 0.0, 0.0}
-                                        : Model{false, 0.5 * (L + p_.curvature_lower), 0.5 * (L - p_.curvature_lower)};
+    const Model md = gradient_model(p_.affine_gradient);
     w.md = md;
     w.spread = spread(md, view_.self.hess);
     const double rho = (p_.r - p_.band_margin - 2.0 * p_.meas_error) * std::cos(std::numbers::pi / K);
@@ -498,11 +504,9 @@ class FilterCall {
     P.x = P.b->g - P.a->g;
     P.ca = f_.commitment(P.a->v);
     P.cb = f_.commitment(P.b->v);
-    const double L = p_.lipschitz;
     const bool mismatch = p_.affine_gradient && !hess_equal(P.a->M, P.b->M);
     if (mismatch) ++res_.hessian_mismatch;
-    P.md = (p_.affine_gradient && !mismatch) ? Model{true, 0.0, 0.0}
-                                             : Model{false, 0.5 * (L + p_.curvature_lower), 0.5 * (L - p_.curvature_lower)};
+    P.md = gradient_model(p_.affine_gradient && !mismatch);
     return P;
   }
 
