@@ -6,15 +6,18 @@ target_link_libraries(_flockbox PRIVATE flockbox_app flockbox_warnings)
 set(FLOCKBOX_PYTHON_PACKAGE_DIR ${PROJECT_BINARY_DIR}/python/flockbox)
 set_target_properties(_flockbox PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${FLOCKBOX_PYTHON_PACKAGE_DIR})
 
-# The pure-Python part of the package and its type stubs, copied next to the extension.
-file(GLOB FLOCKBOX_python_PACKAGE_FILES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/flockbox/*)
+# The pure-Python part of the package (subpackages such as flockbox/envs included) and its type stubs,
+# copied next to the extension.
+file(GLOB_RECURSE FLOCKBOX_python_PACKAGE_FILES CONFIGURE_DEPENDS RELATIVE ${CMAKE_CURRENT_SOURCE_DIR}/flockbox
+     ${CMAKE_CURRENT_SOURCE_DIR}/flockbox/*)
+list(FILTER FLOCKBOX_python_PACKAGE_FILES EXCLUDE REGEX "__pycache__")
 set(FLOCKBOX_python_PACKAGE_OUTPUTS)
-foreach(f ${FLOCKBOX_python_PACKAGE_FILES})
-  get_filename_component(name ${f} NAME)
-  add_custom_command(OUTPUT ${FLOCKBOX_PYTHON_PACKAGE_DIR}/${name}
-                     COMMAND ${CMAKE_COMMAND} -E copy_if_different ${f} ${FLOCKBOX_PYTHON_PACKAGE_DIR}/${name}
-                     DEPENDS ${f})
-  list(APPEND FLOCKBOX_python_PACKAGE_OUTPUTS ${FLOCKBOX_PYTHON_PACKAGE_DIR}/${name})
+foreach(rel ${FLOCKBOX_python_PACKAGE_FILES})
+  set(out ${FLOCKBOX_PYTHON_PACKAGE_DIR}/${rel})
+  add_custom_command(OUTPUT ${out}
+                     COMMAND ${CMAKE_COMMAND} -E copy_if_different ${CMAKE_CURRENT_SOURCE_DIR}/flockbox/${rel} ${out}
+                     DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/flockbox/${rel})
+  list(APPEND FLOCKBOX_python_PACKAGE_OUTPUTS ${out})
 endforeach()
 # Package data: the named scenarios (load_scenario("default")), so that an installed package has them.
 file(GLOB_RECURSE FLOCKBOX_python_SCENARIOS CONFIGURE_DEPENDS RELATIVE ${PROJECT_SOURCE_DIR}/assets/scenarios

@@ -287,6 +287,11 @@ void bind_body_state(SimClass& cls) {
       .def_property_readonly("step_index", [](const PySimulation& s) { return s.handle->steps_done(); }, "steps taken")
       .def_property_readonly("done", [](const PySimulation& s) { return s.handle->sim().done(); },
                              "step_index >= scenario.steps: the run is over (step() then raises; reset() starts again)")
+      .def_property_readonly("time_to_source", [](const PySimulation& s) -> std::optional<double> {
+        const double t = s.handle->sim().stats().time_to_source;
+        return t >= 0 ? std::optional<double>(t) : std::nullopt; },
+        "the first t (s) at which the leader was within metrics.source_tolerance of the source, or None "
+        "(BatchSimulation's 'terminated' verdict)")
       .def_property_readonly("n", [](const PySimulation& s) { return s.handle->n(); }, "number of agents")
       .def_property_readonly("scenario", [](const PySimulation& s) { return s.scenario; },
                              "the Scenario being run (after reset(): re-drawn with the episode's seed)")
