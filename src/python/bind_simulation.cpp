@@ -290,8 +290,8 @@ void bind_body_state(SimClass& cls) {
       .def_property_readonly("time_to_source", [](const PySimulation& s) -> std::optional<double> {
         const double t = s.handle->sim().stats().time_to_source;
         return t >= 0 ? std::optional<double>(t) : std::nullopt; },
-        "the first t (s) at which the leader was within metrics.source_tolerance of the source, or None "
-        "(BatchSimulation's 'terminated' verdict)")
+        "the t (s, the step's start time, as summary.json's time_to_source) of the first step that ended with "
+        "the leader within metrics.source_tolerance of the source, or None (BatchSimulation's 'terminated')")
       .def_property_readonly("n", [](const PySimulation& s) { return s.handle->n(); }, "number of agents")
       .def_property_readonly("scenario", [](const PySimulation& s) { return s.scenario; },
                              "the Scenario being run (after reset(): re-drawn with the episode's seed)")

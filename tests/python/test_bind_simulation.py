@@ -349,3 +349,18 @@ def test_a_restored_snapshot_continues_bit_identically(tmp_path):
         flockbox.Simulation(sc).step(controller=lambda s: s.snapshot())
     with pytest.raises(RuntimeError, match="record_inputs=False"):
         flockbox.Simulation(sc, record_inputs=False).copy()
+
+
+def test_time_to_source_is_the_summarys_and_none_until_the_leader_arrives():
+    # The binding flockbox.envs terminates on (issue 33): the C++ verdict, not a second test in Python.
+    sim = flockbox.Simulation(small(steps=1500), trails=False)
+    assert sim.time_to_source is None
+    sim.step(k=580)
+    assert sim.time_to_source is None and not sim.summary()["leader"]["reached_source"]
+    sim.step(k=20)
+    arrived = sim.time_to_source
+    assert arrived == sim.summary()["leader"]["time_to_source"] and 5.8 <= arrived < 6.0
+    sim.step(k=100)
+    assert sim.time_to_source == arrived  # the first arrival, kept
+    sim.reset(seed=5)
+    assert sim.time_to_source is None

@@ -68,7 +68,7 @@ def _check_space(space, what):
 
 
 def _check_obs(obs, space, what):
-    _require(isinstance(obs, np.ndarray), "observation", f"{what} is a {type(obs).__name__}, not a numpy array")
+    _require(isinstance(obs, np.ndarray), "observation", f"{what} is of type {type(obs).__name__}, not a numpy array")
     _require(obs.dtype == space.dtype, "observation", f"{what} has dtype {obs.dtype}, the space's is {space.dtype}")
     _require(obs.shape == space.shape, "observation", f"{what} has shape {obs.shape}, the space's is {space.shape}")
     _require(space.contains(obs), "observation", f"{what} is outside the observation space")
@@ -76,12 +76,12 @@ def _check_obs(obs, space, what):
 
 def _check_reward(r, what):
     _require(isinstance(r, (int, float, np.integer, np.floating)) and not isinstance(r, (bool, np.bool_)),
-             "reward", f"{what} is a {type(r).__name__}, not a real number")
+             "reward", f"{what} is of type {type(r).__name__}, not a real number")
     _require(bool(np.isfinite(r)), "reward", f"{what} = {r} is not finite")
 
 
 def _check_flag(x, what):
-    _require(isinstance(x, (bool, np.bool_)), "terminated-truncated", f"{what} is a {type(x).__name__}, not a bool")
+    _require(isinstance(x, (bool, np.bool_)), "terminated-truncated", f"{what} is of type {type(x).__name__}, not a bool")
 
 
 def _check_metadata(env):
@@ -93,7 +93,7 @@ def _check_metadata(env):
 
 
 def _check_frame(frame, what):
-    _require(isinstance(frame, np.ndarray), "render", f"{what} is a {type(frame).__name__}, not a numpy array")
+    _require(isinstance(frame, np.ndarray), "render", f"{what} is of type {type(frame).__name__}, not a numpy array")
     _require(frame.dtype == np.uint8, "render", f"{what} has dtype {frame.dtype}, need uint8")
     _require(frame.ndim == 3 and frame.shape[2] == 3 and frame.shape[0] > 0 and frame.shape[1] > 0, "render",
              f"{what} has shape {frame.shape}, need (H, W, 3) with H, W > 0")
@@ -103,7 +103,7 @@ def _check_render(env, frames):
     """frames(rendered) -> the list of frames to check (one for an env, one per member for a vector env)."""
     out = _call("render", "render()", env.render)
     if getattr(env, "render_mode", None) is None:
-        _require(out is None, "render", f"render() without a render_mode returned a {type(out).__name__}, not None")
+        _require(out is None, "render", f"render() without a render_mode returned {type(out).__name__}, not None")
         return
     for k, frame in enumerate(frames(out)):
         _check_frame(frame, f"render()[{k}]")
@@ -135,7 +135,8 @@ def _check_replay(rollout, seed):
     """rollout(seed) -> a list of records; the same seed must give the same list, bit for bit."""
     first, again = rollout(seed), rollout(seed)
     for k, (a, b) in enumerate(zip(first, again)):
-        _require(a == b, "seeding", f"reset(seed={seed}) then the same actions: record {k} differs between two runs")
+        _require(a == b, "seeding", f"reset(seed={seed}) then the same actions: record {k} (0: reset's observation; k: step k) "
+                 "differs between two runs")
     _require(len(first) == len(again), "seeding", f"reset(seed={seed}): the two runs lasted {len(first)} and "
              f"{len(again)} steps")
 
@@ -149,7 +150,7 @@ def _env_step(env, action, what):
     _check_reward(reward, f"{what}'s reward")
     _check_flag(terminated, f"{what}'s terminated")
     _check_flag(truncated, f"{what}'s truncated")
-    _require(isinstance(info, dict), "step-returns", f"{what}'s info is a {type(info).__name__}, not a dict")
+    _require(isinstance(info, dict), "step-returns", f"{what}'s info is of type {type(info).__name__}, not a dict")
     return out
 
 
@@ -225,7 +226,7 @@ def check_env(env, *, seed=0, steps=5, max_episode_steps=10_000):
 
 def _members(frames, count):
     _require(isinstance(frames, (tuple, list)) and len(frames) == count, "render",
-             f"a vector env's render() returned a {type(frames).__name__}, need a tuple of num_envs = {count} frames")
+             f"a vector env's render() returned {type(frames).__name__}, need a tuple of num_envs = {count} frames")
     return frames
 
 
@@ -241,7 +242,7 @@ def _vector_step(env, actions, what):
     for name, flags in (("terminations", terminations), ("truncations", truncations)):
         _require(isinstance(flags, np.ndarray) and flags.dtype == np.bool_ and flags.shape == (count,),
                  "terminated-truncated", f"{what}'s {name} are not a bool array of shape ({count},)")
-    _require(isinstance(info, dict), "step-returns", f"{what}'s info is a {type(info).__name__}, not a dict")
+    _require(isinstance(info, dict), "step-returns", f"{what}'s info is of type {type(info).__name__}, not a dict")
     return out
 
 

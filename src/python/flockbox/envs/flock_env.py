@@ -46,11 +46,10 @@ def resolve_scenario(scenario, seed, steps, overrides, safety_filter, owner):
     overrides = dict(overrides or {})
     if not safety_filter:
         overrides["safety.filter"] = "off"
-    if isinstance(scenario, flockbox.Scenario):
-        if seed is None and steps is None and not overrides:
-            return scenario
-        scenario = scenario.to_dict()
-    sc = flockbox.load_scenario(scenario, seed=seed, steps=steps, overrides=overrides or None)
+    sc = scenario
+    if not isinstance(sc, flockbox.Scenario) or seed is not None or steps is not None or overrides:
+        source = sc.to_dict() if isinstance(sc, flockbox.Scenario) else sc
+        sc = flockbox.load_scenario(source, seed=seed, steps=steps, overrides=overrides or None)
     if safety_filter and sc.filter == "off":
         raise ValueError(f"{owner}: safety_filter = True but the scenario's safety.filter is 'off': "
                          "choose a filter in the scenario or pass safety_filter=False")

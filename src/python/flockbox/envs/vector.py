@@ -30,11 +30,9 @@ def merge_infos(infos):
     out = {}
     for key in dict.fromkeys(k for info in infos for k in info):
         present = np.array([key in info for info in infos])
-        example = np.asarray(next(info[key] for info in infos if key in info))
-        values = np.zeros((len(infos),) + example.shape, dtype=example.dtype)
-        for b, info in enumerate(infos):
-            if key in info:
-                values[b] = info[key]
+        given = np.array([info[key] for info in infos if key in info])  # one dtype for all (uint64 seeds)
+        values = np.zeros((len(infos),) + given.shape[1:], dtype=given.dtype)
+        values[present] = given
         out[key], out["_" + key] = values, present
     return out
 
