@@ -53,6 +53,9 @@ struct SafetyParams {
   /// one_sided: every edge's lower band on the bearing row (docs/safety.md §"Bearing rows"): each agent's own
   /// estimate of the pair's bearing with a cone for its error, direction-free commitments; no agreement needed.
   bool bearing_lower = false;
+  /// bearing_lower: an approaching move keeps the pair's surplus above the reserve 2L·c(v_r) of this speed
+  /// (m/s; 0: none), so that either agent can still pull away at about v_r (docs/safety.md §"Bearing rows").
+  double bearing_reserve_speed = 0.15;
 };
 
 /// The one source of the safety defaults: the scenario loader (SafetySpec, Scenario::r, k_a, dt) reads them here.

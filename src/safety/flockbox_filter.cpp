@@ -444,7 +444,9 @@ class FilterCall {
       return;
     }
     const double cone = std::min(2.0, 2.0 * age.error / mu) * L;
-    faces_.push_back(FaceRow{alpha_vec(md, view_.self.hess, Vec2(xt / mu)), md.rho, q_i + 0.5 * std::max(h, 0.0), cone});
+    const double reserve = 2.0 * L * f_.commitment(p_.bearing_reserve_speed);
+    faces_.push_back(FaceRow{alpha_vec(md, view_.self.hess, Vec2(xt / mu)), md.rho, q_i + 0.5 * std::max(h, 0.0), cone,
+                             q_i + 0.5 * std::max(h - reserve, 0.0)});
     w.face_end = static_cast<int>(faces_.size());
   }
 
@@ -673,11 +675,12 @@ class FilterCall {
   // Step 2d's row (§"Bearing rows"): the approach along the true bearing is at most the approach along the
   // agent's own estimate plus the cone, and never more than L per metre; the backup's approach is bounded
   // direction-free by L, so that re-aligning the half-plane with the bearing each step cannot lower h.
-  double bearing_cap(const Vec2& ce, double rho, double K, double cone, int s, double dth, const Vec2& o0,
+  double bearing_cap(const Vec2& ce, double rho, double K, double K_near, double cone, int s, double dth, const Vec2& o0,
                      const Vec2& o1) const {
     double as, ab;
     approach_rates(ce, rho, s, dth, o0, o1, as, ab);
-    return lower_cap(std::max(0.0, std::min(p_.lipschitz, as + cone)), p_.lipschitz, K, p_.brake, p_.dt);
+    const double approach = std::min(p_.lipschitz, as + cone);
+    return lower_cap(std::max(0.0, approach), p_.lipschitz, approach > 0.0 ? K_near : K, p_.brake, p_.dt);
   }
 
   // One edge's caps on v' > 0 and on −v' (v' < 0) at the turn θ → θ' = θ + ω dt ("Exactness": every row
@@ -689,7 +692,7 @@ class FilterCall {
       for (int f = w.face_begin; f < w.face_end; ++f)
         for (int s = 0; s < 2; ++s) {
           const FaceRow& r = faces_[f];
-          cap[s] = std::min(cap[s], r.cone >= 0.0 ? bearing_cap(r.ce, r.rho, r.K, r.cone, s, dth, o0, o1) : halfplane_cap(r.ce, r.rho, r.K, s, dth, o0, o1));
+          cap[s] = std::min(cap[s], r.cone >= 0.0 ? bearing_cap(r.ce, r.rho, r.K, r.K_near, r.cone, s, dth, o0, o1) : halfplane_cap(r.ce, r.rho, r.K, s, dth, o0, o1));
         }
       return;
     }
@@ -873,6 +876,7 @@ class FilterCall {
     double rho;
     double K;    // budget Q_i + max(h_lb, 0)/2
     double cone = -1.0;  // ≥ 0: a bearing row (step 2d): this step's approach + cone, the backup's approach L
+    double K_near = 0.0; // bearing row: the budget of a move that approaches (K less the reserve)
   };
   std::vector<FaceRow> faces_;  // step 2c, all edges of the call
   FilterResult res_;

@@ -107,6 +107,8 @@ struct SafetySpec {
       /// Old or lost messages: the lower band of every edge on the bearing row (SafetyParams::bearing_lower), or
       /// of initial edges on the half-plane fixed at the first call and of later edges on the agnostic row.
       enum class LowerRows { kFixed, kBearing } lower_rows = LowerRows::kBearing;
+      /// Bearing rows: an approaching move keeps the reserve 2L·c(v_r) of this speed (m/s) for pulling away.
+      double reserve_speed = DefaultSafetyParamsDef().bearing_reserve_speed;
     } robust;
   } flockbox;
 };

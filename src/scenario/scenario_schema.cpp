@@ -451,6 +451,9 @@ const KeyTable<SafetySpec::Flockbox::Robust>& robust_keys() {
                                   {{"fixed", B::LowerRows::kFixed}, {"bearing", B::LowerRows::kBearing}},
                                   "old or lost messages: the lower band on each agent's own bearing with a cone for its "
                                   "error, or on the fixed half-plane (initial edges) and the agnostic row (later edges)"),
+      number_key<B>("reserve_speed", &B::reserve_speed, R::in(0.0, kMaxMagnitude, "m/s"), "m/s",
+                    "bearing rows: a move that approaches a neighbour keeps the surplus a pull-away at this speed "
+                    "needs, so a stopped pair can always separate; 0: none"),
   }};
   return t;
 }

@@ -12,6 +12,7 @@ void apply_robust_margins(const Scenario& s, SafetyParams& p) {
   p.meas_error = assumed_noise(s).certified_error(b.gaussian_k);
   p.one_sided = !CommChannel(s.radio, 0).ideal();
   p.bearing_lower = b.lower_rows == SafetySpec::Flockbox::Robust::LowerRows::kBearing;
+  p.bearing_reserve_speed = b.reserve_speed;
 }
 
 bool exact_turn_rate_of(const Scenario& s) {

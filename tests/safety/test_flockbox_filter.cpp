@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -657,6 +658,15 @@ struct MarginRun {
   long infeasible = 0;
 };
 
+// Semi-implicit Euler step of both agents of a pair under the filtered commands.
+void advance_pair(std::vector<Agent>& ag, const double* a_cmd, const double* w_cmd, double dt) {
+  for (int i = 0; i < 2; ++i) {
+    ag[i].v += a_cmd[i] * dt;
+    ag[i].theta = wrap_angle(ag[i].theta + w_cmd[i] * dt);
+    ag[i].p += ag[i].v * dt * heading(ag[i].theta);
+  }
+}
+
 MarginRun margin_run(std::uint64_t seed, bool upper, bool directional, int steps) {
   Rng rng(seed);
   const Field f = random_field(rng);
@@ -698,11 +708,7 @@ MarginRun margin_run(std::uint64_t seed, bool upper, bool directional, int steps
       w_cmd[i] = r.omega;
       out.infeasible += r.infeasible ? 1 : 0;
     }
-    for (int i = 0; i < 2; ++i) {
-      ag[i].v += a_cmd[i] * p.dt;
-      ag[i].theta = wrap_angle(ag[i].theta + w_cmd[i] * p.dt);
-      ag[i].p += ag[i].v * p.dt * heading(ag[i].theta);
-    }
+    advance_pair(ag, a_cmd, w_cmd, p.dt);
     const double mu = mu_of(f, ag[0], ag[1]);
     out.min_mu = std::min(out.min_mu, mu);
     out.max_mu = std::max(out.max_mu, mu);
@@ -897,6 +903,103 @@ TEST(FlockboxFilter, ObstacleHalfPlanesLetAnAgentSlideAlongTheMargin) {
     }
     EXPECT_GT((pos - start).norm(), 0.3) << "case " << t << ": the agent stayed frozen at the margin";
   }
+}
+
+// Bearing rows under a delayed radio (docs/safety.md §"Bearing rows", "The reserve"): agent 0 keeps driving
+// into agent 1, which is at rest and then tries to pull away. Messages are `kDelay` steps old. Returns how far
+// agent 1 got in the pull-away phase, and the smallest true μ.
+struct PullAway {
+  double moved = 0.0;
+  double min_mu = 1e9;
+  long infeasible = 0;
+};
+
+PullAway pull_away_run(std::uint64_t seed, double reserve_speed) {
+  constexpr int kDelay = 3;
+  Rng rng(seed);
+  const Field f = random_field(rng);
+  SafetyParams p = test_params();
+  p.lipschitz = f.lipschitz();
+  p.one_sided = true;
+  p.bearing_lower = true;
+  p.bearing_reserve_speed = reserve_speed;
+  const FlockboxFilter filt(p);
+  const double ang = rng.uniform(-kPi, kPi);
+  const Vec2 b(std::cos(ang), std::sin(ang));
+  std::vector<Agent> ag(2);
+  ag[0].p = f.c + Vec2(rng.uniform(-1, 1), rng.uniform(-1, 1));
+  const double mu_start = 0.5 * (p.d_r + p.r);
+  ag[1].p = ag[0].p + mu_start / (f.hess(ag[0].p) * b).norm() * b;
+  ag[0].theta = ang;
+  // Agent 1 faces within ±60° of "apart", redrawn until its motion separates at ≥ 0.3 L per m/s.
+  const Vec2 e = (f.grad(ag[1].p) - f.grad(ag[0].p)).normalized();
+  for (;;) {
+    const double th = ang + rng.uniform(-kPi / 3, kPi / 3);
+    if (e.dot(f.hess(ag[1].p) * heading(th)) >= 0.3 * p.lipschitz) {
+      ag[1].theta = th;
+      break;
+    }
+  }
+  struct Sent { Vec2 grad; Mat2 hess; double v, theta; };
+  std::vector<std::array<Sent, 2>> log;
+  PullAway out;
+  const int ram_steps = 200, pull_steps = 100;  // 4 s, then 2 s (dt = 0.02)
+  Vec2 p1_start = ag[1].p;
+  for (int s = 0; s < ram_steps + pull_steps; ++s) {
+    log.push_back({Sent{f.grad(ag[0].p), f.hess(ag[0].p), ag[0].v, ag[0].theta},
+                   Sent{f.grad(ag[1].p), f.hess(ag[1].p), ag[1].v, ag[1].theta}});
+    if (s == ram_steps) p1_start = ag[1].p;
+    const auto& old = log[static_cast<std::size_t>(std::max(0, s - kDelay))];
+    double a_cmd[2], w_cmd[2];
+    for (int i = 0; i < 2; ++i) {
+      const int j = 1 - i;
+      NeighborMessage nb;
+      nb.id = j;
+      nb.grad = old[j].grad;
+      nb.hess = old[j].hess;
+      nb.v = old[j].v;
+      nb.theta = old[j].theta;
+      nb.rel_pos = ag[j].p - ag[i].p;
+      nb.age = std::min(s, kDelay);
+      LocalView view;
+      view.self.id = i;
+      view.self.grad = f.grad(ag[i].p);
+      view.self.hess = f.hess(ag[i].p);
+      view.self.theta = ag[i].theta;
+      view.self.v = ag[i].v;
+      view.neighbors = std::span<const NeighborMessage>(&nb, 1);
+      const Vec2 to = ag[j].p - ag[i].p;
+      const double v_nom = i == 0 ? 2.0 : (s >= ram_steps ? 1.0 : 0.0);
+      const double w_nom = i == 0 ? 6.0 * wrap_angle(std::atan2(to.y(), to.x()) - ag[i].theta) : 0.0;
+      const FilterResult r = filt.filter(view, v_nom, w_nom, ag[i].mem);
+      a_cmd[i] = r.a;
+      w_cmd[i] = r.omega;
+      out.infeasible += r.infeasible ? 1 : 0;
+    }
+    advance_pair(ag, a_cmd, w_cmd, p.dt);
+    out.min_mu = std::min(out.min_mu, mu_of(f, ag[0], ag[1]));
+  }
+  out.moved = (ag[1].p - p1_start).norm();
+  return out;
+}
+
+TEST(FlockboxFilter, BearingRowReserveLetsAPressedAgentPullAway) {
+  const SafetyParams p = test_params();
+  double worst_with = 1e9, best_without = 0.0;
+  for (int s = 0; s < 20; ++s) {
+    const PullAway with = pull_away_run(900 + s, 0.3);
+    const PullAway without = pull_away_run(900 + s, 0.0);
+    for (const PullAway* r : {&with, &without}) {
+      EXPECT_GE(r->min_mu, p.d_r + p.band_margin - 1e-9) << "seed " << 900 + s;
+      EXPECT_EQ(r->infeasible, 0) << "seed " << 900 + s;
+    }
+    EXPECT_GE(with.moved, 0.1) << "seed " << 900 + s << ": the reserve lets agent 1 pull away";
+    worst_with = std::min(worst_with, with.moved);
+    best_without = std::max(best_without, without.moved);
+  }
+  std::printf("pull-away in 2 s under delay 3: worst %.3f m with a 0.3 m/s reserve, best %.4f m without\n", worst_with,
+              best_without);
+  EXPECT_LT(best_without, 0.02) << "without the reserve the pressed pair freezes (the trap the reserve removes)";
 }
 
 }  // namespace
