@@ -38,3 +38,12 @@ def test_batched_rollout():
     lines = [l for l in run_example("batched_rollout.py").splitlines() if l.startswith("seed")]
     assert len(lines) == 8
     assert all(contacts(l) == 0 for l in lines)
+
+
+def test_environments():
+    lines = run_example("environments.py").splitlines()
+    env = [l for l in lines if l.startswith("FlockEnv ")][0]
+    assert contacts(env) == 0 and "certificate held True" in env
+    assert float(re.search(r"max filter change ([\d.]+)", env).group(1)) >= 0.0
+    assert any(l.startswith("FlockVectorEnv members 2") for l in lines)
+    assert any(l.startswith("FlockParallelEnv agents 6") for l in lines)
