@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <memory>
+#include <numbers>
 #include <optional>
 #include <string>
 #include <vector>
@@ -17,7 +18,11 @@
 #include "python/arrays.hpp"
 #include "python/bindings.hpp"
 #include "safety/safety_stage.hpp"
+#include "world/world.hpp"
 #include "scenario/field_factory.hpp"
+#include "python/py_json.hpp"
+#include "sim/comm_channel.hpp"
+#include "sim/obstacle_sensing.hpp"
 #include "sim/safety_params.hpp"
 
 namespace py = pybind11;
@@ -32,7 +37,9 @@ std::string shape_text(const py::array& a) {
 }
 
 // The state dict's keys, as a scenario's: anything else (a typo such as 'gradient') is an error, not ignored.
-constexpr const char* kStateKeys[] = {"positions", "headings", "speeds", "gradients", "hessians", "edges", "leader"};
+constexpr const char* kStateKeys[] = {"positions", "headings", "speeds", "gradients", "hessians", "edges", "leader",
+                                      "messages"};
+constexpr const char* kMessageKeys[] = {"pairs", "gradients", "hessians", "speeds", "headings", "ages"};
 
 void check_state_keys(const py::dict& state) {
   std::string allowed;
@@ -79,6 +86,45 @@ std::optional<DoubleArray> state_array(const py::dict& state, const char* key, s
   return a;
 }
 
+// SafetyFilter(obstacles=...): a list of obstacle dicts, in the scenario file's form ({'type': 'circle',
+// 'center', 'radius'}, {'type': 'box', 'center', 'half_extents', 'angle_deg'}, {'type': 'polygon',
+// 'vertices'}) or in Scenario.obstacles' ('kind', 'angle' in rad), as the scenario document's world.obstacles (replacing its
+// clutter layers and map too: Scenario.obstacles lists them expanded).
+nlohmann::json obstacles_json(py::handle obstacles) {
+  nlohmann::json list = to_json(obstacles, "SafetyFilter: obstacles");
+  if (!list.is_array()) throw py::type_error("SafetyFilter: obstacles " + value_text(obstacles) + ": need a list of obstacle dicts");
+  for (auto& o : list) {
+    if (!o.is_object() || !o.contains("kind")) continue;  // the file's form: the loader checks it
+    o["type"] = o["kind"];
+    o.erase("kind");
+    if (o.contains("angle")) {
+      if (!o["angle"].is_number()) continue;  // left for the loader to name
+      o["angle_deg"] = o["angle"].get<double>() * 180.0 / std::numbers::pi;
+      o.erase("angle");
+    }
+  }
+  return list;
+}
+
+// state['messages'][key] as an exactly-shaped array (the messages' own rows, M of them).
+py::array message_value(const py::dict& msgs, const char* key, std::vector<py::ssize_t> shape, bool integer) {
+  if (!msgs.contains(key)) throw py::key_error(std::string("filter: state['messages'] has no '") + key + "' (required)");
+  const py::array raw = py::module_::import("numpy").attr("asarray")(msgs[key]);
+  const std::string kinds = integer ? "iu" : "iuf";
+  if (raw.size() > 0 && kinds.find(raw.dtype().kind()) == std::string::npos)
+    throw py::type_error(std::string("filter: state['messages']['") + key + "'] has dtype " +
+                         std::string(py::str(raw.dtype())) + (integer ? ", need integers" : ", need real numbers"));
+  bool ok = raw.ndim() == static_cast<py::ssize_t>(shape.size());
+  for (size_t k = 0; ok && k < shape.size(); ++k) ok = raw.shape(static_cast<py::ssize_t>(k)) == shape[k];
+  if (!ok) {
+    std::string need = "(";
+    for (size_t k = 0; k < shape.size(); ++k) need += std::to_string(shape[k]) + (k + 1 < shape.size() ? ", " : "");
+    throw py::value_error(std::string("filter: state['messages']['") + key + "'] has shape " + shape_text(raw) + ", need " +
+                          need + (shape.size() == 1 ? ",)" : ")") + " (M = len(state['messages']['pairs']))");
+  }
+  return raw;
+}
+
 struct PySafetyFilter {
   PyScenario scenario;
   std::unique_ptr<SignalField> field;
@@ -87,26 +133,56 @@ struct PySafetyFilter {
   int n = 0;
   int leader = 0;
   long calls = 0;
+  bool radio_ideal = true;  // the scenario's comm model: an ideal radio's filter takes every message as fresh
   // The last call's inputs and outputs.
   std::vector<OwnMeasurement> selves;
   std::vector<std::vector<NeighborMessage>> msgs;
   std::vector<SafetyNominal> nominal;
   std::vector<Vec2> positions;
   std::vector<Edge> edges;
+  std::vector<std::vector<SensedObstacle>> sensed;  // (n) this call's obstacles per agent (safety.obstacles)
+  ObstacleSensing sensing;
   SafetyOutput out;
 
-  PySafetyFilter(const PyScenario& sc, std::optional<int> agents) : scenario(sc) {
-    const Scenario& s = *sc.model;
+  PySafetyFilter(const PyScenario& sc, std::optional<int> agents, py::handle obstacles = py::none())
+      : scenario(sc) {
+    if (!obstacles.is_none()) {
+      nlohmann::json doc = sc.doc;
+      nlohmann::json& world = doc["world"];
+      if (!world.is_object()) world = nlohmann::json::object();
+      world.erase("clutter");  // the list replaces every obstacle: listed, clutter layers and map
+      world.erase("map");
+      world["obstacles"] = obstacles_json(obstacles);
+      scenario = make_scenario(std::move(doc), sc.source + " with SafetyFilter(obstacles=...)");
+    }
+    const Scenario& s = *scenario.model;
     n = agents ? *agents : s.n;
     if (n < 1) throw py::value_error("SafetyFilter: n = " + std::to_string(n) + ", need >= 1");
     leader = s.leader < n ? s.leader : 0;
+    radio_ideal = CommChannel(s.radio, 0).ideal();
     field = make_field(s.field);
     SafetyStageDef def = safety_stage_def_of(s, field->curvature_upper(), field->curvature_lower());
     def.filter_def.agents = n;
     stage = std::make_unique<SafetyStage>(def);
-    if (stage->senses_obstacles())
-      throw py::value_error("SafetyFilter: the scenario has safety.obstacles = true; its obstacle rows need obstacles "
-                            "sensed in a Box2D world, which an array filter has not: set safety.obstacles false");
+    if (!obstacles.is_none() && !stage->senses_obstacles())
+      throw py::value_error("SafetyFilter: obstacles given, but the scenario has safety.obstacles = false, so its filter "
+                            "has no obstacle rows and would ignore them: set safety.obstacles true");
+  }
+
+  // Each agent's sensed obstacles, as a run senses them: a Box2D world holding the scenario's obstacles and
+  // arena walls and the agents' bodies at this call's positions, queried by the simulation's ObstacleSensing.
+  void sense_obstacles(const DoubleArray& th) {
+    const Scenario& s = *scenario.model;
+    std::vector<AgentBodyDef> bodies(static_cast<size_t>(n), DefaultAgentBodyDef());
+    for (int i = 0; i < n; ++i) {
+      bodies[i].position = positions[i];
+      bodies[i].theta = th.data()[i];
+      bodies[i].radius = s.radius;
+      bodies[i].density = s.density;
+    }
+    World world(s.world, bodies, s.obstacles, s.arena);
+    sensed.resize(static_cast<size_t>(n));
+    for (int i = 0; i < n; ++i) sensing.sense(world, i, stage->sensing_range(), sensed[i]);
   }
 
   py::tuple call(const py::dict& state, py::handle nominal_obj) {
@@ -187,7 +263,10 @@ struct PySafetyFilter {
         m.is_leader = j == lead;
         msgs[i].push_back(m);
       }
+    if (state.contains("messages")) apply_messages(state["messages"]);
+    if (stage->senses_obstacles()) sense_obstacles(th);
     SafetyInput in{selves, msgs, nominal, positions, {}};
+    if (stage->senses_obstacles()) in.obstacles = sensed;
     {
       py::gil_scoped_release nogil;
       if (stage->update(in, out) == SafetyStatus::kInvalidInput)
@@ -203,6 +282,71 @@ struct PySafetyFilter {
                           make_array<std::int32_t>({n}, [&](std::int32_t* q) {
                             for (int i = 0; i < n; ++i) q[i] = static_cast<std::int32_t>(out.agents[i].status);
                           }));
+  }
+
+  // state['messages']: what agent i holds of neighbour j when it is not j's state now (a delaying or lossy
+  // radio), one row per directed pair (i, j); a pair not listed holds j's state now (age 0). Age −1: nothing
+  // from j has arrived, i uses its own estimate (its gradient plus its Hessian times the offset), as a run does.
+  void apply_messages(py::handle obj) {
+    if (!py::isinstance<py::dict>(obj))
+      throw py::type_error("filter: state['messages'] " + value_text(obj) + ": need a dict of arrays (" + message_keys() + ")");
+    const py::dict d = py::reinterpret_borrow<py::dict>(obj);
+    for (auto kv : d) {
+      const std::string key = py::str(kv.first);
+      if (std::none_of(std::begin(kMessageKeys), std::end(kMessageKeys), [&](const char* k) { return key == k; }))
+        throw py::key_error("filter: state['messages']: unknown key '" + key + "' (allowed: " + message_keys() + ")");
+    }
+    const py::object given = d.contains("pairs") ? py::object(d["pairs"]) : py::object(py::none());
+    const py::array raw_pairs = py::module_::import("numpy").attr("asarray")(given);
+    const py::ssize_t M = raw_pairs.ndim() == 2 ? raw_pairs.shape(0) : (raw_pairs.size() == 0 ? 0 : -1);
+    if (M < 0) throw py::value_error("filter: state['messages']['pairs'] must be an (M, 2) integer array of (i, j): what i holds of j");
+    using Ints = py::array_t<long long, py::array::c_style | py::array::forcecast>;
+    using Reals = py::array_t<double, py::array::c_style | py::array::forcecast>;
+    const Ints pairs = Ints::ensure(message_value(d, "pairs", {M, 2}, true));
+    const Ints ages = Ints::ensure(message_value(d, "ages", {M}, true));
+    const Reals g = Reals::ensure(message_value(d, "gradients", {M, 2}, false));
+    const Reals H = Reals::ensure(message_value(d, "hessians", {M, 2, 2}, false));
+    const Reals v = Reals::ensure(message_value(d, "speeds", {M}, false));
+    const Reals th = Reals::ensure(message_value(d, "headings", {M}, false));
+    for (py::ssize_t k = 0; k < M; ++k) {
+      const long long i = pairs.data()[2 * k], j = pairs.data()[2 * k + 1], age = ages.data()[k];
+      const std::string row = "filter: state['messages'] row " + std::to_string(k) + " (i, j) = (" + std::to_string(i) +
+                              ", " + std::to_string(j) + ")";
+      if (i < 0 || i >= n || j < 0 || j >= n) throw py::value_error(row + ": need agents in [0, " + std::to_string(n) + ")");
+      auto& box = msgs[static_cast<size_t>(i)];
+      const auto it = std::find_if(box.begin(), box.end(), [&](const NeighborMessage& m) { return m.id == j; });
+      if (it == box.end()) throw py::value_error(row + ": j is not a neighbour of i in this call's edges");
+      if (age < -1) throw py::value_error(row + ": age " + std::to_string(age) + ", need >= 0, or -1 (nothing heard yet)");
+      if (age != 0 && radio_ideal)
+        throw py::value_error(row + ": age " + std::to_string(age) + " but the scenario's radio is ideal (comm.delay_steps = 0, "
+                              "comm.loss = 0), so its filter would take the message as fresh and its certificate would "
+                              "not hold: declare the radio (comm.delay_steps, comm.delay_jitter_steps, comm.loss) so "
+                              "that the filter uses its one-sided rows");
+      NeighborMessage& m = *it;
+      if (age == -1) {
+        m.grad = selves[i].grad + selves[i].hess * m.rel_pos;
+        m.hess = selves[i].hess;
+        m.v = 0.0;
+        m.theta = 0.0;
+        m.age = NeighborMessage::kNever;
+        continue;
+      }
+      const double vals[] = {g.data()[2 * k], g.data()[2 * k + 1], H.data()[4 * k], H.data()[4 * k + 1], H.data()[4 * k + 2],
+                             H.data()[4 * k + 3], v.data()[k], th.data()[k]};
+      for (double x : vals)
+        if (!std::isfinite(x)) throw py::value_error(row + ": a non-finite value");
+      m.grad = Vec2(vals[0], vals[1]);
+      m.hess << vals[2], vals[3], vals[4], vals[5];
+      m.v = vals[6];
+      m.theta = vals[7];
+      m.age = static_cast<int>(age);
+    }
+  }
+
+  static std::string message_keys() {
+    std::string r;
+    for (const char* k : kMessageKeys) r += std::string(r.empty() ? "" : ", ") + k;
+    return r;
   }
 
   void need_call(const char* what) const {
@@ -243,16 +387,25 @@ same C++ code and parameters), fed agent states and nominal commands you give.
 The "flockbox" filter keeps per-agent memory between calls (adopted edges, tracked certificates), as
 in a run: call one SafetyFilter once per control step, in order. Fed each step's
 Simulation.sensed_state() and nominal_commands it returns exactly (bit for bit) the simulation's
-filtered_commands and filter_status (ideal radio; safety.obstacles off).)doc")
-      .def(py::init([](std::optional<PyScenario> sc, std::optional<int> n) {
-             return std::make_unique<PySafetyFilter>(sc ? *sc : default_scenario(), n);
+filtered_commands and filter_status (with its 'messages' under a delaying or lossy radio, and with
+the scenario's obstacles under safety.obstacles).)doc")
+      .def(py::init([](std::optional<PyScenario> sc, std::optional<int> n, py::object obstacles) {
+             return std::make_unique<PySafetyFilter>(sc ? *sc : default_scenario(), n, obstacles);
            }),
-           py::arg("scenario") = py::none(), py::kw_only(), py::arg("n") = py::none(), R"doc(
+           py::arg("scenario") = py::none(), py::kw_only(), py::arg("n") = py::none(), py::arg("obstacles") = py::none(), R"doc(
 scenario: the filter's name and parameters (safety.*, r, dt, k_a, the field's curvature bounds and, for
   missing gradients, the field itself); None: the scenario defaults with the "flockbox" filter on the
   unit quadratic field J = -|p|^2 / 2 (source at the origin, r = 10).
 n: agents per call (default scenario.n); the leader is scenario.leader (0 if that is >= n).
-Raises ValueError for safety.obstacles = true (obstacle rows need a Box2D world).)doc")
+obstacles: a list of obstacle dicts replacing every obstacle of the scenario (world.obstacles, clutter
+  and map; the arena walls stay), in the scenario file's form
+  ({'type': 'circle', 'center': [x, y], 'radius'}, {'type': 'box', 'center', 'half_extents', 'angle_deg'},
+  {'type': 'polygon', 'vertices'}, m) or as Scenario.obstacles gives them ('kind', 'angle' in rad);
+  checked as a scenario's (ScenarioError naming obstacles[k] and the rule). None: the scenario's own.
+  With safety.obstacles = true every call senses them as a run does (a Box2D world with the obstacles, the
+  arena walls and the agents' bodies at the call's positions; World.sense_obstacles within
+  safety.sensing_range) and the filter adds its obstacle rows; obstacles given with safety.obstacles =
+  false is a ValueError (the filter would ignore them).)doc")
       .def("__call__", [](PySafetyFilter& f, py::object state, py::object nominal, const py::args& extra,
                           const py::kwargs& unknown) {
              return f.call(call_args("SafetyFilter", state, nominal, extra, unknown, {"state", "nominal"}), nominal);
@@ -264,7 +417,13 @@ state: dict of arrays (n agents)
   'gradients' (n, 2) measured grad J, 'hessians' (n, 2, 2): default the scenario field's at positions;
   'edges' (E, 2) int pairs (i, j), either order, duplicates ignored: default the scenario's graph rule
   (|grad J_j - grad J_i| < r, or the complete graph);
-  'leader' int: default the scenario's.
+  'leader' int: default the scenario's;
+  'messages': what agents hold of their neighbours under a delaying or lossy radio, a dict of arrays over
+  M directed pairs: 'pairs' (M, 2) int (i, j) = what i holds of j (j must be i's neighbour), 'gradients'
+  (M, 2), 'hessians' (M, 2, 2), 'speeds' (M,), 'headings' (M,) as j sent them, 'ages' (M,) int steps since
+  j sent them (-1: nothing heard yet; i then uses its own estimate); a pair not listed holds j's state
+  now. Ages other than 0 need a scenario whose radio is not ideal (comm.*), so that the filter uses its
+  one-sided rows; Simulation.sensed_state() gives exactly what a run's filter received.
   Any other key is a KeyError and a wrong dtype a TypeError (edges must be integers; the arrays real
   numbers, not bool, complex or str), as unknown keys in scenario files.
 nominal: (n, 2) float64 (v_nom m/s, omega_nom rad/s), what the nominal laws or your policy ask.

@@ -148,6 +148,28 @@ py::dict sensed_state(const SimHandle& h) {
   d["edges"] = make_array<std::int32_t>({static_cast<py::ssize_t>(edges.size()), 2}, [&](std::int32_t* q) {
     for (size_t e = 0; e < edges.size(); ++e) { q[2 * e] = edges[e].i; q[2 * e + 1] = edges[e].j; } });
   d["leader"] = sim.scenario().leader;
+  // What each agent's filter received of each neighbour (old or missing under a delaying or lossy radio).
+  const auto& box = sim.messages();
+  py::ssize_t M = 0;
+  for (const auto& b : box) M += static_cast<py::ssize_t>(b.size());
+  auto each = [&](auto&& f) {
+    py::ssize_t k = 0;
+    for (py::ssize_t i = 0; i < n; ++i)
+      for (const NeighborMessage& m : box[static_cast<size_t>(i)]) f(k++, i, m);
+  };
+  py::dict msgs;
+  msgs["pairs"] = make_array<std::int32_t>({M, 2}, [&](std::int32_t* q) {
+    each([&](py::ssize_t k, py::ssize_t i, const NeighborMessage& m) { q[2 * k] = static_cast<std::int32_t>(i); q[2 * k + 1] = m.id; }); });
+  msgs["gradients"] = make_array<double>({M, 2}, [&](double* q) {
+    each([&](py::ssize_t k, py::ssize_t, const NeighborMessage& m) { q[2 * k] = m.grad.x(); q[2 * k + 1] = m.grad.y(); }); });
+  msgs["hessians"] = make_array<double>({M, 2, 2}, [&](double* q) {
+    each([&](py::ssize_t k, py::ssize_t, const NeighborMessage& m) {
+      q[4 * k] = m.hess(0, 0); q[4 * k + 1] = m.hess(0, 1); q[4 * k + 2] = m.hess(1, 0); q[4 * k + 3] = m.hess(1, 1); }); });
+  msgs["speeds"] = make_array<double>({M}, [&](double* q) { each([&](py::ssize_t k, py::ssize_t, const NeighborMessage& m) { q[k] = m.v; }); });
+  msgs["headings"] = make_array<double>({M}, [&](double* q) { each([&](py::ssize_t k, py::ssize_t, const NeighborMessage& m) { q[k] = m.theta; }); });
+  msgs["ages"] = make_array<std::int32_t>({M}, [&](std::int32_t* q) {
+    each([&](py::ssize_t k, py::ssize_t, const NeighborMessage& m) { q[k] = m.age == NeighborMessage::kNever ? -1 : m.age; }); });
+  d["messages"] = msgs;
   return d;
 }
 
@@ -268,8 +290,10 @@ same trails setting). Costs a replay of step_index steps.)doc")
       .def("sensed_state", [](const PySimulation& s) { return sensed_state(*s.handle); }, R"doc(
 The last step's input to its safety filter, as SafetyFilter takes it: {'positions' (n, 2) m,
 'headings' (n,) rad, 'speeds' (n,) m/s, 'gradients' (n, 2) measured grad J (noise included),
-'hessians' (n, 2, 2) measured, 'edges' (E, 2) int32 undirected pairs (i < j), 'leader' int}, all as
-sensed at the start of that step. Raises RuntimeError before the first step.)doc");
+'hessians' (n, 2, 2) measured, 'edges' (E, 2) int32 undirected pairs (i < j), 'leader' int,
+'messages': what each agent's filter received of each neighbour, {'pairs' (M, 2) int32 (i, j), 'gradients'
+(M, 2), 'hessians' (M, 2, 2), 'speeds' (M,), 'headings' (M,), 'ages' (M,) int32 (-1: nothing heard)}},
+all as sensed at the start of that step. Raises RuntimeError before the first step.)doc");
 }
 
 // The bodies now (before the first step: the initial state) and the run's scalars.

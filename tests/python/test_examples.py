@@ -47,3 +47,12 @@ def test_environments():
     assert float(re.search(r"max filter change ([\d.]+)", env).group(1)) >= 0.0
     assert any(l.startswith("FlockVectorEnv members 2") for l in lines)
     assert any(l.startswith("FlockParallelEnv agents 6") for l in lines)
+
+
+def test_filter_another_simulator():
+    lines = run_example("filter_another_simulator.py").splitlines()
+    steps = [l for l in lines if l.startswith("step ")]
+    assert len(steps) == 4
+    assert all(float(re.search(r"min mu ([\d.]+)", l).group(1)) > 0.5 for l in steps)  # d_r = 0.5 kept
+    gap = float(re.search(r"final min gap to box (-?[\d.]+)", lines[-1]).group(1))
+    assert 0.0 < gap < 0.5  # drove up to the box (at 1 m/s it would have passed it) and stopped before it

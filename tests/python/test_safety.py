@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 
 import flockbox
-from conftest import DEFAULT
+from conftest import DEFAULT, SOURCE
 
 
 @pytest.mark.parametrize("name", ["flockbox", "paper", "off", "dcbf"])
@@ -70,8 +70,8 @@ def test_bad_inputs_name_the_value_and_the_rule():
         f(good, np.zeros((n, 3)))
     with pytest.raises(RuntimeError, match="no call yet"):
         flockbox.SafetyFilter(flockbox.load_scenario(DEFAULT)).active
-    with pytest.raises(ValueError, match="safety.obstacles"):
-        flockbox.SafetyFilter(flockbox.load_scenario(DEFAULT, overrides={"safety.obstacles": True}))
+    # safety.obstacles = true used to be refused; the array filter now senses obstacles itself (below).
+    assert flockbox.SafetyFilter(flockbox.load_scenario(DEFAULT, overrides={"safety.obstacles": True})).n == n
 
 
 def test_state_keys_and_dtypes_are_checked_as_in_scenario_files():
@@ -118,3 +118,94 @@ def test_wrong_calls_are_one_line_naming_the_argument():
         assert "\n" not in str(e.value) and "array(" not in str(e.value), str(e.value)
     assert f.calls == 0
     assert f(state=good, nominal=u)[0].shape == (n, 2)  # keywords still work
+
+
+@pytest.mark.parametrize("radio", [{"comm.delay_steps": 3, "comm.delay_jitter_steps": 2},
+                                   {"comm.loss": 0.3}])
+def test_the_array_filter_takes_old_and_lost_messages_bit_identically(radio):
+    # Under a delaying or lossy radio sensed_state() carries what each filter received ('messages'); fed
+    # back, the array filter runs the one-sided rows on the same data and returns the run's commands.
+    sc = flockbox.load_scenario(DEFAULT, steps=150, overrides=radio)
+    sim = flockbox.Simulation(sc, trails=False)
+    filt = flockbox.SafetyFilter(sc)
+    fresh = flockbox.SafetyFilter(sc)  # the same states, every message taken as j's state now
+    old = differs = 0
+    for _ in range(sc.steps):
+        sim.step()
+        state = sim.sensed_state()
+        safe, status = filt(state, sim.nominal_commands)
+        assert np.array_equal(safe, sim.filtered_commands)
+        assert np.array_equal(status, sim.filter_status)
+        assert np.array_equal(filt.certificate_holds, sim.certificate_holds)
+        m = state["messages"]
+        assert m["pairs"].shape == (len(m["ages"]), 2) and m["hessians"].shape == (len(m["ages"]), 2, 2)
+        old += int(np.count_nonzero(m["ages"] != 0))
+        no_msgs = {k: v for k, v in state.items() if k != "messages"}
+        differs += int(not np.array_equal(fresh(no_msgs, sim.nominal_commands)[0], safe))
+    assert old > 0 and differs > 0  # the messages were old or missing, and that changed the filter's output
+
+
+def test_messages_are_checked():
+    sc = flockbox.load_scenario(DEFAULT, steps=20, overrides={"comm.delay_steps": 2})
+    sim = flockbox.Simulation(sc, trails=False)
+    sim.step(k=5)
+    state = sim.sensed_state()
+    f = flockbox.SafetyFilter(sc)
+    m = state["messages"]
+    with pytest.raises(KeyError, match=r"unknown key 'age' \(allowed: pairs, gradients"):
+        f({**state, "messages": {**m, "age": m["ages"]}}, sim.nominal_commands)
+    with pytest.raises(ValueError, match=r"\['speeds'\] has shape \(1,\), need \(\d+,\)"):
+        f({**state, "messages": {**m, "speeds": np.zeros(1)}}, sim.nominal_commands)
+    with pytest.raises(TypeError, match=r"\['ages'\] has dtype float64, need integers"):
+        f({**state, "messages": {**m, "ages": m["ages"].astype(float)}}, sim.nominal_commands)
+    bad = {k: v.copy() for k, v in m.items()}
+    bad["ages"][0] = -2
+    with pytest.raises(ValueError, match=r"row 0 .*age -2, need >= 0, or -1"):
+        f({**state, "messages": bad}, sim.nominal_commands)
+    # A pair that is no edge of the call.
+    n = sc.n
+    lone = {k: v for k, v in state.items() if k != "messages"}
+    lone["edges"] = np.array([[0, 1]])
+    with pytest.raises(ValueError, match=r"\(i, j\) = \(2, 3\): j is not a neighbour of i"):
+        f({**lone, "messages": {"pairs": [[2, 3]], "gradients": np.zeros((1, 2)), "hessians": np.zeros((1, 2, 2)),
+                                "speeds": [0.0], "headings": [0.0], "ages": [1]}}, np.zeros((n, 2)))
+    # Old messages with a scenario whose radio is ideal: its filter would take them as fresh.
+    ideal = flockbox.SafetyFilter(flockbox.load_scenario(DEFAULT))
+    with pytest.raises(ValueError, match=r"age 1 but the scenario's radio is ideal .*one-sided rows"):
+        ideal({**lone, "messages": {"pairs": [[0, 1]], "gradients": np.zeros((1, 2)), "hessians": np.zeros((1, 2, 2)),
+                                    "speeds": [0.0], "headings": [0.0], "ages": [1]}}, np.zeros((n, 2)))
+
+
+def test_the_array_filter_senses_obstacles_as_a_run_does():
+    # clutter_forest: safety.obstacles on; every call builds a Box2D world with the scenario's trees and the
+    # agents' bodies at the given positions and senses them as the simulation does.
+    sc = flockbox.load_scenario(str(SOURCE / "assets/scenarios/clutter_forest.json"), steps=200)
+    assert len(sc.obstacles) > 0
+    sim = flockbox.Simulation(sc, trails=False)
+    own = flockbox.SafetyFilter(sc)
+    given = flockbox.SafetyFilter(sc, obstacles=sc.obstacles)  # Scenario.obstacles' form ('kind', 'angle')
+    bare = flockbox.SafetyFilter(sc, obstacles=[])  # the same filter in an empty world
+    differs = 0
+    for _ in range(sc.steps):
+        sim.step()
+        state = sim.sensed_state()
+        safe, status = own(state, sim.nominal_commands)
+        assert np.array_equal(safe, sim.filtered_commands)
+        assert np.array_equal(status, sim.filter_status)
+        assert np.array_equal(given(state, sim.nominal_commands)[0], safe)
+        differs += int(not np.array_equal(bare(state, sim.nominal_commands)[0], safe))
+    assert differs > 0  # the obstacle rows acted on these steps
+
+
+def test_obstacles_are_checked_as_a_scenarios():
+    forest = flockbox.load_scenario(str(SOURCE / "assets/scenarios/clutter_forest.json"))
+    with pytest.raises(flockbox.ScenarioError, match=r"obstacles\[0\].*radius"):
+        flockbox.SafetyFilter(forest, obstacles=[{"type": "circle", "center": [0, 0], "radius": -1.0}])
+    with pytest.raises(flockbox.ScenarioError, match=r"SafetyFilter\(obstacles=...\): unknown key 'world.obstacles\[0\].colour'"):
+        flockbox.SafetyFilter(forest, obstacles=[{"type": "circle", "center": [0, 0], "radius": 1.0, "colour": 1}])
+    box = flockbox.SafetyFilter(forest, obstacles=[{"type": "box", "center": [1, 2], "half_extents": [0.5, 0.2],
+                                                    "angle_deg": 30}])
+    assert box.n == forest.n
+    with pytest.raises(ValueError, match=r"safety.obstacles = false.*set safety.obstacles true"):
+        flockbox.SafetyFilter(flockbox.load_scenario(DEFAULT), obstacles=[{"type": "circle", "center": [0, 0],
+                                                                           "radius": 1.0}])
