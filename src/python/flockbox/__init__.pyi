@@ -180,7 +180,10 @@ class BatchSimulation:
     def summaries(self) -> list[dict[str, Any]]: ...
 
 class SafetyFilter:
-    def __init__(self, scenario: Scenario | None = None, *, n: int | None = None) -> None: ...
+    def __init__(
+        self, scenario: Scenario | None = None, *, n: int | None = None,
+        obstacles: list[Mapping[str, Any]] | None = None,  # replaces the scenario's (safety.obstacles)
+    ) -> None: ...
     def __call__(
         self, state: Mapping[str, Any], nominal: npt.ArrayLike  # (n, 2) v m/s, omega rad/s
     ) -> tuple[F64, I32]: ...  # safe (n, 2) a m/s^2, omega rad/s; status (n,)
