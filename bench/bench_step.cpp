@@ -13,7 +13,7 @@
 // first steps of a scene are cheaper: the filters are not yet active). Means over the window are what
 // throughput is; medians and p90 are printed beside them.
 //
-// Usage: bench_step [--n N]... [--warmup U] [--window W] [--threads T] [--profile off|paper|flockbox N]
+// Usage: bench_step [--n N]... [--warmup U] [--window W] [--threads T] [--profile off|paper|flockbox|flockbox:delay N]
 // Lines starting "README-ROW " are the README's performance rows (scripts/bench_table.sh).
 #include <algorithm>
 #include <chrono>
@@ -316,8 +316,10 @@ void print(const std::vector<SizeResult>& rows) {
 }
 
 // --profile FILTER N: step that one configuration for ~5 s and exit (for perf record / callgrind).
+// "flockbox:delay": the flockbox filter under a 2-step radio delay (the one-sided rows).
 int profile(const char* filter, int n) {
-  const Scenario s = load(n, filter);
+  const bool late = !std::strcmp(filter, "flockbox:delay");
+  const Scenario s = late ? load(n, "flockbox", {{"comm", {{"delay_steps", 2}}}}) : load(n, filter);
   Simulation sim(s);
   const double t0 = cpu_now();
   long k = 0;

@@ -3,6 +3,7 @@
 #include "safety/braking_envelope.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -16,8 +17,21 @@ namespace flockbox {
 namespace {
 constexpr double kSigmaTol = 1e-12;  // gradient units; round-off allowance on surpluses and ‖y‖ ≤ R
 constexpr double kInf = std::numeric_limits<double>::infinity();
-constexpr int kRotateIters = 6;
-constexpr int kPolygonFaces = 32;    // one-sided upper band: inradius cos(π/32) = 0.995 of the band top      // bisection steps rotating a kept half-plane normal toward x/‖x‖
+constexpr int kRotateIters = 6;      // bisection steps rotating a kept half-plane normal toward x/‖x‖
+constexpr int kPolygonFaces = 32;    // one-sided upper band: inradius cos(π/32) = 0.995 of the band top
+
+// The polygon's fixed, global face normals e_k = (cos 2πk/K, sin 2πk/K), computed once (step 2c).
+const std::array<Vec2, kPolygonFaces>& polygon_normals() {
+  static const std::array<Vec2, kPolygonFaces> e = [] {
+    std::array<Vec2, kPolygonFaces> t;
+    for (int k = 0; k < kPolygonFaces; ++k) {
+      const double ang = 2.0 * std::numbers::pi * k / kPolygonFaces;
+      t[static_cast<std::size_t>(k)] = Vec2(std::cos(ang), std::sin(ang));
+    }
+    return t;
+  }();
+  return e;
+}
 
 // One agent's shared data (its OwnMeasurement, or the NeighborMessage the partner receives), with its
 // backup direction computed once (it enters every lower-band evaluation of the pair).
@@ -465,11 +479,10 @@ class FilterCall {
     const double c_i = f_.commitment(view_.self.v);
     const double skip = 2.0 * L * f_.formation_cap();  // K ≥ L·C: the face cannot bind under the formation cap
     const Vec2 xt = nb.grad - view_.self.grad;
-    for (int k = 0; k < K; ++k) {
-      const double ang = 2.0 * std::numbers::pi * k / K;
-      const Vec2 e(std::cos(ang), std::sin(ang));
+    const Vec2 cen = centre(md, view_.self.hess, me_.ub);  // α(e) = ⟨e, cen⟩ + ρ for every face
+    for (const Vec2& e : polygon_normals()) {
       const Vec2 e_own = -e;  // i approaches the face when ⟨−e_k, Δ∇J_i⟩ > 0
-      const double q_i = c_i == 0.0 ? 0.0 : std::max(0.0, alpha(md, view_.self.hess, e_own, me_.ub)) * c_i;
+      const double q_i = c_i == 0.0 ? 0.0 : std::max(0.0, e_own.dot(cen) + md.rho) * c_i;
       const double h = rho - (e.dot(xt) + age.error) - q_i - L * age.cbar;
       if (h >= skip) continue;
       faces_.push_back(FaceRow{alpha_vec(md, view_.self.hess, e_own), md.rho, q_i + 0.5 * std::max(h, 0.0)});
