@@ -12,22 +12,8 @@ namespace {
 
 using nlohmann::json;
 
-const json* field(const json& j, const char* pointer) {
-  const json::json_pointer p(pointer);
-  return j.is_object() && j.contains(p) && !j[p].is_null() ? &j[p] : nullptr;
-}
-bool flag(const json& j, const char* pointer) {
-  const json* v = field(j, pointer);
-  return v && v->is_boolean() && v->get<bool>();
-}
-double number(const json& j, const char* pointer) {
-  const json* v = field(j, pointer);
-  return v && v->is_number() ? v->get<double>() : std::numeric_limits<double>::quiet_NaN();
-}
-long count(const json& j, const char* pointer) {
-  const json* v = field(j, pointer);
-  return v && v->is_number() ? v->get<long>() : 0;
-}
+// A record's "never" (time_to_source and the ratios, −1 in memory) is NaN in results.csv (an empty cell).
+double or_nan(double v) { return v >= 0.0 ? v : std::numeric_limits<double>::quiet_NaN(); }
 
 std::string fmt(double x) { return csv_number(x); }
 std::string fmt(long x) { return csv_number(x); }
@@ -49,31 +35,32 @@ void add(ScorecardRow& row, const RunRecord& r, std::vector<double>& ratios, dou
     return;
   }
   ++row.ok;
-  const json& m = r.mission;
-  if (flag(m, "/unreachable")) {  // no test of the controller: counted on its own
+  const MissionRecord m = r.mission.value_or(MissionRecord{});
+  const JudgedMission& j = m.judged;
+  if (j.unreachable) {  // no test of the controller: counted on its own
     ++row.unreachable;
     return;
   }
-  row.blocked_by_band += flag(m, "/blocked_by_band");
-  row.success += flag(m, "/success");
-  row.reached += flag(m, "/reached");
-  row.flocked += flag(m, "/flocked");
-  row.law_flocked += flag(m, "/law_flocked");
-  row.collision_free += flag(m, "/collision_free");
-  row.connected += flag(m, "/connected");
-  row.deadlock += flag(m, "/deadlock");
-  row.violated += !(flag(m, "/collision_free") && flag(m, "/connected"));
-  row.agent_contact += count(m, "/agent_agent_contacts") > 0;
-  row.obstacle_contact += count(m, "/agent_obstacle_contacts") > 0;
-  row.mu_below_d_r += count(m, "/steps_mu_below_d_r") > 0;
-  row.initial_exit_lower += count(m, "/band_exits/initial_edges_exited_lower") > 0;
-  row.initial_exit_upper += count(m, "/band_exits/initial_edges_exited_upper") > 0;
-  row.disconnected += count(m, "/steps_disconnected") > 0;
-  row.infeasible += count(m, "/infeasible") > 0;
-  row.measured_violation += count(m, "/measured/steps_mu_below_d_r") + count(m, "/measured/initial_edges_exited_lower") +
-                                count(m, "/measured/initial_edges_exited_upper") >
+  row.blocked_by_band += j.blocked_by_band;
+  row.success += j.success;
+  row.reached += j.reached;
+  row.flocked += j.flocked;
+  row.law_flocked += j.law_flocked;
+  row.collision_free += j.collision_free;
+  row.connected += j.connected;
+  row.deadlock += j.deadlock;
+  row.violated += !(j.collision_free && j.connected);
+  row.agent_contact += m.agent_agent_contacts > 0;
+  row.obstacle_contact += m.agent_obstacle_contacts > 0;
+  row.mu_below_d_r += m.steps_mu_below_d_r > 0;
+  row.initial_exit_lower += m.band_exits.initial_edges_exited_lower > 0;
+  row.initial_exit_upper += m.band_exits.initial_edges_exited_upper > 0;
+  row.disconnected += m.steps_disconnected > 0;
+  row.infeasible += m.infeasible > 0;
+  row.measured_violation += m.measured.steps_mu_below_d_r + m.measured.initial_edges_exited_lower +
+                                m.measured.initial_edges_exited_upper >
                             0;
-  const double tr = number(m, "/time_ratio");
+  const double tr = or_nan(j.time_ratio);
   if (std::isfinite(tr)) ratios.push_back(tr);
   steps += static_cast<double>(r.steps);
   wall += r.wall_seconds;
@@ -126,42 +113,42 @@ enum class Kind { kRun, kFlag, kNumber, kCount, kSteps };
 struct ResultColumn {
   const char* name;
   Kind kind;
-  const char* pointer;  ///< into the run's "mission" block (kFlag, kNumber, kCount)
+  double (*value)(const MissionRecord&);  ///< the run's value (kFlag, kNumber, kCount)
 };
-constexpr ResultColumn kResultColumns[] = {
+const ResultColumn kResultColumns[] = {
     {"run", Kind::kRun, nullptr},
     {"family", Kind::kRun, nullptr},
     {"filter", Kind::kRun, nullptr},
     {"seed", Kind::kRun, nullptr},
     {"status", Kind::kRun, nullptr},
     {"error", Kind::kRun, nullptr},
-    {"success", Kind::kFlag, "/success"},
-    {"reached", Kind::kFlag, "/reached"},
-    {"flocked", Kind::kFlag, "/flocked"},
-    {"collision_free", Kind::kFlag, "/collision_free"},
-    {"connected", Kind::kFlag, "/connected"},
-    {"deadlock", Kind::kFlag, "/deadlock"},
-    {"time_to_source", Kind::kNumber, "/time_to_source"},
-    {"leader_alone_time", Kind::kNumber, "/leader_alone_time"},
-    {"time_ratio", Kind::kNumber, "/time_ratio"},
-    {"final_flock_error", Kind::kNumber, "/final_flock_error"},
-    {"followers_not_flocked", Kind::kCount, "/followers_not_flocked"},
-    {"agent_agent_contacts", Kind::kCount, "/agent_agent_contacts"},
-    {"agent_obstacle_contacts", Kind::kCount, "/agent_obstacle_contacts"},
-    {"steps_mu_below_d_r", Kind::kCount, "/steps_mu_below_d_r"},
-    {"initial_edges", Kind::kCount, "/initial_edges"},
-    {"initial_edges_exited_lower", Kind::kCount, "/band_exits/initial_edges_exited_lower"},
-    {"initial_edges_exited_upper", Kind::kCount, "/band_exits/initial_edges_exited_upper"},
-    {"band_exits_lower", Kind::kCount, "/band_exits/lower"},
-    {"band_exits_upper", Kind::kCount, "/band_exits/upper"},
-    {"steps_disconnected", Kind::kCount, "/steps_disconnected"},
+    {"success", Kind::kFlag, [](const MissionRecord& m) { return static_cast<double>(m.judged.success); }},
+    {"reached", Kind::kFlag, [](const MissionRecord& m) { return static_cast<double>(m.judged.reached); }},
+    {"flocked", Kind::kFlag, [](const MissionRecord& m) { return static_cast<double>(m.judged.flocked); }},
+    {"collision_free", Kind::kFlag, [](const MissionRecord& m) { return static_cast<double>(m.judged.collision_free); }},
+    {"connected", Kind::kFlag, [](const MissionRecord& m) { return static_cast<double>(m.judged.connected); }},
+    {"deadlock", Kind::kFlag, [](const MissionRecord& m) { return static_cast<double>(m.judged.deadlock); }},
+    {"time_to_source", Kind::kNumber, [](const MissionRecord& m) { return static_cast<double>(or_nan(m.judged.time_to_source)); }},
+    {"leader_alone_time", Kind::kNumber, [](const MissionRecord& m) { return static_cast<double>(or_nan(m.judged.leader_alone_time)); }},
+    {"time_ratio", Kind::kNumber, [](const MissionRecord& m) { return static_cast<double>(or_nan(m.judged.time_ratio)); }},
+    {"final_flock_error", Kind::kNumber, [](const MissionRecord& m) { return static_cast<double>(m.judged.final_flock_error); }},
+    {"followers_not_flocked", Kind::kCount, [](const MissionRecord& m) { return static_cast<double>(m.judged.followers_not_flocked); }},
+    {"agent_agent_contacts", Kind::kCount, [](const MissionRecord& m) { return static_cast<double>(m.agent_agent_contacts); }},
+    {"agent_obstacle_contacts", Kind::kCount, [](const MissionRecord& m) { return static_cast<double>(m.agent_obstacle_contacts); }},
+    {"steps_mu_below_d_r", Kind::kCount, [](const MissionRecord& m) { return static_cast<double>(m.steps_mu_below_d_r); }},
+    {"initial_edges", Kind::kCount, [](const MissionRecord& m) { return static_cast<double>(m.initial_edges); }},
+    {"initial_edges_exited_lower", Kind::kCount, [](const MissionRecord& m) { return static_cast<double>(m.band_exits.initial_edges_exited_lower); }},
+    {"initial_edges_exited_upper", Kind::kCount, [](const MissionRecord& m) { return static_cast<double>(m.band_exits.initial_edges_exited_upper); }},
+    {"band_exits_lower", Kind::kCount, [](const MissionRecord& m) { return static_cast<double>(m.band_exits.lower); }},
+    {"band_exits_upper", Kind::kCount, [](const MissionRecord& m) { return static_cast<double>(m.band_exits.upper); }},
+    {"steps_disconnected", Kind::kCount, [](const MissionRecord& m) { return static_cast<double>(m.steps_disconnected); }},
     {"steps", Kind::kSteps, nullptr},
-    {"law_flocked", Kind::kFlag, "/law_flocked"},
-    {"final_spread", Kind::kNumber, "/final_spread"},
-    {"infeasible", Kind::kCount, "/infeasible"},
-    {"measured_steps_mu_below_d_r", Kind::kCount, "/measured/steps_mu_below_d_r"},
-    {"unreachable", Kind::kFlag, "/unreachable"},
-    {"blocked_by_band", Kind::kFlag, "/blocked_by_band"},
+    {"law_flocked", Kind::kFlag, [](const MissionRecord& m) { return static_cast<double>(m.judged.law_flocked); }},
+    {"final_spread", Kind::kNumber, [](const MissionRecord& m) { return static_cast<double>(m.judged.final_spread); }},
+    {"infeasible", Kind::kCount, [](const MissionRecord& m) { return static_cast<double>(m.infeasible); }},
+    {"measured_steps_mu_below_d_r", Kind::kCount, [](const MissionRecord& m) { return static_cast<double>(m.measured.steps_mu_below_d_r); }},
+    {"unreachable", Kind::kFlag, [](const MissionRecord& m) { return static_cast<double>(m.judged.unreachable); }},
+    {"blocked_by_band", Kind::kFlag, [](const MissionRecord& m) { return static_cast<double>(m.judged.blocked_by_band); }},
 };
 
 std::string run_cell(const std::string& name, const SweepCell& cell, const RunRecord& r) {
@@ -176,9 +163,9 @@ std::string run_cell(const std::string& name, const SweepCell& cell, const RunRe
 std::string result_cell(const ResultColumn& c, const SweepCell& cell, const RunRecord& r) {
   switch (c.kind) {
     case Kind::kRun: return run_cell(c.name, cell, r);
-    case Kind::kFlag: return flag(r.mission, c.pointer) ? "1" : "0";
-    case Kind::kNumber: return fmt(number(r.mission, c.pointer));
-    case Kind::kCount: return fmt(count(r.mission, c.pointer));
+    case Kind::kFlag: return c.value(r.mission.value_or(MissionRecord{})) != 0.0 ? "1" : "0";
+    case Kind::kNumber: return fmt(c.value(r.mission.value_or(MissionRecord{})));
+    case Kind::kCount: return fmt(static_cast<long>(c.value(r.mission.value_or(MissionRecord{}))));
     case Kind::kSteps: return fmt(r.steps);
   }
   return {};

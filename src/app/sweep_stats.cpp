@@ -5,28 +5,13 @@
 #include <stdexcept>
 
 #include "io/csv.hpp"
+#include "sim/summary_io.hpp"
 
 namespace flockbox {
 namespace {
 
 using nlohmann::json;
 
-const json* at(const json& j, const char* pointer) {
-  const json::json_pointer p(pointer);
-  return j.contains(p) && !j[p].is_null() ? &j[p] : nullptr;
-}
-double num_or(const json& j, const char* pointer, double def) {
-  const json* v = at(j, pointer);
-  return v && v->is_number() ? v->get<double>() : def;
-}
-long int_or(const json& j, const char* pointer, long def) {
-  const json* v = at(j, pointer);
-  return v && v->is_number() ? v->get<long>() : def;
-}
-bool bool_or(const json& j, const char* pointer, bool def) {
-  const json* v = at(j, pointer);
-  return v && v->is_boolean() ? v->get<bool>() : def;
-}
 json num_json(double x) { return std::isfinite(x) ? json(x) : json(); }
 
 std::string fmt(double x) { return csv_number(x); }
@@ -71,22 +56,7 @@ void fill_metrics(RunRecord& r, const RunSummary& s) {
   // The mission (sim/mission.hpp) is the one definition of success.
   r.success = s.mission.success;
   r.reached = s.mission.reached;
-  const json doc = to_json(s);
-  r.mission = doc.at("mission");
-  r.mission["agent_agent_contacts"] = r.agent_agent_contacts;
-  r.mission["agent_obstacle_contacts"] = r.agent_obstacle_contacts;
-  // Violations are judged on the truth (summary "truth": noise-free gradients at the true positions);
-  // what the agents measured stays beside it under "measured".
-  r.mission["steps_mu_below_d_r"] = s.truth.steps_mu_below_d_r;
-  r.mission["steps_disconnected"] = s.truth.steps_disconnected;
-  r.mission["initial_edges"] = s.truth.initial_edges;
-  r.mission["band_exits"] = doc.at("graph").at("band_exits");
-  r.mission["band_exits"]["initial_edges_exited_lower"] = s.truth.initial_edges_exited_lower;
-  r.mission["band_exits"]["initial_edges_exited_upper"] = s.truth.initial_edges_exited_upper;
-  r.mission["measured"] = {{"steps_mu_below_d_r", s.graph.steps_mu_below_d_r},
-                           {"initial_edges_exited_lower", s.graph.band_exits.initial_edges_exited_lower},
-                           {"initial_edges_exited_upper", s.graph.band_exits.initial_edges_exited_upper}};
-  r.mission["infeasible"] = s.safety.degenerate.infeasible;
+  r.mission = mission_record_of(s);
 }
 
 json record_to_json(const RunRecord& r, const SweepSpec& spec) {
@@ -116,7 +86,7 @@ json record_to_json(const RunRecord& r, const SweepSpec& spec) {
                     {"min_h", num_json(r.min_h)},
                     {"steps", r.steps},
                     {"success", r.success}};
-  if (r.ok && !r.mission.is_null()) j["mission"] = r.mission;
+  if (r.ok && r.mission) j["mission"] = to_json(*r.mission);
   return j;
 }
 
@@ -137,20 +107,29 @@ RunRecord record_from_json(const json& j) {
     throw std::runtime_error(std::string("result.json: malformed record: ") + e.what());
   }
   if (r.ok && j.contains("metrics")) {
-    const json& m = j["metrics"];
-    r.reached = bool_or(m, "/reached", false);
-    r.time_to_source = num_or(m, "/time_to_source", std::nan(""));
-    r.agent_agent_contacts = int_or(m, "/agent_agent_contacts", 0);
-    r.agent_obstacle_contacts = int_or(m, "/agent_obstacle_contacts", 0);
-    r.collided = bool_or(m, "/collided", false);
-    r.connected = bool_or(m, "/stayed_connected", false);
-    r.deadlock = bool_or(m, "/deadlock", false);
-    r.final_distance = num_or(m, "/final_distance", std::nan(""));
-    r.min_surface_gap = num_or(m, "/min_surface_gap", std::nan(""));
-    r.min_h = num_or(m, "/min_h", std::nan(""));
-    r.steps = int_or(m, "/steps", 0);
-    r.success = bool_or(m, "/success", false);
-    if (j.contains("mission")) r.mission = j["mission"];
+    // Every key is read strictly (summary_io::Reader): a renamed one is an error naming it, not a default.
+    const std::string where = "result.json: record of run " + std::to_string(r.run);
+    const summary_io::Reader m{j["metrics"], "metrics.", where};
+    if (!j["metrics"].is_object()) m.fail("", j["metrics"], "must be an object");
+    auto number = [&](const char* k) {
+      std::optional<double> v;  // null: not available
+      m.field(k, v);
+      return v.value_or(std::nan(""));
+    };
+    m.field("reached", r.reached);
+    r.time_to_source = number("time_to_source");
+    m.field("agent_agent_contacts", r.agent_agent_contacts);
+    m.field("agent_obstacle_contacts", r.agent_obstacle_contacts);
+    m.field("collided", r.collided);
+    m.field("stayed_connected", r.connected);
+    m.field("deadlock", r.deadlock);
+    r.final_distance = number("final_distance");
+    r.min_surface_gap = number("min_surface_gap");
+    r.min_h = number("min_h");
+    m.field("steps", r.steps);
+    m.field("success", r.success);
+    if (j.contains("mission"))
+      r.mission = mission_record_from_json(j["mission"], where);
   }
   return r;
 }

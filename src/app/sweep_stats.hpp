@@ -2,12 +2,14 @@
 // Per-run records (result.json), per-cell aggregates with Wilson intervals, and the two CSVs.
 #include <cstdint>
 #include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
 #include "app/sweep_spec.hpp"
+#include "sim/mission_record.hpp"
 #include "sim/run_summary.hpp"
 
 namespace flockbox {
@@ -48,8 +50,8 @@ struct RunRecord {
   double min_h = std::numeric_limits<double>::quiet_NaN();
   long steps = 0;
   bool success = false;    ///< summary.json mission.success
-  /// summary.json's "mission" object plus the violation counters `flockbox eval` reports (null if absent).
-  nlohmann::json mission;
+  /// summary.json's mission plus the violation counters `flockbox eval` reports (none for a failed run).
+  std::optional<MissionRecord> mission;
 };
 
 /// Failure kinds of RunRecord::failure.

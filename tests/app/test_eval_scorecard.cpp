@@ -20,10 +20,17 @@ RunRecord record(int cell, std::uint64_t seed, bool success, bool contact, doubl
   r.ok = true;
   r.steps = 100;
   r.wall_seconds = 0.5;
-  r.mission = {{"success", success},     {"reached", true},          {"flocked", success},
-               {"collision_free", !contact}, {"connected", true},     {"deadlock", false},
-               {"time_ratio", ratio},     {"agent_agent_contacts", contact ? 2 : 0},
-               {"band_exits", {{"initial_edges_exited_lower", 0}, {"initial_edges_exited_upper", contact ? 1 : 0}}}};
+  MissionRecord m;
+  m.judged.success = success;
+  m.judged.reached = true;
+  m.judged.flocked = success;
+  m.judged.collision_free = !contact;
+  m.judged.connected = true;
+  m.judged.deadlock = false;
+  m.judged.time_ratio = ratio;
+  m.agent_agent_contacts = contact ? 2 : 0;
+  m.band_exits.initial_edges_exited_upper = contact ? 1 : 0;
+  r.mission = m;
   return r;
 }
 
