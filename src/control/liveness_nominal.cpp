@@ -54,6 +54,17 @@ void validate(const LivenessOptions& o) {
   need(t.range > 0.0 && std::isfinite(t.range), "trail.range", t.range, "must be > 0");
   need(t.hold > 0.0 && std::isfinite(t.hold), "trail.hold", t.hold, "must be > 0");
   need(t.gain > 0.0 && std::isfinite(t.gain), "trail.gain", t.gain, "must be > 0");
+  const BacktrackOptions& k = o.backtrack;
+  need(k.spacing > 0.0 && std::isfinite(k.spacing), "backtrack.spacing", k.spacing, "must be > 0");
+  need(k.capacity >= 2 && k.capacity <= 256, "backtrack.capacity", k.capacity, "must be in [2, 256]");
+  need(k.stretch > 0.0 && k.stretch < 0.5, "backtrack.stretch", k.stretch, "must be in (0, 0.5)");
+  need(k.release >= k.stretch && k.release < 1.0, "backtrack.release", k.release, "must be in [stretch, 1)");
+  need(k.hold_time > 0.0 && std::isfinite(k.hold_time), "backtrack.hold_time", k.hold_time, "must be > 0");
+  need(k.held_speed > 0.0 && std::isfinite(k.held_speed), "backtrack.held_speed", k.held_speed, "must be > 0");
+  need(k.speed > 0.0 && std::isfinite(k.speed), "backtrack.speed", k.speed, "must be > 0");
+  need(k.distance >= 0.0 && std::isfinite(k.distance), "backtrack.distance", k.distance, "must be >= 0");
+  need(k.max_time > 0.0 && std::isfinite(k.max_time), "backtrack.max_time", k.max_time, "must be > 0");
+  need(k.reach > 0.0 && std::isfinite(k.reach), "backtrack.reach", k.reach, "must be > 0");
   if (!os.str().empty()) throw std::invalid_argument("liveness: " + os.str());
   validate(o.navigation);
 }
@@ -113,6 +124,8 @@ void LivenessExtension::end_step() {
     counters_.yield_steps += c.yield_steps;
     counters_.trail_steps += c.trail_steps;
     counters_.routed_pulls += c.routed_pulls;
+    counters_.backtracks += c.backtracks;
+    counters_.backtrack_steps += c.backtrack_steps;
     c = LivenessCounters{};
   }
 }

@@ -68,6 +68,30 @@ struct SqueezeOptions {
   double range = 1.0;     ///< m (surface to surface): a sensed obstacle this close squeezes, > 0
 };
 
+/// leader_backtrack: a held leader backs along its own recent path (control/nominal/leader_backtrack.cpp).
+struct BacktrackOptions {
+  double spacing = 0.3;     ///< m the leader travels between the points it keeps of its own path, > 0
+  int capacity = 64;        ///< points kept (own memory, no message), 2..256
+  double stretch = 0.1;     ///< a kept edge is stretched at μ ≥ r − δ − stretch (r − d_r), (0, 0.5)
+  double release = 0.3;     ///< backing may end once every kept edge has μ ≤ r − δ − release (r − d_r), [stretch, 1)
+  double hold_time = 2.0;   ///< s held (asking to move, slower than held_speed, an edge stretched) before backing, > 0
+  double held_speed = 0.05; ///< m/s: measured speed at or below it counts as held, > 0
+  double speed = 0.4;       ///< m/s: backing speed (capped at the flow speed), > 0
+  double distance = 1.0;    ///< m of own path retraced at least per episode, >= 0
+  double max_time = 8.0;    ///< s: an episode ends after this long, > 0
+  double reach = 0.15;      ///< m: a path point this close is passed, > 0
+};
+
+/// The leader's own recent path and its backing episode (leader_backtrack).
+struct BacktrackState {
+  std::vector<Vec2> path;  ///< m, odometry, oldest first (at most capacity)
+  double held = 0.0;       ///< s held so far
+  bool backing = false;    ///< an episode is under way
+  double time = 0.0;       ///< s into the episode
+  double retraced = 0.0;   ///< m travelled in the episode
+  Vec2 last = Vec2::Zero();  ///< m, the position at the episode's previous step
+};
+
 struct LivenessOptions {
   bool band_restoring = true;
   bool leader_pacing = true;
@@ -80,6 +104,8 @@ struct LivenessOptions {
   bool trail_following = false;
   bool squeeze = false;
   bool routed_pulls = false;
+  bool leader_backtrack = false;
+  BacktrackOptions backtrack;
   SqueezeOptions squeezing;
   RoutingOptions routing;
   TrailOptions trail;
@@ -136,6 +162,7 @@ struct LivenessAgentState {
   Trail trail;               ///< trail_following: the leader's own trail, or the freshest received
   double trail_hold = 0.0;   ///< s the roadmap rule stays engaged
   std::vector<RouteMemo> routes;  ///< routed_pulls: kept waypoints, one per blocked neighbour
+  BacktrackState backtrack;       ///< leader_backtrack (the leader)
 };
 
 struct LivenessCounters {
@@ -151,6 +178,8 @@ struct LivenessCounters {
   long yield_steps = 0;    ///< follower steps making way (right_of_way)
   long trail_steps = 0;    ///< follower steps on the leader's trail (trail_following)
   long routed_pulls = 0;   ///< pulls sent around an obstacle (routed_pulls)
+  long backtracks = 0;     ///< backing episodes started (leader_backtrack)
+  long backtrack_steps = 0;  ///< leader steps backing along its path (leader_backtrack)
 };
 
 /// Validates the options; throws std::invalid_argument naming the field and the value.

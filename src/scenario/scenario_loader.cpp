@@ -75,6 +75,7 @@ void read_safety_subsections(JsonReader& safety, SafetySpec& q) {
   read_section(safety, "trail", trail_keys(), q.liveness.trail, SectionPresence::kOptional);
   read_section(safety, "squeeze", squeeze_keys(), q.liveness.squeezing, SectionPresence::kOptional);
   read_section(safety, "routing", routing_keys(), q.liveness.routing, SectionPresence::kOptional);
+  read_section(safety, "backtrack", backtrack_keys(), q.liveness.backtrack, SectionPresence::kOptional);
 }
 
 // The sections of a scenario document, in document order, each through its key table.

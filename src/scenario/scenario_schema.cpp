@@ -416,6 +416,7 @@ const KeyTable<LivenessOptions>& liveness_keys() {
       bool_key<L>("trail_following", &L::trail_following, "followers near obstacles head along the leader's relayed breadcrumbs"),
       bool_key<L>("squeeze", &L::squeeze, "flock_spacing near obstacles: the spacing target shrinks toward the lower band"),
       bool_key<L>("routed_pulls", &L::routed_pulls, "band_restoring's pull toward a hidden neighbour goes around the obstacle"),
+      bool_key<L>("leader_backtrack", &L::leader_backtrack, "a leader held by a stretched edge backs along its own recent path"),
   }};
   return t;
 }
@@ -498,6 +499,23 @@ const KeyTable<SqueezeOptions>& squeeze_keys() {
       number_key<Q>("fraction", &Q::fraction, R::above_up_to(0.0, 1.0), "",
                     "squeeze: d* -> d_r + delta + fraction (d* - d_r - delta) near obstacles"),
       number_key<Q>("range", &Q::range, R::positive(), "m", "a sensed obstacle this close (surface) squeezes"),
+  }};
+  return t;
+}
+
+const KeyTable<BacktrackOptions>& backtrack_keys() {
+  using K = BacktrackOptions;
+  static const KeyTable<K> t{"safety.backtrack", {
+      number_key<K>("spacing", &K::spacing, R::positive(), "m", "leader_backtrack: leader travel between kept points of its path"),
+      integer_key<K>("capacity", &K::capacity, 2, 256, "", "points of its own path the leader keeps (own memory)"),
+      number_key<K>("stretch", &K::stretch, R::in(0.0, 0.5), "", "a kept edge is stretched at mu >= r - delta - stretch (r - d_r)"),
+      number_key<K>("release", &K::release, R::in(0.0, 1.0), "", "backing may end once every kept edge has mu <= r - delta - release (r - d_r)"),
+      number_key<K>("hold_time", &K::hold_time, R::positive(), "s", "held this long (asking to move, slow, an edge stretched) before backing"),
+      number_key<K>("held_speed", &K::held_speed, R::positive(), "m/s", "measured speed at or below it counts as held"),
+      number_key<K>("speed", &K::speed, R::positive(), "m/s", "backing speed (capped at the flow speed)"),
+      number_key<K>("distance", &K::distance, R::non_negative(), "m", "path retraced at least per episode"),
+      number_key<K>("max_time", &K::max_time, R::positive(), "s", "an episode ends after this long"),
+      number_key<K>("reach", &K::reach, R::positive(), "m", "a path point this close is passed"),
   }};
   return t;
 }
@@ -642,6 +660,7 @@ std::vector<KeyDoc> scenario_key_docs() {
   add(describe(trail_keys()));
   add(describe(squeeze_keys()));
   add(describe(routing_keys()));
+  add(describe(backtrack_keys()));
   add(describe(actuation_world_keys()));
   add(describe(actuation_keys()));
   add(describe(world_keys()));

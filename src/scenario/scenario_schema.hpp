@@ -27,6 +27,7 @@ const KeyTable<CorridorOptions>& corridor_keys();   ///< "safety.navigation" (ri
 const KeyTable<TrailOptions>& trail_keys();         ///< "safety.trail" (trail_following)
 const KeyTable<SqueezeOptions>& squeeze_keys();     ///< "safety.squeeze" (squeeze)
 const KeyTable<RoutingOptions>& routing_keys();     ///< "safety.routing" (routed_pulls)
+const KeyTable<BacktrackOptions>& backtrack_keys(); ///< "safety.backtrack" (leader_backtrack)
 const KeyTable<WorldDef>& actuation_world_keys();   ///< "actuation" (the Box2D world's)
 const KeyTable<Scenario>& actuation_keys();         ///< "actuation" (the nominal law's and auto ones)
 const KeyTable<Scenario>& world_keys();             ///< "world" (obstacles, clutter, map)

@@ -51,6 +51,7 @@ struct RunStats {
   long follow_steps = 0, boundary_hits = 0, yield_steps = 0;  ///< boundary_following, right_of_way
   long trail_steps = 0;  ///< trail_following
   long routed_pulls = 0;  ///< routed_pulls
+  long backtracks = 0, backtrack_steps = 0;  ///< leader_backtrack
   long steer_changed = 0;             ///< filter calls whose ω differs from clamp(ω_nom)
   double wall_seconds = 0.0;
 };

@@ -332,6 +332,8 @@ void fields(IO& io, S& s) {
     o.field("yield_steps", l.yield_steps);
     o.field("trail_steps", l.trail_steps);
     o.field("routed_pulls", l.routed_pulls);
+    o.omittable("backtracks", l.backtracks);
+    o.omittable("backtrack_steps", l.backtrack_steps);
   });
   io.field("wall_seconds", s.wall_seconds);
   io.field("steps_per_second", s.steps_per_second);

@@ -153,6 +153,7 @@ struct RunSummary {
     long deadlocks_detected = 0, deadlocks_resolved = 0, escape_steps = 0, restore_steps = 0, paced_steps = 0,
          steer_changed = 0, spacing_steps = 0, detour_steps = 0, follow_steps = 0, boundary_hits = 0,
          yield_steps = 0, trail_steps = 0, routed_pulls = 0;
+    std::optional<long> backtracks, backtrack_steps;  ///< leader_backtrack (written only when it is on)
   } liveness;
 
   double wall_seconds = 0.0, steps_per_second = 0.0;

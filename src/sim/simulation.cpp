@@ -62,6 +62,8 @@ void copy_liveness_counters(const LivenessCounters& c, RunStats& st) {
   st.yield_steps = c.yield_steps;
   st.trail_steps = c.trail_steps;
   st.routed_pulls = c.routed_pulls;
+  st.backtracks = c.backtracks;
+  st.backtrack_steps = c.backtrack_steps;
 }
 }  // namespace
 

@@ -154,7 +154,11 @@ RunSummary make_summary(const Simulation& sim, const JudgedMission& mission, con
   j.liveness = {st.deadlocks_detected, st.deadlocks_resolved, st.escape_steps,  st.restore_steps,
                 st.paced_steps,        st.steer_changed,      st.spacing_steps, st.detour_steps,
                 st.follow_steps,       st.boundary_hits,      st.yield_steps,   st.trail_steps,
-                st.routed_pulls};
+                st.routed_pulls,       {},                    {}};
+  if (s.safety.liveness.leader_backtrack) {
+    j.liveness.backtracks = st.backtracks;
+    j.liveness.backtrack_steps = st.backtrack_steps;
+  }
   j.wall_seconds = st.wall_seconds;
   j.steps_per_second = st.wall_seconds > 0 ? static_cast<double>(st.steps) / st.wall_seconds : 0.0;
   j.warnings = warnings;

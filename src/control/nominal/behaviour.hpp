@@ -49,6 +49,7 @@ std::span<const Behaviour* const> nominal_behaviours();
 // The behaviours, one per file.
 const Behaviour& leader_seeking_behaviour();
 const Behaviour& boundary_following_behaviour();
+const Behaviour& leader_backtrack_behaviour();
 const Behaviour& hop_relay_behaviour();
 const Behaviour& flow_and_spacing_behaviour();
 const Behaviour& trail_following_behaviour();

@@ -8,6 +8,7 @@ std::span<const Behaviour* const> nominal_behaviours() {
   static const Behaviour* const list[] = {
       &leader_seeking_behaviour(),      // leader: Newton offset (replace)
       &boundary_following_behaviour(),  // leader: slide along a blocking boundary (replace)
+      &leader_backtrack_behaviour(),    // leader held by its band: back along its own path (replace)
       &hop_relay_behaviour(),           // every agent: hop count to the leader (message)
       &flow_and_spacing_behaviour(),    // followers: flow + spacing (replace); leader: flow broadcast
       &band_restoring_behaviour(),      // edges near the band ends (add)

@@ -18,7 +18,7 @@ std::vector<std::string> names() {
 }
 
 TEST(BehaviourList, TheOrderIsTheDocumentedOne) {
-  const std::vector<std::string> want = {"leader_newton",  "boundary_following", "hop_relay",     "flock_spacing",
+  const std::vector<std::string> want = {"leader_newton",  "boundary_following", "leader_backtrack", "hop_relay",     "flock_spacing",
                                          "band_restoring", "right_of_way",       "trail_following", "leader_pacing",
                                          "obstacle_detour", "deadlock_escape"};
   EXPECT_EQ(names(), want);
@@ -43,7 +43,7 @@ TEST(BehaviourList, EachSwitchEnablesOnlyItsBehaviour) {
       {"flock_spacing", &LivenessOptions::flock_spacing},   {"band_restoring", &LivenessOptions::band_restoring},
       {"right_of_way", &LivenessOptions::right_of_way},     {"trail_following", &LivenessOptions::trail_following},
       {"leader_pacing", &LivenessOptions::leader_pacing},   {"obstacle_detour", &LivenessOptions::obstacle_detour},
-      {"deadlock_escape", &LivenessOptions::deadlock_escape}};
+      {"deadlock_escape", &LivenessOptions::deadlock_escape}, {"leader_backtrack", &LivenessOptions::leader_backtrack}};
   for (const auto& [name, member] : switches) {
     LivenessOptions o;
     for (const auto& s : switches) o.*(s.second) = false;
@@ -51,8 +51,9 @@ TEST(BehaviourList, EachSwitchEnablesOnlyItsBehaviour) {
     std::vector<std::string> on;
     for (const Behaviour* b : nominal_behaviours())
       if (b->enabled(o)) on.push_back(b->name);
-    EXPECT_EQ(on, (std::vector<std::string>{name == "leader_newton" || name == "boundary_following" ? name : "hop_relay",
-                                            name == "leader_newton" || name == "boundary_following" ? "hop_relay" : name}))
+    // The leader's replacing behaviours come before the hop relay.
+    const bool before = name == "leader_newton" || name == "boundary_following" || name == "leader_backtrack";
+    EXPECT_EQ(on, (std::vector<std::string>{before ? name : "hop_relay", before ? "hop_relay" : name}))
         << name;
   }
 }
