@@ -53,6 +53,13 @@ void check_navigation(const Scenario& s, JsonReader& root) {
   }
 }
 
+void check_backtrack(const Scenario& s, JsonReader& root) {
+  const BacktrackOptions& k = s.safety.liveness.backtrack;
+  if (!(k.stretch > 0.0 && k.stretch < 0.5)) root.fail("safety.backtrack.stretch", k.stretch, "must be in (0, 0.5)");
+  if (!(k.release >= k.stretch && k.release < 1.0))
+    root.fail("safety.backtrack.release", k.release, "must be in [safety.backtrack.stretch, 1)");
+}
+
 void check_start_arena_radio(const Scenario& s, JsonReader& root) {
   const RandomInitSpec& q = s.random_init;
   if (q.enabled && !(q.max_speed * s.dt <= 0.5 * kBox2dMaxTranslation))
@@ -146,6 +153,7 @@ void check_cross_key_rules(const Scenario& s, JsonReader& root) {
   check_input_box(s, root);
   check_obstacle_rows(s, root);
   check_navigation(s, root);
+  check_backtrack(s, root);
   check_start_arena_radio(s, root);
   check_robust_room(s, root);
   check_radius_rule(s, root);

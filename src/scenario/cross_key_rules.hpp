@@ -14,6 +14,8 @@ void check_input_box(const Scenario& s, JsonReader& root);
 void check_obstacle_rows(const Scenario& s, JsonReader& root);
 /// safety.navigation: follow_distance < hit_range and the rest of NavigationOptions' own rule.
 void check_navigation(const Scenario& s, JsonReader& root);
+/// safety.backtrack: stretch in (0, 0.5), release in [stretch, 1) (leader_backtrack's validate, at load).
+void check_backtrack(const Scenario& s, JsonReader& root);
 /// Starts within Box2D's per-step cap (agents.random.max_speed * dt), an arena with max > min, and a
 /// burst-loss chain that can leave its bad state.
 void check_start_arena_radio(const Scenario& s, JsonReader& root);

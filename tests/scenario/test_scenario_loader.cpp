@@ -512,6 +512,22 @@ TEST(ScenarioLoader, NullIsRefusedForEveryKindOfKey) {
   }
 }
 
+TEST(ScenarioLoader, TheBacktrackSectionBindsItsRows) {
+  json d = minimal();
+  d["safety"]["liveness"] = {{"leader_backtrack", true}};
+  d["safety"]["backtrack"] = {{"hold_time", 3.0}, {"capacity", 100}};
+  const Scenario s = load_scenario(d, "case.json");
+  EXPECT_TRUE(s.safety.liveness.leader_backtrack);
+  EXPECT_EQ(s.safety.liveness.backtrack.hold_time, 3.0);
+  EXPECT_EQ(s.safety.liveness.backtrack.capacity, 100);
+  EXPECT_EQ(s.safety.liveness.backtrack.speed, BacktrackOptions{}.speed);
+  d["safety"]["backtrack"] = {{"release", 0.05}};  // below stretch
+  expect_error(d, {"safety.backtrack.release", "0.05"});
+  d = minimal();
+  d["safety"]["backtrack"] = {{"capacity", 300}};
+  expect_error(d, {"safety.backtrack.capacity", "300"});
+}
+
 TEST(ScenarioLoader, TrailAndSqueezeSectionsBindTheirRows) {
   json d = minimal();
   d["safety"]["liveness"] = {{"trail_following", true}, {"squeeze", true}};

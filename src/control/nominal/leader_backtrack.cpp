@@ -28,7 +28,8 @@ double max_kept_mu(const BehaviourContext& x) {
 
 void record(const BacktrackOptions& k, const Vec2& p, BacktrackState& st) {
   if (!st.path.empty() && (p - st.path.back()).norm() < k.spacing) return;
-  if (static_cast<int>(st.path.size()) >= k.capacity) st.path.erase(st.path.begin());
+  const auto keep = static_cast<std::size_t>(k.capacity - 1);  // room for the new point
+  if (st.path.size() > keep) st.path.erase(st.path.begin(), st.path.end() - static_cast<std::ptrdiff_t>(keep));
   st.path.push_back(p);
 }
 

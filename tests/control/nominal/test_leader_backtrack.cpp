@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "control/nominal/behaviour.hpp"
+#include "only_behaviour.hpp"
 
 namespace flockbox {
 namespace {
@@ -16,13 +17,7 @@ constexpr LivenessBand kBand{2.0, 0.4, 0.002, 0.01, 0.9, 1.0};  // r, d_r, δ, d
 constexpr double kTaut = 1.95;   // μ ≥ r − δ − 0.1 (r − d_r) = 1.838: stretched
 constexpr double kSlack = 1.0;   // μ ≤ r − δ − 0.3 (r − d_r) = 1.518: relaxed
 
-LivenessOptions only_backtrack() {
-  LivenessOptions o;
-  o.band_restoring = o.leader_pacing = o.deadlock_escape = o.flock_spacing = false;
-  o.obstacle_detour = o.leader_newton = o.boundary_following = o.right_of_way = false;
-  o.leader_backtrack = true;
-  return o;
-}
+LivenessOptions only_backtrack() { return only_behaviour(&LivenessOptions::leader_backtrack); }
 
 struct Leader {
   LivenessOptions opt = only_backtrack();
@@ -59,14 +54,21 @@ int hold_steps(const LivenessOptions& o) { return static_cast<int>(std::ceil(o.b
 
 TEST(LeaderBacktrack, AMovingLeaderKeepsItsPathAndItsCommand) {
   Leader L;
-  for (int k = 0; k <= 30; ++k) {
-    const NominalCommand c = L.step(Vec2(0.1 * k, 0.0), 0.5, kTaut);
+  L.opt.backtrack.spacing = 0.25;
+  for (int k = 0; k <= 24; ++k) {  // 0.125 m a call (exact in binary)
+    const NominalCommand c = L.step(Vec2(0.125 * k, 0.0), 0.5, kTaut);
     EXPECT_EQ(c.v, 0.5);
     EXPECT_EQ(c.omega, 0.0);
   }
-  // A point every 0.3 m: 0, 0.3, ..., 3.0.
-  ASSERT_EQ(L.st.backtrack.path.size(), 11u);
-  EXPECT_NEAR(L.st.backtrack.path.back().x(), 3.0, 1e-9);
+  // A point every 0.25 m: 0, 0.25, ..., 3.0.
+  ASSERT_EQ(L.st.backtrack.path.size(), 13u);
+  for (std::size_t k = 0; k < 13; ++k) EXPECT_EQ(L.st.backtrack.path[k].x(), 0.25 * double(k)) << k;
+  // The capacity keeps the newest points.
+  L.opt.backtrack.capacity = 4;
+  for (int k = 25; k <= 32; ++k) L.step(Vec2(0.125 * k, 0.0), 0.5, kTaut);
+  ASSERT_EQ(L.st.backtrack.path.size(), 4u);
+  EXPECT_EQ(L.st.backtrack.path.front().x(), 3.25);
+  EXPECT_EQ(L.st.backtrack.path.back().x(), 4.0);
   EXPECT_EQ(L.cnt.backtracks, 0);
 }
 

@@ -8,6 +8,7 @@
 
 #include "control/nominal/behaviour.hpp"
 #include "core/random.hpp"
+#include "only_behaviour.hpp"
 #include "wall_sight.hpp"
 
 namespace flockbox {
@@ -15,13 +16,7 @@ namespace {
 
 constexpr LivenessBand kBand{2.0, 0.4, 0.002, 0.01, 0.9, 1.0};
 
-LivenessOptions only_trail() {
-  LivenessOptions o;
-  o.band_restoring = o.leader_pacing = o.deadlock_escape = o.flock_spacing = false;
-  o.obstacle_detour = o.leader_newton = o.boundary_following = o.right_of_way = false;
-  o.trail_following = true;
-  return o;
-}
+LivenessOptions only_trail() { return only_behaviour(&LivenessOptions::trail_following); }
 
 OwnMeasurement self_at(bool leader) {
   OwnMeasurement s;
