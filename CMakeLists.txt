@@ -22,6 +22,7 @@ find_package(Freetype REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
 pkg_check_modules(LIBDEFLATE REQUIRED IMPORTED_TARGET libdeflate)  # PNG frames: fast whole-buffer deflate
+pkg_check_modules(HDF5 REQUIRED IMPORTED_TARGET hdf5)  # trace_format = "hdf5" (trace/trace.h5, io/hdf5_table.hpp)
 find_package(GTest REQUIRED)
 find_package(benchmark REQUIRED)
 find_package(MPI COMPONENTS CXX)

@@ -8,9 +8,9 @@ PACKAGES=(
   build-essential cmake pkg-config
   libbox2d-dev libeigen3-dev libcgal-dev libgmp-dev libmpfr-dev
   nlohmann-json3-dev libcli11-dev libgtest-dev libbenchmark-dev
-  libosmesa6-dev libpng-dev libdeflate-dev libfreetype-dev fonts-dejavu-core
+  libosmesa6-dev libpng-dev libdeflate-dev libfreetype-dev fonts-dejavu-core libhdf5-dev
   libopenmpi-dev openmpi-bin
-  pybind11-dev python3-dev python3-numpy python3-pytest
+  pybind11-dev python3-dev python3-numpy python3-pytest python3-h5py python3-pandas
   python3-venv python3-pip python3-setuptools python3-wheel
   clang libclang-rt-14-dev
 )

@@ -49,7 +49,10 @@ void add_run_and_render(CLI::App& app, CliCommands& c) {
   run_cmd->add_option("--every", run.frame_every, "with --frames: a frame every K simulation steps (default ~200 frames)");
   run_cmd->add_option("--size", run.size, "with --frames: frame size WxH (default 800x800)");
   run_cmd->add_flag("--video", run.video, "with --frames: also encode movie.mp4 with ffmpeg if it is installed");
-  run_cmd->add_flag("--no-trace", run.no_trace, "skip trace/*.csv");
+  run_cmd->add_flag("--no-trace", run.no_trace, "write no trace (trace/)");
+  run_cmd->add_option("--trace-format", run.trace_format,
+                      "csv: trace/agents.csv + edges.csv; hdf5: trace/trace.h5 (overrides the scenario's trace_format)")
+      ->check(CLI::IsMember({"csv", "hdf5"}));
   run_cmd->add_option("--threads", run.threads, "per-agent stages on N threads (same trace for any N; default 1)")
       ->check(CLI::Range(1, 256));
   run_cmd->add_flag("--no-plots", run.no_plots, "skip final.png and plots/");

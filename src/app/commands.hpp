@@ -18,6 +18,7 @@ struct RunCommand {
   std::string size;      ///< "" = not given (800x800); needs --frames
   bool video = false;    ///< needs --frames
   bool no_trace = false;
+  std::string trace_format;  ///< "" (the scenario's trace_format), "csv" or "hdf5"
   int threads = 1;  ///< per-agent stages on this many threads (the trace does not depend on it)
   bool no_plots = false;
   bool quiet = false;

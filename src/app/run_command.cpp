@@ -60,6 +60,7 @@ int run_command(const RunCommand& cmd) {
   apply_overrides(doc, cmd.overrides);
   if (seed) doc["seed"] = *seed;
   if (cmd.steps) doc["steps"] = *cmd.steps;
+  if (!cmd.trace_format.empty()) doc["trace_format"] = cmd.trace_format;
   const Scenario scenario = load_scenario(doc, cmd.scenario);
   opt.out_dir = cmd.out.empty() ? std::filesystem::path("renders") / scenario.name : std::filesystem::path(cmd.out);
   VisualOptions vis;

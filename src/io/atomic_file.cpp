@@ -90,6 +90,22 @@ void write_file_atomic(const std::filesystem::path& path, std::string_view conte
   finish(fd, options.fsync, tmp, path);
 }
 
+std::filesystem::path create_temp_file(const std::filesystem::path& path) {
+  std::filesystem::path tmp;
+  ::close(create_temp(path, tmp));
+  return tmp;
+}
+
+void commit_temp_file(const std::filesystem::path& tmp, const std::filesystem::path& path) {
+  const int fd = ::open(tmp.c_str(), O_RDONLY | O_NOFOLLOW | O_CLOEXEC);
+  if (fd < 0) {
+    const std::string reason = why();
+    std::remove(tmp.c_str());
+    throw std::runtime_error("cannot reopen '" + tmp.string() + "': " + reason);
+  }
+  finish(fd, true, tmp, path);
+}
+
 AtomicOutputFile::AtomicOutputFile(std::filesystem::path path) : path_(std::move(path)) {
   fd_ = create_temp(path_, tmp_);
 }

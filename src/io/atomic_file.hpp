@@ -41,6 +41,13 @@ class AtomicOutputFile {
   bool committed_ = false;
 };
 
+/// For a writer that opens its file by name (an HDF5 file, io/hdf5_table.hpp): creates the fresh empty
+/// temporary "<path>.tmp-<random>" by the rule above (parents created) and returns its name.
+std::filesystem::path create_temp_file(const std::filesystem::path& path);
+/// fsyncs the closed temporary `tmp` and renames it over `path`; on failure removes it and throws
+/// std::runtime_error with both paths and the OS reason.
+void commit_temp_file(const std::filesystem::path& tmp, const std::filesystem::path& path);
+
 std::string read_file(const std::filesystem::path& path);
 
 }  // namespace flockbox

@@ -6,6 +6,8 @@
 #include <string_view>
 #include <vector>
 
+#include "io/table_rows.hpp"
+
 namespace flockbox {
 
 /// Appends `x` to `out` in shortest round-trip form ("nan"/"inf" spelled out).
@@ -25,18 +27,18 @@ struct CsvTable {
 };
 
 /// Reads a CSV file row by row (memory: one row), for traces too large to hold as a table.
-class CsvReader {
+class CsvReader : public TableRowReader {
  public:
   /// Opens `path` and reads the header. Throws std::runtime_error naming the file.
   explicit CsvReader(const std::string& path);
-  const std::vector<std::string>& header() const { return header_; }
+  const std::vector<std::string>& header() const override { return header_; }
   /// Index of a column; throws std::runtime_error naming the column and the file.
-  int column(std::string_view name) const;
+  int column(std::string_view name) const override;
   /// The next non-empty row into `cells` (as many as the header; else throws naming the row). False at the end.
-  bool next(std::vector<std::string>& cells);
-  const std::string& source() const { return source_; }
+  bool next(std::vector<std::string>& cells) override;
+  const std::string& source() const override { return source_; }
   /// 1-based line number of the row `next` returned last (1: the header).
-  long line() const { return row_; }
+  long line() const override { return row_; }
 
  private:
   std::ifstream in_;

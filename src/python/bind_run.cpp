@@ -15,6 +15,7 @@
 #include "app/commands.hpp"
 #include "app/eval_runner.hpp"
 #include "io/csv.hpp"
+#include "io/hdf5_table.hpp"
 #include "python/args.hpp"
 #include "python/arrays.hpp"
 #include "python/bindings.hpp"
@@ -23,6 +24,7 @@
 #include "render/png_writer.hpp"
 #include "scenario/scenario_error.hpp"
 #include "sim/run_summary.hpp"
+#include "sim/trace_tables.hpp"
 #include "viz/frame_maker.hpp"
 #include "viz/recorded_run.hpp"
 
@@ -157,23 +159,51 @@ py::dict columns(const CsvTable& t, py::ssize_t n_per_row_group) {
   return d;
 }
 
+// Numeric columns of an HDF5 trace table (sim/trace_tables.hpp): the same names, order and values as
+// columns() of its CSV (role, a label, is not among them).
+py::dict columns(const std::vector<std::pair<std::string, std::vector<double>>>& cols, py::ssize_t n_per_row_group) {
+  py::dict d;
+  for (const auto& [name, values] : cols) {
+    const auto rows = static_cast<py::ssize_t>(values.size());
+    std::vector<py::ssize_t> shape{rows};
+    if (n_per_row_group > 0) shape = {rows / n_per_row_group, n_per_row_group};
+    d[py::str(name)] = make_array<double>(shape, [&](double* p) { std::copy(values.begin(), values.end(), p); });
+  }
+  return d;
+}
+
 RunData read_run(const fs::path& dir) {
   RunData r;
   r.dir = dir;
   const nlohmann::json sc = read_json_file(dir / "scenario.resolved.json");
   r.scenario = from_json(sc);
   r.summary = fs::exists(dir / "summary.json") ? from_json(to_json(read_summary_file((dir / "summary.json").string()))) : py::none();
+  r.n = sc.at("agents").at("count").get<py::ssize_t>();
+  const auto check_rows = [&](size_t rows, const std::string& source) {
+    if (r.n <= 0 || rows % static_cast<size_t>(r.n) != 0)
+      throw std::runtime_error("read_run: " + source + " has " + std::to_string(rows) +
+                               " rows, not a multiple of agents.count = " + std::to_string(r.n));
+    r.recorded = static_cast<py::ssize_t>(rows) / r.n;
+  };
+  if (is_hdf5_trace(dir)) {  // trace/trace.h5 (trace_format = "hdf5")
+    std::vector<std::pair<std::string, std::vector<double>>> agents, edges;
+    {
+      py::gil_scoped_release nogil;
+      agents = read_hdf5_numeric_columns(trace_h5_path(dir), "agents");
+      edges = read_hdf5_numeric_columns(trace_h5_path(dir), "edges");
+    }
+    check_rows(agents.empty() ? 0 : agents.front().second.size(), trace_h5_path(dir).string() + ":/agents");
+    r.agents = columns(agents, r.n);
+    r.edges = columns(edges, 0);
+    return r;
+  }
   CsvTable agents, edges;
   {
     py::gil_scoped_release nogil;
-    agents = read_csv((dir / "trace" / "agents.csv").string());
-    edges = read_csv((dir / "trace" / "edges.csv").string());
+    agents = read_csv(trace_csv_path(dir, TraceTable::kAgents).string());
+    edges = read_csv(trace_csv_path(dir, TraceTable::kEdges).string());
   }
-  r.n = sc.at("agents").at("count").get<py::ssize_t>();
-  if (r.n <= 0 || agents.rows.size() % static_cast<size_t>(r.n) != 0)
-    throw std::runtime_error("read_run: " + agents.source + " has " + std::to_string(agents.rows.size()) +
-                             " rows, not a multiple of agents.count = " + std::to_string(r.n));
-  r.recorded = static_cast<py::ssize_t>(agents.rows.size()) / r.n;
+  check_rows(agents.rows.size(), agents.source);
   r.agents = columns(agents, r.n);
   r.edges = columns(edges, 0);
   return r;
@@ -277,6 +307,9 @@ scorecard.csv as dicts (numbers as floats). Bad input raises ScenarioError with 
 
   py::class_<RunData>(m, "RunData", R"doc(
 A run folder read back (read_run). S recorded steps, n agents, R edge rows.
+
+The trace is read from trace/agents.csv and trace/edges.csv, or from trace/trace.h5 (trace_format =
+"hdf5"): the same arrays, bit for bit, from either.
 
 agents: {column: (S, n) float64} for every numeric column of trace/agents.csv (docs/outputs.md),
   e.g. agents["x"], agents["v"], agents["a_cmd"], agents["step"], agents["t"].

@@ -200,7 +200,8 @@ void bind_episode(SimClass& cls) {
            py::arg("record_inputs") = true, R"doc(
 scenario: a Scenario from load_scenario().
 trace_dir: if given, a run folder as ``flockbox run`` writes it: scenario.resolved.json, the same
-  trace rows (trace/agents.csv, trace/edges.csv) and, from finish_trace(), summary.json; read_run()
+  trace rows (trace/agents.csv, trace/edges.csv, or trace/trace.h5 for trace_format "hdf5") and, from
+  finish_trace(), summary.json; read_run()
   and ``flockbox render`` read it. The CLI's folder rule holds (ValueError for a non-empty folder that
   is no run, or one holding a file flockbox did not write); the folder is built beside trace_dir and
   swapped in when the trace finishes, so a run already there stays whole until then. The trace

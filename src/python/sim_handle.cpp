@@ -33,7 +33,7 @@ SimHandle::SimHandle(const Scenario& scenario, std::optional<std::filesystem::pa
     staged_ = std::make_unique<StagedFolder>(out);
     run_dir_ = staged_->path();
     write_file_atomic(run_dir_ / "scenario.resolved.json", scenario.json.dump(2) + "\n");
-    rec_ = std::make_unique<TraceRecorder>(run_dir_, scenario.leader);
+    rec_ = std::make_unique<TraceRecorder>(run_dir_, scenario.leader, scenario.trace_format);
   }
   if (trails_) {
     viz::FrameOptions fo;

@@ -144,6 +144,8 @@ struct Scenario {
   double dt = DefaultSafetyParamsDef().dt;  ///< s
   long steps = 2000;
   int record_every = 1;      ///< trace rows every k steps (the last step is always recorded)
+  /// The trace's file format: trace/agents.csv + trace/edges.csv, or trace/trace.h5 (docs/outputs.md).
+  enum class TraceFormat { kCsv, kHdf5 } trace_format = TraceFormat::kCsv;
   long memory_limit_mb = 4096;  ///< a run estimated to need more is refused at load (scenario/memory_estimate.hpp)
 
   FieldSpec field;

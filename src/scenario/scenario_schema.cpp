@@ -257,6 +257,11 @@ const KeyTable<Scenario>& root_keys() {
       integer_key<Scenario>("steps", &Scenario::steps, 1, 100000000, "", "number of steps"),
       integer_key<Scenario>("record_every", &Scenario::record_every, 1, 100000000, "",
                             "trace rows every k steps (the last step is always recorded)"),
+      choice_key<Scenario, Scenario::TraceFormat>(
+          "trace_format", &Scenario::trace_format,
+          {{"csv", Scenario::TraceFormat::kCsv}, {"hdf5", Scenario::TraceFormat::kHdf5}},
+          "csv: trace/agents.csv and trace/edges.csv; hdf5: the same tables as datasets of trace/trace.h5 "
+          "(chunked, deflate; docs/outputs.md). The trace_hash is the same for both"),
       integer_key<Scenario>("memory_limit_mb", &Scenario::memory_limit_mb, 1, 1L << 30, "MB",
                             "the memory a run may be estimated to need (docs/scenario-schema.md, Memory)"),
   }};

@@ -185,7 +185,7 @@ MainRun simulate_main(const Scenario& scenario, const RunOptions& options, const
   // The trace rows' rule below; an observer (frames, figures) may read any step's terms.
   sim.set_trace_terms_every(options.observer ? 1 : options.write_trace ? scenario.record_every : 0);
   std::unique_ptr<TraceRecorder> rec;
-  if (options.write_trace) rec = std::make_unique<TraceRecorder>(out, scenario.leader);
+  if (options.write_trace) rec = std::make_unique<TraceRecorder>(out, scenario.leader, scenario.trace_format);
   if (options.on_started) options.on_started(out);
   Progress progress(options.progress, scenario.steps, scenario.name);
   while (!sim.done()) {

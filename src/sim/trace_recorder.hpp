@@ -1,17 +1,20 @@
 #pragma once
-// Streams trace/agents.csv and trace/edges.csv (columns in docs/outputs.md). Files are written to
-// temporaries and land under their names only in finish(): a killed run leaves no trace that
+// Streams trace/agents.csv and trace/edges.csv (columns in docs/outputs.md), or the same tables as the
+// datasets /agents and /edges of trace/trace.h5 (trace_format = "hdf5", sim/trace_tables.hpp). Files are
+// written to temporaries and land under their names only in finish(): a killed run leaves no trace that
 // looks complete.
 #include <cstdint>
 #include <filesystem>
 #include <memory>
 #include <string>
 
+#include "scenario/scenario.hpp"
 #include "sim/sim_data.hpp"
 
 namespace flockbox {
 
 class AtomicOutputFile;
+class Hdf5TableWriter;
 
 /// FNV-1a 64-bit offset basis (the published constant).
 inline constexpr std::uint64_t kFnvOffsetBasis = 14695981039346656037ull;
@@ -24,19 +27,22 @@ inline constexpr const char* kEdgesCsvHeader = "step,t,i,j,mu_ij,d_ij,h_ij,gamma
 
 class TraceRecorder {
  public:
-  TraceRecorder(const std::filesystem::path& run_dir, int leader);
+  TraceRecorder(const std::filesystem::path& run_dir, int leader,
+                Scenario::TraceFormat format = Scenario::TraceFormat::kCsv);
   ~TraceRecorder();
   void record(const SimData& data);
-  /// Renames the temporaries into place. Returns the 64-bit FNV-1a hash of both files' bytes in write order
-  /// (headers, then per step its agents rows and its edges rows: docs/outputs.md, trace_hash).
+  /// Renames the temporaries into place. Returns the 64-bit FNV-1a hash of both CSV files' bytes in write
+  /// order (headers, then per step its agents rows and its edges rows: docs/outputs.md, trace_hash). An HDF5
+  /// trace hashes the CSV text it would have written, so both formats of a run have the same trace_hash.
   std::uint64_t finish();
 
  private:
   int leader_;
-  std::unique_ptr<AtomicOutputFile> agents_, edges_;
+  std::unique_ptr<AtomicOutputFile> agents_, edges_;  // CSV
+  std::unique_ptr<Hdf5TableWriter> h5_;                // HDF5 (tables 0: agents, 1: edges)
   std::string buf_;
   std::uint64_t hash_ = kFnvOffsetBasis;
-  void flush(AtomicOutputFile& f);
+  void flush(AtomicOutputFile* f);
 };
 
 std::uint64_t fnv1a(std::uint64_t h, const std::string& bytes);

@@ -6,13 +6,15 @@
 #include "io/csv.hpp"
 #include "scenario/input_limits.hpp"
 #include "scenario/scenario_loader.hpp"
+#include "sim/trace_tables.hpp"
 
 namespace flockbox::viz {
 
 namespace fs = std::filesystem;
 
 struct RecordedStepReader::Files {
-  CsvReader agents, edges;
+  std::unique_ptr<TableRowReader> agents_table, edges_table;
+  TableRowReader &agents, &edges;
   int n;
   std::vector<std::string> row;
   std::optional<long> last_step;  // the step read last
@@ -21,8 +23,12 @@ struct RecordedStepReader::Files {
   int c_step, c_t, c_agent, c_x, c_y, c_th, c_v, c_a, c_w, c_fe, c_h, c_e, c_muio, c_mui, c_gx, c_gy, c_mx, c_my, c_nn;
   int e_step, e_i, e_j, e_mu, e_d, e_h, e_g, e_act;
 
-  Files(const fs::path& agents_csv, const fs::path& edges_csv, int n_agents)
-      : agents(agents_csv.string()), edges(edges_csv.string()), n(n_agents) {
+  Files(const fs::path& dir, int n_agents)
+      : agents_table(open_trace_table(dir, TraceTable::kAgents)),
+        edges_table(open_trace_table(dir, TraceTable::kEdges)),
+        agents(*agents_table),
+        edges(*edges_table),
+        n(n_agents) {
     c_step = agents.column("step"), c_t = agents.column("t"), c_agent = agents.column("agent"), c_x = agents.column("x"),
     c_y = agents.column("y"), c_th = agents.column("theta"), c_v = agents.column("v"), c_a = agents.column("a_cmd"),
     c_w = agents.column("omega_cmd"), c_fe = agents.column("flock_err"), c_h = agents.column("min_h"),
@@ -39,7 +45,7 @@ struct RecordedStepReader::Files {
   }
   long edge_step() const { return static_cast<long>(edge_cell(e_step)); }
   // A cell as a number, or an error naming the file, the line and the column.
-  static double number(const CsvReader& r, const std::vector<std::string>& cells, int c) {
+  static double number(const TableRowReader& r, const std::vector<std::string>& cells, int c) {
     try {
       return to_double(cells[static_cast<size_t>(c)]);
     } catch (const std::runtime_error& e) {
@@ -69,12 +75,11 @@ struct RecordedStepReader::Files {
 RecordedStepReader::RecordedStepReader(const fs::path& dir) {
   const fs::path scen = dir / "scenario.resolved.json";
   if (!fs::exists(scen)) throw std::runtime_error("'" + dir.string() + "' is not a run folder: no scenario.resolved.json");
-  const fs::path agents_csv = dir / "trace" / "agents.csv";
-  const fs::path edges_csv = dir / "trace" / "edges.csv";
-  if (!fs::exists(agents_csv) || !fs::exists(edges_csv))
-    throw std::runtime_error("'" + dir.string() + "' has no complete trace (trace/agents.csv, trace/edges.csv); rerun with traces");
+  if (!has_trace(dir))
+    throw std::runtime_error("'" + dir.string() +
+                             "' has no complete trace (trace/agents.csv, trace/edges.csv or trace/trace.h5); rerun with traces");
   scenario_ = load_scenario(read_scenario_json(scen.string()), scen.string());
-  files_ = std::make_unique<Files>(agents_csv, edges_csv, scenario_.n);
+  files_ = std::make_unique<Files>(dir, scenario_.n);
 }
 
 RecordedStepReader::~RecordedStepReader() = default;
@@ -141,7 +146,8 @@ bool RecordedStepReader::next(RecordedStep& s) {
 }
 
 RecordedExtent read_recorded_extent(const fs::path& dir) {
-  CsvReader agents((dir / "trace" / "agents.csv").string());
+  const std::unique_ptr<TableRowReader> table = open_trace_table(dir, TraceTable::kAgents);
+  TableRowReader& agents = *table;
   const auto c_step = static_cast<size_t>(agents.column("step")), c_x = static_cast<size_t>(agents.column("x")),
              c_y = static_cast<size_t>(agents.column("y"));
   RecordedExtent ext;

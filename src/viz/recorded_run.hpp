@@ -41,7 +41,7 @@ struct RecordedRun {
 /// std::runtime_error naming the missing or malformed file.
 class RecordedStepReader {
  public:
-  /// Reads <dir>/scenario.resolved.json and opens <dir>/trace/agents.csv and edges.csv.
+  /// Reads <dir>/scenario.resolved.json and opens <dir>/trace/agents.csv and edges.csv, or trace/trace.h5.
   explicit RecordedStepReader(const std::filesystem::path& dir);
   ~RecordedStepReader();
   RecordedStepReader(const RecordedStepReader&) = delete;
@@ -62,7 +62,7 @@ struct RecordedExtent {
   std::optional<std::pair<Vec2, Vec2>> box;
   long last_step = -1;
 };
-/// The same from a cheap pass over trace/agents.csv (only x, y and step are parsed), for a trace this process
+/// The same from a cheap pass over the agents table (only x, y and step are parsed), for a trace this process
 /// has just written (the end of `flockbox run`); a trace from disk is read with check_recorded_trace.
 RecordedExtent read_recorded_extent(const std::filesystem::path& dir);
 /// Reads every recorded step as RecordedStepReader does, so that a trace that would fail halfway through a
@@ -70,7 +70,7 @@ RecordedExtent read_recorded_extent(const std::filesystem::path& dir);
 /// anything is drawn or written. Throws std::runtime_error naming the file (and the step).
 RecordedExtent check_recorded_trace(const std::filesystem::path& dir);
 
-/// Reads <dir>/scenario.resolved.json and <dir>/trace/*.csv whole (small runs and tests; the run's
+/// Reads <dir>/scenario.resolved.json and <dir>/trace/ (either format) whole (small runs and tests; the run's
 /// outputs stream with RecordedStepReader). Throws std::runtime_error naming the missing or malformed file.
 RecordedRun load_recorded_run(const std::filesystem::path& dir);
 

@@ -5,16 +5,19 @@
 #include <signal.h>
 
 #include <filesystem>
+#include <cstring>
 #include <fstream>
 
 #include "io/atomic_file.hpp"
 #include "io/csv.hpp"
+#include "io/hdf5_table.hpp"
 #include "scenario/scenario_loader.hpp"
 #include "sim/interrupt.hpp"
 #include "sim/simulation.hpp"
 #include "summary_json.hpp"
 #include "sim/summary.hpp"
 #include "sim/trace_recorder.hpp"
+#include "sim/trace_tables.hpp"
 #include "test_paths.hpp"
 
 namespace fs = std::filesystem;
@@ -166,4 +169,52 @@ TEST(Run, SameSeedSameTraceOtherSeedOtherTrace) {
   std::printf("observed trace hash: %s\n", sa["trace_hash"].get<std::string>().c_str());
   EXPECT_EQ(sa["trace_hash"], sb["trace_hash"]);
   EXPECT_NE(sa["trace_hash"], sc["trace_hash"]);
+}
+
+// Issue 33: trace_format = "hdf5" writes trace/trace.h5 (datasets /agents and /edges) instead of the two CSV
+// files, holding exactly the CSV trace's values (every column, doubles bit for bit) with the same trace_hash.
+TEST(Run, Hdf5TraceHoldsExactlyTheCsvTrace) {
+  const auto base = fbtest::scratch_dir("run_hdf5");
+  RunOptions csv, h5;
+  csv.out_dir = base / "csv";
+  h5.out_dir = base / "h5";
+  h5.overrides = {"trace_format=hdf5"};
+  const auto sc = to_json(run_scenario(small(), csv));
+  const auto sh = to_json(run_scenario(small(), h5));
+  EXPECT_EQ(sc["trace_hash"], sh["trace_hash"]) << "the hash is of the recorded values' CSV text, whatever the format";
+  EXPECT_FALSE(sh["trace_hash"].get<std::string>().empty());
+  EXPECT_FALSE(fs::exists(h5.out_dir / "trace/agents.csv"));
+  EXPECT_FALSE(fs::exists(h5.out_dir / "trace/edges.csv"));
+  EXPECT_FALSE(fs::exists(csv.out_dir / "trace/trace.h5"));
+  std::vector<std::string> in_trace;
+  for (const auto& e : fs::directory_iterator(h5.out_dir / "trace")) in_trace.push_back(e.path().filename().string());
+  EXPECT_EQ(in_trace, std::vector<std::string>{"trace.h5"}) << "no temporary left";
+  EXPECT_EQ(read_scenario_json((h5.out_dir / "scenario.resolved.json").string()).at("trace_format"), "hdf5");
+
+  for (const TraceTable t : {TraceTable::kAgents, TraceTable::kEdges}) {
+    SCOPED_TRACE(trace_table_name(t));
+    const CsvTable c = read_csv(trace_csv_path(csv.out_dir, t).string());
+    ASSERT_GT(c.rows.size(), 10u);
+    // Cell by cell as text (doubles in shortest round-trip form: equal text, equal double).
+    const auto r = open_trace_table(h5.out_dir, t);
+    EXPECT_EQ(r->header(), c.header);
+    std::vector<std::string> cells;
+    for (size_t k = 0; k < c.rows.size(); ++k) {
+      ASSERT_TRUE(r->next(cells)) << "row " << k;
+      ASSERT_EQ(cells, c.rows[k]) << "row " << k;
+    }
+    EXPECT_FALSE(r->next(cells));
+    // And as the stored numbers: every numeric column, bit for bit.
+    const auto cols = read_hdf5_numeric_columns(trace_h5_path(h5.out_dir), trace_table_name(t));
+    ASSERT_EQ(cols.size(), c.header.size() - (t == TraceTable::kAgents ? 1 : 0));  // all but role
+    for (const auto& [name, values] : cols) {
+      const auto col = static_cast<size_t>(c.column(name));
+      ASSERT_EQ(values.size(), c.rows.size()) << name;
+      for (size_t k = 0; k < values.size(); ++k) {
+        const double want = to_double(c.rows[k][col]);
+        ASSERT_EQ(std::memcmp(&values[k], &want, sizeof want), 0) << name << " row " << k << ": " << values[k] << " vs " << want;
+      }
+    }
+  }
+  fs::remove_all(base);
 }

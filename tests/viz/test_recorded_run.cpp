@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstring>
 #include <fstream>
 #include <string>
 #include <vector>
@@ -69,6 +70,62 @@ TEST(RecordedRun, ReadsBackExactlyWhatWasSimulated) {
       EXPECT_EQ(r.edges[e].active, d.directed[e].active);
     }
   }
+}
+
+namespace {
+bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+bool same_bits(const std::vector<double>& a, const std::vector<double>& b) {
+  return a.size() == b.size() && std::equal(a.begin(), a.end(), b.begin(), [](double x, double y) { return same_bits(x, y); });
+}
+bool same_bits(const std::vector<Vec2>& a, const std::vector<Vec2>& b) {
+  return a.size() == b.size() && std::equal(a.begin(), a.end(), b.begin(), [](const Vec2& x, const Vec2& y) {
+           return same_bits(x.x(), y.x()) && same_bits(x.y(), y.y());
+         });
+}
+}  // namespace
+
+// Issue 33: an HDF5 trace (trace/trace.h5) reads back as its CSV twin, every recorded field bit for bit, and
+// its first passes (check_recorded_trace, read_recorded_extent) give the same camera box and last step.
+TEST(RecordedRun, AnHdf5TraceReadsBackAsItsCsvTwin) {
+  const fbtest::RecordedFixture c = fbtest::recorded_default("recorded_csv");
+  const fbtest::RecordedFixture h = fbtest::recorded_default("recorded_h5", 60, 10, "hdf5");
+  ASSERT_TRUE(fs::exists(h.dir / "trace" / "trace.h5"));
+  ASSERT_FALSE(fs::exists(h.dir / "trace" / "agents.csv"));
+  const viz::RecordedRun rc = viz::load_recorded_run(c.dir), rh = viz::load_recorded_run(h.dir);
+  ASSERT_EQ(rh.steps.size(), rc.steps.size());
+  ASSERT_EQ(rh.steps.size(), 7u);
+  for (size_t k = 0; k < rc.steps.size(); ++k) {
+    const viz::RecordedStep &a = rc.steps[k], &b = rh.steps[k];
+    SCOPED_TRACE("step " + std::to_string(a.step));
+    EXPECT_EQ(a.step, b.step);
+    EXPECT_TRUE(same_bits(a.t, b.t));
+    EXPECT_TRUE(same_bits(a.p, b.p));
+    EXPECT_TRUE(same_bits(a.grad_diff, b.grad_diff));
+    EXPECT_TRUE(same_bits(a.mu_tilde, b.mu_tilde));
+    for (auto m : {&viz::RecordedStep::theta, &viz::RecordedStep::v, &viz::RecordedStep::a_cmd, &viz::RecordedStep::omega_cmd,
+                   &viz::RecordedStep::flock_err, &viz::RecordedStep::min_h, &viz::RecordedStep::e_io,
+                   &viz::RecordedStep::mu_io, &viz::RecordedStep::mu_i})
+      EXPECT_TRUE(same_bits(a.*m, b.*m));
+    ASSERT_EQ(a.edges.size(), b.edges.size());
+    for (size_t e = 0; e < a.edges.size(); ++e) {
+      EXPECT_EQ(a.edges[e].i, b.edges[e].i);
+      EXPECT_EQ(a.edges[e].j, b.edges[e].j);
+      EXPECT_TRUE(same_bits(a.edges[e].mu, b.edges[e].mu) && same_bits(a.edges[e].d, b.edges[e].d) &&
+                  same_bits(a.edges[e].h, b.edges[e].h) && same_bits(a.edges[e].gamma, b.edges[e].gamma));
+      EXPECT_EQ(a.edges[e].active, b.edges[e].active);
+    }
+  }
+  for (const auto& ext : {viz::check_recorded_trace(h.dir), viz::read_recorded_extent(h.dir)}) {
+    const viz::RecordedExtent want = viz::check_recorded_trace(c.dir);
+    EXPECT_EQ(ext.last_step, want.last_step);
+    ASSERT_TRUE(ext.box && want.box);
+    EXPECT_TRUE(same_bits({ext.box->first, ext.box->second}, {want.box->first, want.box->second}));
+  }
+  // A cut file is refused naming it.
+  const fs::path h5 = h.dir / "trace" / "trace.h5";
+  fs::resize_file(h5, fs::file_size(h5) / 2);
+  const std::string why = refusal_of(h.dir);
+  EXPECT_NE(why.find("trace.h5"), std::string::npos) << why;
 }
 
 TEST(RecordedRun, RefusesIncompleteFolders) {

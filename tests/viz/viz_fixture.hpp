@@ -16,13 +16,16 @@ struct RecordedFixture {
   std::vector<flockbox::SimData> live;  ///< every recorded step as the simulation had it
 };
 
-/// Runs assets/scenarios/default.json for `steps` steps, recording every `every`-th, into a scratch folder.
-inline RecordedFixture recorded_default(const std::string& name, long steps = 60, int every = 10) {
+/// Runs assets/scenarios/default.json for `steps` steps, recording every `every`-th, into a scratch folder
+/// (trace_format: "csv" or "hdf5").
+inline RecordedFixture recorded_default(const std::string& name, long steps = 60, int every = 10,
+                                        const std::string& trace_format = "csv") {
   RecordedFixture f;
   f.dir = scratch_dir(name) / "run";
   nlohmann::json d = flockbox::read_scenario_json((source_dir() / "assets/scenarios/default.json").string());
   d["steps"] = steps;
   d["record_every"] = every;
+  d["trace_format"] = trace_format;
   flockbox::RunOptions o;
   o.out_dir = f.dir;
   o.observer = [&f, every](const flockbox::Simulation& sim, bool last) {
