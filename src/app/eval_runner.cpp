@@ -118,46 +118,48 @@ std::vector<std::string> write_eval_plots(const fs::path& out, const std::vector
   render::Renderer renderer;
   fs::create_directories(out / "plots");
   std::vector<std::string> written;
+  // Families are categories: each filter is a marker per family (no line joins two families), dodged sideways
+  // so that filters at the same rate stay visible, with its 95 % Wilson interval as a vertical bar.
+  const double dodge = filters.size() > 1 ? 0.5 / static_cast<double>(filters.size()) : 0.0;
   for (int which = 0; which < 3; ++which) {
     render::PlotSpec p;
-    p.title = which == 0   ? "Mission success rate (95 % Wilson interval dashed)"
-              : which == 1 ? "Violation rate: runs not collision-free or not connected"
+    p.title = which == 0   ? "Mission success rate (bars: 95 % Wilson interval)"
+              : which == 1 ? "Violation rate: runs not collision-free or not connected (bars: 95 % Wilson interval)"
                            : "Median time ratio (time to source / leader alone)";
-    p.x_label = "family (index: scorecard.md lists the names)";
+    p.x_label = "family (index: scorecard.md lists the names; filters side by side)";
     p.y_label = which == 0 ? "success rate" : which == 1 ? "violation rate" : "time ratio";
     if (which < 2) p.y_range = std::make_pair(-0.02, 1.02);
     p.x_range = std::make_pair(0.5, static_cast<double>(families.size()) + 0.5);
     int color = 0;
-    for (const auto& filt : filters) {
-      render::Series mid, lo, hi;
-      mid.label = filt;
-      mid.color = lo.color = hi.color = render::categorical(color++);
-      lo.dashed = hi.dashed = true;
-      lo.width = hi.width = 1.0f;
+    for (std::size_t f = 0; f < filters.size(); ++f) {
+      const double dx = (static_cast<double>(f) - 0.5 * static_cast<double>(filters.size() - 1)) * dodge;
+      render::Series mid;
+      mid.label = filters[f];
+      mid.color = render::categorical(color++);
+      mid.markers = true;
+      mid.marker_px = 4.0f;
       for (const auto& r : rows) {
-        if (r.family == "all" || r.filter != filt || r.runs == 0) continue;
-        const double x = x_of(r.family);
-        const double ok = static_cast<double>(r.runs);
-        double y = 0.0;
-        if (which == 0) {
-          y = static_cast<double>(r.success) / ok;
-          lo.xs.push_back(x);
-          lo.ys.push_back(r.success_ci.lo);
-          hi.xs.push_back(x);
-          hi.ys.push_back(r.success_ci.hi);
-        } else if (which == 1) {
-          y = static_cast<double>(r.violated) / ok;
-        } else {
-          y = r.median_time_ratio;
+        if (r.family == "all" || r.filter != filters[f] || r.scored() <= 0) continue;
+        const double x = x_of(r.family) + dx;
+        const long k = which == 0 ? r.success : r.violated;
+        const double y = which < 2 ? static_cast<double>(k) / static_cast<double>(r.scored()) : r.median_time_ratio;
+        if (!mid.xs.empty()) {  // a gap: no line between two families
+          mid.xs.push_back(std::nan(""));
+          mid.ys.push_back(std::nan(""));
         }
         mid.xs.push_back(x);
         mid.ys.push_back(y);
+        if (which < 2) {
+          const WilsonInterval ci = wilson_interval(k, r.scored());
+          render::Series bar;  // unlabelled: not in the legend
+          bar.color = mid.color;
+          bar.width = 1.5f;
+          bar.xs = {x, x};
+          bar.ys = {ci.lo, ci.hi};
+          p.series.push_back(bar);
+        }
       }
       p.series.push_back(mid);
-      if (which == 0) {
-        p.series.push_back(lo);
-        p.series.push_back(hi);
-      }
     }
     if (which == 2) p.hlines.push_back(render::HLine{1.0, "leader alone", {110, 110, 110, 255}, true});
     const std::string name = which == 0 ? "success_rate.png" : which == 1 ? "violation_rate.png" : "time_ratio.png";
