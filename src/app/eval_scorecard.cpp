@@ -160,12 +160,13 @@ std::string run_cell(const std::string& name, const SweepCell& cell, const RunRe
   return csv_field(r.error);
 }
 
-std::string result_cell(const ResultColumn& c, const SweepCell& cell, const RunRecord& r) {
+// `m`: the run's mission record (an empty one for a run without it).
+std::string result_cell(const ResultColumn& c, const SweepCell& cell, const RunRecord& r, const MissionRecord& m) {
   switch (c.kind) {
     case Kind::kRun: return run_cell(c.name, cell, r);
-    case Kind::kFlag: return c.value(r.mission.value_or(MissionRecord{})) != 0.0 ? "1" : "0";
-    case Kind::kNumber: return fmt(c.value(r.mission.value_or(MissionRecord{})));
-    case Kind::kCount: return fmt(static_cast<long>(c.value(r.mission.value_or(MissionRecord{}))));
+    case Kind::kFlag: return c.value(m) != 0.0 ? "1" : "0";
+    case Kind::kNumber: return fmt(c.value(m));
+    case Kind::kCount: return fmt(static_cast<long>(c.value(m)));
     case Kind::kSteps: return fmt(r.steps);
   }
   return {};
@@ -182,9 +183,10 @@ std::string eval_results_csv(const SweepSpec& plan, const std::vector<RunRecord>
   out.push_back('\n');
   for (const RunRecord& r : records) {
     const auto& cell = plan.cells.at(static_cast<std::size_t>(r.cell));
+    const MissionRecord m = r.mission.value_or(MissionRecord{});
     for (const ResultColumn& c : kResultColumns) {
       if (&c != kResultColumns) out.push_back(',');
-      if (r.ok || c.kind == Kind::kRun) out.append(result_cell(c, cell, r));
+      if (r.ok || c.kind == Kind::kRun) out.append(result_cell(c, cell, r, m));
     }
     out.push_back('\n');
   }

@@ -51,15 +51,29 @@ void check_state_keys(const py::dict& state) {
   }
 }
 
-// state[key] as a NumPy array whose dtype kind is one of `kinds` ('i' int, 'u' unsigned, 'f' float);
-// bool, complex, object and str arrays are refused rather than cast.
-py::array typed_state_value(const py::dict& state, const char* key, const std::string& kinds, const char* need) {
-  const py::array raw = py::module_::import("numpy").attr("asarray")(state[key]);
+// `value` as a NumPy array whose dtype kind is one of `kinds` ('i' int, 'u' unsigned, 'f' float); bool,
+// complex, object and str arrays are refused rather than cast. `what` names it: "filter: state['edges']".
+py::array typed_value(py::handle value, const std::string& what, const std::string& kinds, const char* need) {
+  const py::array raw = py::module_::import("numpy").attr("asarray")(value);
   const char kind = raw.dtype().kind();
   if (raw.size() > 0 && kinds.find(kind) == std::string::npos)
-    throw py::type_error(std::string("filter: state['") + key + "'] has dtype " + std::string(py::str(raw.dtype())) +
-                         ", need " + need);
+    throw py::type_error(what + " has dtype " + std::string(py::str(raw.dtype())) + ", need " + need);
   return raw;
+}
+
+py::array typed_state_value(const py::dict& state, const char* key, const std::string& kinds, const char* need) {
+  return typed_value(state[key], std::string("filter: state['") + key + "']", kinds, need);
+}
+
+// A ValueError naming `what` unless `a` has exactly `shape`; `hint` says what the sizes are.
+void check_shape(const py::array& a, const std::string& what, const std::vector<py::ssize_t>& shape, const char* hint) {
+  bool ok = a.ndim() == static_cast<py::ssize_t>(shape.size());
+  for (size_t k = 0; ok && k < shape.size(); ++k) ok = a.shape(static_cast<py::ssize_t>(k)) == shape[k];
+  if (ok) return;
+  std::string need = "(";
+  for (size_t k = 0; k < shape.size(); ++k) need += std::to_string(shape[k]) + (k + 1 < shape.size() ? ", " : "");
+  need += shape.size() == 1 ? ",)" : ")";
+  throw py::value_error(what + " has shape " + shape_text(a) + ", need " + need + " (" + hint + ")");
 }
 
 // state[key] as a finite float64 array of exactly `shape`, or nothing when absent and optional.
@@ -71,15 +85,7 @@ std::optional<DoubleArray> state_array(const py::dict& state, const char* key, s
   }
   DoubleArray a = DoubleArray::ensure(typed_state_value(state, key, "iuf", "real numbers (int or float)"));
   if (!a) throw py::type_error(std::string("filter: state['") + key + "'] is not convertible to a float64 array");
-  bool ok = a.ndim() == static_cast<py::ssize_t>(shape.size());
-  for (size_t k = 0; ok && k < shape.size(); ++k) ok = a.shape(static_cast<py::ssize_t>(k)) == shape[k];
-  if (!ok) {
-    std::string need = "(";
-    for (size_t k = 0; k < shape.size(); ++k) need += std::to_string(shape[k]) + (k + 1 < shape.size() ? ", " : "");
-    need += shape.size() == 1 ? ",)" : ")";
-    throw py::value_error(std::string("filter: state['") + key + "'] has shape " + shape_text(a) + ", need " + need +
-                          " (n = len(state['positions']))");
-  }
+  check_shape(a, std::string("filter: state['") + key + "']", shape, "n = len(state['positions'])");
   for (py::ssize_t k = 0; k < a.size(); ++k)
     if (!std::isfinite(a.data()[k]))
       throw py::value_error(std::string("filter: state['") + key + "'] has a non-finite value at flat index " + std::to_string(k));
@@ -109,19 +115,9 @@ nlohmann::json obstacles_json(py::handle obstacles) {
 // state['messages'][key] as an exactly-shaped array (the messages' own rows, M of them).
 py::array message_value(const py::dict& msgs, const char* key, std::vector<py::ssize_t> shape, bool integer) {
   if (!msgs.contains(key)) throw py::key_error(std::string("filter: state['messages'] has no '") + key + "' (required)");
-  const py::array raw = py::module_::import("numpy").attr("asarray")(msgs[key]);
-  const std::string kinds = integer ? "iu" : "iuf";
-  if (raw.size() > 0 && kinds.find(raw.dtype().kind()) == std::string::npos)
-    throw py::type_error(std::string("filter: state['messages']['") + key + "'] has dtype " +
-                         std::string(py::str(raw.dtype())) + (integer ? ", need integers" : ", need real numbers"));
-  bool ok = raw.ndim() == static_cast<py::ssize_t>(shape.size());
-  for (size_t k = 0; ok && k < shape.size(); ++k) ok = raw.shape(static_cast<py::ssize_t>(k)) == shape[k];
-  if (!ok) {
-    std::string need = "(";
-    for (size_t k = 0; k < shape.size(); ++k) need += std::to_string(shape[k]) + (k + 1 < shape.size() ? ", " : "");
-    throw py::value_error(std::string("filter: state['messages']['") + key + "'] has shape " + shape_text(raw) + ", need " +
-                          need + (shape.size() == 1 ? ",)" : ")") + " (M = len(state['messages']['pairs']))");
-  }
+  const std::string what = std::string("filter: state['messages']['") + key + "']";
+  const py::array raw = typed_value(msgs[key], what, integer ? "iu" : "iuf", integer ? "integers" : "real numbers");
+  check_shape(raw, what, shape, "M = len(state['messages']['pairs'])");
   return raw;
 }
 
